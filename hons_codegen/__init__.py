@@ -1,0 +1,5 @@
+"""hons-codegen: symbolic design and code generation of the constrained fixed-time fuzzy
+controller for high-order nonlinear systems (IEEE T-Cyb 2023, "Unified Fuzzy Control of
+High-Order Nonlinear Systems With Multitype State Constraints")."""
+
+__version__ = "0.1.0"

@@ -1,0 +1,80 @@
+"""Command line: ``hons-codegen generate|verify|simulate``. Exit 0 ok, 1 a check failed, 2 bad input."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+
+from . import __version__
+from .errors import SpecError, SpecErrors
+from .printers import CodegenError
+
+EXIT_OK, EXIT_FAIL, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        print(f"hons-codegen: error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_BAD_INPUT)
+
+
+def _load(path: str):
+    from .spec import load_spec
+
+    return load_spec(path)
+
+
+def cmd_generate(args: argparse.Namespace) -> int:
+    from .emit import render, write_atomic
+
+    spec = _load(args.spec)
+    try:
+        rendered = render(spec)
+    except CodegenError as exc:
+        raise SpecErrors([SpecError(args.spec, "", f"cannot generate code: {exc}")]) from None
+    try:
+        written = write_atomic(rendered, args.output)
+    except OSError as exc:
+        raise SpecErrors([SpecError(args.output, "-o", f"cannot write the output folder: {exc}")]) from None
+    for path in written:
+        print(path)
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="hons-codegen", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"hons-codegen {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    gen = sub.add_parser("generate", help="write the C and Python controllers for SPEC into DIR (atomically)")
+    gen.add_argument("spec", metavar="SPEC")
+    gen.add_argument("-o", "--output", metavar="DIR", required=True)
+    gen.set_defaults(func=cmd_generate)
+    for register in _EXTRA_COMMANDS:
+        register(sub)
+    return parser
+
+
+_EXTRA_COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = []
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except SpecErrors as exc:
+        for err in exc.errors:
+            print(f"error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except SpecError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

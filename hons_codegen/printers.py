@@ -1,0 +1,239 @@
+"""Language printers: the only place that knows how an expression is spelled in C or Python.
+
+Both printers share the rules that keep the two controllers numerically identical: the same
+literal for every number, small integer powers as multiplications, sign-safe odd powers through
+a helper, and ``pow`` only where the base is provably nonnegative (C's pow is NaN otherwise).
+"""
+
+from __future__ import annotations
+
+from decimal import Decimal, localcontext
+
+import sympy as sp
+from sympy.printing.c import C99CodePrinter
+from sympy.printing.precedence import PRECEDENCE, precedence
+from sympy.printing.pycode import PythonCodePrinter
+
+from .expressions import AbsPow, OddPow
+
+MAX_MUL_POWER = 8
+
+
+class CodegenError(ValueError):
+    """An expression the printers refuse to emit (it would be wrong or undefined at run time)."""
+
+
+def fold_numbers(expr: sp.Expr) -> sp.Expr:
+    """Replace irrational numeric subexpressions (2**(2/3), pi, log 2) by 30-digit floats."""
+    if expr.is_number and not expr.is_Rational:
+        value = sp.N(expr, 30)
+        if not value.is_real:
+            raise CodegenError(f"the constant {expr} is not real")
+        return sp.Float(value, 30)
+    if not expr.args:
+        return expr
+    return expr.func(*(fold_numbers(a) for a in expr.args))
+
+
+def number_text(value: sp.Expr) -> str:
+    """The literal of a number, shared by both languages (before any float suffix)."""
+    if value.is_Integer:
+        return f"{int(value)}.0"
+    if value.is_Rational:
+        p, q = int(value.p), int(value.q)
+        qq = q
+        while qq % 2 == 0:
+            qq //= 2
+        while qq % 5 == 0:
+            qq //= 5
+        if qq == 1 and abs(p) < 10**15:
+            if not 1e-4 <= abs(p / q) < 1e15:
+                return repr(float(value))
+            with localcontext() as ctx:
+                ctx.prec = 40
+                text = format(Decimal(p) / Decimal(q), "f")
+            if len(text.replace("-", "").replace(".", "").lstrip("0")) <= 17:
+                return text
+        if abs(p) < 10**15 and q < 10**15:
+            return f"{p}.0/{q}.0"
+        return repr(float(value))
+    f = float(value)
+    text = repr(f)
+    if "e" not in text and "." not in text and "inf" not in text and "nan" not in text:
+        text += ".0"
+    return text
+
+
+def _base_nonnegative(base: sp.Expr) -> bool:
+    if base.is_nonnegative:
+        return True
+    return bool(base.is_number and float(base) >= 0)
+
+
+class _Shared:
+    """Mixin: the power and number rules common to both languages."""
+
+    symbol_names: dict[sp.Symbol, str]
+    literal_suffix = ""
+    func_suffix = ""
+
+    def lit(self, value: sp.Expr) -> str:
+        text = number_text(value)
+        if not self.literal_suffix:
+            return text
+        if "/" in text:
+            a, b = text.split("/")
+            return f"{a}{self.literal_suffix}/{b}{self.literal_suffix}"
+        return text + self.literal_suffix
+
+    def _print_Symbol(self, expr: sp.Symbol) -> str:
+        try:
+            return self.symbol_names[expr]
+        except KeyError:
+            raise CodegenError(f"no name for symbol {expr}") from None
+
+    def _print_Integer(self, expr: sp.Integer) -> str:
+        return self.lit(expr)
+
+    def _print_Rational(self, expr: sp.Rational) -> str:
+        return self.lit(expr)
+
+    def _print_Float(self, expr: sp.Float) -> str:
+        return self.lit(expr)
+
+    def parenthesize(self, item: sp.Expr, level: int, strict: bool = False) -> str:
+        """A plain nonnegative decimal literal never needs parentheses; a power spelled as a
+        product (x*x) or quotient always does inside a product or quotient."""
+        if item.is_Pow and item.exp.is_Integer and item.exp != 1 and level >= PRECEDENCE["Mul"]:
+            return f"({self._print(item)})"  # type: ignore[attr-defined]
+        if isinstance(item, sp.Number) and item >= 0:
+            text = self.lit(item)
+            if "/" not in text:
+                return text
+        return super().parenthesize(item, level, strict)  # type: ignore[misc]
+
+    def _print_Half(self, expr: sp.Expr) -> str:
+        return self.lit(expr)
+
+    def _print_One(self, expr: sp.Expr) -> str:
+        return self.lit(expr)
+
+    def _print_Zero(self, expr: sp.Expr) -> str:
+        return self.lit(expr)
+
+    def _print_Pi(self, expr: sp.Expr) -> str:
+        return self.lit(sp.Float(sp.N(sp.pi, 30), 30))
+
+    def _print_Exp1(self, expr: sp.Expr) -> str:
+        return self.lit(sp.Float(sp.N(sp.E, 30), 30))
+
+    def _mul_chain(self, base: sp.Expr, n: int) -> str:
+        b = self.parenthesize(base, PRECEDENCE["Mul"] + 1)  # type: ignore[attr-defined]
+        return "*".join([b] * n)
+
+    def _print_Pow(self, expr: sp.Pow) -> str:
+        base, ex = expr.args
+        if ex.is_Integer:
+            n = int(ex)
+            if n == 1:
+                return self._print(base)  # type: ignore[attr-defined]
+            if 2 <= n <= MAX_MUL_POWER:
+                return self._mul_chain(base, n)
+            if -MAX_MUL_POWER <= n <= -1:
+                inner = self._mul_chain(base, -n) if n < -1 else self.parenthesize(base, PRECEDENCE["Mul"] + 1)  # type: ignore[attr-defined]
+                return f"{self.lit(sp.Integer(1))}/({inner})" if n < -1 else f"{self.lit(sp.Integer(1))}/{inner}"
+            return self.call_pow(self._print(base), self.lit(ex))  # type: ignore[attr-defined]
+        if not _base_nonnegative(base):
+            raise CodegenError(f"{base} ** {ex}: the base may be negative; use oddpow(x, r) for odd powers")
+        if ex == sp.Rational(1, 2):
+            return self.call("sqrt", self._print(base))  # type: ignore[attr-defined]
+        if ex == -sp.Rational(1, 2):
+            return f"{self.lit(sp.Integer(1))}/{self.call('sqrt', self._print(base))}"  # type: ignore[attr-defined]
+        if ex.is_Rational:
+            return self.call_pow(self._print(base), self.lit(ex))  # type: ignore[attr-defined]
+        return self.call_pow(self._print(base), self._print(ex))  # type: ignore[attr-defined]
+
+    def _print_OddPow(self, expr: OddPow) -> str:
+        return self.call_helper("oddpow", self._print(expr.args[0]), self.lit(expr.args[1]))  # type: ignore[attr-defined]
+
+    def _print_AbsPow(self, expr: AbsPow) -> str:
+        return self.call_pow(self.call("fabs", self._print(expr.args[0])), self.lit(expr.args[1]))  # type: ignore[attr-defined]
+
+
+class CPrinter(_Shared, C99CodePrinter):
+    """C99; with real='float' every literal has an F suffix and every math call its f form."""
+
+    def __init__(self, prefix: str, real: str, symbol_names: dict[sp.Symbol, str]) -> None:
+        super().__init__({"strict": False})
+        self.prefix = prefix
+        self.symbol_names = symbol_names
+        self.literal_suffix = "F" if real == "float" else ""
+        self.func_suffix = "f" if real == "float" else ""
+
+    def call(self, fn: str, *args: str) -> str:
+        return f"{fn}{self.func_suffix}({', '.join(args)})"
+
+    def call_pow(self, base: str, ex: str) -> str:
+        return self.call("pow", base, ex)
+
+    def call_helper(self, fn: str, *args: str) -> str:
+        return f"{self.prefix}_{fn}({', '.join(args)})"
+
+    def _print_Abs(self, expr: sp.Abs) -> str:
+        return self.call("fabs", self._print(expr.args[0]))
+
+    def _print_Function(self, expr: sp.Function) -> str:
+        name = {sp.sin: "sin", sp.cos: "cos", sp.tan: "tan", sp.asin: "asin", sp.acos: "acos",
+                sp.atan: "atan", sp.sinh: "sinh", sp.cosh: "cosh", sp.tanh: "tanh", sp.exp: "exp",
+                sp.log: "log"}.get(expr.func)
+        if name is None:
+            raise CodegenError(f"no C spelling for {expr.func}")
+        return self.call(name, *(self._print(a) for a in expr.args))
+
+    _print_sin = _print_cos = _print_tan = _print_asin = _print_acos = _print_atan = _print_Function
+    _print_sinh = _print_cosh = _print_tanh = _print_exp = _print_log = _print_Function
+
+    def expr(self, e: sp.Expr) -> str:
+        return self.doprint(fold_numbers(sp.sympify(e)))
+
+
+class PyPrinter(_Shared, PythonCodePrinter):
+    """Plain Python on floats with the math module, evaluated in the same order as the C."""
+
+    def __init__(self, symbol_names: dict[sp.Symbol, str]) -> None:
+        super().__init__({"fully_qualified_modules": True, "standard": "python3"})
+        self.symbol_names = symbol_names
+
+    def call(self, fn: str, *args: str) -> str:
+        return f"{'abs' if fn == 'fabs' else 'math.' + fn}({', '.join(args)})"
+
+    def call_pow(self, base: str, ex: str) -> str:
+        return f"{base}**({ex})" if _is_simple(base) else f"({base})**({ex})"
+
+    def call_helper(self, fn: str, *args: str) -> str:
+        return f"_{fn}({', '.join(args)})"
+
+    def _print_Abs(self, expr: sp.Abs) -> str:
+        return f"abs({self._print(expr.args[0])})"
+
+    def expr(self, e: sp.Expr) -> str:
+        return self.doprint(fold_numbers(sp.sympify(e)))
+
+
+def _is_simple(text: str) -> bool:
+    if text.replace("_", "").replace(".", "").isalnum():
+        return True
+    depth = 0
+    if not (text.endswith(")") or text.endswith("]")):
+        return False
+    for k, ch in enumerate(text):
+        depth += ch in "(["
+        depth -= ch in ")]"
+        if depth == 0 and ch in ")]" and k != len(text) - 1:
+            return False
+        if depth == 0 and ch in "+-*/ " and k < len(text) - 1:
+            return False
+    return True
+
+
+__all__ = ["CPrinter", "PyPrinter", "CodegenError", "fold_numbers", "number_text", "precedence"]
