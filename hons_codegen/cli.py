@@ -51,12 +51,32 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("spec", metavar="SPEC")
     gen.add_argument("-o", "--output", metavar="DIR", required=True)
     gen.set_defaults(func=cmd_generate)
-    for register in _EXTRA_COMMANDS:
-        register(sub)
+    ver = sub.add_parser("verify", help="run every check the controller's guarantees rest on")
+    ver.add_argument("spec", metavar="SPEC")
+    ver.add_argument("--json", metavar="FILE", help="write the report as JSON")
+    ver.add_argument("--junit", metavar="FILE", help="write the report as JUnit XML")
+    ver.add_argument("--strict", action="store_true", help="a result that holds only on a stated set fails")
+    ver.set_defaults(func=_lazy("verify"))
+    sim = sub.add_parser("simulate", help="simulate the closed loop on the spec's nominal plant")
+    sim.add_argument("spec", metavar="SPEC")
+    sim.add_argument("--mode", choices=["continuous", "sampled"], default="continuous")
+    sim.add_argument("--dt", type=float, metavar="S", help="sample period of the sampled-data loop")
+    sim.add_argument("--json", metavar="FILE", help="write the report as JSON")
+    sim.add_argument("--plots", metavar="DIR", help="write PNG plots into DIR")
+    sim.add_argument("--find-max-dt", action="store_true", help="bisect the largest passing sample period")
+    sim.set_defaults(func=_lazy("simulate"))
     return parser
 
 
-_EXTRA_COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = []
+def _lazy(module: str) -> Callable[[argparse.Namespace], int]:
+    """Import a command's module only when it runs, so `generate` stays fast."""
+
+    def run(args: argparse.Namespace) -> int:
+        import importlib
+
+        return int(importlib.import_module(f"hons_codegen.{module}").run(args))
+
+    return run
 
 
 def main(argv: Sequence[str] | None = None) -> int:

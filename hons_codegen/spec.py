@@ -94,6 +94,14 @@ class RawCodegen(_Raw):
     theta_min: Number = 1e-9
 
 
+class RawAnalysis(_Raw):
+    """Constants of the stability analysis only (Lemma 1, Lemma 5); the controller never uses them."""
+
+    r1: Number = 0.5
+    eta: Number = 0.5
+    v: PerStep = 1
+
+
 class RawSpec(_Raw):
     name: str
     description: str = ""
@@ -103,6 +111,7 @@ class RawSpec(_Raw):
     design: RawDesign
     plant: RawPlant
     codegen: RawCodegen = Field(default_factory=RawCodegen)
+    analysis: RawAnalysis = Field(default_factory=RawAnalysis)
     simulation: dict[str, Any] | None = None
 
 
@@ -171,6 +180,7 @@ class Spec:
     real: str
     safe_u: sp.Rational
     theta_min: sp.Rational
+    analysis: dict[str, Any]  # r1, eta (Rationals), v (tuple per step)
     simulation: dict[str, Any]
 
     @property
@@ -285,7 +295,7 @@ def _allowed_keys(loc: tuple) -> list[str]:
             return []
         ann = field.annotation
         model = None
-        for cand in (RawState, RawPiece, RawDesign, RawFuzzy, RawFuzzyStep, RawPlant, RawCodegen):
+        for cand in (RawState, RawPiece, RawDesign, RawFuzzy, RawFuzzyStep, RawPlant, RawCodegen, RawAnalysis):
             if cand.__name__ in repr(ann):
                 model = cand
         if model is None:
@@ -356,6 +366,12 @@ class _Resolver:
         cg = raw.codegen
         safe_u = self.number(("codegen", "safe_u"), cg.safe_u)
         theta_min = self.positive(("codegen", "theta_min"), cg.theta_min)
+        an = raw.analysis
+        analysis = {"r1": self.positive(("analysis", "r1"), an.r1), "eta": self.positive(("analysis", "eta"), an.eta),
+                    "v": self.per_step(("analysis", "v"), an.v, n)}
+        for key in ("r1", "eta"):
+            if not analysis[key] < 1:
+                col.add(("analysis", key), f"expected a number in (0, 1), got {getattr(an, key)}")
         col.raise_if_any()
 
         spec = Spec(
@@ -364,7 +380,8 @@ class _Resolver:
             lambda1=per["lambda1"], lambda2=per["lambda2"], sigma=per["sigma"], gamma=per["gamma"],
             a=per["a"], epsilon=per["epsilon"], delta=per["delta"], r2=r2, g_lower=g_lower,
             theta0=per["theta0"], fuzzy=fuzzy, plant_f=plant_f, plant_g=plant_g, x0=x0,
-            real=cg.real, safe_u=safe_u, theta_min=theta_min, simulation=raw.simulation or {},
+            real=cg.real, safe_u=safe_u, theta_min=theta_min, analysis=analysis,
+            simulation=raw.simulation or {},
         )
         self.semantics(spec)
         col.raise_if_any()
