@@ -20,6 +20,7 @@ from . import yamlsource
 from .errors import SpecError, SpecErrors
 from .expressions import RESERVED, ExpressionError, T, is_odd_rational, parse, parse_number_literal, parse_ratio
 from .intervals import Unsupported, compile_point, prove_positive
+from .simspec import RawExpect, RawSampled, RawSimulation, Simulation, resolve_simulation
 
 Number = int | float
 ExprText = int | float | str
@@ -112,7 +113,7 @@ class RawSpec(_Raw):
     plant: RawPlant
     codegen: RawCodegen = Field(default_factory=RawCodegen)
     analysis: RawAnalysis = Field(default_factory=RawAnalysis)
-    simulation: dict[str, Any] | None = None
+    simulation: RawSimulation = Field(default_factory=RawSimulation)
 
 
 # ---------------------------------------------------------------- resolved spec
@@ -181,7 +182,7 @@ class Spec:
     safe_u: sp.Rational
     theta_min: sp.Rational
     analysis: dict[str, Any]  # r1, eta (Rationals), v (tuple per step)
-    simulation: dict[str, Any]
+    simulation: Simulation  # the `simulation` section (simspec.py)
 
     @property
     def n(self) -> int:
@@ -295,7 +296,8 @@ def _allowed_keys(loc: tuple) -> list[str]:
             return []
         ann = field.annotation
         model = None
-        for cand in (RawState, RawPiece, RawDesign, RawFuzzy, RawFuzzyStep, RawPlant, RawCodegen, RawAnalysis):
+        for cand in (RawState, RawPiece, RawDesign, RawFuzzy, RawFuzzyStep, RawPlant, RawCodegen, RawAnalysis,
+                     RawSimulation, RawExpect, RawSampled):
             if cand.__name__ in repr(ann):
                 model = cand
         if model is None:
@@ -381,7 +383,7 @@ class _Resolver:
             a=per["a"], epsilon=per["epsilon"], delta=per["delta"], r2=r2, g_lower=g_lower,
             theta0=per["theta0"], fuzzy=fuzzy, plant_f=plant_f, plant_g=plant_g, x0=x0,
             real=cg.real, safe_u=safe_u, theta_min=theta_min, analysis=analysis,
-            simulation=raw.simulation or {},
+            simulation=resolve_simulation(raw.simulation, float(horizon), col.add),
         )
         self.semantics(spec)
         col.raise_if_any()
