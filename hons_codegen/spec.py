@@ -269,13 +269,17 @@ def resolve(doc: yamlsource.Document, sha: str) -> Spec:
     try:
         raw = RawSpec.model_validate(doc.data)
     except ValidationError as exc:
-        seen = set()
+        groups: dict[tuple, list[dict]] = {}
         for err in exc.errors():
-            loc = _clean_loc(err["loc"])
-            if loc in seen:
-                continue
-            seen.add(loc)
+            groups.setdefault(_clean_loc(err["loc"]), []).append(err)
+        for loc, errs in groups.items():
+            err = errs[0]
+            types = {e["type"] for e in errs}
             msg = _PYD_MESSAGES.get(err["type"], err["msg"])
+            if {"int_type", "float_type"} & types and len(types) > 1:
+                kinds = ["a number"] + (["a list of numbers"] if "list_type" in types else []) + \
+                        (["an expression as text"] if "string_type" in types else [])
+                msg = "expected " + " or ".join(kinds)
             if err["type"] == "extra_forbidden":
                 allowed = _allowed_keys(loc[:-1])
                 msg = f"unknown key '{loc[-1]}'" + (f" (allowed: {', '.join(allowed)})" if allowed else "")

@@ -6,6 +6,7 @@ keys, which ``safe_load`` silently resolves to the last one, are an error here.
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import yaml
@@ -13,6 +14,17 @@ import yaml
 from .errors import SpecError
 
 Path = tuple[str | int, ...]
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads 1e-3 as a number (YAML 1.1 wants 1.0e-3; users write 1e-3)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
 
 
 class Document:
@@ -44,7 +56,7 @@ def field_name(path: Path) -> str:
 
 def load(file: str, text: str) -> Document:
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        node = yaml.compose(text, Loader=_Loader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = mark.line + 1 if mark is not None else None
@@ -53,11 +65,11 @@ def load(file: str, text: str) -> Document:
     if node is None:
         raise SpecError(file, "", "the file is empty; expected a mapping of spec fields", 1)
     lines: dict[Path, int] = {}
-    data = _convert(file, node, (), lines, yaml.SafeLoader(""))
+    data = _convert(file, node, (), lines, _Loader(""))
     return Document(file, data, lines)
 
 
-def _convert(file: str, node: yaml.Node, path: Path, lines: dict[Path, int], scalars: yaml.SafeLoader) -> Any:
+def _convert(file: str, node: yaml.Node, path: Path, lines: dict[Path, int], scalars: _Loader) -> Any:
     lines[path] = node.start_mark.line + 1
     if isinstance(node, yaml.MappingNode):
         out: dict[str, Any] = {}
