@@ -1,0 +1,34 @@
+# Synthetic benchmark spec: n = 10 with odd rational powers and every kind of boundary.
+# Used by benchmarks/bench_generate.py and benchmarks/bench_verify.py; not a paper example.
+name: synth10
+horizon: 10
+reference: "0.5*sin(t)"
+states:
+  - {name: x1, p: "5/3", lower: "-1 + 0.5*sin(t)", upper: "1 + 0.5*sin(t)"}
+  - {name: x2, p: 1, lower: "-2 - 0.2*sin(t)", upper: "2 + 0.1*cos(t)"}
+  - {name: x3, p: 3, lower: "-3"}
+  - {name: x4, p: "7/5", upper: "3 - exp(-t)"}
+  - {name: x5, p: 1}
+  - name: x6
+    p: "9/7"
+    bounds:
+      - {until: 2, lower: -inf, upper: inf}
+      - {lower: "-2 - 1/(t - 2)", upper: "2 + 1/(t - 2)"}
+  - {name: x7, p: 3, lower: "-4", upper: "4"}
+  - {name: x8, p: 1, lower: "-2 + 0.5*sin(2*t)", upper: "3"}
+  - {name: x9, p: "5/3", upper: "5"}
+  - {name: x10, p: 1, lower: "-5", upper: "5 + 0.1*sin(t)"}
+design:
+  lambda1: 10
+  lambda2: 3
+  sigma: 1
+  gamma: 5
+  a: 0.5
+  r2: 3
+  g_lower: 0.5
+  theta0: 1
+plant:
+  f: ["0.1*sin(x1)", "0.1*sin(x2)", "0.1*sin(x3)", "0.1*sin(x4)", "0.1*sin(x5)", "0.1*sin(x6)", "0.1*sin(x7)",
+      "0.1*sin(x8)", "0.1*sin(x9)", "-x10"]
+  g: ["1", "1", "1", "1", "1", "1", "1", "1", "1", "1 + 0.5*cos(x1)"]
+  x0: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
