@@ -1,12 +1,15 @@
 # Synthetic benchmark spec: n = 10 with odd rational powers and every kind of boundary.
-# Used by benchmarks/bench_generate.py and benchmarks/bench_verify.py; not a paper example.
+# Gains are low on purpose: each backstepping step multiplies the error by Lambda_i, so with
+# the paper's gains a 10-step cascade overflows double at ordinary states (the law returns
+# ERR_NONFINITE there), and a benchmark must time the law, not its error path.
+# r2 = 1.7 > (3/2 + p)/min P_i = 1.58 with p = 5/3. Used by benchmarks/bench_generate.py and benchmarks/bench_verify.py; not a paper example.
 name: synth10
 horizon: 10
 reference: "0.5*sin(t)"
 states:
   - {name: x1, p: "5/3", lower: "-1 + 0.5*sin(t)", upper: "1 + 0.5*sin(t)"}
   - {name: x2, p: 1, lower: "-2 - 0.2*sin(t)", upper: "2 + 0.1*cos(t)"}
-  - {name: x3, p: 3, lower: "-3"}
+  - {name: x3, p: "5/3", lower: "-3"}
   - {name: x4, p: "7/5", upper: "3 - exp(-t)"}
   - {name: x5, p: 1}
   - name: x6
@@ -14,17 +17,18 @@ states:
     bounds:
       - {until: 2, lower: -inf, upper: inf}
       - {lower: "-2 - 1/(t - 2)", upper: "2 + 1/(t - 2)"}
-  - {name: x7, p: 3, lower: "-4", upper: "4"}
+  - {name: x7, p: "7/5", lower: "-4", upper: "4"}
   - {name: x8, p: 1, lower: "-2 + 0.5*sin(2*t)", upper: "3"}
   - {name: x9, p: "5/3", upper: "5"}
   - {name: x10, p: 1, lower: "-5", upper: "5 + 0.1*sin(t)"}
 design:
-  lambda1: 10
-  lambda2: 3
+  lambda1: 1
+  lambda2: 0.5
   sigma: 1
   gamma: 5
-  a: 0.5
-  r2: 3
+  a: 2
+  delta: 5
+  r2: 1.7
   g_lower: 0.5
   theta0: 1
 plant:

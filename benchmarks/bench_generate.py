@@ -1,0 +1,112 @@
+"""Benchmarks of issue 2: generate wall time, and the cost of one controller call (C, Python).
+
+Run: .venv/bin/python benchmarks/bench_generate.py   (prints figures; asserts nothing)
+"""
+
+from __future__ import annotations
+
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+DRIVER = r"""
+#define _POSIX_C_SOURCE 199309L
+#include <stdio.h>
+#include <time.h>
+#include <math.h>
+#include "NAME_controller.h"
+
+int main(void)
+{
+    NAME_state s;
+    NAME_real x[NAME_N], u, td[NAME_N];
+    struct timespec a, b;
+    const long calls = 2000000;
+    volatile NAME_real sink = 0;
+    long k, fails = 0;
+    int i;
+    NAME_init(&s);
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    for (k = 0; k < calls; ++k) {
+        const NAME_real t = (NAME_real)(1e-5 * (double)k);
+        for (i = 0; i < NAME_N; ++i) x[i] = (NAME_real)(0.05 * sin(0.001 * (double)k + i));
+        x[0] = (NAME_real)(0.5 * sin((double)t) + 0.02 * sin(0.001 * (double)k)); /* both specs: y_d = 0.5 sin t */
+        fails += NAME_control(&s, t, x, &u, td) != 0;
+        sink += u;
+    }
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    printf("%.1f %ld\n", ((double)(b.tv_sec - a.tv_sec) * 1e9 + (double)(b.tv_nsec - a.tv_nsec)) / (double)calls,
+           fails);
+    return sink == 12345.0;
+}
+"""
+
+
+def wall_generate(spec: Path, repeats: int = 5) -> float:
+    times = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for k in range(repeats):
+            t0 = time.perf_counter()
+            subprocess.run([str(ROOT / ".venv" / "bin" / "hons-codegen"), "generate", str(spec), "-o",
+                            f"{tmp}/out{k}"], check=True, capture_output=True)
+            times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def c_ns_per_call(spec: Path, name: str, n: int) -> float:
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run([str(ROOT / ".venv" / "bin" / "hons-codegen"), "generate", str(spec), "-o", tmp],
+                       check=True, capture_output=True)
+        up = name.upper()
+        src = DRIVER.replace("NAME_N", f"{up}_N").replace("NAME", name)
+        Path(tmp, "bench.c").write_text(src)
+        exe = Path(tmp, "bench")
+        subprocess.run(["gcc", "-std=c99", "-O2", "-I", tmp, f"{tmp}/bench.c", f"{tmp}/{name}_controller.c", "-o",
+                        str(exe), "-lm"], check=True)
+        runs = []
+        for _ in range(3):
+            ns, fails = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split()
+            if int(fails):
+                raise SystemExit(f"{fails} calls failed: the benchmark would time the error path")
+            runs.append(float(ns))
+        return statistics.median(runs)
+
+
+def py_us_per_call(spec: Path, name: str, n: int) -> float:
+    import importlib.util
+    import math
+
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run([str(ROOT / ".venv" / "bin" / "hons-codegen"), "generate", str(spec), "-o", tmp],
+                       check=True, capture_output=True)
+        ms = importlib.util.spec_from_file_location("benchmod", f"{tmp}/{name}_controller.py")
+        mod = importlib.util.module_from_spec(ms)
+        ms.loader.exec_module(mod)  # type: ignore[union-attr]
+        ctl = mod.Controller()
+        calls = 20000
+        t0 = time.perf_counter()
+        for k in range(calls):
+            x = [0.05 * math.sin(0.001 * k + i) for i in range(n)]
+            x[0] = 0.5 * math.sin(1e-5 * k) + 0.02 * math.sin(0.001 * k)
+            ctl.control(1e-5 * k, x)
+        return (time.perf_counter() - t0) / calls * 1e6
+
+
+def main() -> None:
+    ex1 = ROOT / "examples" / "example1.yaml"
+    syn = ROOT / "benchmarks" / "synthetic_n10.yaml"
+    print(f"generate example1 (wall, incl. imports, median of 5): {wall_generate(ex1):.2f} s   (target < 3 s)")
+    print(f"generate synthetic n=10 rational powers (median of 5): {wall_generate(syn):.2f} s   (target < 20 s)")
+    print(f"C  example1_control, gcc -O2:   {c_ns_per_call(ex1, 'example1', 2):.0f} ns/call   (target < 500 ns)")
+    print(f"C  synth10_control,  gcc -O2:   {c_ns_per_call(syn, 'synth10', 10):.0f} ns/call")
+    print(f"Py example1 Controller.control: {py_us_per_call(ex1, 'example1', 2):.1f} us/call")
+
+
+if __name__ == "__main__":
+    main()
