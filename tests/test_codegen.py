@@ -236,3 +236,20 @@ def test_clang_compiles_strictly(ex1, tmp_path):
            str(tmp_path / "src" / f"{spec.name}_controller.c"), "-o", str(tmp_path / "c.o")]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     assert proc.returncode == 0 and not proc.stderr.strip(), proc.stderr
+
+
+def test_cppcheck_finds_nothing(general, tmp_path):
+    cppcheck = shutil.which("cppcheck")
+    if cppcheck is None:
+        if __import__("os").environ.get("CI"):
+            pytest.fail("CI must provide cppcheck (.ci/run installs it)")
+        pytest.skip("cppcheck not installed")
+    from hons_codegen.emit import generate
+    for spec in (EX1, GENERAL):
+        from hons_codegen.spec import load_spec
+        sp_ = load_spec(spec)
+        generate(sp_, tmp_path / sp_.name)
+        proc = subprocess.run([cppcheck, "--enable=warning,style,performance,portability", "--std=c99",
+                               "--error-exitcode=1", "--quiet", str(tmp_path / sp_.name / f"{sp_.name}_controller.c")],
+                              capture_output=True, text=True)
+        assert proc.returncode == 0 and not proc.stderr.strip(), proc.stderr
