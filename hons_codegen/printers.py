@@ -11,7 +11,7 @@ from decimal import Decimal, localcontext
 
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
-from sympy.printing.precedence import PRECEDENCE, precedence
+from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import PythonCodePrinter
 
 from .expressions import AbsPow, OddPow
@@ -142,22 +142,22 @@ class _Shared:
             if -MAX_MUL_POWER <= n <= -1:
                 inner = self._mul_chain(base, -n) if n < -1 else self.parenthesize(base, PRECEDENCE["Mul"] + 1)  # type: ignore[attr-defined]
                 return f"{self.lit(sp.Integer(1))}/({inner})" if n < -1 else f"{self.lit(sp.Integer(1))}/{inner}"
-            return self.call_pow(self._print(base), self.lit(ex))  # type: ignore[attr-defined]
+            return self.call_pow(self._print(base), self.lit(ex), _atomic(base))  # type: ignore[attr-defined]
         if not _base_nonnegative(base):
             raise CodegenError(f"{base} ** {ex}: the base may be negative; use oddpow(x, r) for odd powers")
         if ex == sp.Rational(1, 2):
             return self.call("sqrt", self._print(base))  # type: ignore[attr-defined]
         if ex == -sp.Rational(1, 2):
             return f"{self.lit(sp.Integer(1))}/{self.call('sqrt', self._print(base))}"  # type: ignore[attr-defined]
-        if ex.is_Rational:
-            return self.call_pow(self._print(base), self.lit(ex))  # type: ignore[attr-defined]
-        return self.call_pow(self._print(base), self._print(ex))  # type: ignore[attr-defined]
+        ex_text = self.lit(ex) if ex.is_Rational else self._print(ex)  # type: ignore[attr-defined]
+        return self.call_pow(self._print(base), ex_text, _atomic(base))  # type: ignore[attr-defined]
 
     def _print_OddPow(self, expr: OddPow) -> str:
         return self.call_helper("oddpow", self._print(expr.args[0]), self.lit(expr.args[1]))  # type: ignore[attr-defined]
 
     def _print_AbsPow(self, expr: AbsPow) -> str:
-        return self.call_pow(self.call("fabs", self._print(expr.args[0])), self.lit(expr.args[1]))  # type: ignore[attr-defined]
+        base = self.call("fabs", self._print(expr.args[0]))  # type: ignore[attr-defined]
+        return self.call_pow(base, self.lit(expr.args[1]), True)
 
 
 class CPrinter(_Shared, C99CodePrinter):
@@ -173,7 +173,7 @@ class CPrinter(_Shared, C99CodePrinter):
     def call(self, fn: str, *args: str) -> str:
         return f"{fn}{self.func_suffix}({', '.join(args)})"
 
-    def call_pow(self, base: str, ex: str) -> str:
+    def call_pow(self, base: str, ex: str, atomic: bool) -> str:
         return self.call("pow", base, ex)
 
     def call_helper(self, fn: str, *args: str) -> str:
@@ -207,8 +207,8 @@ class PyPrinter(_Shared, PythonCodePrinter):
     def call(self, fn: str, *args: str) -> str:
         return f"{'abs' if fn == 'fabs' else 'math.' + fn}({', '.join(args)})"
 
-    def call_pow(self, base: str, ex: str) -> str:
-        return f"{base}**({ex})" if _is_simple(base) else f"({base})**({ex})"
+    def call_pow(self, base: str, ex: str, atomic: bool) -> str:
+        return f"{base}**({ex})" if atomic else f"({base})**({ex})"
 
     def call_helper(self, fn: str, *args: str) -> str:
         return f"_{fn}({', '.join(args)})"
@@ -220,20 +220,10 @@ class PyPrinter(_Shared, PythonCodePrinter):
         return self.doprint(fold_numbers(sp.sympify(e)))
 
 
-def _is_simple(text: str) -> bool:
-    if text.replace("_", "").replace(".", "").isalnum():
-        return True
-    depth = 0
-    if not (text.endswith(")") or text.endswith("]")):
-        return False
-    for k, ch in enumerate(text):
-        depth += ch in "(["
-        depth -= ch in ")]"
-        if depth == 0 and ch in ")]" and k != len(text) - 1:
-            return False
-        if depth == 0 and ch in "+-*/ " and k < len(text) - 1:
-            return False
-    return True
+def _atomic(base: sp.Expr) -> bool:
+    """True when the printed base needs no parentheses before Python's ``**``."""
+    return bool(base.is_Symbol or isinstance(base, sp.Function) or (base.is_Number and base >= 0
+                                                                     and base.is_Integer))
 
 
-__all__ = ["CPrinter", "PyPrinter", "CodegenError", "fold_numbers", "number_text", "precedence"]
+__all__ = ["CPrinter", "PyPrinter", "CodegenError", "fold_numbers", "number_text"]

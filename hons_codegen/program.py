@@ -66,7 +66,6 @@ class Block:
 @dataclass
 class Program:
     blocks: list[Block] = field(default_factory=list)
-    locals_: list[sp.Symbol] = field(default_factory=list)
 
 
 def _cse(quantities: list[Quantity], prefix: str, declare: bool = True,
