@@ -64,6 +64,11 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--json", metavar="FILE", help="write the report as JSON")
     sim.add_argument("--plots", metavar="DIR", help="write PNG plots into DIR")
     sim.add_argument("--find-max-dt", action="store_true", help="bisect the largest passing sample period")
+    sim.add_argument("--engine", choices=["casadi", "c"], help="continuous time: CasADi CVODES (default) or the "
+                     "generated C simulation")
+    sim.add_argument("--horizon", type=float, metavar="T", help="simulate [0, T] instead of the spec's horizon")
+    sim.add_argument("--csv", metavar="FILE", help="write the trajectory as CSV")
+    sim.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     sim.set_defaults(func=_lazy("simulate"))
     return parser
 

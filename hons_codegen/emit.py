@@ -18,6 +18,7 @@ import sympy as sp
 
 from . import __version__
 from .derivation import Derivation, derive
+from .plant import sim_context
 from .printers import CPrinter, PyPrinter, number_text
 from .program import Assign, Block, BoundCheck, Branch, FuzzyCall, Program, Stmt, build
 from .spec import Spec
@@ -316,6 +317,8 @@ def render(spec: Spec) -> Rendered:
         f"{name}_controller.h": env.get_template("controller.h.j2").render(**ctx),
         f"{name}_controller.c": env.get_template("controller.c.j2").render(**ctx),
         f"{name}_controller.py": env.get_template("controller.py.j2").render(**ctx),
+        f"{name}_sim.c": env.get_template("sim.c.j2").render(**ctx, **sim_context(spec)),
+        f"{name}_sim.py": env.get_template("sim.py.j2").render(**ctx, **sim_context(spec)),
         "Makefile": env.get_template("Makefile.j2").render(**ctx),
     }
     return Rendered(files)

@@ -15,8 +15,8 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 Number = int | float
-Outcome = Literal["completed", "boundary_exit", "divergence", "stall"]
-OUTCOMES = ("completed", "boundary_exit", "divergence", "stall")
+# "stopped": any early stop (boundary exit, divergence, stall, a cap) — for a documented failing setup
+Outcome = Literal["completed", "boundary_exit", "divergence", "stall", "stopped"]
 
 
 class _Raw(BaseModel):
@@ -55,7 +55,7 @@ class RawSimulation(_Raw):
     atol: Number = 1e-10
     max_steps: int = 5_000_000  # integrator step cap (accepted + rejected)
     max_wall_s: Number = 300  # wall-clock cap of one run
-    divergence: Number = 1e6  # |x_i|, |theta_i| or |u| beyond this stops the run as divergence
+    divergence: Number = 1e6  # |x_i| or |theta_i| beyond this stops the run as divergence (u: see max_abs_u)
     expect: RawExpect = Field(default_factory=RawExpect)
     sampled: RawSampled = Field(default_factory=RawSampled)
 
