@@ -45,3 +45,16 @@ plant:
   f: ["sin(x1)*exp(-0.5*x2)", "x1*x2**2"]
   g: ["1 + x1**2", "3 - cos(x1)*cos(x2)"]
   x0: [0.1, -0.1]
+simulation:
+  # measured (CasADi and C agree): max |y - y_d| 0.049, rms 0.034 for t >= 2; settles into
+  # +-0.05 at t = 1.11 s; smallest margin 0.044 (x2); max |u| 58.4 (at t = 0)
+  expect:
+    violations: 0
+    min_margin: 0.02
+    error_after: 2
+    error_max: 0.06
+    error_rms: 0.04
+    settling_time: 1.5
+    within_bound_T: true
+    max_abs_u: 70
+    viable_after: 0.6

@@ -4,12 +4,15 @@ CC ?= cc
 CFLAGS ?= -std=c99 -O2 -Wall -Wextra -Wpedantic
 LDLIBS ?= -lm
 
-all: example1_controller.o
+all: example1_controller.o example1_sim
 
 example1_controller.o: example1_controller.c example1_controller.h
 	$(CC) $(CFLAGS) -c example1_controller.c -o $@
 
+example1_sim: example1_sim.c example1_controller.c example1_controller.h
+	$(CC) $(CFLAGS) example1_sim.c example1_controller.c -o $@ $(LDLIBS)
+
 clean:
-	rm -f example1_controller.o
+	rm -f example1_controller.o example1_sim
 
 .PHONY: all clean
