@@ -57,3 +57,59 @@ def settling_bound(spec: Spec) -> SettlingBound:
     delta_known = (sum(spec.delta) + sum(spec.lambda1[j] * v[j] / pis[j] for j in range(n))
                    + 2 * (1 - r1) * r1 ** (r1 / (1 - r1)))
     return SettlingBound(r1, r2, eta, pis, lam1, lam2, T, delta_known)
+
+
+# ---------------------------------------------------------------- the least settling-time bound
+
+def least_settling_time(a: sp.Expr, b: sp.Expr, r1: sp.Expr, r2: sp.Expr) -> sp.Expr:
+    """Least upper bound of the settling time of every V >= 0 with dV/dt <= -a V^r1 - b V^r2.
+
+    Aldana-López, Gómez-Gutiérrez, Jiménez-Rodríguez, Sánchez-Torres, Defoort, "Enhancing the
+    settling time estimation of a class of fixed-time stable systems", Int. J. Robust Nonlinear
+    Control 29 (2019), doi:10.1002/rnc.4600: for x' = -(a|x|^p + b|x|^q)^k sign(x) with kp < 1 < kq
+    the least bound is Gamma(m_p) Gamma(m_q) / (a^k Gamma(k) (q - p)) (a/b)^m_p with
+    m_p = (1 - kp)/(q - p), m_q = (kq - 1)/(q - p). Here k = 1, p = r1, q = r2; it equals the
+    integral of dV / (a V^r1 + b V^r2) over (0, oo), which is what the comparison lemma needs.
+    """
+    m_p = (1 - r1) / (r2 - r1)
+    m_q = (r2 - 1) / (r2 - r1)
+    return sp.gamma(m_p) * sp.gamma(m_q) / (a * (r2 - r1)) * (a / b) ** m_p
+
+
+def lemma1_T(a: sp.Expr, b: sp.Expr, r1: sp.Expr, r2: sp.Expr) -> sp.Expr:
+    """The bound of Lemma 1 (4) for dV/dt <= -a V^r1 - b V^r2: split the integral at V = 1."""
+    return 1 / (a * (1 - r1)) + 1 / (b * (r2 - 1))
+
+
+@dataclass(frozen=True)
+class ResidualSet:
+    """The residual set (75) and the bounds (77)-(78), in the unknowns of the analysis.
+
+    ``eps_bar[j]`` is the fuzzy approximation error bound of step j (Lemma 2), ``Theta[j]`` the
+    true weight norm ||Upsilon_j||^2 and ``c68`` the constant that (68) needs on a bounded set
+    (0 when (68) is dropped); none of them is known when the controller is designed.
+    """
+
+    eps_bar: tuple[sp.Symbol, ...]
+    Theta: tuple[sp.Symbol, ...]
+    c68: sp.Symbol
+    Delta: sp.Expr  # (69) with (64) corrected (true weights Theta_j, not estimates)
+    V_bound: sp.Expr  # (75)
+    e_bound: tuple[sp.Expr, ...]  # |e_i| <= (P_i V)^(1/P_i): (77) corrected
+    theta_tilde_bound: tuple[sp.Expr, ...]  # (78)
+
+
+def residual_set(spec: Spec, sb: SettlingBound | None = None) -> ResidualSet:
+    sb = sb or settling_bound(spec)
+    n = spec.n
+    eps_bar = tuple(sp.Symbol(f"epsbar_{j + 1}", positive=True) for j in range(n))
+    Theta = tuple(sp.Symbol(f"Theta_{j + 1}", positive=True) for j in range(n))
+    c68 = sp.Symbol("c_68", nonnegative=True)
+    P = [spec.P(j) for j in range(n)]
+    Delta = (sb.delta_known + sum(eps_bar[j] ** P[j] / P[j] for j in range(n))
+             + sum(spec.sigma[j] * Theta[j] ** 2 / (2 * spec.gamma[j]) for j in range(n)) + c68)
+    eta = sb.eta
+    V = sp.Min((Delta / ((1 - eta) * sb.lambda1)) ** (1 / sb.r1), (Delta / ((1 - eta) * sb.lambda2)) ** (1 / sb.r2))
+    e_b = tuple((P[j] * V) ** (1 / P[j]) for j in range(n))
+    th_b = tuple(sp.sqrt(2 * spec.gamma[j] * V) for j in range(n))
+    return ResidualSet(eps_bar, Theta, c68, Delta, V, e_b, th_b)
