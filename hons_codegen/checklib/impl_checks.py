@@ -17,12 +17,62 @@ from ..casadi_bridge import law_function
 from ..cbuild import BuildError, CLaw, build_shared, find_cc
 from ..checks import CONSTRAINTS, FAIL, NOT_RUN, NUMERIC, PASS, Outcome, Subject, check
 from ..derivation import Derivation, Fuzzy, Quantity
-from .common import state_points
+from .common import bounds_at, state_points
 from .proofs import fmt
 
 
+def _bisect(f, target: float, lo: float, hi: float) -> float:
+    """x in (lo, hi) with f(x) = target, f increasing from -oo to +oo on (lo, hi) (xi_i, Remark 8)."""
+    if math.isfinite(lo) and math.isfinite(hi):
+        a, b = lo, hi
+    else:
+        c = lo + 1.0 if math.isfinite(lo) else (hi - 1.0 if math.isfinite(hi) else 0.0)
+        a = lo if math.isfinite(lo) else None
+        b = hi if math.isfinite(hi) else None
+        step = 1.0
+        while a is None:
+            if f(c - step) < target:
+                a = c - step
+            step *= 2.0
+        step = 1.0
+        while b is None:
+            if f(c + step) > target:
+                b = c + step
+            step *= 2.0
+    for _ in range(200):
+        m = 0.5 * (a + b)
+        if m <= a or m >= b:
+            break
+        if f(m) < target:
+            a = m
+        else:
+            b = m
+    return 0.5 * (a + b)
+
+
 def _points(subj: Subject, n: int, salt: int) -> list[tuple[float, list[float], list[float]]]:
+    """Points near the law's own manifold: x_i chosen so that e_i is small (|e_i| <= 0.3), as along a
+    closed-loop run. Far from it alpha_i grows with each step and u overflows for large n, which the
+    code must then report (see _random_points)."""
     rng = random.Random(subj.seed + salt)
+    law = law_function(subj.derivation)
+    out = []
+    for t, x, th in _random_points(subj, n, salt):
+        x = list(x)
+        for i, st in enumerate(subj.spec.states):
+            target = float(law(t, x, th)[4][i]) + rng.uniform(-0.3, 0.3)  # alpha_(i) + e_(i+1)
+
+            def xi_of(v: float, i: int = i, t: float = t, x: list = x, th: list = th) -> float:
+                x[i] = v
+                return float(law(t, x, th)[2][i])
+
+            x[i] = _bisect(xi_of, target, *bounds_at(st.piece_at(t), t))
+        out.append((t, x, th))
+    return out
+
+
+def _random_points(subj: Subject, n: int, salt: int) -> list[tuple[float, list[float], list[float]]]:
+    rng = random.Random(subj.seed + 7919 * salt)
     return [(t, x, [0.05 + 10 * rng.random() ** 2 for _ in range(subj.spec.n)])
             for t, x in state_points(subj.spec, rng, n)]
 
@@ -74,38 +124,52 @@ def _err(a: float, b: float) -> float:
     return abs(a - b) / (1.0 + abs(b))
 
 
-def _compare(points, ref, other, tol: float, what: str) -> Outcome | tuple[float, str]:
-    worst, where = 0.0, ""
+def _finite(u: float, td: list[float]) -> bool:
+    return all(math.isfinite(v) and abs(v) < 1e300 for v in [u, *td])
+
+
+def _compare(points, ref, other, what: str) -> Outcome | tuple[float, str, int, int]:
+    """Largest relative difference where the reference is finite; where it overflows, the
+    implementation must refuse (a nonzero code / an exception), never return a number."""
+    worst, where, compared, refused = 0.0, "", 0, 0
     for t, x, th in points:
         got = other(t, x, th)
+        u_ref, td_ref = ref(t, x, th)
+        if not _finite(u_ref, td_ref):
+            if isinstance(got, str) or not _finite(*got):
+                refused += 1
+                continue
+            return Outcome(FAIL, f"{what} returned u = {fmt(got[0])} where the law overflows (u = {fmt(u_ref)}) "
+                           f"at t = {t:.6g}, x = {[fmt(v) for v in x]}", NUMERIC, "-")
         if isinstance(got, str):
             return Outcome(FAIL, f"{what} refused a point inside the constraint set: {got} at t = {t:.6g}, "
-                           f"x = {[fmt(v) for v in x]}", NUMERIC, "-")
-        u_ref, td_ref = ref(t, x, th)
+                           f"x = {[fmt(v) for v in x]} (the law gives u = {fmt(u_ref)})", NUMERIC, "-")
+        compared += 1
         for name, a, b in [("u", got[0], u_ref)] + [(f"theta_dot[{i}]", a, b) for i, (a, b) in
                                                       enumerate(zip(got[1], td_ref, strict=True))]:
             e = _err(a, b)
             if e >= worst:
                 worst, where = e, f"{name} at t = {t:.6g}, x = [{', '.join(fmt(v) for v in x)}]: {fmt(a)} vs {fmt(b)}"
-    return worst, where
+    return worst, where, compared, refused
 
 
-def _verdict(res, tol: float, n: int, what: str, method: str) -> Outcome:
+def _verdict(res, tol: float, what: str, method: str) -> Outcome:
     if isinstance(res, Outcome):
         return Outcome(res.status, res.detail, NUMERIC, method)
-    worst, where = res
-    ok = worst <= tol
-    return Outcome(PASS if ok else FAIL, f"{what}: largest relative difference {fmt(worst)} over {n} points"
-                   + ("" if ok else f" (tolerance {tol:g})"), NUMERIC, method, worst=where)
+    worst, where, compared, refused = res
+    ok = worst <= tol and compared > 0
+    extra = f"; {refused} points where the law overflows were refused, as they must be" if refused else ""
+    return Outcome(PASS if ok else FAIL, f"{what}: largest relative difference {fmt(worst)} over {compared} points"
+                   + extra + ("" if ok else f" (tolerance {tol:g})" if compared else " (nothing compared)"),
+                   NUMERIC, method, worst=where)
 
 
 @check("impl.casadi-law", "(36)-(61)", "CasADi's reading of the law equals a direct sympy evaluation", CONSTRAINTS)
 def casadi_law(subj: Subject):
     pts = _points(subj, 3, 1)
-    res = _compare(pts, lambda t, x, th: sympy_law(subj.derivation, t, x, th), _casadi(subj.derivation), 1e-10,
-                   "CasADi")
-    yield _verdict(res, 1e-10, len(pts), "CasADi law vs sympy", "3 random (t, x, theta) inside the constraint set; "
-                   "sympy substitution at 30 digits vs casadi_bridge.law_function in double")
+    res = _compare(pts, lambda t, x, th: sympy_law(subj.derivation, t, x, th), _casadi(subj.derivation), "CasADi")
+    yield _verdict(res, 1e-10, "CasADi law vs sympy", "3 random (t, theta) with x inside the constraint set and "
+                   "|e_i| <= 0.3; sympy substitution at 30 digits vs casadi_bridge.law_function in double")
 
 
 @check("impl.c-law", "(36)-(61)", "the generated C (compiled, called through ctypes) equals the derivation's law",
@@ -113,8 +177,9 @@ def casadi_law(subj: Subject):
 def c_law(subj: Subject):
     spec = subj.spec
     cc = find_cc()
-    method = (f"{subj.samples} random (t, x, theta) inside the constraint set (seed {subj.seed}); "
-              f"{spec.name}_control of the generated C vs casadi_bridge.law_function")
+    method = (f"{subj.samples} random (t, theta) with x inside the constraint set and |e_i| <= 0.3 (x_i by "
+              f"bisection on the monotone xi_i), plus {subj.samples // 2} uniform points of the set (seed "
+              f"{subj.seed}); {spec.name}_control of the generated C vs casadi_bridge.law_function")
     if cc is None:
         yield Outcome(NOT_RUN, "no C compiler found (set CC or install cc/gcc/clang): the generated C was not checked",
                       NUMERIC, method)
@@ -137,11 +202,11 @@ def c_law(subj: Subject):
             return f"return code {rc}" if rc != 0 else (u, td)
 
         tol = 1e-3 if spec.real == "float" else 1e-9
-        pts = _points(subj, subj.samples, 2)
-        res = _compare(pts, _casadi(subj.derivation), other, tol, "C")
+        pts = _points(subj, subj.samples, 2) + _random_points(subj, subj.samples // 2, 4)
+        res = _compare(pts, _casadi(subj.derivation), other, "C")
         theta0 = claw.initial_theta()
         ok0 = all(abs(a - float(b)) <= 1e-6 * max(1.0, abs(float(b))) for a, b in zip(theta0, spec.theta0, strict=True))
-        out = _verdict(res, tol, len(pts), f"C ({cc}, {spec.real})", method)
+        out = _verdict(res, tol, f"C ({cc}, {spec.real})", method)
         if not ok0:
             out = Outcome(FAIL, out.detail + f"; {spec.name}_init sets theta = {theta0}, the spec says "
                           f"{[str(v) for v in spec.theta0]}", NUMERIC, method, worst=out.worst)
@@ -153,8 +218,9 @@ def python_law(subj: Subject):
     spec = subj.spec
     files = subj.render(spec)
     fname = f"{spec.name}_controller.py"
-    method = (f"{subj.samples} random (t, x, theta) inside the constraint set (seed {subj.seed}); "
-              "Controller.control of the generated module vs casadi_bridge.law_function")
+    method = (f"{subj.samples} random (t, theta) with x inside the constraint set and |e_i| <= 0.3, plus "
+              f"{subj.samples // 2} uniform points of the set (seed {subj.seed}); Controller.control of the "
+              "generated module vs casadi_bridge.law_function")
     with tempfile.TemporaryDirectory(prefix="hons-verify-") as tmp:
         path = Path(tmp) / fname
         path.write_text(files[fname], encoding="utf-8")
@@ -177,7 +243,7 @@ def python_law(subj: Subject):
             return f"{type(exc).__name__}: {exc}"
         return float(u), [float(v) for v in td]
 
-    pts = _points(subj, subj.samples, 3)
-    res = _compare(pts, _casadi(subj.derivation), other, 1e-9, "Python")
-    yield _verdict(res, 1e-9, len(pts), "Python", method)
+    pts = _points(subj, subj.samples, 3) + _random_points(subj, subj.samples // 2, 5)
+    res = _compare(pts, _casadi(subj.derivation), other, "Python")
+    yield _verdict(res, 1e-9, "Python", method)
 
