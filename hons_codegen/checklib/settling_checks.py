@@ -154,7 +154,7 @@ def lemma_1(subj: Subject):
                   "symbolic integrals with the spec's r1, r2; closed-form least bound (Gamma functions)")
 
 
-@check("thm.tracking", "Theorem 2), e_1 = Q z_1", "e_1 = Q z_1 with the paper's Q, and Q bounded away from 0 "
+@check("thm.tracking", "Theorem part 2)", "e_1 = Q z_1 with the paper's Q, and Q bounded away from 0 "
        "(what 'z_1 small when e_1 small' needs)", SETTLING)
 def tracking(subj: Subject):
     spec, d = subj.spec, subj.derivation
