@@ -24,6 +24,11 @@ EPS = sp.Symbol("epsbar", positive=True)
 C = sp.Symbol("c", positive=True)
 
 
+def young_eps_terms(P: sp.Expr, eps: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
+    """(40): e^(P-1) eps <= coeff e^P + const with (coeff, const) = ((P-1)/P, eps^P/P)."""
+    return (P - 1) / P, eps**P / P
+
+
 def step_quantities(d: Derivation, i: int) -> dict[str, Quantity]:
     return {it.name: it for it in d.steps[i].items if isinstance(it, Quantity)}
 
@@ -168,8 +173,9 @@ def fuzzy_young(subj: Subject):
 def young_eps(subj: Subject):
     spec = subj.spec
     for P in sorted({spec.P(i) for i in range(spec.n)}):
-        _, sup = sup_power_gap(EPS, P - 1, (P - 1) / P, P)
-        ok = is_zero(sp.powsimp(sup - EPS**P / P, force=True))
+        coeff, const = young_eps_terms(P, EPS)
+        _, sup = sup_power_gap(EPS, P - 1, coeff, P)
+        ok = is_zero(sp.powsimp(sup - const, force=True))
         yield Outcome(PASS if ok else FAIL, f"sup_s (epsbar s^{P - 1} - {(P - 1) / P} s^{P}) = "
                       f"{show(sp.simplify(sup))}", EXACT, "closed-form supremum (one critical point)", f"P = {P}")
 

@@ -19,6 +19,32 @@ from .proofs import fmt, is_zero, log_uniform, sup_power_gap
 _EXACT_NUM = "exact symbolic + numeric sampling"
 
 
+# The constants each lemma claims, as printed; the checks test these (mutation tests swap them).
+def lemma3_xi(p: sp.Expr) -> sp.Expr:
+    """Xi of Lemma 3 (7)."""
+    return p * (2 ** (p - 2) + 2)
+
+
+def lemma3_8_constant(x: sp.Expr, y: sp.Expr, gamma: sp.Expr, zeta: sp.Expr) -> sp.Expr:
+    """The coefficient of |n|^(x+y) in Lemma 3 (8)."""
+    return y * gamma ** ((x + y) / y) * zeta ** (-x / y) / (x + y)
+
+
+def lemma4_rhs(chi: float, eps: float) -> float:
+    """The right side of Lemma 4 (9)."""
+    return eps + chi * chi / math.sqrt(chi * chi + eps * eps)
+
+
+def lemma4_10_constant(n: int, kappa: float) -> float:
+    """max{1, n^(kappa - 1)} of Lemma 4 (10)."""
+    return max(1.0, float(n) ** (kappa - 1))
+
+
+def omega_claimed(m: int) -> tuple[sp.Expr, sp.Expr]:
+    """The range of ||Omega||^2 the law relies on: [1/m, 1]."""
+    return sp.Rational(1, m), sp.Integer(1)
+
+
 def _lemma3_ratio(p: float, Xi: float, d: float) -> float:
     """LHS/RHS of (7) at n = 1, m = 1 + d (homogeneity and oddness reduce (7) to this)."""
     m = 1.0 + d
@@ -32,7 +58,7 @@ def _lemma3_ratio(p: float, Xi: float, d: float) -> float:
 def lemma3_7(subj: Subject):
     rng = random.Random(subj.seed)
     for p in sorted({st.p for st in subj.spec.states}):
-        Xi = p * (2 ** (p - 2) + 2)
+        Xi = lemma3_xi(p)
         suff = p * sp.Max(1, 2 ** (p - 2))
         ok = bool((Xi - suff).is_nonnegative) and bool((Xi - 1).is_nonnegative)
         pf, Xf = float(p), float(Xi)
@@ -54,7 +80,7 @@ def lemma3_7(subj: Subject):
 def lemma3_8(subj: Subject):
     x, y, G, z = sp.symbols("x y Gamma zeta", positive=True)
     A = z * x / (x + y)
-    K = y * G ** ((x + y) / y) * z ** (-x / y) / (x + y)
+    K = lemma3_8_constant(x, y, G, z)
     _, sup = sup_power_gap(G, x, A, x + y)
     ok = is_zero(sp.powsimp(sp.expand_power_base(sup - K, force=True), force=True)) or \
         sp.simplify(sup - K) == 0
@@ -74,7 +100,7 @@ def lemma4_9(subj: Subject):
     worst = math.inf
     for _ in range(4000):
         r = log_uniform(rng, 1e-8, 1e8)  # |chi| / eps
-        v = 1.0 + r * r / math.sqrt(r * r + 1.0) - r
+        v = lemma4_rhs(r, 1.0) - r
         worst = min(worst, v)
     ok = ok and worst > 0
     yield Outcome(PASS if ok else FAIL, f"case |chi| > eps reduces to eps^4 ({poly.as_expr()}) > 0 with |chi| = "
@@ -99,7 +125,7 @@ def lemma4_10(subj: Subject):
         f2 = sp.diff(s**kappa, s, 2)
         convex = kappa >= 1
         ok = bool(f2.is_nonnegative) if convex else bool(f2.is_nonpositive)
-        c = max(1.0, float(n) ** (float(kappa) - 1))
+        c = lemma4_10_constant(n, float(kappa))
         worst = 0.0
         kf = float(kappa)
         for trial in range(3000):
@@ -151,6 +177,9 @@ def omega_range(subj: Subject):
         lower = sp.expand(m * s2 - s1**2)  # = sum_{j<k} (w_j - w_k)^2
         pairs = sum((w[j] - w[k]) ** 2 for j in range(m) for k in range(j + 1, m))
         ok = all(c > 0 for c in sp.Poly(upper, *w).coeffs()) and sp.expand(lower - pairs) == 0
+        lo, hi = omega_claimed(m)
+        ok = ok and 0 < lo <= sp.Rational(1, m) and hi >= 1  # 1/m and 1 are attained (equal weights, one rule)
         yield Outcome(PASS if ok else FAIL, f"m = {m}: (sum w)^2 - sum w^2 has positive coefficients; m sum w^2 - "
-                      "(sum w)^2 is a sum of squares", EXACT, "polynomial identities in the rule weights w_j > 0",
+                      f"(sum w)^2 is a sum of squares: ||Omega||^2 in [1/{m}, 1], the range claimed is [{lo}, {hi}]",
+                      EXACT, "polynomial identities in the rule weights w_j > 0",
                       f"m = {m}")

@@ -32,14 +32,37 @@ from .proofs import fmt, is_zero, sup_power_gap, to_float
 TT, TH = sp.symbols("Theta_tilde Theta", real=True)
 
 
+# The printed constants of (64)-(68) that the checks test (mutation tests swap them).
+def theta_young_rhs(tt: sp.Expr, theta_true: sp.Expr) -> sp.Expr:
+    """(64) corrected: Theta~ theta <= -Theta~^2/2 + Theta^2/2, Theta the true weight."""
+    return -tt**2 / 2 + theta_true**2 / 2
+
+
+def r1_constant(r1: sp.Expr) -> sp.Expr:
+    """The constant of (65) and (67)."""
+    return (1 - r1) * r1 ** (r1 / (1 - r1))
+
+
+def printed_68_constant(r2: sp.Expr) -> sp.Expr:
+    """The constant of (68) as printed."""
+    return (1 - r2) * r2 ** (r2 / (1 - r2))
+
+
+def lambda2_bar(spec) -> sp.Expr:
+    """lambda2_bar of (66)."""
+    return sp.Min(*spec.lambda2)
+
+
 @check("bound.64", "(64)", "Theta~ theta <= -Theta~^2/2 + Theta^2/2 with the true weight Theta = Theta~ + theta",
        CONSTRAINTS)
 def bound_64(subj: Subject):
     theta_hat = TH - TT
-    gap = (-TT**2 / 2 + TH**2 / 2) - TT * theta_hat
+    gap = theta_young_rhs(TT, TH) - TT * theta_hat
     ok = is_zero(gap - theta_hat**2 / 2)
     yield Outcome(PASS if ok else FAIL, "RHS - LHS = theta^2/2 >= 0 (the printed form with theta^2 instead of "
-                  "Theta^2 is false, see paper.64-theta)", EXACT, "symbolic identity")
+                  "Theta^2 is false, see paper.64-theta)" if ok else f"RHS - LHS = {sp.simplify(gap)} is not a square: "
+                  "the inequality is not proven (with theta_hat^2 in place of Theta^2 it is false)", EXACT,
+                  "symbolic identity RHS - LHS = (Theta - Theta~)^2/2")
 
 
 def kappa_of(subj: Subject) -> tuple[sp.Expr, tuple[sp.Expr, ...]]:
@@ -70,17 +93,19 @@ def bound_V(subj: Subject):
 @check("thm.65-67", "(65), (67)", "X^r1 <= X + (1 - r1) r1^(r1/(1-r1)) for X >= 0, r1 in (0, 1)", SETTLING)
 def thm_65_67(subj: Subject):
     r1 = subj.spec.analysis["r1"]
-    const = (1 - r1) * r1 ** (r1 / (1 - r1))
+    const = r1_constant(r1)
     _, sup = sup_power_gap(sp.Integer(1), r1, sp.Integer(1), sp.Integer(1))
-    ok = is_zero(sp.powsimp(sup - const, force=True)) or abs(to_float(sup - const)) < 1e-30
-    yield Outcome(PASS if ok else FAIL, f"sup_X (X^r1 - X) = {sp.N(sup, 8)} = (1 - r1) r1^(r1/(1-r1)) at r1 = {r1}: "
-                  "holds for every X >= 0 (tight)", EXACT, "closed-form supremum (r1 < 1)", f"r1 = {r1}")
+    ok = is_zero(sp.powsimp(sup - const, force=True)) or to_float(const - sup) >= -1e-30
+    yield Outcome(PASS if ok else FAIL, f"sup_X (X^r1 - X) = {sp.N(sup, 8)} <= the constant {sp.N(const, 8)} at "
+                  f"r1 = {r1}: holds for every X >= 0" if ok else f"the constant {sp.N(const, 8)} is below "
+                  f"sup_X (X^r1 - X) = {sp.N(sup, 8)}: false near X = r1^(1/(1-r1))", EXACT, "closed-form supremum (r1 < 1)",
+                  f"r1 = {r1}")
 
 
 @check("thm.66", "(66), (10)", "-sum lambda_j2 e_j^(P_j r2) <= -lambda2_bar (sum e_j^P_j)^r2 / n^(r2-1)", SETTLING)
 def thm_66(subj: Subject):
     spec = subj.spec
-    lam_bar = sp.Min(*spec.lambda2)
+    lam_bar = lambda2_bar(spec)
     ok = all((lj - lam_bar).is_nonnegative for lj in spec.lambda2) and spec.r2 >= 1
     yield Outcome(PASS if ok else FAIL, f"lambda2_bar = {lam_bar}; e^(P r2) = (e^P)^r2 and (10) with kappa = r2, "
                   f"n = {spec.n} (lemma.4-10)", EXACT, "exact: lambda_j2 >= lambda2_bar and Lemma 4 (10)")
@@ -90,10 +115,10 @@ def thm_66(subj: Subject):
        SETTLING)
 def thm_68(subj: Subject):
     r2 = subj.spec.r2
-    printed = (1 - r2) * r2 ** (r2 / (1 - r2))
+    printed = printed_68_constant(r2)
     # sup_X (X - X^r2) = -printed: X^r2 >= X + printed everywhere, equality only at X*
     x_star, sup = sup_power_gap(sp.Integer(1), sp.Integer(1), sp.Integer(1), r2)
-    tight = abs(to_float(sup + printed)) < 1e-30
+    tight = to_float(printed + sup) >= -1e-30  # printed >= min_X (X^r2 - X): it holds somewhere
     xs = to_float(x_star)
     witness = 2.0 ** float(r2) - (2.0 + to_float(printed))
     holds_on = (f"with the printed constant {fmt(to_float(printed))} only at the single point X = r2^(-1/(r2-1)) = "
