@@ -98,8 +98,8 @@ def thm_65_67(subj: Subject):
     ok = is_zero(sp.powsimp(sup - const, force=True)) or to_float(const - sup) >= -1e-30
     yield Outcome(PASS if ok else FAIL, f"sup_X (X^r1 - X) = {sp.N(sup, 8)} <= the constant {sp.N(const, 8)} at "
                   f"r1 = {r1}: holds for every X >= 0" if ok else f"the constant {sp.N(const, 8)} is below "
-                  f"sup_X (X^r1 - X) = {sp.N(sup, 8)}: false near X = r1^(1/(1-r1))", EXACT, "closed-form supremum (r1 < 1)",
-                  f"r1 = {r1}")
+                  f"sup_X (X^r1 - X) = {sp.N(sup, 8)}: false near X = r1^(1/(1-r1))", EXACT,
+                  "closed-form supremum (r1 < 1)", f"r1 = {r1}")
 
 
 @check("thm.66", "(66), (10)", "-sum lambda_j2 e_j^(P_j r2) <= -lambda2_bar (sum e_j^P_j)^r2 / n^(r2-1)", SETTLING)
