@@ -1,0 +1,51 @@
+"""Benchmark of issue 4: wall time of `hons-codegen verify` (printed, not a timed test).
+
+Targets: Example 1 < 10 s, the synthetic n = 10 spec with rational powers < 60 s.
+Run: .venv/bin/python benchmarks/bench_verify.py   (prints figures; asserts nothing)
+"""
+
+from __future__ import annotations
+
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SPECS = [(ROOT / "examples" / "example1.yaml", 10.0), (ROOT / "benchmarks" / "synthetic_n10.yaml", 60.0)]
+
+
+def wall_verify(spec: Path, repeats: int) -> tuple[float, int]:
+    """Median wall time of the whole command (interpreter start, imports, every check, the C build)."""
+    times, rc = [], 0
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        proc = subprocess.run([str(ROOT / ".venv" / "bin" / "hons-codegen"), "verify", str(spec)], capture_output=True,
+                              text=True)
+        times.append(time.perf_counter() - t0)
+        rc = proc.returncode
+    return statistics.median(times), rc
+
+
+def slowest_checks(spec: Path, k: int = 5) -> list[tuple[str, float]]:
+    sys.path.insert(0, str(ROOT))
+    from hons_codegen.spec import load_spec
+    from hons_codegen.verify import build_report
+
+    rep = build_report(load_spec(spec))
+    per: dict[str, float] = {}
+    for r in rep.results:
+        per[r.id] = per.get(r.id, 0.0) + r.seconds
+    return sorted(per.items(), key=lambda kv: -kv[1])[:k]
+
+
+def main() -> None:
+    for spec, target in SPECS:
+        wall, rc = wall_verify(spec, repeats=3)
+        print(f"verify {spec.relative_to(ROOT)}: {wall:.2f} s wall (median of 3, target < {target:g} s), exit {rc}")
+        print("  slowest checks: " + ", ".join(f"{cid} {sec:.2f} s" for cid, sec in slowest_checks(spec)))
+
+
+if __name__ == "__main__":
+    main()
