@@ -238,6 +238,8 @@ def paper_44(subj: Subject):
 def paper_41(subj: Subject):
     spec, d = subj.spec, subj.derivation
     p = spec.p
+    if spec.n == 1:
+        yield Outcome(PASS, "n = 1: no virtual-control step, (41) does not occur", EXACT, "-")
     for i in range(spec.n - 1):
         p_i = spec.states[i].p
         Xi = p_i * (2 ** (p_i - 2) + 2)

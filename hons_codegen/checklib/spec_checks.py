@@ -68,6 +68,8 @@ def design_positive(subj: Subject):
 def bounds_order(subj: Subject):
     spec = subj.spec
     h = float(spec.horizon)
+    if not any(pc.lower is not None and pc.upper is not None for st in spec.states for pc in st.pieces):
+        yield Outcome(PASS, "no piece has both bounds finite: nothing to order", EXACT, "-")
     for st in spec.states:
         for k, pc in enumerate(st.pieces):
             if pc.lower is None or pc.upper is None:
@@ -79,6 +81,8 @@ def bounds_order(subj: Subject):
 def condition_15(subj: Subject):
     spec = subj.spec
     h = float(spec.horizon)
+    if all(pc.lower is None and pc.upper is None for st in spec.states for pc in st.pieces):
+        yield Outcome(PASS, "no finite bound: (15) is void (xi = x, Remark 9)", EXACT, "-")
     for st in spec.states:
         for k, pc in enumerate(st.pieces):
             inst = piece_label(st, k, pc, h)
