@@ -294,4 +294,4 @@ def paper_typos(subj: Subject):
                   "alpha_i^P_i for ^p_i; (57): lambda_n1 eps_n for lambda_n2 eps_n; (67), (68), (70)-(72): 4 lambda_j "
                   "and 2 lambda_j for 4 gamma_j and 2 gamma_j; (69): Theta~_j^2 in Delta for Theta_j^2 "
                   "(paper.64-theta)",
-                  EXACT, "reading of the derivation")
+                  "reading", "each misprint read against the step it belongs to")
