@@ -139,3 +139,12 @@ def test_printed_68_is_false_numerically():
     c = (1 - r2) * r2 ** (r2 / (1 - r2))
     assert any(x**r2 > x + c for x in (0.0, 0.1, 2.0, 10.0))
     assert all(x**r2 >= x + c - 1e-15 for x in [i / 1000 for i in range(5000)])  # reversed everywhere
+
+
+def test_ci_workflow_runs_the_documented_command():
+    import yaml
+
+    wf = yaml.safe_load((ROOT / "docs" / "ci" / "verify-workflow.yml").read_text())
+    runs = " ".join(step.get("run", "") for step in wf["jobs"]["verify"]["steps"])
+    assert 'hons-codegen verify "$SPEC" --junit report.xml' in runs and "--strict" in runs
+    assert any(step.get("if") == "always()" for step in wf["jobs"]["verify"]["steps"])

@@ -1,0 +1,53 @@
+# Verify a hons-codegen controller spec on every push and pull request.
+# Copy to .github/workflows/verify.yml in the repository that holds the spec, then set SPEC and
+# HONS_CODEGEN (a pip requirement: a git URL of the hons-codegen repository, a tag, or a path).
+#
+# --strict fails the build on results that hold only on a stated set as well as on failures.
+# The paper's step (68) holds only on a bounded set for every r2 > 1, so with --strict this job
+# fails until the settling-time argument is repaired (see docs/verify.md, "In CI"). Remove
+# --strict to gate on failed checks only; the (68) warning stays in the report.
+name: verify controller spec
+
+on:
+  push:
+  pull_request:
+
+env:
+  SPEC: spec.yaml
+  HONS_CODEGEN: "hons-codegen @ git+https://github.com/YOUR-ORG/hons-codegen.git@main"
+
+jobs:
+  verify:
+    runs-on: ubuntu-latest
+    steps:
+      - uses: actions/checkout@v4
+
+      - uses: actions/setup-python@v5
+        with:
+          python-version: "3.11"
+
+      - name: Install hons-codegen
+        run: |
+          python -m pip install --upgrade pip
+          python -m pip install "$HONS_CODEGEN"
+          hons-codegen --version
+          cc --version | head -1   # impl.c-law compiles the generated C; without a compiler it is "not run"
+
+      - name: Verify the spec (every derivation step, the spec over the horizon, the generated code)
+        run: hons-codegen verify "$SPEC" --junit report.xml --json report.json --strict
+
+      - name: Upload the reports
+        if: always()
+        uses: actions/upload-artifact@v4
+        with:
+          name: hons-codegen-verify
+          path: |
+            report.xml
+            report.json
+
+      - name: Show the JUnit report in the checks tab
+        if: always()
+        uses: mikepenz/action-junit-report@v4
+        with:
+          report_paths: report.xml
+          check_name: hons-codegen verify
