@@ -106,10 +106,21 @@ def identity(subj: Subject):
         diff = diff.subs(sp.Derivative(xf, T), xd).subs(xf, xs)
         num = sp.expand(sp.numer(sp.together(diff)))
         ok = num == 0 or is_zero(num)
-        detail = "residual numerator expands to 0" if ok else f"residual {show(sp.simplify(diff))} != 0"
+        detail = "residual numerator expands to 0" if ok else f"residual != 0: {_residual_at(diff, pb, xs, xd)}"
         yield Outcome(PASS if ok else FAIL, detail, EXACT,
                       "x_i = x(t) an undefined function; d/dt of the law's xi_i(x(t), t) minus mu_i x' + nu_i "
                       "(mapping forms with the piece's L(t), H(t), dL/dt, dH/dt), over one denominator", inst)
+
+
+def _residual_at(diff: sp.Expr, pb: PieceBlock, xs: sp.Symbol, xd: sp.Symbol) -> str:
+    """The residual at one point inside the piece (a counterexample for the report)."""
+    a = 0.0 if pb.piece.start is None else float(pb.piece.start)
+    b = a + 1.0 if pb.piece.end is None else float(pb.piece.end)
+    tv = a + 0.5 * (b - a)
+    lo, hi = bounds_at(pb.piece, tv)
+    xv = point_inside(lo, hi, 0.5)
+    val = diff.subs({T: tv, xs: xv, xd: 1.0})
+    return f"{fmt(float(sp.N(val)))} at t = {tv:g}, x = {fmt(xv)}, dx/dt = 1"
 
 
 @check("umf.ad", "(32)-(34)", "mu_i, nu_i equal CasADi's algorithmic derivatives of xi_i", CONSTRAINTS)
@@ -234,7 +245,7 @@ def monotone(subj: Subject):
         yield Outcome(PASS if ok else FAIL,
                       "d xi/dx = mu exactly; with umf.mu-positive xi is strictly increasing, and with umf.limits "
                       "it maps (L, H) onto the whole real line" if ok else
-                      f"d xi/dx = {show(sp.simplify(sp.diff(xi, X)))} differs from mu = {show(mu)}",
+                      f"d xi/dx = {show(sp.diff(xi, X))} differs from mu = {show(mu)}",
                       EXACT, "symbolic derivative of the law's xi compared with (33)", inst)
 
 
