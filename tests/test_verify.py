@@ -22,7 +22,7 @@ from hons_codegen.spec import load_spec
 from hons_codegen.verify import build_report
 
 ROOT = Path(__file__).resolve().parents[1]
-EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+EXAMPLES = sorted((ROOT / "examples").glob("*.yaml")) + [ROOT / "tests" / "specs" / "general.yaml"]
 REJECTED = sorted((ROOT / "examples" / "rejected").glob("*.yaml"))
 EX1 = ROOT / "examples" / "example1.yaml"
 

@@ -176,10 +176,12 @@ def omega_range(subj: Subject):
         upper = sp.expand(s1**2 - s2)  # = 2 sum_{j<k} w_j w_k
         lower = sp.expand(m * s2 - s1**2)  # = sum_{j<k} (w_j - w_k)^2
         pairs = sum((w[j] - w[k]) ** 2 for j in range(m) for k in range(j + 1, m))
-        ok = all(c > 0 for c in sp.Poly(upper, *w).coeffs()) and sp.expand(lower - pairs) == 0
+        positive = upper == 0 if m == 1 else all(c > 0 for c in sp.Poly(upper, *w).coeffs())  # m = 1: ||O||^2 = 1
+        ok = positive and sp.expand(lower - pairs) == 0
         lo, hi = omega_claimed(m)
         ok = ok and 0 < lo <= sp.Rational(1, m) and hi >= 1  # 1/m and 1 are attained (equal weights, one rule)
-        yield Outcome(PASS if ok else FAIL, f"m = {m}: (sum w)^2 - sum w^2 has positive coefficients; m sum w^2 - "
+        what = "= 0" if m == 1 else "has positive coefficients"
+        yield Outcome(PASS if ok else FAIL, f"m = {m}: (sum w)^2 - sum w^2 {what}; m sum w^2 - "
                       f"(sum w)^2 is a sum of squares: ||Omega||^2 in [1/{m}, 1], the range claimed is [{lo}, {hi}]",
                       EXACT, "polynomial identities in the rule weights w_j > 0",
                       f"m = {m}")
