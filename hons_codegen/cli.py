@@ -63,7 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--dt", type=float, metavar="S", help="sample period of the sampled-data loop")
     sim.add_argument("--json", metavar="FILE", help="write the report as JSON")
     sim.add_argument("--plots", metavar="DIR", help="write PNG plots into DIR")
-    sim.add_argument("--find-max-dt", action="store_true", help="bisect the largest passing sample period")
+    sim.add_argument("--find-max-dt", action="store_true", help="search the largest passing sample period")
     sim.add_argument("--engine", choices=["casadi", "c"], help="continuous time: CasADi CVODES (default) or the "
                      "generated C simulation")
     sim.add_argument("--horizon", type=float, metavar="T", help="simulate [0, T] instead of the spec's horizon")

@@ -5,7 +5,7 @@ is ``plant.casadi_rows``, so this run shares nothing with the emitted C but the 
 two trajectories agreeing is evidence for the printers, the program and the C simulation.
 
 Outside the constraint set the law is undefined, so the right-hand side is NaN there (and beyond
-the divergence limit): CVODES then rejects every step that would leave, and a run that cannot go
+the divergence limit on |x_i|): CVODES then rejects every step that would leave, and a run that cannot go
 on stops with a failed call, which is localised by bisection and reported with time and state.
 """
 
@@ -78,8 +78,8 @@ class _Loop:
         y = ca.vertcat(x, th)
         ok = inside > 0.5
         div = spec.simulation.divergence
-        for k in range(2 * n):
-            ok = ca.logic_and(ok, ca.fabs(y[k]) < div)
+        for k in range(n):
+            ok = ca.logic_and(ok, ca.fabs(x[k]) < div)
         self.dae = {"t": t, "x": y, "ode": ca.if_else(ok, rhs, ca.SX(float("nan")))}
         self.n = n
         self.signals = self.law
@@ -193,13 +193,13 @@ def _localise(spec: Spec, loop: _Loop, t0: float, y0: np.ndarray, tout: list[flo
         got.append((lo_t, y_last.copy()))  # the row where the run stops
     div = spec.simulation.divergence
     x = y_last[:n]
-    big = np.abs(y_last) >= 1e-3 * div
+    big = np.abs(x) >= 0.5 * div
     if "TOO_MUCH_WORK" in message and not big.any() and budget < PER_INTERVAL_STEPS:
         return "step_cap", stop_info(spec, lo_t, x, None, "integrator step cap reached"), got
     if big.any():
-        k = int(np.argmax(np.abs(y_last)))
-        info = stop_info(spec, lo_t, x, k + 1 if k < n else None,
-                         f"|{'x' if k < n else 'theta'}_{k % n + 1}| = {abs(y_last[k]):.3g} grows without bound")
+        k = int(np.argmax(np.abs(x)))
+        info = stop_info(spec, lo_t, x, k + 1, f"|{spec.states[k].name}| = {abs(x[k]):.3g} reaches the "
+                         f"divergence limit {div:g}")
         return "divergence", info, got
     lo, hi = bounds_on_grid(spec, np.array([lo_t]))
     margin = np.minimum(x - lo[:, 0], hi[:, 0] - x)

@@ -126,7 +126,7 @@ class CSim:
 def _detail(status: str, code: int, h: float) -> str:
     return {"boundary_exit": "the state reached or left its bound"
                              + (" (the controller refused it: code 3)" if code == 3 else ""),
-            "divergence": "a state or an estimate exceeded the divergence limit",
+            "divergence": "a state exceeded the divergence limit",
             "stall": f"the step size fell to {h:.3g} (controller code {code})",
             "step_cap": "integrator step cap reached", "wall_cap": "wall-clock cap reached",
             "nonfinite": f"a non-finite value (controller code {code})"}.get(status, status)

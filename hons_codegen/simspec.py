@@ -42,9 +42,9 @@ class RawExpect(_Raw):
 
 class RawSampled(_Raw):
     dt: Number = 0.001  # sample period of `--mode sampled` when --dt is not given
-    dt_min: Number = 1e-5  # bisection range of --find-max-dt
+    dt_min: Number = 1e-5  # search range of --find-max-dt
     dt_max: Number = 0.1
-    dt_rtol: Number = 0.02  # bisection stops when the bracket is this narrow (relative)
+    dt_rtol: Number = 0.02  # resolution of the search (relative step)
 
 
 class RawSimulation(_Raw):
@@ -55,7 +55,7 @@ class RawSimulation(_Raw):
     atol: Number = 1e-10
     max_steps: int = 5_000_000  # integrator step cap (accepted + rejected)
     max_wall_s: Number = 300  # wall-clock cap of one run
-    divergence: Number = 1e6  # |x_i| or |theta_i| beyond this stops the run as divergence (u: see max_abs_u)
+    divergence: Number = 1e6  # some |x_i| beyond this stops the run as divergence (u: see max_abs_u)
     expect: RawExpect = Field(default_factory=RawExpect)
     sampled: RawSampled = Field(default_factory=RawSampled)
 

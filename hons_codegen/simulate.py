@@ -128,17 +128,20 @@ def run(args: argparse.Namespace) -> int:
 
 
 def find_max_dt(spec: Spec, csim: CSim, horizon: float, viability: dict, progress: _Progress):
-    """Bisection (geometric) on the sample period between the spec's dt_min and dt_max.
+    """The largest sample period at which the sampled loop meets the expectations.
 
-    It assumes pass/fail is monotone in dt on the bracket; every tried period is reported, and
-    two periods below the answer are spot-checked so a non-monotone case is visible.
+    Pass/fail need not be monotone in dt (near the edge a loop can pass at one period and fail
+    at a slightly shorter one), so this does not bisect: it doubles dt from dt_min while the
+    loop passes, then walks up from the last pass in steps of (1 + dt_rtol) to the first
+    failure. The answer is the last period of that walk that passed: every period tried below
+    it passed. A few periods above the first failure are tried too, and a pass among them is
+    reported as erratic behaviour (a marginal loop).
     """
     s = spec.simulation.sampled
     tried: list[dict] = []
-    best: tuple | None = None
+    runs: dict[float, tuple] = {}
 
     def attempt(dt: float) -> bool:
-        nonlocal best
         tr = csim.run(dt=dt, horizon=horizon)
         rep = metrics(spec, tr)
         ex = judge(spec, rep, viability, horizon)
@@ -146,36 +149,43 @@ def find_max_dt(spec: Spec, csim: CSim, horizon: float, viability: dict, progres
         tried.append({"dt": dt, "passed": ok, "status": tr.status,
                       "stop_t": tr.stop["t"] if tr.stop else None, "wall_s": tr.wall_s})
         progress.note(f"dt = {dt:.6g} s: {'pass' if ok else 'fail'} ({tr.status})")
-        if ok and (best is None or dt > best[0]):
-            best = (dt, tr, rep, ex)
+        runs[dt] = (tr, rep, ex)
         return ok
 
-    lo, hi = s.dt_min, s.dt_max
-    result: dict = {"dt_min": lo, "dt_max": hi, "rtol": s.dt_rtol, "tried": tried,
-                    "assumption": "pass/fail is monotone in dt between dt_min and dt_max (bisection)"}
-    if not attempt(lo):
-        result.update(max_dt=None, note=f"the sampled loop fails already at dt_min = {lo:g} s")
-        tr = csim.run(dt=lo, horizon=horizon)
-        rep = metrics(spec, tr)
-        return result, tr, rep, judge(spec, rep, viability, horizon)
-    if attempt(hi):
-        result.update(max_dt=hi, first_failing=None, note=f"passes at dt_max = {hi:g} s (the answer is >= this)")
-    else:
-        while hi / lo > 1 + s.dt_rtol:
-            mid = math.sqrt(lo * hi)
-            if attempt(mid):
-                lo = mid
-            else:
-                hi = mid
-        result.update(max_dt=lo, first_failing=hi)
-        spots = [attempt(lo / 2), attempt(lo / 4)] if lo / 4 >= s.dt_min else [attempt(lo / 2)]
-        result["monotone_spot_check"] = all(spots)
-        if not all(spots):
-            result["note"] = "a period below the answer fails: pass/fail is not monotone in dt here"
-            result["max_dt"] = None
-    assert best is not None
-    _, tr, rep, ex = best
-    return result, tr, rep, ex
+    result: dict = {"dt_min": s.dt_min, "dt_max": s.dt_max, "rtol": s.dt_rtol, "tried": tried,
+                    "method": "doubling from dt_min, then steps of (1 + dt_rtol) up to the first failure"}
+    if not attempt(s.dt_min):
+        result.update(max_dt=None, first_failing=s.dt_min,
+                      note=f"the sampled loop fails already at dt_min = {s.dt_min:g} s")
+        return (result, *runs[s.dt_min])
+    lo, hi = s.dt_min, None
+    while hi is None:
+        nxt = min(2 * lo, s.dt_max)
+        if attempt(nxt):
+            lo = nxt
+            if lo >= s.dt_max:
+                result.update(max_dt=lo, first_failing=None, note=f"passes at dt_max = {s.dt_max:g} s "
+                              "(the answer is at least this)")
+                return (result, *runs[lo])
+        else:
+            hi = nxt
+    while True:
+        nxt = lo * (1 + s.dt_rtol)
+        if nxt >= hi:
+            first = hi
+            break
+        if attempt(nxt):
+            lo = nxt
+        else:
+            first = nxt
+            break
+    above = [first * (1 + s.dt_rtol) ** k for k in (1, 2, 3)]
+    erratic = [dt for dt in above if dt < hi and attempt(dt)]
+    result.update(max_dt=lo, first_failing=first)
+    if erratic:
+        result["note"] = (f"erratic above the answer: fails at {first:.4g} s but passes at "
+                          f"{', '.join(f'{d:.4g}' for d in erratic)} s (a marginal loop)")
+    return (result, *runs[lo])
 
 
 def _fmt(v, spec: str = ".4g") -> str:

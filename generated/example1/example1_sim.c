@@ -33,7 +33,7 @@
 /* status of a run */
 #define EXAMPLE1_SIM_COMPLETED 0
 #define EXAMPLE1_SIM_BOUNDARY 1   /* a state reached or left its constraint set */
-#define EXAMPLE1_SIM_DIVERGENCE 2 /* |x_i| or |theta_i| beyond the divergence limit */
+#define EXAMPLE1_SIM_DIVERGENCE 2 /* some |x_i| beyond the divergence limit */
 #define EXAMPLE1_SIM_STALL 3      /* the step size fell below the floor (stiffness, singularity) */
 #define EXAMPLE1_SIM_STEP_CAP 4
 #define EXAMPLE1_SIM_WALL_CAP 5
@@ -46,7 +46,7 @@ typedef struct {
     double dt;         /* sample period; 0 selects continuous time */
     double rtol, atol; /* integrator tolerances */
     double max_wall_s; /* wall-clock cap */
-    double divergence; /* divergence limit on |x_i| and |theta_i| (u is reported, not limited) */
+    double divergence; /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
     long max_steps;    /* step cap (accepted + rejected) */
     double x0[EXAMPLE1_N];
 } example1_sim_options;
@@ -228,10 +228,15 @@ static int example1_sim_check(const example1_sim_int *in, double t, const double
     double lo[EXAMPLE1_N], hi[EXAMPLE1_N];
     int i;
     example1_sim_result *r = in->r;
-    for (i = 0; i < in->n; ++i) {
+    for (i = 0; i < EXAMPLE1_N; ++i) {
         if (!(fabs(y[i]) <= in->divergence)) {
-            r->state = i < EXAMPLE1_N ? i + 1 : 0;
+            r->state = i + 1;
             return EXAMPLE1_SIM_DIVERGENCE;
+        }
+    }
+    for (i = EXAMPLE1_N; i < in->n; ++i) {
+        if (!isfinite(y[i])) {
+            return EXAMPLE1_SIM_NONFINITE;
         }
     }
     if (in->sampled) {
@@ -488,7 +493,7 @@ int example1_sim_run(const example1_sim_options *o, example1_sim_sink sink, void
             r->state = lp.fault;
             status = EXAMPLE1_SIM_BOUNDARY;
         } else {
-            dn = sqrt(example1_sim_wrms(d0, y, y, EXAMPLE1_SIM_NY, o->rtol, o->atol));
+            dn = example1_sim_wrms(d0, y, y, EXAMPLE1_SIM_NY, o->rtol, o->atol);
             h = dn > 0.0 ? fmin(o->every, 1e-2 / dn) : o->every;
             h = fmax(h, 1e-12);
             example1_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, r);
@@ -515,7 +520,7 @@ int example1_sim_run(const example1_sim_options *o, example1_sim_sink sink, void
         /* sampled data: u and theta updated every dt by example1_step, plant integrated between */
         long k = 0;
         double next_row = 0.0;
-        h = fmin(o->dt, o->every);
+        h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == EXAMPLE1_SIM_COMPLETED) {
             example1_real xr[EXAMPLE1_N], ur = (example1_real)0;
             example1_signals sig;

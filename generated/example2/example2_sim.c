@@ -33,7 +33,7 @@
 /* status of a run */
 #define EXAMPLE2_SIM_COMPLETED 0
 #define EXAMPLE2_SIM_BOUNDARY 1   /* a state reached or left its constraint set */
-#define EXAMPLE2_SIM_DIVERGENCE 2 /* |x_i| or |theta_i| beyond the divergence limit */
+#define EXAMPLE2_SIM_DIVERGENCE 2 /* some |x_i| beyond the divergence limit */
 #define EXAMPLE2_SIM_STALL 3      /* the step size fell below the floor (stiffness, singularity) */
 #define EXAMPLE2_SIM_STEP_CAP 4
 #define EXAMPLE2_SIM_WALL_CAP 5
@@ -46,7 +46,7 @@ typedef struct {
     double dt;         /* sample period; 0 selects continuous time */
     double rtol, atol; /* integrator tolerances */
     double max_wall_s; /* wall-clock cap */
-    double divergence; /* divergence limit on |x_i| and |theta_i| (u is reported, not limited) */
+    double divergence; /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
     long max_steps;    /* step cap (accepted + rejected) */
     double x0[EXAMPLE2_N];
 } example2_sim_options;
@@ -233,10 +233,15 @@ static int example2_sim_check(const example2_sim_int *in, double t, const double
     double lo[EXAMPLE2_N], hi[EXAMPLE2_N];
     int i;
     example2_sim_result *r = in->r;
-    for (i = 0; i < in->n; ++i) {
+    for (i = 0; i < EXAMPLE2_N; ++i) {
         if (!(fabs(y[i]) <= in->divergence)) {
-            r->state = i < EXAMPLE2_N ? i + 1 : 0;
+            r->state = i + 1;
             return EXAMPLE2_SIM_DIVERGENCE;
+        }
+    }
+    for (i = EXAMPLE2_N; i < in->n; ++i) {
+        if (!isfinite(y[i])) {
+            return EXAMPLE2_SIM_NONFINITE;
         }
     }
     if (in->sampled) {
@@ -493,7 +498,7 @@ int example2_sim_run(const example2_sim_options *o, example2_sim_sink sink, void
             r->state = lp.fault;
             status = EXAMPLE2_SIM_BOUNDARY;
         } else {
-            dn = sqrt(example2_sim_wrms(d0, y, y, EXAMPLE2_SIM_NY, o->rtol, o->atol));
+            dn = example2_sim_wrms(d0, y, y, EXAMPLE2_SIM_NY, o->rtol, o->atol);
             h = dn > 0.0 ? fmin(o->every, 1e-2 / dn) : o->every;
             h = fmax(h, 1e-12);
             example2_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, r);
@@ -520,7 +525,7 @@ int example2_sim_run(const example2_sim_options *o, example2_sim_sink sink, void
         /* sampled data: u and theta updated every dt by example2_step, plant integrated between */
         long k = 0;
         double next_row = 0.0;
-        h = fmin(o->dt, o->every);
+        h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == EXAMPLE2_SIM_COMPLETED) {
             example2_real xr[EXAMPLE2_N], ur = (example2_real)0;
             example2_signals sig;

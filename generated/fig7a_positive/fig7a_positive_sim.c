@@ -33,7 +33,7 @@
 /* status of a run */
 #define FIG7A_POSITIVE_SIM_COMPLETED 0
 #define FIG7A_POSITIVE_SIM_BOUNDARY 1   /* a state reached or left its constraint set */
-#define FIG7A_POSITIVE_SIM_DIVERGENCE 2 /* |x_i| or |theta_i| beyond the divergence limit */
+#define FIG7A_POSITIVE_SIM_DIVERGENCE 2 /* some |x_i| beyond the divergence limit */
 #define FIG7A_POSITIVE_SIM_STALL 3      /* the step size fell below the floor (stiffness, singularity) */
 #define FIG7A_POSITIVE_SIM_STEP_CAP 4
 #define FIG7A_POSITIVE_SIM_WALL_CAP 5
@@ -46,7 +46,7 @@ typedef struct {
     double dt;         /* sample period; 0 selects continuous time */
     double rtol, atol; /* integrator tolerances */
     double max_wall_s; /* wall-clock cap */
-    double divergence; /* divergence limit on |x_i| and |theta_i| (u is reported, not limited) */
+    double divergence; /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
     long max_steps;    /* step cap (accepted + rejected) */
     double x0[FIG7A_POSITIVE_N];
 } fig7a_positive_sim_options;
@@ -228,10 +228,15 @@ static int fig7a_positive_sim_check(const fig7a_positive_sim_int *in, double t, 
     double lo[FIG7A_POSITIVE_N], hi[FIG7A_POSITIVE_N];
     int i;
     fig7a_positive_sim_result *r = in->r;
-    for (i = 0; i < in->n; ++i) {
+    for (i = 0; i < FIG7A_POSITIVE_N; ++i) {
         if (!(fabs(y[i]) <= in->divergence)) {
-            r->state = i < FIG7A_POSITIVE_N ? i + 1 : 0;
+            r->state = i + 1;
             return FIG7A_POSITIVE_SIM_DIVERGENCE;
+        }
+    }
+    for (i = FIG7A_POSITIVE_N; i < in->n; ++i) {
+        if (!isfinite(y[i])) {
+            return FIG7A_POSITIVE_SIM_NONFINITE;
         }
     }
     if (in->sampled) {
@@ -488,7 +493,7 @@ int fig7a_positive_sim_run(const fig7a_positive_sim_options *o, fig7a_positive_s
             r->state = lp.fault;
             status = FIG7A_POSITIVE_SIM_BOUNDARY;
         } else {
-            dn = sqrt(fig7a_positive_sim_wrms(d0, y, y, FIG7A_POSITIVE_SIM_NY, o->rtol, o->atol));
+            dn = fig7a_positive_sim_wrms(d0, y, y, FIG7A_POSITIVE_SIM_NY, o->rtol, o->atol);
             h = dn > 0.0 ? fmin(o->every, 1e-2 / dn) : o->every;
             h = fmax(h, 1e-12);
             fig7a_positive_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, r);
@@ -515,7 +520,7 @@ int fig7a_positive_sim_run(const fig7a_positive_sim_options *o, fig7a_positive_s
         /* sampled data: u and theta updated every dt by fig7a_positive_step, plant integrated between */
         long k = 0;
         double next_row = 0.0;
-        h = fmin(o->dt, o->every);
+        h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == FIG7A_POSITIVE_SIM_COMPLETED) {
             fig7a_positive_real xr[FIG7A_POSITIVE_N], ur = (fig7a_positive_real)0;
             fig7a_positive_signals sig;

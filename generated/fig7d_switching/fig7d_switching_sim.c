@@ -33,7 +33,7 @@
 /* status of a run */
 #define FIG7D_SWITCHING_SIM_COMPLETED 0
 #define FIG7D_SWITCHING_SIM_BOUNDARY 1   /* a state reached or left its constraint set */
-#define FIG7D_SWITCHING_SIM_DIVERGENCE 2 /* |x_i| or |theta_i| beyond the divergence limit */
+#define FIG7D_SWITCHING_SIM_DIVERGENCE 2 /* some |x_i| beyond the divergence limit */
 #define FIG7D_SWITCHING_SIM_STALL 3      /* the step size fell below the floor (stiffness, singularity) */
 #define FIG7D_SWITCHING_SIM_STEP_CAP 4
 #define FIG7D_SWITCHING_SIM_WALL_CAP 5
@@ -46,7 +46,7 @@ typedef struct {
     double dt;         /* sample period; 0 selects continuous time */
     double rtol, atol; /* integrator tolerances */
     double max_wall_s; /* wall-clock cap */
-    double divergence; /* divergence limit on |x_i| and |theta_i| (u is reported, not limited) */
+    double divergence; /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
     long max_steps;    /* step cap (accepted + rejected) */
     double x0[FIG7D_SWITCHING_N];
 } fig7d_switching_sim_options;
@@ -233,10 +233,15 @@ static int fig7d_switching_sim_check(const fig7d_switching_sim_int *in, double t
     double lo[FIG7D_SWITCHING_N], hi[FIG7D_SWITCHING_N];
     int i;
     fig7d_switching_sim_result *r = in->r;
-    for (i = 0; i < in->n; ++i) {
+    for (i = 0; i < FIG7D_SWITCHING_N; ++i) {
         if (!(fabs(y[i]) <= in->divergence)) {
-            r->state = i < FIG7D_SWITCHING_N ? i + 1 : 0;
+            r->state = i + 1;
             return FIG7D_SWITCHING_SIM_DIVERGENCE;
+        }
+    }
+    for (i = FIG7D_SWITCHING_N; i < in->n; ++i) {
+        if (!isfinite(y[i])) {
+            return FIG7D_SWITCHING_SIM_NONFINITE;
         }
     }
     if (in->sampled) {
@@ -493,7 +498,7 @@ int fig7d_switching_sim_run(const fig7d_switching_sim_options *o, fig7d_switchin
             r->state = lp.fault;
             status = FIG7D_SWITCHING_SIM_BOUNDARY;
         } else {
-            dn = sqrt(fig7d_switching_sim_wrms(d0, y, y, FIG7D_SWITCHING_SIM_NY, o->rtol, o->atol));
+            dn = fig7d_switching_sim_wrms(d0, y, y, FIG7D_SWITCHING_SIM_NY, o->rtol, o->atol);
             h = dn > 0.0 ? fmin(o->every, 1e-2 / dn) : o->every;
             h = fmax(h, 1e-12);
             fig7d_switching_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, r);
@@ -520,7 +525,7 @@ int fig7d_switching_sim_run(const fig7d_switching_sim_options *o, fig7d_switchin
         /* sampled data: u and theta updated every dt by fig7d_switching_step, plant integrated between */
         long k = 0;
         double next_row = 0.0;
-        h = fmin(o->dt, o->every);
+        h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == FIG7D_SWITCHING_SIM_COMPLETED) {
             fig7d_switching_real xr[FIG7D_SWITCHING_N], ur = (fig7d_switching_real)0;
             fig7d_switching_signals sig;

@@ -102,8 +102,15 @@ class _Run:
         self.fault = 0
         self.stats = {"steps": 0, "rejected": 0, "rhs_evals": 0, "hmin": math.inf, "hmax": 0.0}
         self.started = time.monotonic()
+        self.last: np.ndarray | None = None
 
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
+        try:
+            return self._rhs(t, y)
+        except (ArithmeticError, ValueError):  # Python raises where C gives inf or NaN
+            raise _RhsError(PLANT_NONFINITE) from None
+
+    def _rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         self.stats["rhs_evals"] += 1
         if self.sampled:
             dx = np.array(plant(t, [float(v) for v in y], self.u))
@@ -120,9 +127,11 @@ class _Run:
 
     def check(self, t: float, y: np.ndarray) -> None:
         div = self.o["divergence"]
-        for i, v in enumerate(y):
+        for i, v in enumerate(y[:N]):
             if not abs(v) <= div:
-                raise _Stop(DIVERGENCE, t, i + 1 if i < N else 0)
+                raise _Stop(DIVERGENCE, t, i + 1)
+        if not np.all(np.isfinite(y)):
+            raise _Stop(NONFINITE, t)
         if self.sampled:
             lo, hi = bounds(t)
             for i in range(N):
@@ -180,6 +189,7 @@ class _Run:
                 t = tb if land else t + hh
                 y = ynew
                 k1 = k[6]
+                self.last = y  # the state a stop is reported with
                 self.check(t, y)
                 if not land or hh < h:
                     h = hh * min(5.0, max(0.2, fac))
@@ -191,10 +201,14 @@ class _Run:
         return y, h
 
     def row(self, t: float, x, theta, u: float) -> list[float]:
-        sig = ctl.evaluate(theta, t, x)
+        try:
+            sig = ctl.evaluate(theta, t, x)
+            e, alpha = list(sig.e), list(sig.alpha)
+        except (ArithmeticError, ValueError):  # a stop row far outside: as the C (zeros)
+            e, alpha = [0.0] * N, [0.0] * N
         lo, hi = bounds(t)
         return ([t] + [float(v) for v in x] + [float(v) for v in theta] + [u, reference(t)]
-                + list(sig.e) + list(sig.alpha) + lo + hi)
+                + e + alpha + lo + hi)
 
 
 def _next_break(t: float) -> float:
@@ -239,7 +253,7 @@ def simulate(**overrides) -> tuple[np.ndarray, dict]:
                     out_k += 1
         else:
             dt = o["dt"]
-            h = min(dt, o["every"])
+            h = dt  # not tied to the row spacing, so rows never change the trajectory
             k, next_row = 0, 0.0
             while True:
                 tk = k * dt
@@ -252,7 +266,9 @@ def simulate(**overrides) -> tuple[np.ndarray, dict]:
                 before = ctrl.theta.copy()
                 try:
                     u = ctrl.step(tk, y[:N], tk1 - tk)
-                except ctl.ControllerError as exc:
+                except (ArithmeticError, ValueError) as exc:
+                    if not isinstance(exc, ctl.ControllerError):
+                        raise _Stop(NONFINITE, tk) from None
                     run.code = exc.code
                     raise _Stop(BOUNDARY if exc.code == ctl.ERR_CONSTRAINT else NONFINITE, tk, exc.state) from None
                 if tk >= next_row - 1e-9 * dt:
@@ -260,13 +276,15 @@ def simulate(**overrides) -> tuple[np.ndarray, dict]:
                     while next_row <= tk + 1e-9 * dt:
                         next_row += o["every"]
                 run.u = u
-                y, h = run.advance(tk, tk1, y, h, False)
+                xs, h = run.advance(tk, tk1, y[:N].copy(), h, False)
                 t = tk1
-                y[N:] = ctrl.theta
+                y = np.concatenate([xs, ctrl.theta])
                 k += 1
             rows.append(run.row(t, y[:N], y[N:], run.u))
     except _Stop as stop:
         status, t, state = stop.status, stop.t, stop.state
+        if run.last is not None and stop.status in (BOUNDARY, DIVERGENCE) and run.last.size in (N, 2 * N):
+            y = np.concatenate([run.last, y[run.last.size:]])
     except _RhsError as exc:
         status, state = (BOUNDARY if exc.code == ctl.ERR_CONSTRAINT else NONFINITE), exc.fault
     if status != COMPLETED:
