@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from .closedloop import Trajectory
+from .plant import bounds_on_grid
 from .spec import Spec
 
 
@@ -37,18 +38,27 @@ def write_plots(spec: Spec, tr: Trajectory, out_dir: str | Path, viability: dict
     n = spec.n
     t = tr.t
     how = f"{tr.engine}, {tr.mode}" + (f", dt = {tr.dt:g} s" if tr.dt else "")
-    stopped = "" if tr.status == "completed" else f" — stopped: {tr.status} at t = {tr.stop['t']:.4g} s"
+    stopped = "" if tr.status == "completed" else \
+        f"\nstopped: {tr.status} at t = {tr.stop['t']:.4g} s ({tr.stop.get('state')})"
+    # bounds over the whole horizon (also past an early stop), evaluated from the spec
+    tb = np.linspace(0.0, spec.simulation.horizon, 2001) if tr.status != "completed" else t
+    lo_all, hi_all = bounds_on_grid(spec, tb) if tr.status != "completed" else (None, None)
+
+    def bound(side: str, i: int) -> tuple[np.ndarray, np.ndarray]:
+        if lo_all is None:
+            return t, _finite(tr.col(f"{side}_{names[i]}"))
+        return tb, _finite((lo_all if side == "lower" else hi_all)[i])
     written: list[Path] = []
 
     def figure(stem: str, title: str):
-        fig, ax = plt.subplots(figsize=(7.0, 3.6), dpi=110)
+        fig, ax = plt.subplots(figsize=(8.2, 3.6), dpi=110)
         ax.set_title(f"{spec.name}: {title}{stopped}", fontsize=10)
         ax.set_xlabel("Time (s)")
         ax.grid(True, alpha=0.3)
         return fig, ax, out / f"{stem}.png"
 
     def save(fig, ax, path: Path) -> None:
-        ax.legend(loc="best", fontsize=8, framealpha=0.85)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
         ax.text(0.995, 0.01, how, transform=ax.transAxes, ha="right", va="bottom", fontsize=6, alpha=0.6)
         fig.tight_layout()
         fig.savefig(path)
@@ -56,10 +66,10 @@ def write_plots(spec: Spec, tr: Trajectory, out_dir: str | Path, viability: dict
         written.append(path)
 
     y, yd = tr.col(names[0]), tr.col("y_d")
-    lo1, hi1 = _finite(tr.col(f"lower_{names[0]}")), _finite(tr.col(f"upper_{names[0]}"))
+    (tl, lo1), (_, hi1) = bound("lower", 0), bound("upper", 0)
     fig, ax, path = figure("tracking", "output y, reference y_d and bounds L_1, H_1 (Figs 2, 5, 7, 8)")
-    ax.plot(t, hi1, "g-.", lw=1.0, label="$H_1$")
-    ax.plot(t, lo1, "m-.", lw=1.0, label="$L_1$")
+    ax.plot(tl, hi1, "g-.", lw=1.0, label="$H_1$")
+    ax.plot(tl, lo1, "m-.", lw=1.0, label="$L_1$")
     ax.plot(t, yd, "r--", lw=1.2, label="$y_d$")
     ax.plot(t, y, "b-", lw=1.2, label="$y = x_1$")
     _limits(ax, [y, yd, np.clip(lo1, np.nanmin(y) - 2, None), np.clip(hi1, None, np.nanmax(y) + 2)], 0.1)
@@ -75,10 +85,10 @@ def write_plots(spec: Spec, tr: Trajectory, out_dir: str | Path, viability: dict
 
     if n >= 2:
         x2, a1 = tr.col(names[1]), tr.col("alpha_1")
-        lo2, hi2 = _finite(tr.col(f"lower_{names[1]}")), _finite(tr.col(f"upper_{names[1]}"))
+        (tl, lo2), (_, hi2) = bound("lower", 1), bound("upper", 1)
         fig, ax, path = figure("x2_alpha1", "x_2, virtual control alpha_1 and bounds L_2, H_2 (Figs 4, 10)")
-        ax.plot(t, hi2, "g-.", lw=1.0, label="$H_2$")
-        ax.plot(t, lo2, "m-.", lw=1.0, label="$L_2$")
+        ax.plot(tl, hi2, "g-.", lw=1.0, label="$H_2$")
+        ax.plot(tl, lo2, "m-.", lw=1.0, label="$L_2$")
         ax.plot(t, a1, "r--", lw=1.0, label=r"$\alpha_1$")
         ax.plot(t, x2, "b-", lw=1.2, label="$x_2$")
         if viability and names[1] in viability.get("arrays", {}):
