@@ -143,8 +143,9 @@ def run_casadi(spec: Spec, horizon: float | None = None,
         except RuntimeError as exc:
             status, stop, got = _localise(spec, loop, t0, y, tout, budget, str(exc))
             for t, yy in got:
-                times.append(t)
-                states.append(yy)
+                if t > times[-1]:
+                    times.append(t)
+                    states.append(yy)
             break
         st = F.stats()
         for k in _STAT_KEYS:

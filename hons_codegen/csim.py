@@ -12,6 +12,7 @@ import shutil
 import subprocess
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +21,8 @@ from .closedloop import STATUSES, Trajectory, json_number
 from .emit import render
 from .plant import columns
 from .spec import Spec
+
+_PROGRESS = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_double, ctypes.c_long)
 
 
 class CompileError(RuntimeError):
@@ -55,15 +58,17 @@ class CSim:
         class Options(ctypes.Structure):
             _fields_ = [("horizon", ctypes.c_double), ("every", ctypes.c_double), ("dt", ctypes.c_double),
                         ("rtol", ctypes.c_double), ("atol", ctypes.c_double), ("max_wall_s", ctypes.c_double),
-                        ("divergence", ctypes.c_double), ("max_steps", ctypes.c_long), ("x0", ctypes.c_double * n)]
+                        ("divergence", ctypes.c_double), ("max_steps", ctypes.c_long), ("x0", ctypes.c_double * n),
+                        ("progress", ctypes.c_void_p), ("progress_ctx", ctypes.c_void_p)]
 
         class Result(ctypes.Structure):
             _fields_ = [("status", ctypes.c_int), ("state", ctypes.c_int), ("code", ctypes.c_int),
                         ("t", ctypes.c_double), ("value", ctypes.c_double), ("lower", ctypes.c_double),
                         ("upper", ctypes.c_double), ("h", ctypes.c_double), ("hmin", ctypes.c_double),
                         ("hmax", ctypes.c_double), ("steps", ctypes.c_long), ("rejected", ctypes.c_long),
-                        ("rhs_evals", ctypes.c_long), ("rows", ctypes.c_long), ("x", ctypes.c_double * n),
-                        ("theta", ctypes.c_double * n), ("u", ctypes.c_double)]
+                        ("rhs_evals", ctypes.c_long), ("rows", ctypes.c_long), ("stiff", ctypes.c_long),
+                        ("x", ctypes.c_double * n),
+                        ("theta", ctypes.c_double * n), ("u", ctypes.c_double), ("t_row", ctypes.c_double)]
 
         class Buffer(ctypes.Structure):
             _fields_ = [("data", ctypes.POINTER(ctypes.c_double)), ("capacity", ctypes.c_long),
@@ -85,8 +90,9 @@ class CSim:
         self._dir.cleanup()
 
     def run(self, dt: float | None = None, horizon: float | None = None, every: float | None = None,
-            x0: list[float] | None = None) -> Trajectory:
-        """dt None or 0: continuous time; else sampled data with period dt."""
+            x0: list[float] | None = None, progress: Callable[[float, float], None] | None = None) -> Trajectory:
+        """dt None or 0: continuous time; else sampled data with period dt. ``progress(t, wall)``
+        is called about once a second of a long run."""
         spec, sim = self.spec, self.spec.simulation
         o = self.Options()
         self._defaults(ctypes.byref(o))
@@ -102,6 +108,10 @@ class CSim:
         buf = self.Buffer(data.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), cap, 0)
         res = self.Result()
         started = time.perf_counter()
+        callback = None
+        if progress is not None:
+            callback = _PROGRESS(lambda _ctx, t, _steps: progress(t, time.perf_counter() - started))
+            o.progress = ctypes.cast(callback, ctypes.c_void_p)
         rc = self._run(ctypes.byref(o), self._sink, ctypes.byref(buf), ctypes.byref(res))
         wall = time.perf_counter() - started
         if rc < 0:
@@ -114,18 +124,20 @@ class CSim:
                     "value": res.value if res.state > 0 else None,
                     "lower": json_number(res.lower) if res.state > 0 else None,
                     "upper": json_number(res.upper) if res.state > 0 else None,
-                    "detail": _detail(status, res.code, res.h),
+                    "detail": _detail(status, res.code, res.h, res.value, res.lower, res.upper),
                     "x": {st.name: float(res.x[k]) for k, st in enumerate(spec.states)}}
         stats = {"steps": res.steps, "rejected": res.rejected, "rhs_evals": res.rhs_evals,
-                 "hmin": res.hmin, "hmax": res.hmax, "rows": res.rows}
+                 "hmin": res.hmin, "hmax": res.hmax, "rows": res.rows, "stiff_steps": res.stiff}
         mode = "sampled" if o.dt > 0 else "continuous"
         return Trajectory("c-dopri5", mode, o.dt if o.dt > 0 else None, columns(spec), data[: buf.rows].copy(),
                           status, stop, stats, wall)
 
 
-def _detail(status: str, code: int, h: float) -> str:
-    return {"boundary_exit": "the state reached or left its bound"
-                             + (" (the controller refused it: code 3)" if code == 3 else ""),
+def _detail(status: str, code: int, h: float, value: float, lower: float, upper: float) -> str:
+    inside = lower < value < upper
+    return {"boundary_exit": ("the state is outside its bound" if not inside else
+                              f"every step the integrator tries (down to {h:.3g} s) takes the state out of its "
+                              "set, where the law is undefined; the last accepted state is shown"),
             "divergence": "a state exceeded the divergence limit",
             "stall": f"the step size fell to {h:.3g} (controller code {code})",
             "step_cap": "integrator step cap reached", "wall_cap": "wall-clock cap reached",

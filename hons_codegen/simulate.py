@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -93,10 +94,10 @@ def run(args: argparse.Namespace) -> int:
         else:
             if args.mode == "sampled":
                 assert csim is not None
-                tr = csim.run(dt=args.dt or spec.simulation.sampled.dt, horizon=horizon)
+                tr = csim.run(dt=args.dt or spec.simulation.sampled.dt, horizon=horizon, progress=progress)
             elif engine == "c":
                 assert csim is not None
-                tr = csim.run(horizon=horizon)
+                tr = csim.run(horizon=horizon, progress=progress)
             else:
                 tr = run_casadi(spec, horizon, progress)
             report = metrics(spec, tr)
@@ -111,7 +112,7 @@ def run(args: argparse.Namespace) -> int:
            "expectations": expectations, "passed": passed}
     if search is not None:
         doc["find_max_dt"] = search
-    print_summary(doc)
+    written: list[str] = []
     if args.json:
         _write(args, args.json, "--json", json.dumps(_clean(doc), indent=2, allow_nan=False) + "\n")
     if getattr(args, "csv", None):
@@ -120,10 +121,16 @@ def run(args: argparse.Namespace) -> int:
         from .simplots import write_plots
 
         try:
-            for path in write_plots(spec, tr, args.plots, viability):
-                print(f"wrote {path}")
+            written = [str(p) for p in write_plots(spec, tr, args.plots, viability)]
         except OSError as exc:
             raise _bad(args, "--plots", f"cannot write the plots: {exc}") from None
+    try:  # files first, so a closed pipe on stdout (| head) loses nothing
+        print_summary(doc)
+        for path in written:
+            print(f"wrote {path}")
+        sys.stdout.flush()
+    except BrokenPipeError:
+        sys.stdout = open(os.devnull, "w")  # silence the interpreter's final flush
     return 0 if passed else 1
 
 
@@ -202,6 +209,10 @@ def print_summary(doc: dict) -> None:
     steps = it.get("nsteps", it.get("steps"))
     print(f"{doc['name']}: {how}, horizon {doc['horizon']:g} s: {doc['status']} "
           f"(wall {doc['wall_s']:.3g} s, {steps} steps)")
+    stiff = it.get("stiff_steps") or 0
+    if steps and stiff > 0.2 * steps and steps > 10_000:
+        print(f"  note: {stiff} of {steps} steps of the explicit C integrator were at its stability limit "
+              "(a stiff phase, e.g. a state riding its bound); CVODES (--engine casadi) is faster there")
     if doc.get("stop"):
         st = doc["stop"]
         print(f"  stopped at t = {st['t']:.6g} s: {st.get('detail', '')}; state {st.get('state')} = "

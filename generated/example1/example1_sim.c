@@ -40,6 +40,9 @@
 #define EXAMPLE1_SIM_NONFINITE 6  /* the controller or the plant returned a non-finite value */
 #define EXAMPLE1_SIM_PLANT_NONFINITE 10 /* right-hand side code: plant value not finite */
 
+/* Called about once a second of wall time during a run (may be NULL). */
+typedef void (*example1_sim_progress)(void *ctx, double t, long steps);
+
 typedef struct {
     double horizon;    /* end time */
     double every;      /* spacing of the output rows */
@@ -49,6 +52,8 @@ typedef struct {
     double divergence; /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
     long max_steps;    /* step cap (accepted + rejected) */
     double x0[EXAMPLE1_N];
+    example1_sim_progress progress; /* NULL: silent */
+    void *progress_ctx;
 } example1_sim_options;
 
 typedef struct {
@@ -60,7 +65,9 @@ typedef struct {
     double h;          /* step size when stopped */
     double hmin, hmax; /* smallest and largest accepted step */
     long steps, rejected, rhs_evals, rows;
+    long stiff;        /* accepted steps at the explicit method's stability limit (h |lambda| > 3.25) */
     double x[EXAMPLE1_N], theta[EXAMPLE1_N], u;
+    double t_row;      /* time of the last row written */
 } example1_sim_result;
 
 typedef void (*example1_sim_sink)(void *ctx, const double *row, int ncol);
@@ -117,6 +124,8 @@ void example1_sim_defaults(example1_sim_options *o)
     o->max_wall_s = 300.0;
     o->divergence = 1000000.0;
     o->max_steps = 5000000L;
+    o->progress = NULL;
+    o->progress_ctx = NULL;
 }
 
 int example1_sim_ncol(void)
@@ -216,9 +225,11 @@ typedef struct {
     int n;
     double rtol, atol, max_wall_s, divergence;
     long max_steps;
-    time_t started;
+    time_t started, reported;
     example1_sim_result *r;
     int sampled;
+    example1_sim_progress progress;
+    void *progress_ctx;
 } example1_sim_int;
 
 /* The check after every accepted step: divergence always, the bounds in sampled mode
@@ -269,7 +280,7 @@ static double example1_sim_wrms(const double *err, const double *ya, const doubl
 static int example1_sim_advance(example1_sim_int *in, double ta, double tb, double *y, double *h, int right_start)
 {
     double k[7][EXAMPLE1_SIM_NY];
-    double ytmp[EXAMPLE1_SIM_NY], ynew[EXAMPLE1_SIM_NY], err[EXAMPLE1_SIM_NY];
+    double ytmp[EXAMPLE1_SIM_NY], ynew[EXAMPLE1_SIM_NY], err[EXAMPLE1_SIM_NY], ysti[EXAMPLE1_SIM_NY];
     example1_sim_result *r = in->r;
     double t = ta;
     const int n = in->n;
@@ -282,9 +293,16 @@ static int example1_sim_advance(example1_sim_int *in, double ta, double tb, doub
             r->t = t;
             return EXAMPLE1_SIM_STEP_CAP;
         }
-        if (((r->steps + r->rejected) & 255) == 0 && difftime(time(NULL), in->started) > in->max_wall_s) {
-            r->t = t;
-            return EXAMPLE1_SIM_WALL_CAP;
+        if (((r->steps + r->rejected) & 255) == 0) {
+            const time_t now = time(NULL);
+            if (difftime(now, in->started) > in->max_wall_s) {
+                r->t = t;
+                return EXAMPLE1_SIM_WALL_CAP;
+            }
+            if (in->progress && difftime(now, in->reported) >= 1.0) {
+                in->reported = now;
+                in->progress(in->progress_ctx, t, r->steps);
+            }
         }
         if (hh >= tb - t) {
             hh = tb - t;
@@ -310,8 +328,10 @@ static int example1_sim_advance(example1_sim_int *in, double ta, double tb, doub
                 }
                 ytmp[i] = y[i] + hh * acc;
             }
-            if (s == 6) {
-                for (i = 0; i < n; ++i) {
+            for (i = 0; i < n; ++i) {
+                if (s == 5) {
+                    ysti[i] = ytmp[i];
+                } else if (s == 6) {
                     ynew[i] = ytmp[i];
                 }
             }
@@ -346,6 +366,14 @@ static int example1_sim_advance(example1_sim_int *in, double ta, double tb, doub
         }
         fac = e > 0.0 ? 0.9 * pow(e, -0.2) : 5.0;
         if (e <= 1.0) {
+            double stnum = 0.0, stden = 0.0;
+            for (i = 0; i < n; ++i) { /* Hairer's stiffness test: h |lambda| from the last two stages */
+                stnum += (k[6][i] - k[5][i]) * (k[6][i] - k[5][i]);
+                stden += (ynew[i] - ysti[i]) * (ynew[i] - ysti[i]);
+            }
+            if (stden > 0.0 && hh * hh * stnum > 3.25 * 3.25 * stden) {
+                r->stiff += 1;
+            }
             r->steps += 1;
             if (r->steps == 1 || hh < r->hmin) {
                 r->hmin = hh;
@@ -407,6 +435,7 @@ static void example1_sim_row(example1_sim_sink sink, void *ctx, double t, const 
     row[1 + 2 * EXAMPLE1_N] = u;
     row[2 + 2 * EXAMPLE1_N] = example1_sim_reference(t);
     r->rows += 1;
+    r->t_row = t;
     if (sink) {
         sink(ctx, row, EXAMPLE1_SIM_NCOL);
     }
@@ -480,6 +509,9 @@ int example1_sim_run(const example1_sim_options *o, example1_sim_sink sink, void
     in.divergence = o->divergence;
     in.max_steps = o->max_steps;
     in.started = time(NULL);
+    in.reported = in.started;
+    in.progress = o->progress;
+    in.progress_ctx = o->progress_ctx;
     in.r = r;
     in.sampled = o->dt > 0.0;
     if (!(o->horizon > 0.0) || !(o->every > 0.0) || !(o->rtol > 0.0) || !(o->atol > 0.0) || o->dt < 0.0) {
@@ -579,7 +611,9 @@ int example1_sim_run(const example1_sim_options *o, example1_sim_sink sink, void
         for (i = 0; i < EXAMPLE1_N; ++i) {
             at.theta[i] = in.sampled ? lp.st.theta[i] : (example1_real)y[EXAMPLE1_N + i];
         }
-        example1_sim_row(sink, ctx, r->t, y, &at, lp.u, r);
+        if (r->rows == 0 || r->t > r->t_row) {
+            example1_sim_row(sink, ctx, r->t, y, &at, lp.u, r);
+        }
         example1_sim_locate(r, r->t, y);
     }
     for (i = 0; i < EXAMPLE1_N; ++i) {

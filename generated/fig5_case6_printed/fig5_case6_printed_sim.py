@@ -286,7 +286,8 @@ def simulate(**overrides) -> tuple[np.ndarray, dict]:
     if status != COMPLETED:
         # one more row where the run stopped (the state may be outside its set; e, alpha are 0 then)
         theta = ctrl.theta if run.sampled else y[N:]
-        rows.append(run.row(t, y[:N], theta, run.u))
+        if not rows or t > rows[-1][0]:
+            rows.append(run.row(t, y[:N], theta, run.u))
     if status != COMPLETED and state == 0:
         lo, hi = bounds(t)
         margins = [min(y[i] - lo[i], hi[i] - y[i]) for i in range(N)]
