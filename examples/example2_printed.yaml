@@ -10,10 +10,10 @@
 # FINDING (what the tool reports): as printed, row 1 has no x_2 (g_1 = 0), so nothing can steer
 # x_1: the viability check reports "row 1 of the plant does not contain x2" at t = 0, and
 # x1' = x1^3 from x1(0) = 0.75 escapes in finite time, x1(t) = (1/0.5625 - 2t)^(-1/2), at
-# t* = 1/(2*0.75^2) = 0.8889 s, whatever u does. Both simulations stop there (CasADi at
-# t = 0.88889 with x_1 ~ 900; the C one at its step cap at t = 0.88868 while the law drives x_2
-# onto L_2 trying to hold x_1). The expectations record this; example2.yaml is the nearest setup
-# that works (x1' = x2^3, reading the printed x_1^3 as a typo for x_2^3).
+# t* = 1/(2*0.75^2) = 0.8889 s, whatever u does. Both simulations stop just before (CasADi at
+# t = 0.88889 with x_1 ~ 900; the C one at its step cap of 3e5 steps at t = 0.8865, while the
+# law drives x_2 onto L_2 trying to hold x_1). The expectations record this; example2.yaml is
+# the nearest setup that works (x1' = x2^3, reading the printed x_1^3 as a typo for x_2^3).
 name: example2_printed
 description: "Paper Example 2 (80) as printed: x1' = x1^3 has no input, x1 escapes at t = 0.889 s"
 horizon: 20

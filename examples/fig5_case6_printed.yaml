@@ -6,12 +6,13 @@
 #
 # FINDING (what the tool reports): this setup cannot be met. Along y_d, row 1 of the plant,
 #   sin(y_d) e^(-x_2/2) + (1 + y_d^2) x_2^3 = 0.75 cos(0.5t),
-# fixes the x_2 the plant needs, and it dips to -1.069 while L_2 = -1 - 0.2 sin(t+5) is as high as -0.8: the viability check
-# finds x_2 needed below L_2 on [4.64, 6.44] and [17.21, 19.01] s (and above H_2 on [0, 0.72]
-# s, the start-up, which x(0) != y_d(0) makes harmless). The closed loop then stops: x_2 is
-# driven onto L_2 at t = 6.25 s (CasADi and the C simulation agree), where the law cannot hold
-# it inside any more. The expectations below record this finding; fig5_case6.yaml is the
-# nearest setup that works (L_2 lowered by 0.4).
+# fixes the x_2 the plant needs, and it dips to -1.069 while L_2 = -1 - 0.2 sin(t+5) is as
+# high as -0.8: the viability check finds x_2 needed below L_2 on [4.64, 6.44] and
+# [17.21, 19.01] s (and above H_2 on [0, 0.72] s, the start-up, which x(0) != y_d(0) makes
+# harmless). The closed loop then stops: x_2 is driven onto L_2 at t = 6.25 s (CVODES; the
+# explicit C integrator reaches its step cap at 6.04 s in the stiff approach to the bound),
+# where the law cannot hold it inside any more. The expectations below record this finding;
+# fig5_case6.yaml is the nearest setup that works (L_2 lowered by 0.4).
 name: fig5_case6_printed
 description: "Figs 5-6 setup as printed (case 6): not viable, x_2 reaches L_2"
 horizon: 20
