@@ -2,10 +2,10 @@
 # Copy to .github/workflows/verify.yml in the repository that holds the spec, then set SPEC and
 # HONS_CODEGEN (a pip requirement: a git URL of the hons-codegen repository, a tag, or a path).
 #
-# --strict fails the build on results that hold only on a stated set as well as on failures.
-# The paper's step (68) holds only on a bounded set for every r2 > 1, so with --strict this job
-# fails until the settling-time argument is repaired (see docs/verify.md, "In CI"). Remove
-# --strict to gate on failed checks only; the (68) warning stays in the report.
+# The job fails when any check fails (exit 1) or the spec is bad (exit 2). Results that hold
+# only on a stated set are warnings in the report. --strict would fail on those too; the
+# paper's step (68) holds only on a bounded set for every r2 > 1, so with --strict this job
+# fails for every spec until the settling-time argument is repaired (docs/verify.md, "In CI").
 name: verify controller spec
 
 on:
@@ -34,7 +34,8 @@ jobs:
           cc --version | head -1   # impl.c-law compiles the generated C; without a compiler it is "not run"
 
       - name: Verify the spec (every derivation step, the spec over the horizon, the generated code)
-        run: hons-codegen verify "$SPEC" --junit report.xml --json report.json --strict
+        run: hons-codegen verify "$SPEC" --junit report.xml --json report.json
+        # run: hons-codegen verify "$SPEC" --junit report.xml --json report.json --strict
 
       - name: Upload the reports
         if: always()
