@@ -146,5 +146,24 @@ def test_ci_workflow_runs_the_documented_command():
 
     wf = yaml.safe_load((ROOT / "docs" / "ci" / "verify-workflow.yml").read_text())
     runs = " ".join(step.get("run", "") for step in wf["jobs"]["verify"]["steps"])
-    assert 'hons-codegen verify "$SPEC" --junit report.xml' in runs and "--strict" in runs
+    assert 'hons-codegen verify "$SPEC" --junit report.xml --json report.json' in runs
+    assert "--strict" not in runs.replace("# run:", "#"), "the ready workflow must pass on a good spec"
     assert any(step.get("if") == "always()" for step in wf["jobs"]["verify"]["steps"])
+
+
+def test_ci_workflow_command_passes_on_example1(tmp_path):
+    """The workflow's command, run as written on a spec that verifies, exits 0 and writes both reports."""
+    import shlex
+
+    import yaml
+
+    from hons_codegen.cli import main
+
+    wf = yaml.safe_load((ROOT / "docs" / "ci" / "verify-workflow.yml").read_text())
+    line = next(ln.strip() for step in wf["jobs"]["verify"]["steps"] for ln in step.get("run", "").splitlines()
+                if ln.strip().startswith("hons-codegen verify"))
+    argv = shlex.split(line.replace('"$SPEC"', str(ROOT / "examples" / "example1.yaml"))
+                       .replace("report.xml", str(tmp_path / "report.xml"))
+                       .replace("report.json", str(tmp_path / "report.json")))[1:]
+    assert main(argv) == 0
+    assert (tmp_path / "report.xml").is_file() and (tmp_path / "report.json").is_file()
