@@ -51,8 +51,29 @@ class _Lang:
         self.names: dict[sp.Symbol, str] = {}
         self.p: CPrinter | PyPrinter
 
+    out_ref = "out->"  # how the generated code reaches the signals record
+    end = ";"  # statement terminator
+
+    def sym(self, s: sp.Symbol) -> str:
+        self.names.setdefault(s, s.name)
+        return self.names[s]
+
     def fmt_time(self, value: sp.Rational) -> str:
         return self.p.lit(value)
+
+    def bound_parts(self, b: BoundCheck) -> tuple[list[str], list[str]]:
+        """The in-set conditions and the statements that record the bounds in the signals."""
+        x = self.p.expr(b.x)
+        conds, stores = [], []
+        for bound, op, field in ((b.lower, ">", "lower"), (b.upper, "<", "upper")):
+            if bound is not None:
+                conds.append(f"{x} {op} {self.sym(bound)}")
+                stores.append(f"{self.out_ref}{field}[{b.state - 1}] = {self.sym(bound)}{self.end}")
+        return conds, stores
+
+    def span(self, br: Branch) -> str:
+        start = f"t > {self.fmt_time(br.start)}" if br.start is not None else "from t = 0"
+        return start + (f", t <= {self.fmt_time(br.end)}" if br.end is not None else "")
 
     def branch_cond(self, br: Branch) -> str:
         return f"t <= {self.fmt_time(br.end)}" if br.end is not None else ""
@@ -95,10 +116,6 @@ class CLang(_Lang):
         self.p = CPrinter(name, d.spec.real, self.names)
         self.upper = name.upper()
 
-    def sym(self, s: sp.Symbol) -> str:
-        self.names.setdefault(s, s.name)
-        return self.names[s]
-
     def comment(self, text: str, depth: int) -> str:
         return f"{self.indent * depth}/* {text} */"
 
@@ -130,20 +147,10 @@ class CLang(_Lang):
 
     def bound_check(self, b: BoundCheck, depth: int) -> list[str]:
         ind = self.indent * depth
-        x = self.p.expr(b.x)
-        conds = []
-        if b.lower is not None:
-            conds.append(f"{x} > {self.sym(b.lower)}")
-        if b.upper is not None:
-            conds.append(f"{x} < {self.sym(b.upper)}")
-        lines = [f"{ind}if (!({' && '.join(conds)})) {{",
-                 f"{ind}    return {self.spec.name}_fail(out, {self.upper}_ERR_CONSTRAINT, {b.state});",
-                 f"{ind}}}"]
-        if b.lower is not None:
-            lines.append(f"{ind}out->lower[{b.state - 1}] = {self.sym(b.lower)};")
-        if b.upper is not None:
-            lines.append(f"{ind}out->upper[{b.state - 1}] = {self.sym(b.upper)};")
-        return lines
+        conds, stores = self.bound_parts(b)
+        return [f"{ind}if (!({' && '.join(conds)})) {{",
+                f"{ind}    return {self.spec.name}_fail(out, {self.upper}_ERR_CONSTRAINT, {b.state});",
+                f"{ind}}}"] + [ind + st for st in stores]
 
     def scoped(self, br: Branch, depth: int) -> list[str]:
         ind = self.indent * depth
@@ -155,8 +162,7 @@ class CLang(_Lang):
         for k, br in enumerate(branches):
             cond = self.branch_cond(br)
             head = "if" if k == 0 else "} else if"
-            start = f"t > {self.fmt_time(br.start)}" if br.start is not None else "from t = 0"
-            span = f"{start}" + (f", t <= {self.fmt_time(br.end)}" if br.end is not None else "")
+            span = self.span(br)
             if cond:
                 out.append(f"{ind}{head} ({cond}) {{ /* {span}: {br.comment} */")
             else:
@@ -176,9 +182,8 @@ class PyLang(_Lang):
         self.names[d.t] = "t"
         self.p = PyPrinter(self.names)
 
-    def sym(self, s: sp.Symbol) -> str:
-        self.names.setdefault(s, s.name)
-        return self.names[s]
+    out_ref = "out."
+    end = ""
 
     def comment(self, text: str, depth: int) -> str:
         return f"{self.indent * depth}# {text}"
@@ -195,7 +200,7 @@ class PyLang(_Lang):
         comment = f"  # {a.comment}" if a.comment else ""
         out = [f"{ind}{target} = {self.p.expr(a.expr)}{comment}"]
         if a.output:
-            out.append(f"{ind}out.{_py_field(a.output)} = {target}")
+            out.append(f"{ind}out.{a.output} = {target}")
         return out
 
     def fuzzy(self, f: FuzzyCall, depth: int) -> list[str]:
@@ -209,19 +214,9 @@ class PyLang(_Lang):
 
     def bound_check(self, b: BoundCheck, depth: int) -> list[str]:
         ind = self.indent * depth
-        x = self.p.expr(b.x)
-        conds = []
-        if b.lower is not None:
-            conds.append(f"{x} > {self.sym(b.lower)}")
-        if b.upper is not None:
-            conds.append(f"{x} < {self.sym(b.upper)}")
-        lines = [f"{ind}if not ({' and '.join(conds)}):",
-                 f"{ind}    return _fail(out, ERR_CONSTRAINT, {b.state})"]
-        if b.lower is not None:
-            lines.append(f"{ind}out.lower[{b.state - 1}] = {self.sym(b.lower)}")
-        if b.upper is not None:
-            lines.append(f"{ind}out.upper[{b.state - 1}] = {self.sym(b.upper)}")
-        return lines
+        conds, stores = self.bound_parts(b)
+        return [f"{ind}if not ({' and '.join(conds)}):",
+                f"{ind}    return _fail(out, ERR_CONSTRAINT, {b.state})"] + [ind + st for st in stores]
 
     def scoped(self, br: Branch, depth: int) -> list[str]:
         return [self.comment(br.comment, depth)] + self.lines_stmts(br.body, depth)
@@ -231,16 +226,10 @@ class PyLang(_Lang):
         out = []
         for k, br in enumerate(branches):
             cond = self.branch_cond(br)
-            start = f"t > {self.fmt_time(br.start)}" if br.start is not None else "from t = 0"
-            span = f"{start}" + (f", t <= {self.fmt_time(br.end)}" if br.end is not None else "")
             head = ("if" if k == 0 else "elif") + f" {cond}:" if cond else "else:"
-            out.append(f"{ind}{head}  # {span}: {br.comment}")
+            out.append(f"{ind}{head}  # {self.span(br)}: {br.comment}")
             out += self.lines_stmts(br.body, depth + 1)
         return out
-
-
-def _py_field(output: str) -> str:
-    return output
 
 
 # ---------------------------------------------------------------- files
