@@ -55,12 +55,12 @@ def test_one_sided_forms_are_the_limits():
 def test_mu_is_dxi_dx_and_positive_under_15():
     two = generic("two-sided")
     assert sp.simplify(sp.diff(two.xi, X) - two.mu) == 0
-    # each term is (positive by (15)) / (positive square)
-    a, b = sp.symbols("a b", positive=True)
-    mu = two.mu.subs({LBAR: a - L**2, HUND: H**2 - b})
-    assert mu.is_positive is None or mu.is_positive  # sympy cannot see the squares; check the terms
-    for term in sp.Add.make_args(sp.expand(mu)):
-        assert term.subs({X: 0.3, L: -1.0, H: 2.0}).is_positive
+    # (15) as L^2 + Lbar = a > 0, H^2 - Hunder = b > 0; inside the set x = L + d1, H = x + d2
+    a, b, d1, d2 = sp.symbols("a b d1 d2", positive=True)
+    mu = sp.simplify(two.mu.subs({LBAR: a - L**2, HUND: H**2 - b}).subs(H, X + d2).subs(X, L + d1))
+    assert mu.is_positive is True, mu
+    # and without (15) it can be negative: the check is not vacuous
+    assert two.mu.subs({LBAR: -2, HUND: 2, L: -1, H: 1, X: 0}) < 0
 
 
 def test_umf_blows_up_at_boundaries():
