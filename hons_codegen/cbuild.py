@@ -29,9 +29,12 @@ def find_cc() -> str | None:
     return None
 
 
-def build_shared(cc: str, source: Path, out: Path) -> Path:
-    cmd = [cc, "-std=c99", "-O2", "-fPIC", "-shared", str(source), "-o", str(out), "-lm"]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+def build_shared(cc: str, source: Path | list[Path], out: Path, defines: tuple[str, ...] = ()) -> Path:
+    """cc -std=c99 -O2 -shared of one or more generated sources (verify, simulate)."""
+    sources = [source] if isinstance(source, Path) else list(source)
+    cmd = [cc, "-std=c99", "-O2", "-fPIC", "-shared", *(f"-D{d}" for d in defines), *map(str, sources),
+           "-o", str(out), "-lm"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     if proc.returncode != 0:
         raise BuildError(f"{' '.join(cmd)} failed:\n{proc.stderr.strip()[:2000]}")
     return out

@@ -8,8 +8,6 @@ controller, not about a model of it.
 from __future__ import annotations
 
 import ctypes
-import shutil
-import subprocess
 import tempfile
 import time
 from collections.abc import Callable
@@ -17,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .cbuild import BuildError, build_shared, find_cc
 from .closedloop import STATUSES, Trajectory, json_number
 from .emit import render
 from .plant import columns
@@ -29,8 +28,7 @@ class CompileError(RuntimeError):
     """No C compiler, or the generated simulation did not compile (the message has the compiler output)."""
 
 
-def compiler() -> str | None:
-    return shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
+compiler = find_cc
 
 
 class CSim:
@@ -46,12 +44,11 @@ class CSim:
         for fname, text in render(spec).files.items():
             (work / fname).write_text(text, encoding="utf-8")
         name = spec.name
-        so = work / f"lib{name}_sim.so"
-        cmd = [cc, "-std=c99", "-O2", "-fPIC", "-shared", f"-D{name.upper()}_SIM_NO_MAIN",
-               str(work / f"{name}_sim.c"), str(work / f"{name}_controller.c"), "-o", str(so), "-lm"]
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        if proc.returncode != 0:
-            raise CompileError(f"{' '.join(cmd)}\n{proc.stderr.strip()}")
+        try:
+            so = build_shared(cc, [work / f"{name}_sim.c", work / f"{name}_controller.c"], work / f"lib{name}_sim.so",
+                              defines=(f"{name.upper()}_SIM_NO_MAIN",))
+        except BuildError as exc:
+            raise CompileError(str(exc)) from None
         self.lib = ctypes.CDLL(str(so))
         n = spec.n
 
