@@ -210,24 +210,16 @@ def compile_interval(expr: sp.Expr, var: sp.Symbol = T) -> IvFn:
         return lambda a: a
     if isinstance(e, sp.Symbol):
         raise Unsupported(f"free symbol {e}")
-    if e.is_Add:
+    if e.is_Add or e.is_Mul:
         fs = [compile_interval(x, var) for x in e.args]
+        op = iadd if e.is_Add else imul
 
-        def add(a: Iv) -> Iv:
+        def fold(a: Iv) -> Iv:
             acc = fs[0](a)
             for f in fs[1:]:
-                acc = iadd(acc, f(a))
+                acc = op(acc, f(a))
             return acc
-        return add
-    if e.is_Mul:
-        fs = [compile_interval(x, var) for x in e.args]
-
-        def mul(a: Iv) -> Iv:
-            acc = fs[0](a)
-            for f in fs[1:]:
-                acc = imul(acc, f(a))
-            return acc
-        return mul
+        return fold
     if e.is_Pow:
         base, ex = e.args
         fb = compile_interval(base, var)
