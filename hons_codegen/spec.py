@@ -19,7 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from . import yamlsource
 from .errors import SpecError, SpecErrors
 from .expressions import RESERVED, ExpressionError, T, is_odd_rational, parse, parse_number_literal, parse_ratio
-from .intervals import Unsupported, compile_point, prove_positive
+from .intervals import Unsupported, prove_positive
 from .simspec import RawExpect, RawSampled, RawSimulation, Simulation, resolve_simulation
 
 Number = int | float
@@ -564,7 +564,3 @@ def window(piece: Piece, horizon: float) -> list[tuple[float, float]]:
         a += 1e-9 * max(1.0, abs(a))
     b = horizon if piece.end is None else min(horizon, float(piece.end))
     return [(a, b)] if b > a else []
-
-
-def evaluate_bound(expr: sp.Expr | None, t: float, default: float) -> float:
-    return default if expr is None else compile_point(expr)(t)

@@ -4,6 +4,7 @@ numpy evaluation of DESIGN.md section 2 (tests/reference_law.py)."""
 from __future__ import annotations
 
 import math
+import os
 import shutil
 import subprocess
 
@@ -11,7 +12,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from hons_codegen.emit import generate
 from hons_codegen.expressions import T
+from hons_codegen.spec import load_spec
 from tests.ctools import EXAMPLES, ROOT, STRICT, build_controller, compile_c
 from tests.reference_law import Params, law, law_with_scales
 
@@ -216,20 +219,24 @@ def test_step_matches_exact_adaptive_update(ex1):
 @pytest.mark.parametrize("opt", ["-O0", "-O2", "-O3"])
 def test_c_compiles_strictly(ex1, tmp_path, opt):
     spec = ex1[0]
-    src = tmp_path / "src"
-    from hons_codegen.emit import generate
-    generate(spec, src)
-    compile_c([src / f"{spec.name}_controller.c"], tmp_path / "c.o", [opt, "-c"])
+    generate(spec, tmp_path / "src")
+    compile_c([tmp_path / "src" / f"{spec.name}_controller.c"], tmp_path / "c.o", [opt, "-c"])
 
 
-def test_clang_compiles_strictly(ex1, tmp_path):
-    clang = shutil.which("clang")
-    if clang is None:
-        if __import__("os").environ.get("CI"):
-            pytest.fail("CI must provide clang (.ci/run installs it)")
-        pytest.skip("clang not installed")
-    spec = ex1[0]
-    from hons_codegen.emit import generate
+def required_tool(name: str) -> str:
+    """The tool's path; in CI (which installs it) its absence fails, elsewhere it skips."""
+    path = shutil.which(name)
+    if path is None:
+        if os.environ.get("CI"):
+            pytest.fail(f"CI must provide {name} (.ci/run installs it)")
+        pytest.skip(f"{name} not installed")
+    return path
+
+
+@pytest.mark.parametrize("spec_path", [EX1, GENERAL], ids=["example1", "general"])
+def test_clang_compiles_strictly(spec_path, tmp_path):
+    clang = required_tool("clang")
+    spec = load_spec(spec_path)
     generate(spec, tmp_path / "src")
     cmd = [clang, *STRICT, "-Weverything", "-Wno-declaration-after-statement", "-Wno-padded",
            "-Wno-unsafe-buffer-usage", "-Wno-unknown-warning-option", "-O2", "-c",
@@ -238,18 +245,12 @@ def test_clang_compiles_strictly(ex1, tmp_path):
     assert proc.returncode == 0 and not proc.stderr.strip(), proc.stderr
 
 
-def test_cppcheck_finds_nothing(general, tmp_path):
-    cppcheck = shutil.which("cppcheck")
-    if cppcheck is None:
-        if __import__("os").environ.get("CI"):
-            pytest.fail("CI must provide cppcheck (.ci/run installs it)")
-        pytest.skip("cppcheck not installed")
-    from hons_codegen.emit import generate
-    for spec in (EX1, GENERAL):
-        from hons_codegen.spec import load_spec
-        sp_ = load_spec(spec)
-        generate(sp_, tmp_path / sp_.name)
-        proc = subprocess.run([cppcheck, "--enable=warning,style,performance,portability", "--std=c99",
-                               "--error-exitcode=1", "--quiet", str(tmp_path / sp_.name / f"{sp_.name}_controller.c")],
-                              capture_output=True, text=True)
-        assert proc.returncode == 0 and not proc.stderr.strip(), proc.stderr
+@pytest.mark.parametrize("spec_path", [EX1, GENERAL], ids=["example1", "general"])
+def test_cppcheck_finds_nothing(spec_path, tmp_path):
+    cppcheck = required_tool("cppcheck")
+    spec = load_spec(spec_path)
+    generate(spec, tmp_path / "src")
+    proc = subprocess.run([cppcheck, "--enable=warning,style,performance,portability", "--std=c99",
+                           "--error-exitcode=1", "--quiet", str(tmp_path / "src" / f"{spec.name}_controller.c")],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0 and not proc.stderr.strip(), proc.stderr
