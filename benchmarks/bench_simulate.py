@@ -25,9 +25,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from hons_codegen.closedloop import run_casadi  # noqa: E402
-from hons_codegen.csim import CSim, compiler  # noqa: E402
-from hons_codegen.spec import load_spec  # noqa: E402
+from hons_codegen.simulate.engines.c_engine import CSim, compiler  # noqa: E402
+from hons_codegen.simulate.engines.casadi_engine import run_casadi  # noqa: E402
+from hons_codegen.spec.model import load_spec  # noqa: E402
 
 
 def median_time(fn, repeats: int) -> tuple[float, object]:

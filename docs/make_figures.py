@@ -1,6 +1,6 @@
 """Regenerate the figures of docs/simulation.md: .venv/bin/python docs/make_figures.py
 
-Each figure is a `simulate` plot of an example (hons_codegen.simplots), copied into docs/img,
+Each figure is a `simulate` plot of an example (hons_codegen.simulate.plots), copied into docs/img,
 plus one 2x2 panel of the Fig. 7 cases drawn here from the same trajectories.
 """
 
@@ -20,11 +20,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from hons_codegen.closedloop import run_casadi  # noqa: E402
-from hons_codegen.csim import CSim  # noqa: E402
-from hons_codegen.simplots import write_plots  # noqa: E402
-from hons_codegen.spec import load_spec  # noqa: E402
-from hons_codegen.viability import check_viability  # noqa: E402
+from hons_codegen.simulate.engines.c_engine import CSim  # noqa: E402
+from hons_codegen.simulate.engines.casadi_engine import run_casadi  # noqa: E402
+from hons_codegen.simulate.plots import write_plots  # noqa: E402
+from hons_codegen.simulate.viability import check_viability  # noqa: E402
+from hons_codegen.spec.model import load_spec  # noqa: E402
 
 IMG = ROOT / "docs" / "img"
 PICKS = [("example1", "tracking"), ("example1", "x2_alpha1"), ("fig5_case6_printed", "x2_alpha1"),

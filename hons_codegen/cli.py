@@ -7,9 +7,9 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 
-from . import __version__
-from .errors import SpecError, SpecErrors
-from .printers import CodegenError
+from hons_codegen import __version__
+from hons_codegen.codegen.printing import CodegenError
+from hons_codegen.errors import SpecError, SpecErrors
 
 EXIT_OK, EXIT_FAIL, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -22,13 +22,14 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _load(path: str):
-    from .spec import load_spec
+    from hons_codegen.spec.model import load_spec
 
     return load_spec(path)
 
 
 def cmd_generate(args: argparse.Namespace) -> int:
-    from .emit import render, write_atomic
+    from hons_codegen.codegen.emit import render
+    from hons_codegen.codegen.files import write_atomic
 
     spec = _load(args.spec)
     try:
@@ -57,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     ver.add_argument("--json", metavar="FILE", help="write the report as JSON")
     ver.add_argument("--junit", metavar="FILE", help="write the report as JUnit XML")
     ver.add_argument("--strict", action="store_true", help="a result that holds only on a stated set fails")
-    ver.set_defaults(func=_lazy("verify"))
+    ver.set_defaults(func=_lazy("verify.runner"))
     sim = sub.add_parser("simulate", help="simulate the closed loop on the spec's nominal plant")
     sim.add_argument("spec", metavar="SPEC")
     sim.add_argument("--mode", choices=["continuous", "sampled"], default="continuous")
@@ -70,7 +71,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--horizon", type=float, metavar="T", help="simulate [0, T] instead of the spec's horizon")
     sim.add_argument("--csv", metavar="FILE", help="write the trajectory as CSV")
     sim.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
-    sim.set_defaults(func=_lazy("simulate"))
+    sim.set_defaults(func=_lazy("simulate.command"))
     return parser
 
 

@@ -12,8 +12,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from hons_codegen.emit import generate
-from hons_codegen.spec import Spec, load_spec
+from hons_codegen.codegen.emit import generate
+from hons_codegen.spec.model import Spec, load_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"

@@ -10,8 +10,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from hons_codegen.emit import generate
-from hons_codegen.spec import load_spec
+from hons_codegen.codegen.emit import generate
+from hons_codegen.spec.model import load_spec
 from tests.ctools import EXAMPLES, ROOT, CController, build_controller, compile_c
 
 DRIVER = r"""

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 import sympy as sp
 
-from hons_codegen.expressions import AbsPow, ExpressionError, OddPow, T, parse
+from hons_codegen.spec.expressions import AbsPow, ExpressionError, OddPow, T, parse
 
 X1 = sp.Symbol("x1", real=True)
 VARS = {"t": T, "x1": X1}

@@ -17,19 +17,19 @@ def test_wheel_ships_templates_and_generates(tmp_path):
     wheels = list(dist.glob("hons_codegen-*.whl"))
     assert len(wheels) == 1
     names = zipfile.ZipFile(wheels[0]).namelist()
-    for tpl in ("controller.c.j2", "controller.h.j2", "controller.py.j2"):
-        assert f"hons_codegen/templates/{tpl}" in names, names
+    for tpl in ("c/templates/controller.c.j2", "c/templates/controller.h.j2", "python/templates/controller.py.j2"):
+        assert f"hons_codegen/codegen/backends/{tpl}" in names, names
     target = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(target), str(wheels[0])],
                    check=True, capture_output=True)
     env = dict(os.environ, PYTHONPATH=str(target))
     work = tmp_path / "elsewhere"
     work.mkdir()
-    probe = subprocess.run([sys.executable, "-c", "import hons_codegen.emit as e; print(e.__file__); "
-                            "print(e.templates_dir())"], env=env, cwd=work, capture_output=True, text=True, check=True)
+    probe = subprocess.run([sys.executable, "-c", "import hons_codegen.codegen.emit as e; print(e.__file__); "
+                            "print(e.c_backend.TEMPLATE_DIR)"], env=env, cwd=work, capture_output=True, text=True, check=True)
     mod_file, tpl_dir = probe.stdout.split()
     assert mod_file.startswith(str(target)) and tpl_dir.startswith(str(target)), probe.stdout
-    out = subprocess.run([sys.executable, "-m", "hons_codegen.cli", "generate", str(EXAMPLES / "example1.yaml"),
+    out = subprocess.run([sys.executable, "-m", "hons_codegen", "generate", str(EXAMPLES / "example1.yaml"),
                           "-o", str(work / "gen")], env=env, cwd=work, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert (work / "gen" / "example1_controller.c").is_file()

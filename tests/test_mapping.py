@@ -6,9 +6,9 @@ from __future__ import annotations
 import pytest
 import sympy as sp
 
-from hons_codegen.expressions import T
-from hons_codegen.mapping import HUND, LBAR, H, L, X, generic, piece_map, umf
-from hons_codegen.spec import Piece, load_spec
+from hons_codegen.derive.mapping import HUND, LBAR, H, L, X, generic, piece_map, umf
+from hons_codegen.spec.expressions import T
+from hons_codegen.spec.model import Piece, load_spec
 from tests.ctools import EXAMPLES, ROOT
 
 

@@ -20,8 +20,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from hons_codegen.cli import main
-from hons_codegen.expressions import T
-from hons_codegen.spec import load_spec
+from hons_codegen.spec.expressions import T
+from hons_codegen.spec.model import load_spec
 from tests.ctools import EXAMPLES, ROOT
 
 SPECS = sorted(EXAMPLES.glob("*.yaml"))
@@ -107,7 +107,7 @@ def test_example_meets_its_expectations(spec_path, tmp_path):
 def test_json_report_keys_and_bound(tmp_path):
     rc, doc, _ = simulate(tmp_path, "examples/example1.yaml")
     assert rc == 0
-    from hons_codegen.fixedtime import settling_bound
+    from hons_codegen.derive.fixedtime import settling_bound
 
     assert doc["bound_T"] == pytest.approx(float(settling_bound(load_spec("examples/example1.yaml")).T))
     assert doc["integrator"]["engine"] == "casadi-cvodes" and doc["integrator"]["nsteps"] > 100

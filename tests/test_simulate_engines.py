@@ -18,11 +18,11 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from hons_codegen.cli import main
-from hons_codegen.closedloop import run_casadi
-from hons_codegen.csim import CSim
-from hons_codegen.emit import generate
-from hons_codegen.plant import columns
-from hons_codegen.spec import load_spec
+from hons_codegen.codegen.emit import generate
+from hons_codegen.derive.plant import columns
+from hons_codegen.simulate.engines.c_engine import CSim
+from hons_codegen.simulate.engines.casadi_engine import run_casadi
+from hons_codegen.spec.model import load_spec
 from tests.ctools import EXAMPLES, ROOT, STRICT, cc, import_module
 
 SPECS = sorted(EXAMPLES.glob("*.yaml"))

@@ -13,13 +13,13 @@ import sympy as sp
 from scipy.integrate import quad
 from scipy.optimize import minimize_scalar
 
-from hons_codegen.cbuild import find_cc
-from hons_codegen.checks import CONSTRAINTS, ERRATUM, FAIL, HOLDS_ON, NOT_RUN, PASS, SETTLING, all_checks
 from hons_codegen.cli import main
-from hons_codegen.derivation import derive
-from hons_codegen.fixedtime import least_settling_time, lemma1_T, residual_set, settling_bound
-from hons_codegen.spec import load_spec
-from hons_codegen.verify import build_report
+from hons_codegen.derive.derivation import derive
+from hons_codegen.derive.fixedtime import least_settling_time, lemma1_T, residual_set, settling_bound
+from hons_codegen.numeric.cbuild import find_cc
+from hons_codegen.spec.model import load_spec
+from hons_codegen.verify.registry import CONSTRAINTS, ERRATUM, FAIL, HOLDS_ON, NOT_RUN, PASS, SETTLING, all_checks
+from hons_codegen.verify.runner import build_report
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml")) + [ROOT / "tests" / "specs" / "general.yaml"]

@@ -13,14 +13,17 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from hons_codegen import mapping
-from hons_codegen.checklib import impl_checks, law_checks, lemma_checks, settling_checks
-from hons_codegen.checks import ERRATUM, FAIL, HOLDS_ON, NOT_RUN, PASS, Subject, run_all
-from hons_codegen.derivation import Derivation, Quantity, derive
-from hons_codegen.expressions import T, parse
-from hons_codegen.intervals import compile_point
-from hons_codegen.mapping import HUND, LBAR, H, L, X
-from hons_codegen.spec import load_spec
+from hons_codegen.derive import mapping
+from hons_codegen.derive.derivation import Derivation, Quantity, derive
+from hons_codegen.derive.mapping import HUND, LBAR, H, L, X
+from hons_codegen.spec.expressions import T, parse
+from hons_codegen.spec.intervals import compile_point
+from hons_codegen.spec.model import load_spec
+from hons_codegen.verify.checks import implementation as impl_checks
+from hons_codegen.verify.checks import law as law_checks
+from hons_codegen.verify.checks import lemmas as lemma_checks
+from hons_codegen.verify.checks import settling as settling_checks
+from hons_codegen.verify.registry import ERRATUM, FAIL, HOLDS_ON, NOT_RUN, PASS, Subject, run_all
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -409,7 +412,7 @@ def test_lemma1_bound_halved(subj, monkeypatch):
 # ---------------------------------------------------------------- generated code
 
 def _render_replacing(old: str, new: str, suffix: str):
-    from hons_codegen.emit import render
+    from hons_codegen.codegen.emit import render
 
     def r(spec):
         files = dict(render(spec).files)
@@ -452,7 +455,7 @@ def test_casadi_reading_differs_from_sympy(subj, monkeypatch):
 # ---------------------------------------------------------------- the whole run
 
 def test_a_mutation_fails_the_whole_verify(subj, spec, tmp_path):
-    from hons_codegen.verify import build_report, junit_xml
+    from hons_codegen.verify.runner import build_report, junit_xml
 
     d = swap_step(subj.derivation, "phi_1", lambda e, q: e / 2)
     rep = build_report(spec, subject=with_derivation(subj, d))
@@ -467,7 +470,7 @@ def test_a_mutation_fails_the_whole_verify(subj, spec, tmp_path):
 
 def test_every_check_has_a_mutation():
     """Keep the suite complete: each registered check id appears in a test of this file."""
-    from hons_codegen.checks import PAPER, all_checks
+    from hons_codegen.verify.registry import PAPER, all_checks
 
     text = Path(__file__).read_text()
     missing = [c.id for c in all_checks() if c.guarantee != PAPER and f'"{c.id}"' not in text]

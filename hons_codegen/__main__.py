@@ -1,0 +1,5 @@
+"""``python -m hons_codegen``: the same command line as ``hons-codegen``."""
+
+from hons_codegen.cli import main
+
+raise SystemExit(main())

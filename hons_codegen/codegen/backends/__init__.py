@@ -1,0 +1,1 @@
+"""One folder per target language: its printer, its statement writer, its templates, its runtime."""

@@ -1,0 +1,13 @@
+"""The C99 backend: ``printer`` spells expressions, ``statements`` spells the law's blocks, the
+templates place them into the files below; ``runtime/`` holds the C sources copied verbatim."""
+
+from pathlib import Path
+
+TEMPLATE_DIR = Path(__file__).resolve().parent / "templates"
+# output file (``{name}`` is the spec's name) -> template in TEMPLATE_DIR
+TEMPLATES = {
+    "{name}_controller.h": "controller.h.j2",
+    "{name}_controller.c": "controller.c.j2",
+    "{name}_sim.c": "sim.c.j2",
+    "Makefile": "Makefile.j2",
+}

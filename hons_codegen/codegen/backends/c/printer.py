@@ -1,0 +1,46 @@
+"""The C99 printer: how an expression is spelled in the generated C (float or double)."""
+
+from __future__ import annotations
+
+import sympy as sp
+from sympy.printing.c import C99CodePrinter
+
+from hons_codegen.codegen.printing import CodegenError, SharedPrinter, fold_numbers
+
+
+class CPrinter(SharedPrinter, C99CodePrinter):
+    """C99; with real='float' every literal has an F suffix and every math call its f form."""
+
+    def __init__(self, prefix: str, real: str, symbol_names: dict[sp.Symbol, str]) -> None:
+        super().__init__({"strict": False})
+        self.prefix = prefix
+        self.symbol_names = symbol_names
+        self.used_helpers = set()
+        self.literal_suffix = "F" if real == "float" else ""
+        self.func_suffix = "f" if real == "float" else ""
+
+    def call(self, fn: str, *args: str) -> str:
+        return f"{fn}{self.func_suffix}({', '.join(args)})"
+
+    def call_pow(self, base: str, ex: str, atomic: bool) -> str:
+        return self.call("pow", base, ex)
+
+    def call_helper(self, fn: str, *args: str) -> str:
+        return f"{self.prefix}_{fn}({', '.join(args)})"
+
+    def _print_Abs(self, expr: sp.Abs) -> str:
+        return self.call("fabs", self._print(expr.args[0]))
+
+    def _print_Function(self, expr: sp.Function) -> str:
+        name = {sp.sin: "sin", sp.cos: "cos", sp.tan: "tan", sp.asin: "asin", sp.acos: "acos",
+                sp.atan: "atan", sp.sinh: "sinh", sp.cosh: "cosh", sp.tanh: "tanh", sp.exp: "exp",
+                sp.log: "log"}.get(expr.func)
+        if name is None:
+            raise CodegenError(f"no C spelling for {expr.func}")
+        return self.call(name, *(self._print(a) for a in expr.args))
+
+    _print_sin = _print_cos = _print_tan = _print_asin = _print_acos = _print_atan = _print_Function
+    _print_sinh = _print_cosh = _print_tanh = _print_exp = _print_log = _print_Function
+
+    def expr(self, e: sp.Expr) -> str:
+        return self.doprint(fold_numbers(sp.sympify(e)))

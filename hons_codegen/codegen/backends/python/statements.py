@@ -1,0 +1,71 @@
+"""Python statements of the controller body, line for line the same order as the C."""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from hons_codegen.codegen.backends.python.printer import PyPrinter
+from hons_codegen.codegen.statements import StatementWriter
+from hons_codegen.derive.derivation import Derivation
+from hons_codegen.derive.program import Assign, Block, BoundCheck, Branch, FuzzyCall
+
+
+class PyLang(StatementWriter):
+    def __init__(self, d: Derivation) -> None:
+        super().__init__(d)
+        for i, s in enumerate(d.x):
+            self.names[s] = f"x[{i}]"
+        for i, s in enumerate(d.theta):
+            self.names[s] = f"th[{i}]"
+        self.names[d.t] = "t"
+        self.p = PyPrinter(self.names)
+
+    out_ref = "out."
+    end = ""
+
+    def comment(self, text: str, depth: int) -> str:
+        return f"{self.indent * depth}# {text}"
+
+    def declare(self, sym: sp.Symbol, depth: int) -> str:
+        return ""
+
+    def lines_block(self, block: Block, depth: int) -> list[str]:
+        return [ln for ln in super().lines_block(block, depth) if ln]
+
+    def assign(self, a: Assign, depth: int) -> list[str]:
+        ind = self.indent * depth
+        target = self.sym(a.target)
+        comment = f"  # {a.comment}" if a.comment else ""
+        out = [f"{ind}{target} = {self.p.expr(a.expr)}{comment}"]
+        if a.output:
+            out.append(f"{ind}out.{a.output} = {target}")
+        return out
+
+    def fuzzy(self, f: FuzzyCall, depth: int) -> list[str]:
+        ind = self.indent * depth
+        k = f.step + 1
+        zs = ", ".join(self.p.expr(z) for z in f.inputs)
+        target = self.sym(f.target)
+        return [f"{ind}# {f.comment}; input Z_{k} = [x_1..x_{k}, xi_{k}, y_d..y_d^({k - 1}), theta_{k}]",
+                f"{ind}{target} = _fuzzy_norm2(({zs},), _CENTERS_{k}, _INV_SPREAD2_{k})",
+                f"{ind}out.omega2[{f.step}] = {target}"]
+
+    def bound_check(self, b: BoundCheck, depth: int) -> list[str]:
+        ind = self.indent * depth
+        conds, stores = self.bound_parts(b)
+        return [f"{ind}if not ({' and '.join(conds)}):",
+                f"{ind}    return _fail(out, ERR_CONSTRAINT, {b.state})"] + [ind + st for st in stores]
+
+    def scoped(self, br: Branch, depth: int) -> list[str]:
+        return [self.comment(br.comment, depth)] + self.lines_stmts(br.body, depth)
+
+    def chain(self, branches: tuple[Branch, ...], depth: int) -> list[str]:
+        ind = self.indent * depth
+        out = []
+        for k, br in enumerate(branches):
+            cond = self.branch_cond(br)
+            head = ("if" if k == 0 else "elif") + f" {cond}:" if cond else "else:"
+            out.append(f"{ind}{head}  # {self.span(br)}: {br.comment}")
+            out += self.lines_stmts(br.body, depth + 1)
+        return out
+

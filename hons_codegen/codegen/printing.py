@@ -1,0 +1,168 @@
+"""What both language printers share: the rules that keep the C and Python controllers identical.
+
+The same literal for every number, small integer powers as multiplications, sign-safe odd powers
+through a helper, and ``pow`` only where the base is provably nonnegative (C's pow is NaN
+otherwise). Each backend's printer (``backends/<lang>/printer.py``) adds only its spelling. A
+printer records the runtime helpers the text it printed calls (``used_helpers``), so templates
+paste in exactly those, as CasADi's ``add_auxiliary`` does, instead of searching the output.
+"""
+from __future__ import annotations
+
+from decimal import Decimal, localcontext
+
+import sympy as sp
+from sympy.printing.precedence import PRECEDENCE
+
+from hons_codegen.spec.expressions import AbsPow, OddPow
+
+MAX_MUL_POWER = 8
+
+
+class CodegenError(ValueError):
+    """An expression the printers refuse to emit (it would be wrong or undefined at run time)."""
+
+
+def fold_numbers(expr: sp.Expr) -> sp.Expr:
+    """Replace irrational numeric subexpressions (2**(2/3), pi, log 2) by 30-digit floats."""
+    if expr.is_number and not expr.is_Rational:
+        value = sp.N(expr, 30)
+        if not value.is_real:
+            raise CodegenError(f"the constant {expr} is not real")
+        return sp.Float(value, 30)
+    if not expr.args:
+        return expr
+    return expr.func(*(fold_numbers(a) for a in expr.args))
+
+
+def number_text(value: sp.Expr) -> str:
+    """The literal of a number, shared by both languages (before any float suffix)."""
+    if value.is_Integer:
+        return f"{int(value)}.0"
+    if value.is_Rational:
+        p, q = int(value.p), int(value.q)
+        qq = q
+        while qq % 2 == 0:
+            qq //= 2
+        while qq % 5 == 0:
+            qq //= 5
+        if qq == 1 and abs(p) < 10**15:
+            if not 1e-4 <= abs(p / q) < 1e15:
+                return repr(float(value))
+            with localcontext() as ctx:
+                ctx.prec = 40
+                text = format(Decimal(p) / Decimal(q), "f")
+            if len(text.replace("-", "").replace(".", "").lstrip("0")) <= 17:
+                return text
+        if abs(p) < 10**15 and q < 10**15:
+            return f"{p}.0/{q}.0"
+        return repr(float(value))
+    f = float(value)
+    text = repr(f)
+    if "e" not in text and "." not in text and "inf" not in text and "nan" not in text:
+        text += ".0"
+    return text
+
+
+def _base_nonnegative(base: sp.Expr) -> bool:
+    if base.is_nonnegative:
+        return True
+    return bool(base.is_number and float(base) >= 0)
+
+
+class SharedPrinter:
+    """Mixin: the power and number rules common to both languages."""
+
+    symbol_names: dict[sp.Symbol, str]
+    used_helpers: set[str]  # runtime helpers (oddpow, ...) the printed text calls
+    literal_suffix = ""
+    func_suffix = ""
+
+    def lit(self, value: sp.Expr) -> str:
+        text = number_text(value)
+        if not self.literal_suffix:
+            return text
+        if "/" in text:
+            a, b = text.split("/")
+            return f"{a}{self.literal_suffix}/{b}{self.literal_suffix}"
+        return text + self.literal_suffix
+
+    def _print_Symbol(self, expr: sp.Symbol) -> str:
+        try:
+            return self.symbol_names[expr]
+        except KeyError:
+            raise CodegenError(f"no name for symbol {expr}") from None
+
+    def _print_Integer(self, expr: sp.Integer) -> str:
+        return self.lit(expr)
+
+    def _print_Rational(self, expr: sp.Rational) -> str:
+        return self.lit(expr)
+
+    def _print_Float(self, expr: sp.Float) -> str:
+        return self.lit(expr)
+
+    def parenthesize(self, item: sp.Expr, level: int, strict: bool = False) -> str:
+        """A plain nonnegative decimal literal never needs parentheses; a power spelled as a
+        product (x*x) or quotient always does inside a product or quotient."""
+        if item.is_Pow and item.exp.is_Integer and item.exp != 1 and level >= PRECEDENCE["Mul"]:
+            return f"({self._print(item)})"  # type: ignore[attr-defined]
+        if isinstance(item, sp.Number) and item >= 0:
+            text = self.lit(item)
+            if "/" not in text:
+                return text
+        return super().parenthesize(item, level, strict)  # type: ignore[misc]
+
+    def _print_Half(self, expr: sp.Expr) -> str:
+        return self.lit(expr)
+
+    def _print_One(self, expr: sp.Expr) -> str:
+        return self.lit(expr)
+
+    def _print_Zero(self, expr: sp.Expr) -> str:
+        return self.lit(expr)
+
+    def _print_Pi(self, expr: sp.Expr) -> str:
+        return self.lit(sp.Float(sp.N(sp.pi, 30), 30))
+
+    def _print_Exp1(self, expr: sp.Expr) -> str:
+        return self.lit(sp.Float(sp.N(sp.E, 30), 30))
+
+    def _mul_chain(self, base: sp.Expr, n: int) -> str:
+        b = self.parenthesize(base, PRECEDENCE["Mul"] + 1)  # type: ignore[attr-defined]
+        return "*".join([b] * n)
+
+    def _print_Pow(self, expr: sp.Pow) -> str:
+        base, ex = expr.args
+        if ex.is_Integer:
+            n = int(ex)
+            if n == 1:
+                return self._print(base)  # type: ignore[attr-defined]
+            if 2 <= n <= MAX_MUL_POWER:
+                return self._mul_chain(base, n)
+            if -MAX_MUL_POWER <= n <= -1:
+                inner = self._mul_chain(base, -n) if n < -1 else self.parenthesize(base, PRECEDENCE["Mul"] + 1)  # type: ignore[attr-defined]
+                return f"{self.lit(sp.Integer(1))}/({inner})" if n < -1 else f"{self.lit(sp.Integer(1))}/{inner}"
+            return self.call_pow(self._print(base), self.lit(ex), _atomic(base))  # type: ignore[attr-defined]
+        if not _base_nonnegative(base):
+            raise CodegenError(f"{base} ** {ex}: the base may be negative; use oddpow(x, r) for odd powers")
+        if ex == sp.Rational(1, 2):
+            return self.call("sqrt", self._print(base))  # type: ignore[attr-defined]
+        if ex == -sp.Rational(1, 2):
+            return f"{self.lit(sp.Integer(1))}/{self.call('sqrt', self._print(base))}"  # type: ignore[attr-defined]
+        ex_text = self.lit(ex) if ex.is_Rational else self._print(ex)  # type: ignore[attr-defined]
+        return self.call_pow(self._print(base), ex_text, _atomic(base))  # type: ignore[attr-defined]
+
+    def _print_OddPow(self, expr: OddPow) -> str:
+        self.used_helpers.add("oddpow")
+        return self.call_helper("oddpow", self._print(expr.args[0]), self.lit(expr.args[1]))  # type: ignore[attr-defined]
+
+    def _print_AbsPow(self, expr: AbsPow) -> str:
+        base = self.call("fabs", self._print(expr.args[0]))  # type: ignore[attr-defined]
+        return self.call_pow(base, self.lit(expr.args[1]), True)
+
+
+
+def _atomic(base: sp.Expr) -> bool:
+    """True when the printed base needs no parentheses before Python's ``**``."""
+    return bool(base.is_Symbol or isinstance(base, sp.Function) or (base.is_Number and base >= 0
+                                                                     and base.is_Integer))

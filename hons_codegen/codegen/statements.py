@@ -1,0 +1,77 @@
+"""Statement writing shared by the backends: a derivation's blocks become lines of one language.
+
+The program (``derive.program``) says *what* is computed in which order; a backend's
+``StatementWriter`` subclass says how a comment, a declaration, an assignment, a fuzzy call, a
+bound check and a piecewise branch are spelled. Everything language-neutral lives here.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from hons_codegen.codegen.printing import SharedPrinter
+from hons_codegen.derive.derivation import Derivation
+from hons_codegen.derive.program import Assign, Block, BoundCheck, Branch, FuzzyCall, Stmt
+
+
+class StatementWriter:
+    comment_open = ""
+    indent = "    "
+
+    def __init__(self, d: Derivation) -> None:
+        self.d = d
+        self.spec = d.spec
+        self.names: dict[sp.Symbol, str] = {}
+        self.p: SharedPrinter
+
+    out_ref = "out->"  # how the generated code reaches the signals record
+    end = ";"  # statement terminator
+
+    def sym(self, s: sp.Symbol) -> str:
+        self.names.setdefault(s, s.name)
+        return self.names[s]
+
+    def fmt_time(self, value: sp.Rational) -> str:
+        return self.p.lit(value)
+
+    def bound_parts(self, b: BoundCheck) -> tuple[list[str], list[str]]:
+        """The in-set conditions and the statements that record the bounds in the signals."""
+        x = self.p.expr(b.x)
+        conds, stores = [], []
+        for bound, op, field in ((b.lower, ">", "lower"), (b.upper, "<", "upper")):
+            if bound is not None:
+                conds.append(f"{x} {op} {self.sym(bound)}")
+                stores.append(f"{self.out_ref}{field}[{b.state - 1}] = {self.sym(bound)}{self.end}")
+        return conds, stores
+
+    def span(self, br: Branch) -> str:
+        start = f"t > {self.fmt_time(br.start)}" if br.start is not None else "from t = 0"
+        return start + (f", t <= {self.fmt_time(br.end)}" if br.end is not None else "")
+
+    def branch_cond(self, br: Branch) -> str:
+        return f"t <= {self.fmt_time(br.end)}" if br.end is not None else ""
+
+    def lines_block(self, block: Block, depth: int) -> list[str]:
+        out = [self.comment(f"---- {block.title} ----", depth)]
+        for sym in block.declares:
+            out.append(self.declare(sym, depth))
+        out += self.lines_stmts(block.body, depth)
+        if block.branches:
+            if len(block.branches) == 1:
+                out += self.scoped(block.branches[0], depth)
+            else:
+                out += self.chain(block.branches, depth)
+        out += self.lines_stmts(block.after, depth)
+        return out
+
+    def lines_stmts(self, stmts: tuple[Stmt, ...] | list[Stmt], depth: int) -> list[str]:
+        out: list[str] = []
+        for s in stmts:
+            if isinstance(s, Assign):
+                out += self.assign(s, depth)
+            elif isinstance(s, FuzzyCall):
+                out += self.fuzzy(s, depth)
+            elif isinstance(s, BoundCheck):
+                out += self.bound_check(s, depth)
+        return out
+

@@ -1,0 +1,287 @@
+"""``hons-codegen simulate``: run the closed loop, measure it, judge it against the spec, report.
+
+Continuous time runs through CasADi's CVODES (``closedloop``) or, with ``--engine c``, through the
+emitted C simulation; sampled data always runs the emitted C (``csim``), because the question is
+whether the firmware's controller works at the firmware's rate. Exit 0 when every expectation
+holds, 1 when one is missed or the run could not be completed as expected, 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from hons_codegen.errors import SpecError, SpecErrors
+from hons_codegen.simulate.engines.c_engine import CompileError, CSim
+from hons_codegen.simulate.engines.casadi_engine import Trajectory, run_casadi
+from hons_codegen.simulate.metrics import judge, metrics
+from hons_codegen.simulate.viability import check_viability
+from hons_codegen.spec.model import Spec, load_spec
+
+
+class _Progress:
+    """A line on stderr at most once a second, only for runs that take that long."""
+
+    def __init__(self, quiet: bool, horizon: float) -> None:
+        self.quiet, self.horizon = quiet, horizon
+        self.last = time.perf_counter()
+
+    def __call__(self, t: float, wall: float) -> None:
+        now = time.perf_counter()
+        if self.quiet or wall < 1.0 or now - self.last < 1.0:
+            return
+        self.last = now
+        print(f"simulate: t = {t:.4g} of {self.horizon:g} s ({100 * t / self.horizon:.0f}%), {wall:.1f} s",
+              file=sys.stderr, flush=True)
+
+    def note(self, text: str) -> None:
+        if not self.quiet:
+            print(f"simulate: {text}", file=sys.stderr, flush=True)
+
+
+def _bad(args: argparse.Namespace, option: str, message: str) -> SpecErrors:
+    return SpecErrors([SpecError(args.spec, option, message)])
+
+
+def _check_args(args: argparse.Namespace, spec: Spec) -> float:
+    horizon = spec.simulation.horizon
+    if getattr(args, "horizon", None) is not None:
+        h = args.horizon
+        if not (math.isfinite(h) and 0 < h <= float(spec.horizon)):
+            raise _bad(args, "--horizon",
+                       f"expected 0 < horizon <= {float(spec.horizon):g} (the spec's horizon), got {h}")
+        horizon = h
+    if args.dt is not None:
+        if not (math.isfinite(args.dt) and 0 < args.dt <= horizon):
+            raise _bad(args, "--dt", f"expected a sample period in (0, {horizon:g}], got {args.dt}")
+        if args.mode != "sampled":
+            raise _bad(args, "--dt", "a sample period needs --mode sampled")
+    if args.find_max_dt and args.mode != "sampled":
+        raise _bad(args, "--find-max-dt", "needs --mode sampled")
+    if args.find_max_dt and args.dt is not None:
+        raise _bad(args, "--find-max-dt", "give either --dt or --find-max-dt")
+    if args.mode == "sampled" and getattr(args, "engine", None) == "casadi":
+        raise _bad(args, "--engine", "the sampled-data loop always runs the generated C (--engine c)")
+    return horizon
+
+
+def run(args: argparse.Namespace) -> int:
+    spec = load_spec(args.spec)
+    horizon = _check_args(args, spec)
+    quiet = bool(getattr(args, "quiet", False))
+    progress = _Progress(quiet, horizon)
+    engine = getattr(args, "engine", None) or "casadi"
+    started = time.perf_counter()
+    viability = check_viability(spec, horizon)
+    csim: CSim | None = None
+    search = None
+    try:
+        if args.mode == "sampled" or engine == "c":
+            try:
+                csim = CSim(spec)
+            except CompileError as exc:
+                raise _bad(args, "--mode", f"cannot build the generated C simulation: {exc}") from None
+        if args.find_max_dt:
+            assert csim is not None
+            search, tr, report, expectations = find_max_dt(spec, csim, horizon, viability, progress)
+        else:
+            if args.mode == "sampled":
+                assert csim is not None
+                tr = csim.run(dt=args.dt or spec.simulation.sampled.dt, horizon=horizon, progress=progress)
+            elif engine == "c":
+                assert csim is not None
+                tr = csim.run(horizon=horizon, progress=progress)
+            else:
+                tr = run_casadi(spec, horizon, progress)
+            report = metrics(spec, tr)
+            expectations = judge(spec, report, viability, horizon)
+    finally:
+        if csim is not None:
+            csim.close()
+    passed = all(e["passed"] is not False for e in expectations) and (search is None or search["max_dt"] is not None)
+    report["wall_total_s"] = time.perf_counter() - started
+    doc = {"spec": str(args.spec), "name": spec.name, "mode": args.mode, "horizon": horizon,
+           **report, "viability": {k: v for k, v in viability.items() if k != "arrays"},
+           "expectations": expectations, "passed": passed}
+    if search is not None:
+        doc["find_max_dt"] = search
+    written: list[str] = []
+    if args.json:
+        _write(args, args.json, "--json", json.dumps(_clean(doc), indent=2, allow_nan=False) + "\n")
+    if getattr(args, "csv", None):
+        _write(args, args.csv, "--csv", _csv(tr))
+    if args.plots:
+        from hons_codegen.simulate.plots import write_plots
+
+        try:
+            written = [str(p) for p in write_plots(spec, tr, args.plots, viability)]
+        except OSError as exc:
+            raise _bad(args, "--plots", f"cannot write the plots: {exc}") from None
+    try:  # files first, so a closed pipe on stdout (| head) loses nothing
+        print_summary(doc)
+        for path in written:
+            print(f"wrote {path}")
+        sys.stdout.flush()
+    except BrokenPipeError:
+        sys.stdout = open(os.devnull, "w")  # silence the interpreter's final flush
+    return 0 if passed else 1
+
+
+def find_max_dt(spec: Spec, csim: CSim, horizon: float, viability: dict, progress: _Progress):
+    """The largest sample period at which the sampled loop meets the expectations.
+
+    Pass/fail need not be monotone in dt (near the edge a loop can pass at one period and fail
+    at a slightly shorter one), so this does not bisect: it doubles dt from dt_min while the
+    loop passes, then walks up from the last pass in steps of (1 + dt_rtol) to the first
+    failure. The answer is the last period of that walk that passed: every period tried below
+    it passed. A few periods above the first failure are tried too, and a pass among them is
+    reported as erratic behaviour (a marginal loop).
+    """
+    s = spec.simulation.sampled
+    tried: list[dict] = []
+    runs: dict[float, tuple] = {}
+
+    def attempt(dt: float) -> bool:
+        tr = csim.run(dt=dt, horizon=horizon)
+        rep = metrics(spec, tr)
+        ex = judge(spec, rep, viability, horizon)
+        ok = all(e["passed"] is not False for e in ex)
+        tried.append({"dt": dt, "passed": ok, "status": tr.status,
+                      "stop_t": tr.stop["t"] if tr.stop else None, "wall_s": tr.wall_s})
+        progress.note(f"dt = {dt:.6g} s: {'pass' if ok else 'fail'} ({tr.status})")
+        runs[dt] = (tr, rep, ex)
+        return ok
+
+    result: dict = {"dt_min": s.dt_min, "dt_max": s.dt_max, "rtol": s.dt_rtol, "tried": tried,
+                    "method": "doubling from dt_min, then steps of (1 + dt_rtol) up to the first failure"}
+    if not attempt(s.dt_min):
+        result.update(max_dt=None, first_failing=s.dt_min,
+                      note=f"the sampled loop fails already at dt_min = {s.dt_min:g} s")
+        return (result, *runs[s.dt_min])
+    lo, hi = s.dt_min, None
+    while hi is None:
+        nxt = min(2 * lo, s.dt_max)
+        if attempt(nxt):
+            lo = nxt
+            if lo >= s.dt_max:
+                result.update(max_dt=lo, first_failing=None, note=f"passes at dt_max = {s.dt_max:g} s "
+                              "(the answer is at least this)")
+                return (result, *runs[lo])
+        else:
+            hi = nxt
+    while True:
+        nxt = lo * (1 + s.dt_rtol)
+        if nxt >= hi:
+            first = hi
+            break
+        if attempt(nxt):
+            lo = nxt
+        else:
+            first = nxt
+            break
+    above = [first * (1 + s.dt_rtol) ** k for k in (1, 2, 3)]
+    erratic = [dt for dt in above if dt < hi and attempt(dt)]
+    result.update(max_dt=lo, first_failing=first)
+    if erratic:
+        result["note"] = (f"erratic above the answer: fails at {first:.4g} s but passes at "
+                          f"{', '.join(f'{d:.4g}' for d in erratic)} s (a marginal loop)")
+    return (result, *runs[lo])
+
+
+def _fmt(v, spec: str = ".4g") -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return str(v)
+    return format(v, spec)
+
+
+def print_summary(doc: dict) -> None:
+    it = doc["integrator"]
+    how = f"{doc['mode']}, {it['engine']}" + (f", dt = {it['dt']:g} s" if it.get("dt") else "")
+    steps = it.get("nsteps", it.get("steps"))
+    print(f"{doc['name']}: {how}, horizon {doc['horizon']:g} s: {doc['status']} "
+          f"(wall {doc['wall_s']:.3g} s, {steps} steps)")
+    stiff = it.get("stiff_steps") or 0
+    if steps and stiff > 0.2 * steps and steps > 10_000:
+        print(f"  note: {stiff} of {steps} steps of the explicit C integrator were at its stability limit "
+              "(a stiff phase, e.g. a state riding its bound); CVODES (--engine casadi) is faster there")
+    if doc.get("stop"):
+        st = doc["stop"]
+        print(f"  stopped at t = {st['t']:.6g} s: {st.get('detail', '')}; state {st.get('state')} = "
+              f"{_fmt(st.get('value'))}, bounds ({_fmt(st.get('lower'))}, {_fmt(st.get('upper'))}); x = "
+              + ", ".join(f"{k} {_fmt(v)}" for k, v in (st.get("x") or {}).items()))
+    v = doc["viability"]
+    if not v.get("checked") and v.get("reason"):
+        print(f"  viability: not checked: {v['reason']}")
+    elif v.get("first_violation"):
+        fv = v["first_violation"]
+        spans = ", ".join(f"{iv['state']} on [{iv['from']:g}, {iv['to']:g}]" for iv in v["intervals"][:4])
+        extra = f"; needed {fv['needed']:.4g}, bounds ({_fmt(fv['lower'])}, {_fmt(fv['upper'])})" \
+            if fv.get("needed") is not None else f"; {fv.get('detail', '')}"
+        print(f"  viability: along y_d the nominal plant needs a state outside its bounds first at t = "
+              f"{fv['t']:g} s ({fv['state']}{extra})" + (f": {spans}" if spans else "")
+              + (f"; viable after {v['viable_after']:g} s" if v.get("viable_after") is not None else ""))
+        if v.get("reason"):
+            print(f"    {v['reason']}")
+    else:
+        print(f"  viability: the needed states stay inside their bounds over the horizon "
+              f"(min margins {v.get('min_margin')})")
+    viol = ", ".join(f"{k} {d['count']} (min margin {_fmt(d['min_margin'])})" for k, d in doc["violations"].items())
+    print(f"  violations: {viol}")
+    te = doc["tracking_error"]
+    print(f"  tracking error |y - y_d|: max {_fmt(te['max'])}, rms {_fmt(te['rms'])} for t >= {te['after']:g}; "
+          f"settling time {_fmt(doc['settling_time'])} s (band {doc['settle_band']:g}); "
+          f"fixed-time bound T = {doc['bound_T']:.4g} s")
+    print(f"  max |u| = {_fmt(doc['max_abs_u'])}; theta final = {[round(x, 4) for x in doc['theta_final']]}")
+    if doc.get("find_max_dt"):
+        fm = doc["find_max_dt"]
+        print(f"  largest passing sample period: {_fmt(fm['max_dt'])} s"
+              + (f" (first failing {fm['first_failing']:.4g} s)" if fm.get("first_failing") else "")
+              + (f"; {fm['note']}" if fm.get("note") else ""))
+    exs = doc["expectations"]
+    nfail = sum(1 for e in exs if e["passed"] is False)
+    nskip = sum(1 for e in exs if e["passed"] is None)
+    print(f"  expectations: {sum(1 for e in exs if e['passed'])} passed, {nfail} failed"
+          + (f", {nskip} skipped" if nskip else ""))
+    for e in exs:
+        mark = {True: "PASS", False: "FAIL", None: "SKIP"}[e["passed"]]
+        print(f"    {mark} {e['name']}: {_fmt(e['measured'])} (expected {e['expected']})")
+
+
+def _clean(obj):
+    """JSON-safe: numpy to Python, non-finite floats to strings."""
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _clean(obj.tolist())
+    if isinstance(obj, (np.floating, float)):
+        f = float(obj)
+        return f if math.isfinite(f) else ("nan" if f != f else ("inf" if f > 0 else "-inf"))
+    if isinstance(obj, np.integer):
+        return int(obj)
+    return obj
+
+
+def _csv(tr: Trajectory) -> str:
+    lines = [",".join(tr.columns)]
+    lines += [",".join(repr(float(v)) for v in row) for row in tr.data]
+    return "\n".join(lines) + "\n"
+
+
+def _write(args: argparse.Namespace, path: str, option: str, text: str) -> None:
+    try:
+        p = Path(path)
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise _bad(args, option, f"cannot write {path}: {exc.strerror or exc}") from None

@@ -1,0 +1,141 @@
+"""The emitted C simulation (NAME_sim.c + NAME_controller.c), compiled on the fly and run via ctypes.
+
+This is what runs the sampled-data loop for ``simulate`` (and the continuous one with
+``--engine c``): exactly the code ``generate`` writes, so its answer is about the firmware's
+controller, not about a model of it.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from hons_codegen.codegen.emit import render
+from hons_codegen.derive.plant import columns
+from hons_codegen.numeric.cbuild import BuildError, build_shared, find_cc
+from hons_codegen.simulate.engines.casadi_engine import STATUSES, Trajectory, json_number
+from hons_codegen.spec.model import Spec
+
+_PROGRESS = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_double, ctypes.c_long)
+
+
+class CompileError(RuntimeError):
+    """No C compiler, or the generated simulation did not compile (the message has the compiler output)."""
+
+
+compiler = find_cc
+
+
+class CSim:
+    """Build once, run many times (find-max-dt bisects over dt with one build)."""
+
+    def __init__(self, spec: Spec) -> None:
+        self.spec = spec
+        cc = compiler()
+        if cc is None:
+            raise CompileError("no C compiler (cc, gcc or clang) on PATH")
+        self._dir = tempfile.TemporaryDirectory(prefix="hons-sim-")
+        work = Path(self._dir.name)
+        for fname, text in render(spec).files.items():
+            (work / fname).write_text(text, encoding="utf-8")
+        name = spec.name
+        try:
+            so = build_shared(cc, [work / f"{name}_sim.c", work / f"{name}_controller.c"], work / f"lib{name}_sim.so",
+                              defines=(f"{name.upper()}_SIM_NO_MAIN",))
+        except BuildError as exc:
+            raise CompileError(str(exc)) from None
+        self.lib = ctypes.CDLL(str(so))
+        n = spec.n
+
+        class Options(ctypes.Structure):
+            _fields_ = [("horizon", ctypes.c_double), ("every", ctypes.c_double), ("dt", ctypes.c_double),
+                        ("rtol", ctypes.c_double), ("atol", ctypes.c_double), ("max_wall_s", ctypes.c_double),
+                        ("divergence", ctypes.c_double), ("max_steps", ctypes.c_long), ("x0", ctypes.c_double * n),
+                        ("progress", ctypes.c_void_p), ("progress_ctx", ctypes.c_void_p)]
+
+        class Result(ctypes.Structure):
+            _fields_ = [("status", ctypes.c_int), ("state", ctypes.c_int), ("code", ctypes.c_int),
+                        ("t", ctypes.c_double), ("value", ctypes.c_double), ("lower", ctypes.c_double),
+                        ("upper", ctypes.c_double), ("h", ctypes.c_double), ("hmin", ctypes.c_double),
+                        ("hmax", ctypes.c_double), ("steps", ctypes.c_long), ("rejected", ctypes.c_long),
+                        ("rhs_evals", ctypes.c_long), ("rows", ctypes.c_long), ("stiff", ctypes.c_long),
+                        ("x", ctypes.c_double * n),
+                        ("theta", ctypes.c_double * n), ("u", ctypes.c_double), ("t_row", ctypes.c_double)]
+
+        class Buffer(ctypes.Structure):
+            _fields_ = [("data", ctypes.POINTER(ctypes.c_double)), ("capacity", ctypes.c_long),
+                        ("rows", ctypes.c_long)]
+
+        self.Options, self.Result, self.Buffer = Options, Result, Buffer
+        self._run = getattr(self.lib, f"{name}_sim_run")
+        self._run.argtypes = [ctypes.POINTER(Options), ctypes.c_void_p, ctypes.c_void_p, ctypes.POINTER(Result)]
+        self._run.restype = ctypes.c_int
+        self._sink = ctypes.cast(getattr(self.lib, f"{name}_sim_buffer_sink"), ctypes.c_void_p)
+        defaults = getattr(self.lib, f"{name}_sim_defaults")
+        defaults.argtypes = [ctypes.POINTER(Options)]
+        self._defaults = defaults
+        self.ncol = getattr(self.lib, f"{name}_sim_ncol")()
+        if self.ncol != len(columns(spec)):
+            raise CompileError(f"the simulation writes {self.ncol} columns, expected {len(columns(spec))}")
+
+    def close(self) -> None:
+        self._dir.cleanup()
+
+    def run(self, dt: float | None = None, horizon: float | None = None, every: float | None = None,
+            x0: list[float] | None = None, progress: Callable[[float, float], None] | None = None) -> Trajectory:
+        """dt None or 0: continuous time; else sampled data with period dt. ``progress(t, wall)``
+        is called about once a second of a long run."""
+        spec, sim = self.spec, self.spec.simulation
+        o = self.Options()
+        self._defaults(ctypes.byref(o))
+        o.horizon = sim.horizon if horizon is None else horizon
+        o.every = sim.output_dt if every is None else every
+        o.dt = dt or 0.0
+        if x0 is not None:
+            for i, v in enumerate(x0):
+                o.x0[i] = v
+        step = min(o.every, o.dt) if o.dt > 0 else o.every
+        cap = int(o.horizon / step) + 16 + 2 * len(spec.states) * 64
+        data = np.zeros((cap, self.ncol))
+        buf = self.Buffer(data.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), cap, 0)
+        res = self.Result()
+        started = time.perf_counter()
+        callback = None
+        if progress is not None:
+            callback = _PROGRESS(lambda _ctx, t, _steps: progress(t, time.perf_counter() - started))
+            o.progress = ctypes.cast(callback, ctypes.c_void_p)
+        rc = self._run(ctypes.byref(o), self._sink, ctypes.byref(buf), ctypes.byref(res))
+        wall = time.perf_counter() - started
+        if rc < 0:
+            raise ValueError("the C simulation rejected its options")
+        status = STATUSES[res.status] if 0 <= res.status < len(STATUSES) else "nonfinite"
+        stop = None
+        if status != "completed":
+            i = max(res.state, 1) - 1
+            stop = {"t": res.t, "state": spec.states[i].name if res.state > 0 else None,
+                    "value": res.value if res.state > 0 else None,
+                    "lower": json_number(res.lower) if res.state > 0 else None,
+                    "upper": json_number(res.upper) if res.state > 0 else None,
+                    "detail": _detail(status, res.code, res.h, res.value, res.lower, res.upper),
+                    "x": {st.name: float(res.x[k]) for k, st in enumerate(spec.states)}}
+        stats = {"steps": res.steps, "rejected": res.rejected, "rhs_evals": res.rhs_evals,
+                 "hmin": res.hmin, "hmax": res.hmax, "rows": res.rows, "stiff_steps": res.stiff}
+        mode = "sampled" if o.dt > 0 else "continuous"
+        return Trajectory("c-dopri5", mode, o.dt if o.dt > 0 else None, columns(spec), data[: buf.rows].copy(),
+                          status, stop, stats, wall)
+
+
+def _detail(status: str, code: int, h: float, value: float, lower: float, upper: float) -> str:
+    inside = lower < value < upper
+    return {"boundary_exit": ("the state is outside its bound" if not inside else
+                              f"every step the integrator tries (down to {h:.3g} s) takes the state out of its "
+                              "set, where the law is undefined; the last accepted state is shown"),
+            "divergence": "a state exceeded the divergence limit",
+            "stall": f"the step size fell to {h:.3g} (controller code {code})",
+            "step_cap": "integrator step cap reached", "wall_cap": "wall-clock cap reached",
+            "nonfinite": f"a non-finite value (controller code {code})"}.get(status, status)

@@ -1,0 +1,95 @@
+"""Read YAML with PyYAML's safe composer and keep the line of every value.
+
+Validation errors must name the line, and PyYAML's plain ``safe_load`` forgets it; duplicate
+keys, which ``safe_load`` silently resolves to the last one, are an error here.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+import yaml
+
+from hons_codegen.errors import SpecError
+
+Path = tuple[str | int, ...]
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads 1e-3 as a number (YAML 1.1 wants 1.0e-3; users write 1e-3)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+class Document:
+    """Plain data from the file plus ``line(path)`` for any path into it."""
+
+    def __init__(self, file: str, data: Any, lines: dict[Path, int]) -> None:
+        self.file = file
+        self.data = data
+        self.lines = lines
+
+    def line(self, path: Path) -> int | None:
+        path = tuple(path)
+        while path:
+            if path in self.lines:
+                return self.lines[path]
+            path = path[:-1]
+        return self.lines.get((), None)
+
+
+def field_name(path: Path) -> str:
+    out = ""
+    for part in path:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out
+
+
+def load(file: str, text: str) -> Document:
+    try:
+        node = yaml.compose(text, Loader=_Loader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = mark.line + 1 if mark is not None else None
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise SpecError(file, "", f"not valid YAML: {problem}", line) from None
+    if node is None:
+        raise SpecError(file, "", "the file is empty; expected a mapping of spec fields", 1)
+    lines: dict[Path, int] = {}
+    data = _convert(file, node, (), lines, _Loader(""))
+    return Document(file, data, lines)
+
+
+def _convert(file: str, node: yaml.Node, path: Path, lines: dict[Path, int], scalars: _Loader) -> Any:
+    lines[path] = node.start_mark.line + 1
+    if isinstance(node, yaml.MappingNode):
+        out: dict[str, Any] = {}
+        for key_node, value_node in node.value:
+            if not isinstance(key_node, yaml.ScalarNode):
+                raise SpecError(file, field_name(path), "keys must be plain names", key_node.start_mark.line + 1)
+            key = key_node.value
+            if key in out:
+                raise SpecError(
+                    file, field_name(path + (key,)), "duplicate key (it already appears above)",
+                    key_node.start_mark.line + 1,
+                )
+            out[key] = _convert(file, value_node, path + (key,), lines, scalars)
+            lines[path + (key,)] = key_node.start_mark.line + 1
+        return out
+    if isinstance(node, yaml.SequenceNode):
+        return [_convert(file, item, path + (i,), lines, scalars) for i, item in enumerate(node.value)]
+    if node.tag == "tag:yaml.org,2002:merge" or node.value == "<<":
+        raise SpecError(file, field_name(path), "YAML merge keys are not supported", node.start_mark.line + 1)
+    try:
+        return scalars.construct_object(node, deep=True)
+    except yaml.YAMLError as exc:
+        raise SpecError(file, field_name(path), f"bad value: {exc}", node.start_mark.line + 1) from None

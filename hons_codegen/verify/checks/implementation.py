@@ -1,0 +1,249 @@
+"""The generated code against the derivation: CasADi's reading of the law vs a plain sympy
+evaluation, and the compiled C and the generated Python vs CasADi, at points inside the set."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import random
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import sympy as sp
+
+from hons_codegen.derive.derivation import Derivation, Fuzzy, Quantity
+from hons_codegen.numeric.casadi_bridge import law_function
+from hons_codegen.numeric.cbuild import BuildError, CLaw, build_shared, find_cc
+from hons_codegen.verify.checks.common import bounds_at, state_points
+from hons_codegen.verify.checks.proofs import fmt
+from hons_codegen.verify.registry import CONSTRAINTS, FAIL, NOT_RUN, NUMERIC, PASS, Outcome, Subject, check
+
+
+def _bisect(f, target: float, lo: float, hi: float) -> float:
+    """x in (lo, hi) with f(x) = target, f increasing from -oo to +oo on (lo, hi) (xi_i, Remark 8)."""
+    if math.isfinite(lo) and math.isfinite(hi):
+        a, b = lo, hi
+    else:
+        c = lo + 1.0 if math.isfinite(lo) else (hi - 1.0 if math.isfinite(hi) else 0.0)
+        a = lo if math.isfinite(lo) else None
+        b = hi if math.isfinite(hi) else None
+        step = 1.0
+        while a is None:
+            if f(c - step) < target:
+                a = c - step
+            step *= 2.0
+        step = 1.0
+        while b is None:
+            if f(c + step) > target:
+                b = c + step
+            step *= 2.0
+    for _ in range(200):
+        m = 0.5 * (a + b)
+        if m <= a or m >= b:
+            break
+        if f(m) < target:
+            a = m
+        else:
+            b = m
+    return 0.5 * (a + b)
+
+
+def _points(subj: Subject, n: int, salt: int) -> list[tuple[float, list[float], list[float]]]:
+    """Points near the law's own manifold: x_i chosen so that e_i is small (|e_i| <= 0.3), as along a
+    closed-loop run. Far from it alpha_i grows with each step and u overflows for large n, which the
+    code must then report (see _random_points)."""
+    rng = random.Random(subj.seed + salt)
+    law = law_function(subj.derivation)
+    out = []
+    for t, x, th in _random_points(subj, n, salt):
+        x = list(x)
+        for i, st in enumerate(subj.spec.states):
+            target = float(law(t, x, th)[4][i]) + rng.uniform(-0.3, 0.3)  # alpha_(i) + e_(i+1)
+
+            def xi_of(v: float, i: int = i, t: float = t, x: list = x, th: list = th) -> float:
+                x[i] = v
+                return float(law(t, x, th)[2][i])
+
+            x[i] = _bisect(xi_of, target, *bounds_at(st.piece_at(t), t))
+        out.append((t, x, th))
+    return out
+
+
+def _random_points(subj: Subject, n: int, salt: int) -> list[tuple[float, list[float], list[float]]]:
+    rng = random.Random(subj.seed + 7919 * salt)
+    return [(t, x, [0.05 + 10 * rng.random() ** 2 for _ in range(subj.spec.n)])
+            for t, x in state_points(subj.spec, rng, n)]
+
+
+def _casadi(d: Derivation):
+    f = law_function(d)
+
+    def call(t: float, x: list[float], th: list[float]) -> tuple[float, list[float]]:
+        out = f(t, x, th)
+        return float(out[0]), [float(v) for v in np.array(out[1]).ravel()]
+
+    return call
+
+
+def sympy_law(d: Derivation, t: float, x: list[float], th: list[float]) -> tuple[float, list[float]]:
+    """The derivation evaluated by sympy substitution at 30 digits (shares nothing with CasADi)."""
+    env: dict[sp.Symbol, sp.Expr] = {d.t: sp.Float(t, 30)}
+    for i in range(d.spec.n):
+        env[d.x[i]] = sp.Float(x[i], 30)
+        env[d.theta[i]] = sp.Float(th[i], 30)
+
+    def ev(expr: sp.Expr) -> sp.Expr:
+        return sp.N(sp.sympify(expr).subs(env), 30)
+
+    for q in d.reference:
+        env[q.symbol] = ev(q.expr)
+    for sb in d.states:
+        st = d.spec.states[sb.index]
+        pc = st.piece_at(t)
+        pb = sb.pieces[st.pieces.index(pc)]
+        for q in pb.bounds + pb.values:
+            env[q.symbol] = ev(q.expr)
+    for blk in d.steps:
+        for item in blk.items:
+            if isinstance(item, Fuzzy):
+                z = [float(ev(zk)) for zk in item.inputs]
+                w = [math.exp(-sum((zk - float(ck)) ** 2 for zk, ck in zip(z, row, strict=True)) / float(s) ** 2)
+                     for row, s in zip(item.layout.centers, item.layout.spreads, strict=True)]
+                env[item.symbol] = sp.Float(sum(v * v for v in w) / sum(w) ** 2, 30)
+            else:
+                assert isinstance(item, Quantity)
+                env[item.symbol] = ev(item.expr)
+    return float(env[d.u]), [float(env[s]) for s in d.theta_dot]
+
+
+def _err(a: float, b: float) -> float:
+    if not (math.isfinite(a) and math.isfinite(b)):
+        return math.inf
+    return abs(a - b) / (1.0 + abs(b))
+
+
+def _finite(u: float, td: list[float]) -> bool:
+    return all(math.isfinite(v) and abs(v) < 1e300 for v in [u, *td])
+
+
+def _compare(points, ref, other, what: str) -> Outcome | tuple[float, str, int, int]:
+    """Largest relative difference where the reference is finite; where it overflows, the
+    implementation must refuse (a nonzero code / an exception), never return a number."""
+    worst, where, compared, refused = 0.0, "", 0, 0
+    for t, x, th in points:
+        got = other(t, x, th)
+        u_ref, td_ref = ref(t, x, th)
+        if not _finite(u_ref, td_ref):
+            if isinstance(got, str) or not _finite(*got):
+                refused += 1
+                continue
+            return Outcome(FAIL, f"{what} returned u = {fmt(got[0])} where the law overflows (u = {fmt(u_ref)}) "
+                           f"at t = {t:.6g}, x = {[fmt(v) for v in x]}", NUMERIC, "-")
+        if isinstance(got, str):
+            return Outcome(FAIL, f"{what} refused a point inside the constraint set: {got} at t = {t:.6g}, "
+                           f"x = {[fmt(v) for v in x]} (the law gives u = {fmt(u_ref)})", NUMERIC, "-")
+        compared += 1
+        for name, a, b in [("u", got[0], u_ref)] + [(f"theta_dot[{i}]", a, b) for i, (a, b) in
+                                                      enumerate(zip(got[1], td_ref, strict=True))]:
+            e = _err(a, b)
+            if e >= worst:
+                worst, where = e, f"{name} at t = {t:.6g}, x = [{', '.join(fmt(v) for v in x)}]: {fmt(a)} vs {fmt(b)}"
+    return worst, where, compared, refused
+
+
+def _verdict(res, tol: float, what: str, method: str) -> Outcome:
+    if isinstance(res, Outcome):
+        return Outcome(res.status, res.detail, NUMERIC, method)
+    worst, where, compared, refused = res
+    ok = worst <= tol and compared > 0
+    extra = f"; {refused} points where the law overflows were refused, as they must be" if refused else ""
+    return Outcome(PASS if ok else FAIL, f"{what}: largest relative difference {fmt(worst)} over {compared} points"
+                   + extra + ("" if ok else f" (tolerance {tol:g})" if compared else " (nothing compared)"),
+                   NUMERIC, method, worst=where)
+
+
+@check("impl.casadi-law", "(36)-(61)", "CasADi's reading of the law equals a direct sympy evaluation", CONSTRAINTS)
+def casadi_law(subj: Subject):
+    pts = _points(subj, 3, 1)
+    res = _compare(pts, lambda t, x, th: sympy_law(subj.derivation, t, x, th), _casadi(subj.derivation), "CasADi")
+    yield _verdict(res, 1e-10, "CasADi law vs sympy", "3 random (t, theta) with x inside the constraint set and "
+                   "|e_i| <= 0.3; sympy substitution at 30 digits vs casadi_bridge.law_function in double")
+
+
+@check("impl.c-law", "(36)-(61)", "the generated C (compiled, called through ctypes) equals the derivation's law",
+       CONSTRAINTS)
+def c_law(subj: Subject):
+    spec = subj.spec
+    cc = find_cc()
+    method = (f"{subj.samples} random (t, theta) with x inside the constraint set and |e_i| <= 0.3 (x_i by "
+              f"bisection on the monotone xi_i), plus {subj.samples // 2} uniform points of the set (seed "
+              f"{subj.seed}); {spec.name}_control of the generated C vs casadi_bridge.law_function")
+    if cc is None:
+        yield Outcome(NOT_RUN, "no C compiler found (set CC or install cc/gcc/clang): the generated C was not checked",
+                      NUMERIC, method)
+        return
+    files = subj.render(spec)
+    with tempfile.TemporaryDirectory(prefix="hons-verify-") as tmp:
+        d = Path(tmp)
+        for fname, text in files.items():
+            (d / fname).write_text(text, encoding="utf-8")
+        src = d / f"{spec.name}_controller.c"
+        try:
+            so = build_shared(cc, src, d / f"lib{spec.name}.so")
+        except BuildError as exc:
+            yield Outcome(FAIL, f"the generated C does not compile: {exc}", NUMERIC, method)
+            return
+        claw = CLaw(so, spec.name, spec.n, spec.real)
+
+        def other(t, x, th):
+            rc, u, td = claw.control(t, x, th)
+            return f"return code {rc}" if rc != 0 else (u, td)
+
+        tol = 1e-3 if spec.real == "float" else 1e-9
+        pts = _points(subj, subj.samples, 2) + _random_points(subj, subj.samples // 2, 4)
+        res = _compare(pts, _casadi(subj.derivation), other, "C")
+        theta0 = claw.initial_theta()
+        ok0 = all(abs(a - float(b)) <= 1e-6 * max(1.0, abs(float(b))) for a, b in zip(theta0, spec.theta0, strict=True))
+        out = _verdict(res, tol, f"C ({cc}, {spec.real})", method)
+        if not ok0:
+            out = Outcome(FAIL, out.detail + f"; {spec.name}_init sets theta = {theta0}, the spec says "
+                          f"{[str(v) for v in spec.theta0]}", NUMERIC, method, worst=out.worst)
+        yield out
+
+
+@check("impl.python-law", "(36)-(61)", "the generated Python controller equals the derivation's law", CONSTRAINTS)
+def python_law(subj: Subject):
+    spec = subj.spec
+    files = subj.render(spec)
+    fname = f"{spec.name}_controller.py"
+    method = (f"{subj.samples} random (t, theta) with x inside the constraint set and |e_i| <= 0.3, plus "
+              f"{subj.samples // 2} uniform points of the set (seed {subj.seed}); Controller.control of the "
+              "generated module vs casadi_bridge.law_function")
+    with tempfile.TemporaryDirectory(prefix="hons-verify-") as tmp:
+        path = Path(tmp) / fname
+        path.write_text(files[fname], encoding="utf-8")
+        modname = f"_hons_verify_{spec.name}_{abs(hash(files[fname]))}"
+        mspec = importlib.util.spec_from_file_location(modname, path)
+        assert mspec and mspec.loader
+        mod = importlib.util.module_from_spec(mspec)
+        sys.modules[modname] = mod
+        try:
+            mspec.loader.exec_module(mod)
+        finally:
+            sys.modules.pop(modname, None)
+    ctl = mod.Controller()
+
+    def other(t, x, th):
+        ctl.theta = np.array(th, dtype=float)
+        try:
+            u, td = ctl.control(t, x)
+        except ArithmeticError as exc:
+            return f"{type(exc).__name__}: {exc}"
+        return float(u), [float(v) for v in td]
+
+    pts = _points(subj, subj.samples, 3) + _random_points(subj, subj.samples // 2, 5)
+    res = _compare(pts, _casadi(subj.derivation), other, "Python")
+    yield _verdict(res, 1e-9, "Python", method)
+

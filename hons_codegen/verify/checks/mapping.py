@@ -1,0 +1,273 @@
+"""The unified mapping function (14): its derivative (32)-(34), mu > 0, limits, monotonicity,
+and continuity across the spec's switching times (what Lemma 6 needs).
+
+The xi checked is the derivation's own (what the generated code computes); mu and nu come from
+``Subject.forms`` (the mapping module), so a wrong sign in either is caught here.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+
+import casadi as ca
+import sympy as sp
+
+from hons_codegen.derive.derivation import PieceBlock, StateBlock
+from hons_codegen.derive.mapping import HD, HUND, LBAR, LD, H, L, X
+from hons_codegen.numeric.casadi_bridge import to_casadi
+from hons_codegen.spec.expressions import T
+from hons_codegen.verify.checks.common import bounds_at, piece_label, point_inside, sample_times
+from hons_codegen.verify.checks.proofs import fmt, is_zero, search_max, show
+from hons_codegen.verify.registry import CONSTRAINTS, EXACT, FAIL, NUMERIC, PASS, Outcome, Subject, check
+
+_A, _B, _C, _D, _W = sp.symbols("a b c d w", positive=True)
+
+
+def _blocks(subj: Subject):
+    spec, d = subj.spec, subj.derivation
+    h = float(spec.horizon)
+    for sb in d.states:
+        st = spec.states[sb.index]
+        for k, pb in enumerate(sb.pieces):
+            yield sb, st, k, pb, piece_label(st, k, pb.piece, h)
+
+
+def _value(pb: PieceBlock, sym: sp.Symbol) -> sp.Expr:
+    return next(q.expr for q in pb.values if q.symbol == sym)
+
+
+def generic_xi(subj: Subject, sb: StateBlock, pb: PieceBlock) -> sp.Expr:
+    """The derivation's xi_i on a piece, in the generic symbols X, L, H (constants kept)."""
+    i = sb.index
+    rep = {subj.derivation.x[i]: X}
+    for q in pb.bounds:
+        rep[q.symbol] = L if q.symbol.name.startswith("L_") else H
+    return _value(pb, subj.derivation.xi[i]).subs(rep, simultaneous=True)
+
+
+def _consts(st) -> dict:
+    return {LBAR: st.L_bar, HUND: st.H_under}
+
+
+def _time_subs(pb: PieceBlock) -> dict:
+    pc = pb.piece
+    out: dict = {}
+    if pc.lower is not None:
+        out[L], out[LD] = pc.lower, sp.diff(pc.lower, T)
+    if pc.upper is not None:
+        out[H], out[HD] = pc.upper, sp.diff(pc.upper, T)
+    return out
+
+
+def paper_umf(x: sp.Expr, kind: str, lbar: sp.Expr, hund: sp.Expr) -> sp.Expr:
+    """(14) typed again from the paper, and its one-sided limits computed here (not in mapping.py)."""
+    xi = (H * x - hund) / (2 * (H - x)) - (L * x + lbar) / (2 * (x - L))
+    if kind in ("upper", "none"):
+        xi = sp.limit(xi, L, -sp.oo)
+    if kind in ("lower", "none"):
+        xi = sp.limit(xi, H, sp.oo)
+    return sp.simplify(xi)
+
+
+@check("umf.eq14", "(14), (36)", "xi_i and alpha_0 in the law are (14) (or its one-sided limit)", CONSTRAINTS)
+def eq14(subj: Subject):
+    d = subj.derivation
+    yd = d.reference[0].symbol
+    for sb, st, _k, pb, inst in _blocks(subj):
+        kind = pb.piece.kind
+        want = paper_umf(X, kind, st.L_bar, st.H_under)
+        got = generic_xi(subj, sb, pb)
+        ok = is_zero(sp.together(got - want))
+        detail = f"{kind}: xi = {show(got)}" if ok else f"{kind}: law has xi = {show(got)}, (14) gives {show(want)}"
+        if ok and sb.index == 0:
+            rep = {q.symbol: (L if q.symbol.name.startswith("L_") else H) for q in pb.bounds}
+            a0 = _value(pb, d.alpha[0]).subs(rep, simultaneous=True)
+            ok = is_zero(sp.together(a0 - want.subs(X, yd)))
+            detail += "; alpha_0 = (14) at y_d" if ok else f"; alpha_0 = {show(a0)} is not (14) at y_d"
+        yield Outcome(PASS if ok else FAIL, detail, EXACT,
+                      "difference of the law's expression and (14) (limits by sympy.limit) expanded to 0", inst)
+
+
+@check("umf.identity", "(32)-(34)", "d xi_i/dt = mu_i dx_i/dt + nu_i for the spec's own L_i(t), H_i(t)",
+       CONSTRAINTS)
+def identity(subj: Subject):
+    d = subj.derivation
+    xf = sp.Function("x")(T)
+    xs, xd = sp.symbols("X_s Xdot_s", real=True)
+    for sb, st, _k, pb, inst in _blocks(subj):
+        form = subj.forms(pb.piece.kind)
+        sub_b = {q.symbol: q.expr for q in pb.bounds}
+        xi = _value(pb, d.xi[sb.index]).subs(sub_b, simultaneous=True).subs(d.x[sb.index], xf)
+        loc = {**_consts(st), **_time_subs(pb)}
+        mu = form.mu.subs(loc, simultaneous=True).subs(X, xf)
+        nu = form.nu.subs(loc, simultaneous=True).subs(X, xf)
+        diff = sp.diff(xi, T) - (mu * sp.diff(xf, T) + nu)
+        diff = diff.subs(sp.Derivative(xf, T), xd).subs(xf, xs)
+        num = sp.expand(sp.numer(sp.together(diff)))
+        ok = num == 0 or is_zero(num)
+        detail = "residual numerator expands to 0" if ok else f"residual != 0: {_residual_at(diff, pb, xs, xd)}"
+        yield Outcome(PASS if ok else FAIL, detail, EXACT,
+                      "x_i = x(t) an undefined function; d/dt of the law's xi_i(x(t), t) minus mu_i x' + nu_i "
+                      "(mapping forms with the piece's L(t), H(t), dL/dt, dH/dt), over one denominator", inst)
+
+
+def _residual_at(diff: sp.Expr, pb: PieceBlock, xs: sp.Symbol, xd: sp.Symbol) -> str:
+    """The residual at one point inside the piece (a counterexample for the report)."""
+    a = 0.0 if pb.piece.start is None else float(pb.piece.start)
+    b = a + 1.0 if pb.piece.end is None else float(pb.piece.end)
+    tv = a + 0.5 * (b - a)
+    lo, hi = bounds_at(pb.piece, tv)
+    xv = point_inside(lo, hi, 0.5)
+    val = diff.subs({T: tv, xs: xv, xd: 1.0})
+    return f"{fmt(float(sp.N(val)))} at t = {tv:g}, x = {fmt(xv)}, dx/dt = 1"
+
+
+@check("umf.ad", "(32)-(34)", "mu_i, nu_i equal CasADi's algorithmic derivatives of xi_i", CONSTRAINTS)
+def casadi_ad(subj: Subject):
+    spec, d = subj.spec, subj.derivation
+    rng = random.Random(subj.seed)
+    for sb, st, _k, pb, inst in _blocks(subj):
+        form = subj.forms(pb.piece.kind)
+        t, x = ca.SX.sym("t"), ca.SX.sym("x")
+        env = {T: t, d.x[sb.index]: x}
+        sub_b = {q.symbol: q.expr for q in pb.bounds}
+        xi = to_casadi(_value(pb, d.xi[sb.index]).subs(sub_b, simultaneous=True), env)
+        loc = {**_consts(st), **_time_subs(pb)}
+        env2 = {T: t, X: x}
+        mu = to_casadi(form.mu.subs(loc, simultaneous=True), env2)
+        nu = to_casadi(form.nu.subs(loc, simultaneous=True), env2)
+        f = ca.Function("f", [t, x], [ca.jacobian(xi, x), ca.jacobian(xi, t), mu, nu])
+        worst, where, n = 0.0, "", 0
+        for tv in sample_times(spec, pb.piece, rng, subj.samples):
+            lo, hi = bounds_at(pb.piece, tv)
+            xv = point_inside(lo, hi, rng.random())
+            jx, jt, m, v = (float(z) for z in f(tv, xv))
+            for name, ad, sy in (("mu", jx, m), ("nu", jt, v)):
+                err = abs(ad - sy) / (1.0 + abs(ad))
+                if not math.isfinite(err):
+                    err = math.inf
+                if err >= worst:
+                    worst, where = err, f"{name} at t = {tv:.6g}, x = {xv:.6g}: AD {fmt(ad)}, formula {fmt(sy)}"
+            n += 1
+        ok = n > 0 and worst <= 1e-9
+        yield Outcome(PASS if ok else FAIL, f"largest relative difference {fmt(worst)} over {n} points"
+                      + ("" if ok else " (tolerance 1e-9)"), NUMERIC,
+                      f"{subj.samples} random (t, x) inside the piece's constraint set (seed {subj.seed}); "
+                      "d xi/dx and d xi/dt by CasADi AD of the law's xi vs (33), (34)", inst,
+                      worst=where)
+
+
+def _positivity_subs(kind: str) -> dict:
+    """(15) and x inside, as substitutions with positive symbols a, b, c, d."""
+    if kind == "two-sided":
+        return {X: L + _A, H: L + _A + _B, LBAR: _C - L**2, HUND: (L + _A + _B) ** 2 - _D}
+    if kind == "lower":
+        return {X: L + _A, LBAR: _C - L**2}
+    if kind == "upper":
+        return {X: H - _B, HUND: H**2 - _D}
+    return {}
+
+
+@check("umf.mu-positive", "(33), (15), Remark 7", "mu_i > 0 on the constraint set whenever (15) holds",
+       CONSTRAINTS)
+def mu_positive(subj: Subject):
+    for kind in sorted({pb.piece.kind for _, _, _, pb, _ in _blocks(subj)}):
+        mu = subj.forms(kind).mu
+        e = sp.together(sp.expand(mu.subs(_positivity_subs(kind), simultaneous=True)))
+        num, den = sp.fraction(e)
+        num, den = sp.expand(num), sp.expand(den)
+        ok = bool(num.is_positive and den.is_positive)
+        method = ("x = L + a, H = x + b, L_bar = c - L^2, H_under = H^2 - d with a, b, c, d > 0 (x inside, "
+                  "(15)); numerator and denominator are sums of positive terms")
+        if ok:
+            yield Outcome(PASS, f"{kind}: mu = {show(e)} > 0", EXACT, method, kind)
+            continue
+        free = sorted(e.free_symbols, key=str)
+        fn = sp.lambdify(free, -e, "math")
+        rngs = [(-10.0, 10.0) if s == L or s == H else (1e-3, 1e3) for s in free]
+        val, pt = search_max(lambda v, fn=fn: fn(*v), rngs, n=800, seed=subj.seed, log=False)
+        where = ", ".join(f"{s} = {fmt(v)}" for s, v in zip(free, pt, strict=True))
+        msg = (f"{kind}: mu = {show(e)} is negative ({fmt(-val)}) at {where}" if val > 0 else
+               f"{kind}: mu = {show(e)} could not be shown positive (no counterexample found)")
+        yield Outcome(FAIL, msg, EXACT, method, kind, worst=f"min mu {fmt(-val)} at {where}")
+
+
+@check("umf.limits", "(14), Remark 9", "xi_i -> x_i when unconstrained; xi_i -> -oo / +oo at L_i / H_i",
+       CONSTRAINTS)
+def limits(subj: Subject):
+    for sb, st, _k, pb, inst in _blocks(subj):
+        kind = pb.piece.kind
+        xi = generic_xi(subj, sb, pb)
+        notes, ok = [], True
+        lim = xi
+        if pb.piece.lower is not None:
+            lim = sp.limit(lim, L, -sp.oo)
+        if pb.piece.upper is not None:
+            lim = sp.limit(lim, H, sp.oo)
+        good = is_zero(sp.together(lim - X))
+        ok &= good
+        notes.append("xi -> x as the bounds go to -oo/+oo" if good else f"unconstrained limit is {show(lim)}, not x")
+        if kind == "none":
+            form = subj.forms(kind)
+            good = is_zero(xi - X) and is_zero(form.mu - 1) and is_zero(form.nu)
+            ok &= good
+            notes.append("xi = x, mu = 1, nu = 0 (Remark 9)" if good else
+                         f"Remark 9 needs xi = x, mu = 1, nu = 0; got {show(xi)}, {show(form.mu)}, {show(form.nu)}")
+        if pb.piece.lower is not None:
+            e = xi.subs({X: L + _A, H: L + _A + _W}, simultaneous=True)
+            lead = sp.simplify(sp.limit(_A * e, _A, 0, "+"))
+            want = -(L**2 + st.L_bar) / 2
+            good = is_zero(sp.together(lead - want))
+            ok &= good
+            notes.append("xi ~ -(L^2 + L_bar)/(2(x - L)) -> -oo as x -> L+ (by (15))" if good else
+                         f"at x -> L+: (x - L) xi -> {show(lead)}, not -(L^2 + L_bar)/2")
+        if pb.piece.upper is not None:
+            e = xi.subs({X: H - _B, L: H - _B - _W}, simultaneous=True)
+            lead = sp.simplify(sp.limit(_B * e, _B, 0, "+"))
+            want = (H**2 - st.H_under) / 2
+            good = is_zero(sp.together(lead - want))
+            ok &= good
+            notes.append("xi ~ (H^2 - H_under)/(2(H - x)) -> +oo as x -> H- (by (15))" if good else
+                         f"at x -> H-: (H - x) xi -> {show(lead)}, not (H^2 - H_under)/2")
+        yield Outcome(PASS if ok else FAIL, "; ".join(notes), EXACT,
+                      "sympy.limit on the law's xi in symbols L, H (x = L + a or H - b, a, b -> 0+)", inst)
+
+
+@check("umf.monotone", "Remark 8", "xi_i strictly increasing in x_i on (L_i, H_i): d xi/dx = mu_i > 0",
+       CONSTRAINTS)
+def monotone(subj: Subject):
+    for sb, st, _k, pb, inst in _blocks(subj):
+        kind = pb.piece.kind
+        xi = generic_xi(subj, sb, pb)
+        mu = subj.forms(kind).mu.subs(_consts(st), simultaneous=True)
+        ok = is_zero(sp.together(sp.diff(xi, X) - mu))
+        yield Outcome(PASS if ok else FAIL,
+                      "d xi/dx = mu exactly; with umf.mu-positive xi is strictly increasing, and with umf.limits "
+                      "it maps (L, H) onto the whole real line" if ok else
+                      f"d xi/dx = {show(sp.diff(xi, X))} differs from mu = {show(mu)}",
+                      EXACT, "symbolic derivative of the law's xi compared with (33)", inst)
+
+
+@check("umf.switch", "(13), Lemma 6", "the boundaries are continuous (in the extended reals) at every switching "
+       "time, so xi_i does not jump", CONSTRAINTS)
+def switch(subj: Subject):
+    spec = subj.spec
+    if all(len(st.pieces) == 1 for st in spec.states):
+        yield Outcome(PASS, "no switching times: every state has one piece of boundaries", EXACT, "-")
+    for st in spec.states:
+        for k in range(len(st.pieces) - 1):
+            left, right = st.pieces[k], st.pieces[k + 1]
+            ts = left.end
+            notes, ok = [], True
+            for side, lv, rv in (("L", left.lower, right.lower), ("H", left.upper, right.upper)):
+                inf = -sp.oo if side == "L" else sp.oo
+                a = inf if lv is None else sp.limit(lv, T, ts, "-")
+                b = inf if rv is None else sp.limit(rv, T, ts, "+")
+                same = (a == b) if (a.is_infinite or b.is_infinite) else is_zero(a - b)
+                ok &= bool(same)
+                notes.append(f"{side}: {a} -> {b}" + ("" if same else " (jump)"))
+            yield Outcome(PASS if ok else FAIL, f"at t = {ts}: " + ", ".join(notes)
+                          + ("" if ok else "; xi_i and e_i jump there and x_i may start outside its new set: "
+                             "Lemma 6 and the Lyapunov argument do not cover a jump"),
+                          EXACT, "one-sided sympy limits of the bounds at the switching time", f"{st.name}, t = {ts}")

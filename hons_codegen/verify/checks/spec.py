@@ -1,0 +1,212 @@
+"""The spec itself over the whole horizon: (12), (13), (15), x(0), y_d, r_2, Assumptions 1-2.
+
+The loader already rejects a spec that breaks these (exit 2); verify re-proves them as checks so
+the report shows how each one was established, and so a Spec built in a test (bypassing the
+loader) is still caught.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import sympy as sp
+
+from hons_codegen.spec.expressions import T, is_odd_rational
+from hons_codegen.spec.intervals import Iv as _Iv
+from hons_codegen.spec.intervals import Unsupported, compile_interval
+from hons_codegen.verify.checks.common import bounds_at, piece_label, positivity_outcome
+from hons_codegen.verify.checks.proofs import fmt, rewrite_powers, search_max
+from hons_codegen.verify.registry import CONSTRAINTS, EXACT, FAIL, INTERVAL, NUMERIC, PASS, Outcome, Subject, check
+
+
+@check("spec.powers", "(12)", "p_i are odd rationals >= 1; P_i = p - p_i + 2", CONSTRAINTS)
+def powers(subj: Subject):
+    spec = subj.spec
+    for i, st in enumerate(spec.states):
+        p = sp.Rational(st.p)
+        P = spec.P(i)
+        ok = p >= 1 and is_odd_rational(p) and is_odd_rational(P - 1) and P >= 2
+        yield Outcome(PASS if ok else FAIL,
+                      f"p_{i + 1} = {p}, P_{i + 1} = {P}, P_{i + 1} - 1 = {P - 1}"
+                      + ("" if ok else ": p_i must be a ratio of odd integers >= 1 (then P_i - 1 is odd too)"),
+                      EXACT, "rational arithmetic on the spec's exponents", st.name)
+
+
+@check("spec.r2", "(45)", "r_2 > max{1, (3/2 + p)/P_i}, so 2 k_i = 2(P_i r_2 - p - 1) > 1", CONSTRAINTS)
+def r2_condition(subj: Subject):
+    spec = subj.spec
+    p, r2 = spec.p, spec.r2
+    for i in range(spec.n):
+        P = spec.P(i)
+        need = max(sp.Integer(1), (sp.Rational(3, 2) + p) / P)
+        k = P * r2 - p - 1
+        ok = r2 > need and 2 * k > 1
+        yield Outcome(PASS if ok else FAIL,
+                      f"r_2 = {r2} {'>' if r2 > need else '<='} {need} (P_{i + 1} = {P}); 2 k_{i + 1} = {2 * k}"
+                      + ("" if ok else ": |e|^(2k) is then not differentiable at e = 0, so alpha_i is not C^1 "
+                         "(Remark 10) and the step inequality exponent P_i r_2 falls below p + 1"),
+                      EXACT, "rational arithmetic", f"step {i + 1}")
+
+
+@check("spec.design", "(40), (45), A1", "design constants positive: lambda, sigma, gamma, a, epsilon, delta, "
+       "theta(0), g_lower", CONSTRAINTS)
+def design_positive(subj: Subject):
+    spec = subj.spec
+    bad = []
+    for name in ("lambda1", "lambda2", "sigma", "gamma", "a", "epsilon", "delta", "theta0"):
+        for j, v in enumerate(getattr(spec, name)):
+            if not v > 0:
+                bad.append(f"{name}[{j + 1}] = {v}")
+    if not spec.g_lower > 0:
+        bad.append(f"g_lower = {spec.g_lower}")
+    yield Outcome(FAIL if bad else PASS, ("not positive: " + ", ".join(bad)) if bad else
+                  f"all positive; g_lower = {spec.g_lower}", EXACT, "rational comparison")
+
+
+@check("spec.bounds-order", "(13)", "L_i(t) < H_i(t) over the horizon", CONSTRAINTS)
+def bounds_order(subj: Subject):
+    spec = subj.spec
+    h = float(spec.horizon)
+    if not any(pc.lower is not None and pc.upper is not None for st in spec.states for pc in st.pieces):
+        yield Outcome(PASS, "no piece has both bounds finite: nothing to order", EXACT, "-")
+    for st in spec.states:
+        for k, pc in enumerate(st.pieces):
+            if pc.lower is None or pc.upper is None:
+                continue
+            yield positivity_outcome(pc.upper - pc.lower, spec, pc, piece_label(st, k, pc, h), "H - L > 0")
+
+
+@check("spec.15", "(15)", "L_i(t)^2 + L_bar_i > 0 and H_i(t)^2 - H_under_i > 0 over the horizon", CONSTRAINTS)
+def condition_15(subj: Subject):
+    spec = subj.spec
+    h = float(spec.horizon)
+    if all(pc.lower is None and pc.upper is None for st in spec.states for pc in st.pieces):
+        yield Outcome(PASS, "no finite bound: (15) is void (xi = x, Remark 9)", EXACT, "-")
+    for st in spec.states:
+        for k, pc in enumerate(st.pieces):
+            inst = piece_label(st, k, pc, h)
+            for bound, const, side in ((pc.lower, st.L_bar, "L"), (pc.upper, -st.H_under, "H")):
+                if bound is None:
+                    continue
+                label = f"{inst}, {side}"
+                name = "L^2 + L_bar" if side == "L" else "H^2 - H_under"
+                if const > 0:
+                    yield Outcome(PASS, f"{name} >= {const} > 0 for every t", EXACT,
+                                  "a square plus a positive constant", label)
+                else:
+                    yield positivity_outcome(bound**2 + const, spec, pc, label, f"{name} > 0")
+
+
+@check("spec.x0-inside", "(13)", "x_i(0) strictly inside its constraint set", CONSTRAINTS)
+def x0_inside(subj: Subject):
+    spec = subj.spec
+    for i, st in enumerate(spec.states):
+        pc = st.piece_at(0.0)
+        x0 = spec.x0[i]
+        parts, ok = [], True
+        for bound, sign in ((pc.lower, 1), (pc.upper, -1)):
+            if bound is None:
+                continue
+            gap = sp.nsimplify(sign * (x0 - bound.subs(T, 0)))
+            pos = gap.is_positive
+            if pos is None:
+                pos = float(sp.N(gap, 50)) > 0
+            ok = ok and bool(pos)
+            parts.append(f"{'x0 - L(0)' if sign > 0 else 'H(0) - x0'} = {sp.N(gap, 6)}")
+        yield Outcome(PASS if ok else FAIL, (", ".join(parts) or "unconstrained at t = 0") + ("" if ok else
+                      ": x(0) must lie strictly inside (Lemma 6 starts from x_i(0) in A_i)"),
+                      EXACT, "the boundaries evaluated exactly at t = 0", st.name)
+
+
+@check("spec.yd-inside", "(36)", "y_d strictly inside x_1's boundaries, with a margin, over the horizon",
+       CONSTRAINTS)
+def yd_inside(subj: Subject):
+    spec = subj.spec
+    st = spec.states[0]
+    h = float(spec.horizon)
+    yd = spec.reference
+    for k, pc in enumerate(st.pieces):
+        inst = piece_label(st, k, pc, h)
+        if pc.lower is not None:
+            yield _margin(positivity_outcome(yd - pc.lower, spec, pc, f"{inst}, y_d - L_1", "y_d - L_1 > 0"))
+        if pc.upper is not None:
+            yield _margin(positivity_outcome(pc.upper - yd, spec, pc, f"{inst}, H_1 - y_d", "H_1 - y_d > 0"))
+        if pc.lower is None and pc.upper is None:
+            yield Outcome(PASS, "x_1 unconstrained on this piece: alpha_0 = y_d (Remark 9)", EXACT, "-", inst)
+
+
+def _margin(o: Outcome) -> Outcome:
+    if o.status != PASS:
+        return Outcome(o.status, o.detail + "; alpha_0 = (14)(y_d) is then unbounded (or undefined)", o.kind,
+                       o.method, o.instance, o.worst)
+    return Outcome(o.status, o.detail.replace("proven: value >=", "proven, margin >="), o.kind, o.method,
+                   o.instance, o.worst)
+
+
+@check("spec.yd-smooth", "A2", "y_d and its derivatives up to order n-1 bounded on the horizon", CONSTRAINTS)
+def yd_smooth(subj: Subject):
+    spec = subj.spec
+    d = spec.reference
+    h = float(spec.horizon)
+    for k in range(spec.n):
+        try:
+            iv = compile_interval(d, T)(_Iv(0.0, h))
+            ok = math.isfinite(iv.lo) and math.isfinite(iv.hi)
+            detail = f"y_d^({k}) in [{fmt(iv.lo)}, {fmt(iv.hi)}] on [0, {h:g}]"
+        except Unsupported as exc:
+            ok, detail = False, f"cannot bound y_d^({k}): {exc}"
+        yield Outcome(PASS if ok else FAIL, detail, INTERVAL, "natural interval extension over the whole horizon "
+                      "(an enclosure, so finite means bounded)", f"order {k}")
+        d = sp.diff(d, T)
+
+
+@check("plant.g-lower", "A1, (60)", "0 < g_lower <= g_n(x) on the constraint set, for the nominal plant",
+       CONSTRAINTS)
+def g_lower(subj: Subject):
+    """Numeric: the true g_n is unknown; this checks the spec's nominal model only."""
+    spec = subj.spec
+    g = spec.plant_g[-1]
+    syms = [s.symbol for s in spec.states]
+    n = spec.n
+    h = float(spec.horizon)
+    f_num = sp.lambdify([T, *syms], rewrite_powers(g), modules="math")
+
+    def at(v: np.ndarray) -> tuple[float, list[float]]:
+        t = float(np.clip(v[0], 0.0, h))
+        xs = []
+        for st, u in zip(spec.states, v[1:], strict=True):
+            pc = st.piece_at(t)
+            if pc.start is not None and t <= float(pc.start) + 1e-3:
+                t = min(h, float(pc.start) + 1e-3)
+                pc = st.piece_at(t)
+            xs.append(_closure_point(*bounds_at(pc, t), float(np.clip(u, 0.0, 1.0))))
+        return t, xs
+
+    def neg_g(v: np.ndarray) -> float:
+        t, xs = at(v)
+        return -float(f_num(t, *xs))
+
+    rng_bounds = [(0.0, h)] + [(0.0, 1.0)] * n
+    worst_neg, v = search_max(neg_g, rng_bounds, n=600 + 60 * n, seed=subj.seed, log=False)
+    gmin = -worst_neg
+    t, xs = at(v)
+    where = f"min g_n found {fmt(gmin)} at t = {t:.6g}, x = [{', '.join(fmt(x) for x in xs)}]"
+    tol = 1e-12 * max(1.0, abs(float(spec.g_lower)))
+    ok = spec.g_lower > 0 and gmin >= float(spec.g_lower) - tol
+    method = (f"{600 + 60 * n} uniform samples of (t, x) over the closure of the constraint set on [0, {h:g}] "
+              "(one-sided and unbounded states over a 10-unit band inside their bound / [-10, 10]), then "
+              "Nelder-Mead from the 3 best; evidence, not a proof, and only for the spec's nominal g_n")
+    detail = (f"g_lower = {spec.g_lower} <= min g_n = {fmt(gmin)}" if ok else
+              f"g_n = {fmt(gmin)} < g_lower = {spec.g_lower}: (60) then does not dominate mu_n g_n u^p_n")
+    yield Outcome(PASS if ok else FAIL, detail, NUMERIC, method, worst=where)
+
+
+def _closure_point(lo: float, hi: float, u: float) -> float:
+    if math.isfinite(lo) and math.isfinite(hi):
+        return lo + u * (hi - lo)
+    if math.isfinite(lo):
+        return lo + 10.0 * u
+    if math.isfinite(hi):
+        return hi - 10.0 * u
+    return -10.0 + 20.0 * u

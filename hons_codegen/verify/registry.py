@@ -1,0 +1,159 @@
+"""The checks behind `hons-codegen verify`: what they look at, and the registry that runs them.
+
+A check is a function of a ``Subject`` (the spec, its derivation and the mapping forms) that
+yields ``Outcome``s, one per instance (a state, a piece, a step). Checks never read a file: a
+mutation test builds a Subject with one quantity swapped (``dataclasses.replace``) and asserts
+that the check with the right id fails. The check bodies live in ``hons_codegen.verify.checks``.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass, field
+
+from hons_codegen.derive.derivation import Derivation, derive
+from hons_codegen.derive.mapping import GenericForm, generic
+from hons_codegen.spec.model import Spec
+
+PASS, FAIL, HOLDS_ON, NOT_RUN, ERRATUM = "pass", "fail", "holds-only-on", "not-run", "erratum"
+STATUSES = (PASS, FAIL, HOLDS_ON, NOT_RUN, ERRATUM)
+
+# Which guarantee a check supports. The fixed-time claim needs everything the first one needs too.
+CONSTRAINTS = "constraints"  # boundedness of all signals and x_i(t) inside its constraint set
+SETTLING = "settling"  # only the fixed-time settling claim (T and the residual set)
+PAPER = "paper"  # a printed formula that differs from what the tool checks and uses
+GUARANTEE_TITLES = {
+    CONSTRAINTS: "boundedness of all signals and constraint satisfaction",
+    SETTLING: "the fixed-time settling claim only (T (76), residual set (75))",
+    PAPER: "errata: printed formulas the tool does not use (information)",
+}
+
+EXACT = "exact symbolic"
+INTERVAL = "interval (rigorous numeric)"
+NUMERIC = "numeric"
+
+
+def _default_render(spec: Spec) -> dict[str, str]:
+    from hons_codegen.codegen.emit import render
+
+    return dict(render(spec).files)
+
+
+@dataclass(frozen=True)
+class Subject:
+    """Everything a check may look at. Swap one field to mutate what a check sees."""
+
+    spec: Spec
+    derivation: Derivation
+    forms: Callable[[str], GenericForm] = generic  # kind -> xi, mu (33), nu (34)
+    render: Callable[[Spec], dict[str, str]] = _default_render  # file name -> text
+    samples: int = 24  # sample points per numeric cross-check
+    seed: int = 20230328
+
+    @staticmethod
+    def of(spec: Spec, **kw) -> Subject:
+        return Subject(spec, derive(spec), **kw)
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One instance of a check, as the check function reports it."""
+
+    status: str
+    detail: str
+    kind: str  # EXACT, INTERVAL, NUMERIC or a combination "exact symbolic + numeric"
+    method: str  # how: the domain, the sampling or optimisation, the proof route
+    instance: str = ""
+    worst: str | None = None  # numeric: the worst value found and where
+    holds_on: str | None = None  # HOLDS_ON: the set on which it holds
+    eq: str | None = None  # overrides the registered equation for this instance
+
+
+@dataclass(frozen=True)
+class Result:
+    id: str
+    instance: str
+    eq: str
+    title: str
+    guarantee: str
+    status: str
+    kind: str
+    method: str
+    detail: str
+    worst: str | None
+    holds_on: str | None
+    seconds: float
+
+    @property
+    def name(self) -> str:
+        return f"{self.id}[{self.instance}]" if self.instance else self.id
+
+    def as_dict(self) -> dict:
+        return {"id": self.id, "instance": self.instance, "name": self.name, "eq": self.eq, "title": self.title,
+                "guarantee": self.guarantee, "status": self.status, "method_kind": self.kind,
+                "method": self.method, "detail": self.detail, "worst": self.worst, "holds_on": self.holds_on,
+                "seconds": round(self.seconds, 4)}
+
+
+CheckFn = Callable[[Subject], Iterable[Outcome]]
+
+
+@dataclass(frozen=True)
+class CheckDef:
+    id: str
+    eq: str
+    title: str
+    guarantee: str
+    fn: CheckFn = field(repr=False)
+
+
+REGISTRY: dict[str, CheckDef] = {}
+
+
+def check(id: str, eq: str, title: str, guarantee: str) -> Callable[[CheckFn], CheckFn]:
+    """Register a check function under a stable id (mutation tests and CI reports use it)."""
+
+    def deco(fn: CheckFn) -> CheckFn:
+        if id in REGISTRY:
+            raise ValueError(f"duplicate check id {id}")
+        REGISTRY[id] = CheckDef(id, eq, title, guarantee, fn)
+        return fn
+
+    return deco
+
+
+def all_checks() -> list[CheckDef]:
+    from hons_codegen.verify.checks import register_all
+
+    register_all()
+    return list(REGISTRY.values())
+
+
+def run_check(cd: CheckDef, subj: Subject) -> Iterator[Result]:
+    """Run one check; an exception inside it is a failure of that check, never a pass."""
+    t0 = time.perf_counter()
+    try:
+        outcomes = list(cd.fn(subj))
+        if not outcomes:
+            outcomes = [Outcome(NOT_RUN, "no instance of this check applies to the spec", EXACT, "-")]
+    except Exception as exc:  # noqa: BLE001 - a broken check must show up as a failure
+        tb = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        outcomes = [Outcome(FAIL, f"the check raised an error: {tb}", "-", "-")]
+    dt = (time.perf_counter() - t0) / len(outcomes)
+    for o in outcomes:
+        if o.status not in STATUSES:
+            raise ValueError(f"check {cd.id} reported unknown status {o.status!r}")
+        yield Result(cd.id, o.instance, o.eq or cd.eq, cd.title, cd.guarantee, o.status, o.kind, o.method,
+                     o.detail, o.worst, o.holds_on, dt)
+
+
+def run_all(subj: Subject, only: Iterable[str] | None = None) -> list[Result]:
+    wanted = set(only) if only is not None else None
+    out: list[Result] = []
+    for cd in all_checks():
+        if wanted is not None and cd.id not in wanted:
+            continue
+        out.extend(run_check(cd, subj))
+    return out
