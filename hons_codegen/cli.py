@@ -22,7 +22,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _load(path: str):
-    from hons_codegen.spec.model import load_spec
+    from hons_codegen.spec.loader import load_spec
 
     return load_spec(path)
 

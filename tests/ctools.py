@@ -13,7 +13,8 @@ import sys
 from pathlib import Path
 
 from hons_codegen.codegen.emit import generate
-from hons_codegen.spec.model import Spec, load_spec
+from hons_codegen.spec.loader import load_spec
+from hons_codegen.spec.model import Spec
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"

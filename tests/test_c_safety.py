@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from hons_codegen.codegen.emit import generate
-from hons_codegen.spec.model import load_spec
+from hons_codegen.spec.loader import load_spec
 from tests.ctools import EXAMPLES, ROOT, CController, build_controller, compile_c
 
 DRIVER = r"""

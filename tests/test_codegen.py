@@ -14,7 +14,7 @@ import sympy as sp
 
 from hons_codegen.codegen.emit import generate
 from hons_codegen.spec.expressions import T
-from hons_codegen.spec.model import load_spec
+from hons_codegen.spec.loader import load_spec
 from tests.ctools import EXAMPLES, ROOT, STRICT, build_controller, compile_c
 from tests.reference_law import Params, law, law_with_scales
 

@@ -21,7 +21,7 @@ from scipy.optimize import brentq
 
 from hons_codegen.cli import main
 from hons_codegen.spec.expressions import T
-from hons_codegen.spec.model import load_spec
+from hons_codegen.spec.loader import load_spec
 from tests.ctools import EXAMPLES, ROOT
 
 SPECS = sorted(EXAMPLES.glob("*.yaml"))

@@ -23,7 +23,8 @@ from hons_codegen.simulate.engines.c_engine import CompileError, CSim
 from hons_codegen.simulate.engines.casadi_engine import Trajectory, run_casadi
 from hons_codegen.simulate.metrics import judge, metrics
 from hons_codegen.simulate.viability import check_viability
-from hons_codegen.spec.model import Spec, load_spec
+from hons_codegen.spec.loader import load_spec
+from hons_codegen.spec.model import Spec
 
 
 class _Progress:

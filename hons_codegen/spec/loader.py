@@ -1,0 +1,397 @@
+"""Loading a spec file: strict validation of raw YAML into one resolved ``Spec``.
+
+Every problem is collected and reported at once as FILE:LINE: FIELD: message (exit code 2).
+Conditions over time are proved by interval branch-and-bound (``spec.intervals``), not sampled.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import keyword
+from pathlib import Path
+from typing import Any
+
+import sympy as sp
+from pydantic import ValidationError
+
+from hons_codegen.errors import SpecError, SpecErrors
+from hons_codegen.spec import yaml_source as yamlsource
+from hons_codegen.spec.expressions import (
+    RESERVED,
+    ExpressionError,
+    T,
+    is_odd_rational,
+    parse,
+    parse_number_literal,
+    parse_ratio,
+)
+from hons_codegen.spec.intervals import Unsupported, prove_positive
+from hons_codegen.spec.model import FuzzyLayout, Piece, Spec, State, window
+from hons_codegen.spec.schema import (
+    C_KEYWORDS,
+    MAX_STATES,
+    NAME_RE,
+    STATE_RE,
+    ExprText,
+    Number,
+    PerStep,
+    RawAnalysis,
+    RawCodegen,
+    RawDesign,
+    RawFuzzy,
+    RawFuzzyStep,
+    RawPiece,
+    RawPlant,
+    RawSpec,
+    RawState,
+)
+from hons_codegen.spec.simulation_section import RawExpect, RawSampled, RawSimulation, resolve_simulation
+
+_PYD_MESSAGES = {
+    "float_type": "expected a number",
+    "int_type": "expected an integer",
+    "string_type": "expected text",
+    "list_type": "expected a list",
+    "dict_type": "expected a mapping of fields",
+    "model_type": "expected a mapping of fields",
+    "missing": "required field is missing",
+    "extra_forbidden": "unknown key",
+    "literal_error": "not one of the allowed values",
+    "bool_type": "expected true or false",
+}
+
+
+class _Collector:
+    def __init__(self, doc: yamlsource.Document) -> None:
+        self.doc = doc
+        self.errors: list[SpecError] = []
+
+    def add(self, path: tuple, message: str) -> None:
+        self.errors.append(SpecError(self.doc.file, yamlsource.field_name(path), message, self.doc.line(path)))
+
+    def raise_if_any(self) -> None:
+        if self.errors:
+            raise SpecErrors(self.errors)
+
+
+def _clean_loc(loc: tuple) -> tuple:
+    out = []
+    for part in loc:
+        if isinstance(part, str) and (part in {"int", "float", "str", "list", "dict", "bool", "none"}
+                                      or "[" in part or part.startswith("function") or part == "literal"):
+            continue
+        out.append(part)
+    return tuple(out)
+
+
+def load_spec(path: str | Path) -> Spec:
+    """Read, validate and resolve a spec file; raise SpecErrors (exit code 2) on any problem."""
+    path = Path(path)
+    file = str(path)
+    try:
+        raw_bytes = path.read_bytes()
+    except OSError as exc:
+        raise SpecErrors([SpecError(file, "", f"cannot read the spec file: {exc.strerror}")]) from None
+    try:
+        text = raw_bytes.decode("utf-8")
+    except UnicodeDecodeError:
+        raise SpecErrors([SpecError(file, "", "the spec file is not UTF-8 text")]) from None
+    if len(raw_bytes) > 1_000_000:
+        raise SpecErrors([SpecError(file, "", "the spec file is larger than 1 MB")])
+    try:
+        doc = yamlsource.load(file, text)
+    except SpecError as exc:
+        raise SpecErrors([exc]) from None
+    return resolve(doc, hashlib.sha256(raw_bytes).hexdigest())
+
+
+def resolve(doc: yamlsource.Document, sha: str) -> Spec:
+    col = _Collector(doc)
+    if not isinstance(doc.data, dict):
+        col.add((), "expected a mapping of spec fields at the top level")
+        col.raise_if_any()
+    try:
+        raw = RawSpec.model_validate(doc.data)
+    except ValidationError as exc:
+        groups: dict[tuple, list[dict]] = {}
+        for err in exc.errors():
+            groups.setdefault(_clean_loc(err["loc"]), []).append(err)
+        for loc, errs in groups.items():
+            err = errs[0]
+            types = {e["type"] for e in errs}
+            msg = _PYD_MESSAGES.get(err["type"], err["msg"])
+            if {"int_type", "float_type"} & types and len(types) > 1:
+                kinds = ["a number"] + (["a list of numbers"] if "list_type" in types else []) + \
+                        (["an expression as text"] if "string_type" in types else [])
+                msg = "expected " + " or ".join(kinds)
+            if err["type"] == "extra_forbidden":
+                allowed = _allowed_keys(loc[:-1])
+                msg = f"unknown key '{loc[-1]}'" + (f" (allowed: {', '.join(allowed)})" if allowed else "")
+            elif err["type"] == "literal_error":
+                msg = f"{err['msg'].lower()}"
+            col.add(loc, msg)
+        col.raise_if_any()
+    return _Resolver(col, raw).run(doc.file, sha)
+
+
+def _allowed_keys(loc: tuple) -> list[str]:
+    model: Any = RawSpec
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(part)
+        if field is None:
+            return []
+        ann = field.annotation
+        model = None
+        for cand in (RawState, RawPiece, RawDesign, RawFuzzy, RawFuzzyStep, RawPlant, RawCodegen, RawAnalysis,
+                     RawSimulation, RawExpect, RawSampled):
+            if cand.__name__ in repr(ann):
+                model = cand
+        if model is None:
+            return []
+    return sorted(model.model_fields)
+
+
+class _Resolver:
+    def __init__(self, col: _Collector, raw: RawSpec) -> None:
+        self.col = col
+        self.raw = raw
+
+    def run(self, file: str, sha: str) -> Spec:
+        raw, col = self.raw, self.col
+        if not NAME_RE.match(raw.name) or raw.name in C_KEYWORDS or keyword.iskeyword(raw.name):
+            col.add(("name",), f"'{raw.name}' is not usable as a C and Python identifier prefix "
+                    "(letters, digits, '_', starting with a letter, at most 40 characters, not a keyword)")
+        horizon = self.positive(("horizon",), raw.horizon)
+        if horizon is not None and horizon > 10**6:
+            col.add(("horizon",), "horizon longer than 1e6 s")
+        n = len(raw.states)
+        if n < 1 or n > MAX_STATES:
+            col.add(("states",), f"expected between 1 and {MAX_STATES} states, got {n}")
+            col.raise_if_any()
+        names = []
+        for i, st in enumerate(raw.states):
+            name = st.name if st.name is not None else f"x{i + 1}"
+            if not STATE_RE.match(name) or name in RESERVED or keyword.iskeyword(name):
+                col.add(("states", i, "name"), f"'{name}' is not a usable state name (an identifier, at most "
+                        f"16 characters, not one of: {', '.join(sorted(RESERVED))})")
+            elif name in names:
+                col.add(("states", i, "name"), f"state name '{name}' is used twice")
+            names.append(name)
+        col.raise_if_any()
+        symbols = {nm: sp.Symbol(nm, real=True) for nm in names}
+        t_only = {"t": T}
+        plant_vars = {"t": T, **symbols}
+
+        states = []
+        for i, st in enumerate(raw.states):
+            try:
+                p = parse_ratio(st.p)
+                if p < 1 or not is_odd_rational(p):
+                    col.add(("states", i, "p"), f"expected an odd rational >= 1 (like 3 or '5/3'), got {p}")
+            except ExpressionError as exc:
+                col.add(("states", i, "p"), str(exc))
+                p = sp.Integer(1)
+            pieces = self.pieces(i, st, t_only)
+            states.append(State(names[i], symbols[names[i]], p, pieces,
+                                self.number(("states", i, "L_bar"), st.L_bar),
+                                self.number(("states", i, "H_under"), st.H_under)))
+        reference = self.expr(("reference",), raw.reference, t_only)
+
+        d = raw.design
+        per = {k: self.per_step(("design", k), getattr(d, k), n) for k in
+               ("lambda1", "lambda2", "sigma", "gamma", "a", "epsilon", "delta", "theta0")}
+        r2 = self.positive(("design", "r2"), d.r2)
+        g_lower = self.positive(("design", "g_lower"), d.g_lower)
+        fuzzy = self.fuzzy(d.fuzzy, n)
+
+        pl = raw.plant
+        for key, seq in (("f", pl.f), ("g", pl.g), ("x0", pl.x0)):
+            if len(seq) != n:
+                col.add(("plant", key), f"expected {n} entries (one per state), got {len(seq)}")
+        plant_f = tuple(self.expr(("plant", "f", j), e, plant_vars) for j, e in enumerate(pl.f))
+        plant_g = tuple(self.expr(("plant", "g", j), e, plant_vars) for j, e in enumerate(pl.g))
+        x0 = tuple(self.number(("plant", "x0", j), v) for j, v in enumerate(pl.x0))
+        cg = raw.codegen
+        safe_u = self.number(("codegen", "safe_u"), cg.safe_u)
+        theta_min = self.positive(("codegen", "theta_min"), cg.theta_min)
+        an = raw.analysis
+        analysis = {"r1": self.positive(("analysis", "r1"), an.r1), "eta": self.positive(("analysis", "eta"), an.eta),
+                    "v": self.per_step(("analysis", "v"), an.v, n)}
+        for key in ("r1", "eta"):
+            if not analysis[key] < 1:
+                col.add(("analysis", key), f"expected a number in (0, 1), got {getattr(an, key)}")
+        col.raise_if_any()
+
+        spec = Spec(
+            file=file, source_sha256=sha, name=raw.name, description=raw.description,
+            horizon=horizon, reference=reference, states=tuple(states),
+            lambda1=per["lambda1"], lambda2=per["lambda2"], sigma=per["sigma"], gamma=per["gamma"],
+            a=per["a"], epsilon=per["epsilon"], delta=per["delta"], r2=r2, g_lower=g_lower,
+            theta0=per["theta0"], fuzzy=fuzzy, plant_f=plant_f, plant_g=plant_g, x0=x0,
+            real=cg.real, safe_u=safe_u, theta_min=theta_min, analysis=analysis,
+            simulation=resolve_simulation(raw.simulation, float(horizon), col.add),
+        )
+        self.semantics(spec)
+        col.raise_if_any()
+        return spec
+
+    # -- field helpers
+    def number(self, path: tuple, value: Number) -> sp.Rational:
+        try:
+            return parse_number_literal(value)
+        except ExpressionError as exc:
+            self.col.add(path, str(exc))
+            return sp.Integer(1)
+
+    def positive(self, path: tuple, value: Number) -> sp.Rational:
+        v = self.number(path, value)
+        if not v > 0:
+            self.col.add(path, f"expected a positive number, got {value}")
+            return sp.Integer(1)
+        return v
+
+    def per_step(self, path: tuple, value: PerStep, n: int) -> tuple[sp.Rational, ...]:
+        if isinstance(value, list):
+            if len(value) != n:
+                self.col.add(path, f"expected one number per step ({n}), got {len(value)}")
+                return tuple(sp.Integer(1) for _ in range(n))
+            return tuple(self.positive(path + (j,), v) for j, v in enumerate(value))
+        v = self.positive(path, value)
+        return tuple(v for _ in range(n))
+
+    def expr(self, path: tuple, value: ExprText, variables: dict, allow_inf: bool = False) -> sp.Expr:
+        text = value if isinstance(value, str) else repr(value)
+        try:
+            return parse(text, variables, allow_inf=allow_inf)
+        except ExpressionError as exc:
+            where = f" (at column {exc.col + 1})" if exc.col is not None else ""
+            self.col.add(path, f"{exc}{where}: {text!r}")
+            return sp.Integer(0)
+
+    def pieces(self, i: int, st: RawState, t_only: dict) -> tuple[Piece, ...]:
+        base = ("states", i)
+        if st.bounds is not None and (st.lower is not None or st.upper is not None):
+            self.col.add(base + ("bounds",), "give either lower/upper or bounds (piecewise), not both")
+            return (Piece(None, None, None, None),)
+        if st.bounds is None:
+            raws = [(base, RawPiece(lower=st.lower if st.lower is not None else "-inf",
+                                    upper=st.upper if st.upper is not None else "inf"))]
+        else:
+            if not st.bounds:
+                self.col.add(base + ("bounds",), "expected at least one piece")
+            raws = [(base + ("bounds", k), piece) for k, piece in enumerate(st.bounds)]
+        out: list[Piece] = []
+        prev: sp.Rational | None = None
+        for k, (path, rp) in enumerate(raws):
+            last = k == len(raws) - 1
+            end = None
+            if rp.until is not None:
+                end = self.number(path + ("until",), rp.until)
+                if last:
+                    self.col.add(path + ("until",), "the last piece must not have 'until' (it holds onwards)")
+                    end = None
+                elif end <= 0 or (prev is not None and end <= prev):
+                    self.col.add(path + ("until",), "'until' times must be positive and increasing")
+            elif not last:
+                self.col.add(path + ("until",), "every piece but the last needs 'until' (its end time)")
+            lo = self.expr(path + ("lower",), rp.lower, t_only, allow_inf=True)
+            hi = self.expr(path + ("upper",), rp.upper, t_only, allow_inf=True)
+            if lo == sp.oo:
+                self.col.add(path + ("lower",), "a lower bound of +inf leaves no room")
+            if hi == -sp.oo:
+                self.col.add(path + ("upper",), "an upper bound of -inf leaves no room")
+            out.append(Piece(prev, end, None if lo in (-sp.oo, sp.oo) else lo, None if hi in (sp.oo, -sp.oo) else hi))
+            prev = end
+        return tuple(out)
+
+    def fuzzy(self, fz: RawFuzzy, n: int) -> tuple[FuzzyLayout, ...]:
+        path = ("design", "fuzzy")
+        if fz.steps is not None:
+            if len(fz.steps) != n:
+                self.col.add(path + ("steps",), f"expected {n} entries (one per step), got {len(fz.steps)}")
+                return ()
+            out = []
+            for i, step in enumerate(fz.steps):
+                sp_path = path + ("steps", i)
+                dim = 2 * (i + 1) + 2
+                if not step.centers or len(step.spreads) != len(step.centers):
+                    self.col.add(sp_path, "expected as many spreads as centers (one per rule), at least one")
+                    continue
+                rows = []
+                for j, row in enumerate(step.centers):
+                    if len(row) != dim:
+                        self.col.add(sp_path + ("centers", j), f"step {i + 1} centers have {dim} entries "
+                                     f"(x_1..x_{i + 1}, xi_{i + 1}, y_d..y_d^({i}), theta_{i + 1}), got {len(row)}")
+                    rows.append(tuple(self.number(sp_path + ("centers", j, k), v) for k, v in enumerate(row)))
+                spreads = tuple(self.positive(sp_path + ("spreads", j), v) for j, v in enumerate(step.spreads))
+                out.append(FuzzyLayout(tuple(rows), spreads))
+            return tuple(out)
+        if fz.rules < 1 or fz.rules > 64:
+            self.col.add(path + ("rules",), f"expected 1 to 64 rules, got {fz.rules}")
+            return ()
+        if len(fz.center_range) != 2:
+            self.col.add(path + ("center_range",), "expected [low, high]")
+            return ()
+        lo, hi = (self.number(path + ("center_range",), v) for v in fz.center_range)
+        if fz.rules > 1 and not hi > lo:
+            self.col.add(path + ("center_range",), "expected low < high")
+        spread = self.positive(path + ("spread",), fz.spread)
+        m = fz.rules
+        cs = [lo + (hi - lo) * sp.Rational(j, m - 1) for j in range(m)] if m > 1 else [(lo + hi) / 2]
+        return tuple(FuzzyLayout(tuple(tuple(c for _ in range(2 * (i + 1) + 2)) for c in cs),
+                                 tuple(spread for _ in cs)) for i in range(n))
+
+    # -- checks that need the whole spec
+    def semantics(self, spec: Spec) -> None:
+        col = self.col
+        p = spec.p
+        for i in range(spec.n):
+            P = spec.P(i)
+            need = max(sp.Integer(1), (sp.Rational(3, 2) + p) / P)
+            if not spec.r2 > need:
+                col.add(("design", "r2"), f"r2 = {spec.r2} must exceed max(1, (3/2 + p)/P_{i + 1}) = {need} "
+                        f"(p = {p}, P_{i + 1} = {P}), so that 2k_{i + 1} > 1")
+                break
+        horizon = float(spec.horizon)
+        for i, st in enumerate(spec.states):
+            for k, piece in enumerate(st.pieces):
+                path = ("states", i) if len(st.pieces) == 1 else ("states", i, "bounds", k)
+                for w in window(piece, horizon):
+                    if piece.upper is not None and piece.lower is not None:
+                        self.positivity(path, piece.upper - piece.lower, w, "upper > lower",
+                                        f"the boundaries of {st.name} cross (lower >= upper)")
+                    if piece.lower is not None and not st.L_bar > 0:
+                        self.positivity(path + ("L_bar",), piece.lower**2 + st.L_bar, w, "(15)",
+                                        f"(15) fails: L^2 + L_bar must stay > 0 for {st.name}")
+                    if piece.upper is not None and not st.H_under < 0:
+                        self.positivity(path + ("H_under",), piece.upper**2 - st.H_under, w, "(15)",
+                                        f"(15) fails: H^2 - H_under must stay > 0 for {st.name}")
+                    if i == 0 and piece.upper is not None:
+                        self.positivity(("reference",), piece.upper - spec.reference, w, "H_1 > y_d",
+                                        f"the reference y_d reaches the upper bound of {st.name}")
+                    if i == 0 and piece.lower is not None:
+                        self.positivity(("reference",), spec.reference - piece.lower, w, "y_d > L_1",
+                                        f"the reference y_d reaches the lower bound of {st.name}")
+            piece = st.piece_at(0.0)
+            x0 = spec.x0[i]
+            for bound, sign, word in ((piece.lower, 1, "lower"), (piece.upper, -1, "upper")):
+                if bound is None:
+                    continue
+                v = float(bound.subs(T, 0))
+                if not sign * (float(x0) - v) > 0:
+                    col.add(("plant", "x0", i), f"x0 = {float(x0)} is not strictly inside the {word} bound of "
+                            f"{st.name} at t = 0 ({word} = {v:.6g})")
+
+    def positivity(self, path: tuple, f: sp.Expr, w: tuple[float, float], what: str, message: str) -> None:
+        try:
+            res = prove_positive(f, w[0], w[1])
+        except Unsupported as exc:
+            self.col.add(path, f"cannot bound {what} over t in [{w[0]:g}, {w[1]:g}]: {exc}")
+            return
+        if res.status == "violated":
+            self.col.add(path, f"{message} at t = {res.worst_t:.6g} (value {res.worst_value:.3g})")
+        elif res.status == "inconclusive":
+            self.col.add(path, f"could not prove {what} on t in [{w[0]:g}, {w[1]:g}] (smallest value seen "
+                         f"{res.worst_value:.3g} at t = {res.worst_t:.6g}); widen the margin")
