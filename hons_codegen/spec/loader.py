@@ -16,6 +16,8 @@ from pydantic import ValidationError
 
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.spec import yaml_source as yamlsource
+from hons_codegen.spec.conditions import check_conditions
+from hons_codegen.spec.deployment_section import RawDeployment, RawTune, RawTuneRange, resolve_deployment
 from hons_codegen.spec.expressions import (
     RESERVED,
     ExpressionError,
@@ -25,8 +27,7 @@ from hons_codegen.spec.expressions import (
     parse_number_literal,
     parse_ratio,
 )
-from hons_codegen.spec.intervals import Unsupported, prove_positive
-from hons_codegen.spec.model import FuzzyLayout, Piece, Spec, State, window
+from hons_codegen.spec.model import FuzzyLayout, Piece, Spec, State
 from hons_codegen.spec.schema import (
     C_KEYWORDS,
     MAX_STATES,
@@ -145,7 +146,7 @@ def _allowed_keys(loc: tuple) -> list[str]:
         ann = field.annotation
         model = None
         for cand in (RawState, RawPiece, RawDesign, RawFuzzy, RawFuzzyStep, RawPlant, RawCodegen, RawAnalysis,
-                     RawSimulation, RawExpect, RawSampled):
+                     RawSimulation, RawExpect, RawSampled, RawDeployment, RawTune, RawTuneRange):
             if cand.__name__ in repr(ann):
                 model = cand
         if model is None:
@@ -182,7 +183,9 @@ class _Resolver:
         col.raise_if_any()
         symbols = {nm: sp.Symbol(nm, real=True) for nm in names}
         t_only = {"t": T}
-        plant_vars = {"t": T, **symbols}
+        params = self.plant_params(raw, names)
+        param_syms = {nm: sp.Symbol(nm, real=True) for nm in params}
+        plant_vars = {"t": T, **symbols, **param_syms}
 
         states = []
         for i, st in enumerate(raw.states):
@@ -210,8 +213,11 @@ class _Resolver:
         for key, seq in (("f", pl.f), ("g", pl.g), ("x0", pl.x0)):
             if len(seq) != n:
                 col.add(("plant", key), f"expected {n} entries (one per state), got {len(seq)}")
-        plant_f = tuple(self.expr(("plant", "f", j), e, plant_vars) for j, e in enumerate(pl.f))
-        plant_g = tuple(self.expr(("plant", "g", j), e, plant_vars) for j, e in enumerate(pl.g))
+        f_params = tuple(self.expr(("plant", "f", j), e, plant_vars) for j, e in enumerate(pl.f))
+        g_params = tuple(self.expr(("plant", "g", j), e, plant_vars) for j, e in enumerate(pl.g))
+        nominal = {param_syms[nm]: v for nm, v in params.items()}
+        plant_f = tuple(e.subs(nominal) for e in f_params)
+        plant_g = tuple(e.subs(nominal) for e in g_params)
         x0 = tuple(self.number(("plant", "x0", j), v) for j, v in enumerate(pl.x0))
         cg = raw.codegen
         safe_u = self.number(("codegen", "safe_u"), cg.safe_u)
@@ -231,11 +237,30 @@ class _Resolver:
             a=per["a"], epsilon=per["epsilon"], delta=per["delta"], r2=r2, g_lower=g_lower,
             theta0=per["theta0"], fuzzy=fuzzy, plant_f=plant_f, plant_g=plant_g, x0=x0,
             real=cg.real, safe_u=safe_u, theta_min=theta_min, analysis=analysis,
-            simulation=resolve_simulation(raw.simulation, float(horizon), col.add),
+            simulation=(simulation := resolve_simulation(raw.simulation, float(horizon), col.add)),
+            plant_params=params, plant_f_params=f_params, plant_g_params=g_params,
+            deployment=None if raw.deployment is None else resolve_deployment(
+                raw.deployment, n, tuple(float(v) for v in x0), {k: float(v) for k, v in params.items()},
+                float(horizon), simulation.expect.error_after, lambda path, v: self.expr(path, v, t_only), col.add),
+            runtime_params=cg.runtime_params,
         )
-        self.semantics(spec)
+        check_conditions(spec, col.add)
         col.raise_if_any()
         return spec
+
+    def plant_params(self, raw: RawSpec, states: list[str]) -> dict[str, sp.Rational]:
+        """plant.params: identifiers that name neither a state nor a function or constant."""
+        out: dict[str, sp.Rational] = {}
+        for name, value in raw.plant.params.items():
+            path = ("plant", "params", name)
+            if not STATE_RE.match(name) or name in RESERVED or keyword.iskeyword(name) or name in C_KEYWORDS:
+                self.col.add(path, f"'{name}' is not a usable parameter name (an identifier, at most 16 "
+                             f"characters, not one of: {', '.join(sorted(RESERVED))})")
+            elif name in states:
+                self.col.add(path, f"'{name}' is also a state name")
+            else:
+                out[name] = self.number(path, value)
+        return out
 
     # -- field helpers
     def number(self, path: tuple, value: Number) -> sp.Rational:
@@ -342,56 +367,3 @@ class _Resolver:
         cs = [lo + (hi - lo) * sp.Rational(j, m - 1) for j in range(m)] if m > 1 else [(lo + hi) / 2]
         return tuple(FuzzyLayout(tuple(tuple(c for _ in range(2 * (i + 1) + 2)) for c in cs),
                                  tuple(spread for _ in cs)) for i in range(n))
-
-    # -- checks that need the whole spec
-    def semantics(self, spec: Spec) -> None:
-        col = self.col
-        p = spec.p
-        for i in range(spec.n):
-            P = spec.P(i)
-            need = max(sp.Integer(1), (sp.Rational(3, 2) + p) / P)
-            if not spec.r2 > need:
-                col.add(("design", "r2"), f"r2 = {spec.r2} must exceed max(1, (3/2 + p)/P_{i + 1}) = {need} "
-                        f"(p = {p}, P_{i + 1} = {P}), so that 2k_{i + 1} > 1")
-                break
-        horizon = float(spec.horizon)
-        for i, st in enumerate(spec.states):
-            for k, piece in enumerate(st.pieces):
-                path = ("states", i) if len(st.pieces) == 1 else ("states", i, "bounds", k)
-                for w in window(piece, horizon):
-                    if piece.upper is not None and piece.lower is not None:
-                        self.positivity(path, piece.upper - piece.lower, w, "upper > lower",
-                                        f"the boundaries of {st.name} cross (lower >= upper)")
-                    if piece.lower is not None and not st.L_bar > 0:
-                        self.positivity(path + ("L_bar",), piece.lower**2 + st.L_bar, w, "(15)",
-                                        f"(15) fails: L^2 + L_bar must stay > 0 for {st.name}")
-                    if piece.upper is not None and not st.H_under < 0:
-                        self.positivity(path + ("H_under",), piece.upper**2 - st.H_under, w, "(15)",
-                                        f"(15) fails: H^2 - H_under must stay > 0 for {st.name}")
-                    if i == 0 and piece.upper is not None:
-                        self.positivity(("reference",), piece.upper - spec.reference, w, "H_1 > y_d",
-                                        f"the reference y_d reaches the upper bound of {st.name}")
-                    if i == 0 and piece.lower is not None:
-                        self.positivity(("reference",), spec.reference - piece.lower, w, "y_d > L_1",
-                                        f"the reference y_d reaches the lower bound of {st.name}")
-            piece = st.piece_at(0.0)
-            x0 = spec.x0[i]
-            for bound, sign, word in ((piece.lower, 1, "lower"), (piece.upper, -1, "upper")):
-                if bound is None:
-                    continue
-                v = float(bound.subs(T, 0))
-                if not sign * (float(x0) - v) > 0:
-                    col.add(("plant", "x0", i), f"x0 = {float(x0)} is not strictly inside the {word} bound of "
-                            f"{st.name} at t = 0 ({word} = {v:.6g})")
-
-    def positivity(self, path: tuple, f: sp.Expr, w: tuple[float, float], what: str, message: str) -> None:
-        try:
-            res = prove_positive(f, w[0], w[1])
-        except Unsupported as exc:
-            self.col.add(path, f"cannot bound {what} over t in [{w[0]:g}, {w[1]:g}]: {exc}")
-            return
-        if res.status == "violated":
-            self.col.add(path, f"{message} at t = {res.worst_t:.6g} (value {res.worst_value:.3g})")
-        elif res.status == "inconclusive":
-            self.col.add(path, f"could not prove {what} on t in [{w[0]:g}, {w[1]:g}] (smallest value seen "
-                         f"{res.worst_value:.3g} at t = {res.worst_t:.6g}); widen the margin")

@@ -6,11 +6,12 @@ so the symbolic checks stay exact. ``spec.loader`` builds it from a file.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import sympy as sp
 
+from hons_codegen.spec.deployment_section import Deployment
 from hons_codegen.spec.simulation_section import Simulation
 
 
@@ -78,7 +79,12 @@ class Spec:
     safe_u: sp.Rational
     theta_min: sp.Rational
     analysis: dict[str, Any]  # r1, eta (Rationals), v (tuple per step)
-    simulation: Simulation  # the `simulation` section (simspec.py)
+    simulation: Simulation  # the `simulation` section (spec/simulation_section.py)
+    plant_params: dict[str, sp.Rational] = field(default_factory=dict)  # nominal values of plant.params
+    plant_f_params: tuple[sp.Expr, ...] = ()  # f, g with the parameters as symbols (plant_f/g: nominal)
+    plant_g_params: tuple[sp.Expr, ...] = ()
+    deployment: Deployment | None = None  # the `deployment` section (spec/deployment_section.py)
+    runtime_params: bool = False  # codegen.runtime_params
 
     @property
     def n(self) -> int:
@@ -91,6 +97,10 @@ class Spec:
     def P(self, i: int) -> sp.Rational:
         """P_i = p - p_i + 2 for step i (0-based index)."""
         return self.p - self.states[i].p + 2
+
+    def param_symbols(self) -> dict[str, sp.Symbol]:
+        """The plant parameters' symbols as they appear in plant_f_params / plant_g_params."""
+        return {name: sp.Symbol(name, real=True) for name in self.plant_params}
 
     @property
     def symbols(self) -> tuple[sp.Symbol, ...]:

@@ -10,6 +10,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from hons_codegen.spec.deployment_section import RawDeployment
 from hons_codegen.spec.simulation_section import RawSimulation
 
 Number = int | float
@@ -74,6 +75,7 @@ class RawDesign(_Raw):
 
 
 class RawPlant(_Raw):
+    params: dict[str, Number] = Field(default_factory=dict)  # named constants usable in f and g (nominal values)
     f: list[ExprText]
     g: list[ExprText]
     x0: list[Number]
@@ -83,6 +85,7 @@ class RawCodegen(_Raw):
     real: Literal["double", "float"] = "double"
     safe_u: Number = 0.0
     theta_min: Number = 1e-9
+    runtime_params: bool = False  # design parameters as a NAME_params struct instead of folded constants
 
 
 class RawAnalysis(_Raw):
@@ -104,3 +107,4 @@ class RawSpec(_Raw):
     codegen: RawCodegen = Field(default_factory=RawCodegen)
     analysis: RawAnalysis = Field(default_factory=RawAnalysis)
     simulation: RawSimulation = Field(default_factory=RawSimulation)
+    deployment: RawDeployment | None = None
