@@ -20,8 +20,9 @@ import numpy as np
 
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.simulate.engines.c_engine import CompileError, CSim
-from hons_codegen.simulate.engines.casadi_engine import Trajectory, run_casadi
+from hons_codegen.simulate.engines.casadi_engine import run_casadi
 from hons_codegen.simulate.metrics import judge, metrics
+from hons_codegen.simulate.trajectory import Trajectory
 from hons_codegen.simulate.viability import check_viability
 from hons_codegen.spec.loader import load_spec
 from hons_codegen.spec.model import Spec

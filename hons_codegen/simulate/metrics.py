@@ -13,7 +13,7 @@ import numpy as np
 
 from hons_codegen.derive.fixedtime import settling_bound
 from hons_codegen.numeric.plant import bounds_on_grid, reference_on_grid
-from hons_codegen.simulate.engines.casadi_engine import Trajectory, json_number
+from hons_codegen.simulate.trajectory import Trajectory, json_number
 from hons_codegen.spec.model import Spec
 
 

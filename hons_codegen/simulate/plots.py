@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from hons_codegen.numeric.plant import bounds_on_grid
-from hons_codegen.simulate.engines.casadi_engine import Trajectory
+from hons_codegen.simulate.trajectory import Trajectory
 from hons_codegen.spec.model import Spec
 
 

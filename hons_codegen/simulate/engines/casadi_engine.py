@@ -1,4 +1,4 @@
-"""The continuous-time closed loop through CasADi's CVODES, and the trajectory both engines return.
+"""The continuous-time closed loop through CasADi's CVODES.
 
 The law here is ``casadi_bridge.law_function`` (an interpretation of the derivation) and the plant
 is ``plant.casadi_rows``, so this run shares nothing with the emitted C but the derivation: the
@@ -14,7 +14,6 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -23,31 +22,13 @@ from hons_codegen.derive.derivation import derive
 from hons_codegen.derive.plant import breakpoints, columns
 from hons_codegen.numeric.casadi_bridge import law_function
 from hons_codegen.numeric.plant import bounds_on_grid, casadi_rows, reference_on_grid
+from hons_codegen.simulate.trajectory import STATUSES, Trajectory, json_number
 from hons_codegen.spec.model import Spec
 
-STATUSES = ("completed", "boundary_exit", "divergence", "stall", "step_cap", "wall_cap", "nonfinite")
+__all__ = ["STATUSES", "Trajectory", "json_number", "run_casadi"]
+
 PER_INTERVAL_STEPS = 50_000  # CVODES mxstep: steps allowed between two output times
 _STAT_KEYS = ("nsteps", "nfevals", "netfails", "nncfails", "nniters", "nlinsetups", "n_call_jacF")
-
-
-@dataclass
-class Trajectory:
-    engine: str  # "casadi-cvodes" or "c-dopri5"
-    mode: str  # "continuous" or "sampled"
-    dt: float | None  # sample period (sampled mode)
-    columns: list[str]
-    data: np.ndarray  # one row per sample, see plant.columns
-    status: str  # one of STATUSES
-    stop: dict | None = None  # where a run that did not complete stopped: t, state, value, lower, upper
-    stats: dict = field(default_factory=dict)
-    wall_s: float = 0.0
-
-    def col(self, name: str) -> np.ndarray:
-        return self.data[:, self.columns.index(name)]
-
-    @property
-    def t(self) -> np.ndarray:
-        return self.data[:, 0]
 
 
 def stop_info(spec: Spec, t: float, x: np.ndarray, state: int | None, detail: str) -> dict:
@@ -61,11 +42,6 @@ def stop_info(spec: Spec, t: float, x: np.ndarray, state: int | None, detail: st
     return {"t": float(t), "state": spec.states[i].name, "value": float(x[i]),
             "lower": json_number(lo[i]), "upper": json_number(hi[i]), "detail": detail,
             "x": {s.name: float(v) for s, v in zip(spec.states, x, strict=True)}}
-
-
-def json_number(v: float) -> float | str:
-    """JSON has no infinity: unbounded sides are reported as the strings '-inf' / 'inf'."""
-    return float(v) if math.isfinite(v) else ("inf" if v > 0 else "-inf")
 
 
 class _Loop:
