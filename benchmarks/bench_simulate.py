@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT))
 
 from hons_codegen.simulate.engines.c_engine import CSim, compiler  # noqa: E402
 from hons_codegen.simulate.engines.casadi_engine import run_casadi  # noqa: E402
-from hons_codegen.spec.model import load_spec  # noqa: E402
+from hons_codegen.spec import load_spec  # noqa: E402
 
 
 def median_time(fn, repeats: int) -> tuple[float, object]:
