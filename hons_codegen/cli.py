@@ -1,4 +1,4 @@
-"""Command line: ``hons-codegen generate|verify|simulate``. Exit 0 ok, 1 a check failed, 2 bad input."""
+"""Command line: ``hons-codegen generate|verify|simulate|robust|tune``. Exit 0 ok, 1 a check failed, 2 bad input."""
 
 from __future__ import annotations
 
@@ -71,8 +71,28 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--horizon", type=float, metavar="T", help="simulate [0, T] instead of the spec's horizon")
     sim.add_argument("--csv", metavar="FILE", help="write the trajectory as CSV")
     sim.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    sim.add_argument("--case", type=int, metavar="K", help="replay Monte Carlo case K of the deployment set "
+                     "(sampled loop at deployment.dt, as robust runs it)")
+    sim.add_argument("--seed", type=int, metavar="S", help="the seed of --case (default: deployment.seed)")
     sim.set_defaults(func=_lazy("simulate.command"))
+    rob = sub.add_parser("robust", help="Monte Carlo of the sampled loop over the spec's deployment set")
+    rob.add_argument("spec", metavar="SPEC")
+    rob.add_argument("--cases", type=int, metavar="N", help="number of cases (default: deployment.cases)")
+    rob.add_argument("--seed", type=int, metavar="S", help="seed of the draws (default: deployment.seed)")
+    rob.add_argument("--json", metavar="FILE", help="write the report as JSON ('-': stdout, nothing else printed)")
+    rob.add_argument("--plots", metavar="DIR", help="write histograms into DIR")
+    rob.add_argument("--quiet", action="store_true", help="no progress bar")
+    _scale_out(rob)
+    rob.set_defaults(func=_lazy("robust.command"))
     return parser
+
+
+def _scale_out(p: argparse.ArgumentParser) -> None:
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=int, metavar="K", help="local Dask workers (default: one per core; 0: serial, "
+                   "in this process)")
+    g.add_argument("--scheduler", metavar="ADDR", help="run on this Dask scheduler (tcp://HOST:PORT); its workers "
+                   "need hons-codegen and a C compiler")
 
 
 def _lazy(module: str) -> Callable[[argparse.Namespace], int]:

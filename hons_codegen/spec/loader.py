@@ -93,6 +93,11 @@ def load_spec(path: str | Path) -> Spec:
         raw_bytes = path.read_bytes()
     except OSError as exc:
         raise SpecErrors([SpecError(file, "", f"cannot read the spec file: {exc.strerror}")]) from None
+    return load_spec_bytes(file, raw_bytes)
+
+
+def load_spec_bytes(file: str, raw_bytes: bytes) -> Spec:
+    """The same as ``load_spec`` for a spec's bytes already in memory (a Dask worker gets them so)."""
     try:
         text = raw_bytes.decode("utf-8")
     except UnicodeDecodeError:

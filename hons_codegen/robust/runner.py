@@ -1,0 +1,119 @@
+"""Run many cases: serially, on a local Dask cluster, or on a user's Dask scheduler.
+
+A task is a chunk of case indices plus the spec's bytes; a worker loads the spec, builds the C
+once (cached per worker process) and returns small per-case summaries. Workers therefore need
+this package and a C compiler; nothing else travels. Results are put back in case order, so
+serial and distributed runs of the same seed are identical.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+from collections.abc import Sequence
+from contextlib import contextmanager
+from typing import Any
+
+from hons_codegen.robust.evaluate import CaseResult, Evaluator
+
+_EVALUATORS: dict[str, Evaluator] = {}  # per process: spec sha256 -> built evaluator
+
+
+def _evaluator(file: str, spec_bytes: bytes) -> Evaluator:
+    key = hashlib.sha256(spec_bytes).hexdigest()
+    ev = _EVALUATORS.get(key)
+    if ev is None:
+        from hons_codegen.spec.loader import load_spec_bytes
+
+        ev = Evaluator(load_spec_bytes(file, spec_bytes))
+        _EVALUATORS[key] = ev
+    return ev
+
+
+def run_chunk(file: str, spec_bytes: bytes, seed: int, indices: Sequence[int],
+              design: dict | None = None) -> list[CaseResult]:
+    """The task body: evaluate these cases of this spec (and design, when tuning)."""
+    ev = _evaluator(file, spec_bytes)
+    return [ev.run_index(k, seed, design) for k in indices]
+
+
+def chunks(indices: Sequence[int], parts: int) -> list[list[int]]:
+    size = max(1, -(-len(indices) // max(parts, 1)))
+    return [list(indices[i:i + size]) for i in range(0, len(indices), size)]
+
+
+@contextmanager
+def dask_client(workers: int | None, scheduler: str | None):
+    """A client of the user's scheduler, or of a LocalCluster on this machine (127.0.0.1 only)."""
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        client = Client(scheduler, timeout="30s")
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    n = workers or os.cpu_count() or 1
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                           dashboard_address=None, silence_logs=40)
+    client = Client(cluster)
+    try:
+        yield client
+    finally:
+        client.close()
+        cluster.close()
+
+
+class Runner:
+    """Evaluate case indices of one spec, serially (workers = 0) or as Dask tasks."""
+
+    def __init__(self, file: str, spec_bytes: bytes, *, workers: int | None = None, scheduler: str | None = None,
+                 progress: bool = True) -> None:
+        self.file, self.spec_bytes = file, spec_bytes
+        self.workers, self.scheduler, self.progress = workers, scheduler, progress
+        self._client_cm: Any = None
+        self.client: Any = None
+
+    def __enter__(self) -> Runner:
+        if self.scheduler or self.workers != 0:
+            self._client_cm = dask_client(self.workers, self.scheduler)
+            self.client = self._client_cm.__enter__()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._client_cm is not None:
+            self._client_cm.__exit__(None, None, None)
+
+    @property
+    def parallelism(self) -> int:
+        if self.client is None:
+            return 1
+        return max(1, sum(w.get("nthreads", 1) for w in self.client.scheduler_info()["workers"].values()))
+
+    def run(self, seed: int, indices: Sequence[int], design: dict | None = None,
+            label: str = "cases") -> list[CaseResult]:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(indices), desc=label, unit="case", file=sys.stderr, disable=not self.progress,
+                   leave=False, dynamic_ncols=True)
+        out: dict[int, CaseResult] = {}
+        try:
+            if self.client is None:
+                for part in chunks(indices, max(1, len(indices) // 8)):
+                    for r in run_chunk(self.file, self.spec_bytes, seed, part, design):
+                        out[r.index] = r
+                        bar.update(1)
+            else:
+                from dask.distributed import as_completed
+
+                futures = [self.client.submit(run_chunk, self.file, self.spec_bytes, seed, part, design, pure=False)
+                           for part in chunks(indices, 4 * self.parallelism)]
+                for fut in as_completed(futures):
+                    for r in fut.result():
+                        out[r.index] = r
+                        bar.update(1)
+        finally:
+            bar.close()
+        return [out[k] for k in indices]
