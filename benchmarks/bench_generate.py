@@ -1,4 +1,4 @@
-"""Benchmarks of issue 2: generate wall time, and the cost of one controller call (C, Python).
+"""Benchmarks of `hons-codegen generate`: its wall time, and the cost of one controller call (C, Python).
 
 Run: .venv/bin/python benchmarks/bench_generate.py   (prints figures; asserts nothing)
 """

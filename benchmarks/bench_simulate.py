@@ -1,4 +1,4 @@
-"""Benchmarks of issue 3: closed-loop simulation wall times.
+"""Benchmarks of `hons-codegen simulate`: closed-loop simulation wall times.
 
 Run: .venv/bin/python benchmarks/bench_simulate.py   (prints figures; asserts nothing)
 

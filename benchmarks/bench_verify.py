@@ -1,4 +1,4 @@
-"""Benchmark of issue 4: wall time of `hons-codegen verify` (printed, not a timed test).
+"""Benchmark of `hons-codegen verify`: its wall time (printed, not a timed test).
 
 Targets: Example 1 < 10 s, the synthetic n = 10 spec with rational powers < 60 s.
 Run: .venv/bin/python benchmarks/bench_verify.py   (prints figures; asserts nothing)

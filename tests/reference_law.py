@@ -1,4 +1,4 @@
-"""An independent, straightforward numpy evaluation of DESIGN.md section 2.
+"""An independent, straightforward numpy evaluation of the law of docs/mathematics.md §3, §6 and §8.
 
 Written from the formulas, not from the generator: no sympy derivation, no printers, no CSE,
 no shifted exponents in the fuzzy basis; one-sided mappings are the hand-derived limits

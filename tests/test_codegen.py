@@ -1,5 +1,5 @@
 """The generated C and Python controllers against each other and against an independent
-numpy evaluation of DESIGN.md section 2 (tests/reference_law.py)."""
+numpy evaluation of the law of docs/mathematics.md §6 (tests/reference_law.py)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The control law of DESIGN.md section 2 as an ordered list of named sympy quantities.
+"""The control law of docs/mathematics.md §6 ((36)-(61)) as an ordered list of named sympy quantities.
 
 Each quantity is defined over the inputs (t, x, theta) and the symbols of quantities defined
 before it, so a printer can emit one named temporary per line in derivation order, and the

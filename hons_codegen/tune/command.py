@@ -1,0 +1,225 @@
+"""``hons-codegen tune``: a design for the deployment, written as a spec and verified.
+
+The search runs every candidate through the generated C with runtime design parameters (one
+build evaluates every candidate), on the same robust cases for every trial. The best designs
+are then re-checked on a fresh, larger set of cases (another seed) so the written design is not
+one that only fits the cases it was searched on; ``verify`` runs on the written spec.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import json
+import math
+import shlex
+import sys
+import time
+from pathlib import Path
+
+from hons_codegen import __version__
+from hons_codegen.errors import SpecError, SpecErrors
+from hons_codegen.robust.command import read_spec
+from hons_codegen.robust.runner import Runner
+from hons_codegen.spec import yaml_source
+from hons_codegen.spec.loader import load_spec_bytes
+from hons_codegen.tune.search import SearchResult, Trial, search, summarize
+from hons_codegen.tune.space import PER_STEP, Space
+from hons_codegen.tune.spec_text import replace_sections
+
+
+def _bad(args: argparse.Namespace, option: str, message: str) -> SpecErrors:
+    return SpecErrors([SpecError(args.spec, option, message)])
+
+
+def _positive(args: argparse.Namespace, option: str, v: float | None) -> None:
+    if v is not None and not (math.isfinite(v) and v > 0):
+        raise _bad(args, option, f"expected a positive number, got {v}")
+
+
+def with_deployment(text: str, **changes) -> str:
+    """The spec text with deployment fields changed (dt, u_max)."""
+    data = yaml_source.load("<spec>", text).data
+    dep = dict(data.get("deployment") or {})
+    dep.update({k: v for k, v in changes.items() if v is not None})
+    return replace_sections(text, {"deployment": dep})
+
+
+def for_evaluation(text: str) -> str:
+    """The spec text with codegen.runtime_params on, so one build evaluates any design."""
+    data = yaml_source.load("<spec>", text).data
+    cg = dict(data.get("codegen") or {})
+    cg["runtime_params"] = True
+    return replace_sections(text, {"codegen": cg})
+
+
+def design_block(text: str, design: dict) -> dict:
+    """The YAML design section for a full design (per-step lists collapsed when all equal)."""
+    raw = dict(yaml_source.load("<spec>", text).data.get("design") or {})
+    out: dict = {}
+    for k in ("lambda1", "lambda2", "sigma", "gamma", "a", "epsilon", "delta", "r2", "g_lower", "theta0"):
+        v = design[k]
+        if k in PER_STEP:
+            v = [float(f"{x:.6g}") for x in v]
+            out[k] = v[0] if len(set(v)) == 1 else v
+        else:
+            out[k] = float(f"{v:.6g}")
+    if "fuzzy" in raw:
+        out["fuzzy"] = raw["fuzzy"]
+    return out
+
+
+def _validate(args, runner: Runner, result: SearchResult, seed: int, cases: int, horizon: float) -> list[Trial]:
+    """The best distinct feasible designs on fresh cases; sorted best first."""
+    picks = [t for t in sorted(result.trials, key=lambda t: t.score) if t.feasible][:3]
+    out = []
+    for t in picks:
+        res = runner.run(seed, list(range(cases)), design=t.design, label="validate")
+        out.append(summarize(t.number, t.values, t.design, res, horizon))
+    return sorted(out, key=lambda t: t.score)
+
+
+def _tune_once(args, text: str, seed: int, cases: int, budget: int, validate: int, quiet: bool) -> dict:
+    raw = for_evaluation(text).encode()
+    spec = load_spec_bytes(args.spec, raw)
+    space = Space.of(spec)
+    horizon = spec.simulation.horizon
+    with Runner(args.spec, raw, workers=args.workers, scheduler=args.scheduler, progress=False) as runner:
+        result = search(space, runner, seed, cases, budget, horizon, progress=not quiet)
+        checked = _validate(args, runner, result, seed + 1, validate, horizon) if validate else []
+        workers = runner.parallelism
+    chosen = next((t for t in checked if t.feasible), None)
+    return {"spec": spec, "space": space, "result": result, "validated": checked, "chosen": chosen,
+            "workers": workers}
+
+
+def run(args: argparse.Namespace) -> int:
+    raw, spec = read_spec(args.spec)
+    _positive(args, "--dt", args.dt)
+    _positive(args, "--u-max", args.u_max)
+    for opt, v, lo in (("--cases", args.cases, 1), ("--budget", args.budget, 1), ("--validate", args.validate, 0)):
+        if v is not None and not lo <= v <= 100_000:
+            raise _bad(args, opt, f"expected {lo} to 100000, got {v}")
+    if args.workers is not None and not 0 <= args.workers <= 256:
+        raise _bad(args, "--workers", f"expected 0 to 256 workers, got {args.workers}")
+    sweep = []
+    if args.dt_sweep:
+        try:
+            sweep = [float(v) for v in args.dt_sweep.split(",") if v.strip()]
+        except ValueError:
+            raise _bad(args, "--dt-sweep", f"expected sample periods separated by commas, got {args.dt_sweep!r}") from None
+        for v in sweep:
+            _positive(args, "--dt-sweep", v)
+    quiet = args.quiet or args.json == "-"
+    seed = args.seed if args.seed is not None else spec.deployment.seed  # type: ignore[union-attr]
+    cases = args.cases or 50
+    budget = args.budget or 100
+    validate = args.validate if args.validate is not None else max(4 * cases, 200)
+    text = with_deployment(raw.decode(), dt=args.dt, u_max=args.u_max)
+    load_spec_bytes(args.spec, text.encode())  # the overrides must leave a valid spec (exit 2 otherwise)
+    started = time.perf_counter()
+    run1 = _tune_once(args, text, seed, cases, budget, validate, quiet)
+    chosen: Trial | None = run1["chosen"] if validate else (run1["result"].best if run1["result"].best.feasible
+                                                             else None)
+    command = "hons-codegen tune " + " ".join(shlex.quote(a) for a in (args.argv or []))
+    doc: dict = {"spec": args.spec, "name": spec.name, "seed": seed, "cases": cases, "budget": budget,
+                 "validate_cases": validate, "workers": run1["workers"], "searched": run1["space"].ranges,
+                 "fixed": run1["space"].fixed, "trials": [t.as_dict() for t in run1["result"].trials],
+                 "front": [t.as_dict() for t in run1["result"].front()],
+                 "best_searched": run1["result"].best.as_dict(),
+                 "validated": [t.as_dict() for t in run1["validated"]],
+                 "chosen": chosen.as_dict() if chosen else None}
+    verify_rc = None
+    if chosen is not None:
+        dep = run1["spec"].deployment
+        header = [f"Tuned by hons-codegen {__version__}: {command}",
+                  f"seed {seed}; searched on {cases} cases x {budget} trials; checked on {validate} fresh cases "
+                  f"(seed {seed + 1}): {chosen.violating} violating, worst max|y - y_d| {chosen.error_max:.4g} "
+                  f"(t >= {dep.error_after:g}), max|u| {chosen.max_abs_u:.4g}, saturated "
+                  f"{100 * chosen.saturated_fraction:.1f}% of samples at dt = {dep.dt:g} s",
+                  "Only the design section (and deployment, for --dt/--u-max) differs from the source spec."]
+        tuned = replace_sections(text, {"design": design_block(text, chosen.design)}, header)
+        load_spec_bytes(args.output, tuned.encode())
+        out = Path(args.output)
+        try:
+            out.parent.mkdir(parents=True, exist_ok=True)
+            tmp = out.with_name(f".{out.name}.tmp")
+            tmp.write_text(tuned, encoding="utf-8")
+            tmp.replace(out)
+        except OSError as exc:
+            raise _bad(args, "-o", f"cannot write {out}: {exc.strerror or exc}") from None
+        doc["written"] = str(out)
+        verify_rc = _verify(str(out), quiet)
+    doc["verify_exit"] = verify_rc
+    if sweep:
+        doc["dt_sweep"] = []
+        for dt in sweep:
+            r = _tune_once(args, with_deployment(text, dt=dt), seed, cases, budget, 0, quiet)
+            best = r["result"].best
+            doc["dt_sweep"].append({"dt": dt, "feasible": best.feasible,
+                                    "error_max": best.error_max if best.feasible else None,
+                                    "max_abs_u": best.max_abs_u if best.feasible else None})
+    doc["wall_s"] = time.perf_counter() - started
+    if args.plots:
+        from hons_codegen.tune.plots import write_tune_plots
+
+        doc["plots"] = [str(p) for p in write_tune_plots(doc, args.plots)]
+    text_out = json.dumps(_json_safe(doc), indent=2, allow_nan=False) + "\n"
+    if args.json == "-":
+        sys.stdout.write(text_out)
+    elif args.json:
+        Path(args.json).write_text(text_out, encoding="utf-8")
+    if args.json != "-":
+        print_summary(doc)
+    return 0 if chosen is not None and verify_rc == 0 else 1
+
+
+def _verify(path: str, quiet: bool) -> int:
+    from hons_codegen.verify.runner import run as verify_run
+
+    ns = argparse.Namespace(spec=path, json=None, junit=None, strict=False)
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        rc = int(verify_run(ns))
+    if not quiet:
+        tail = [ln for ln in buf.getvalue().splitlines() if ln.strip()][-3:]
+        print("verify on the tuned spec:\n  " + "\n  ".join(tail), file=sys.stderr)
+    return rc
+
+
+def _json_safe(obj):
+    if isinstance(obj, dict):
+        return {str(k): _json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_safe(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return "inf" if obj > 0 else ("-inf" if obj < 0 else "nan")
+    return obj
+
+
+def _f(v) -> str:
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+
+def print_summary(doc: dict) -> None:
+    print(f"{doc['name']}: tuned over {doc['budget']} trials x {doc['cases']} cases (seed {doc['seed']}, "
+          f"{doc['workers']} worker(s), {doc['wall_s']:.3g} s); searched {', '.join(sorted(doc['searched']))}")
+    b = doc["best_searched"]
+    print(f"  best on the search cases: worst error {_f(b['error_max'])}, max |u| {_f(b['max_abs_u'])}, "
+          f"{b['violating_cases']} violating")
+    for t in doc["validated"]:
+        print(f"  checked on {doc['validate_cases']} fresh cases: trial {t['trial']}: "
+              f"{t['violating_cases']} violating, "
+              f"worst error {_f(t['error_max'])}, max |u| {_f(t['max_abs_u'])}")
+    if doc["chosen"] is None:
+        print("  no design met the constraints on every case: nothing written")
+    else:
+        print(f"  wrote {doc['written']}; verify exit {doc['verify_exit']}")
+        print("  design: " + ", ".join(f"{k} {v:.4g}" for k, v in sorted(doc["chosen"]["values"].items())))
+    if doc["front"]:
+        print("  trade-off front (worst error vs max |u|): "
+              + "; ".join(f"{_f(t['error_max'])} @ {_f(t['max_abs_u'])}" for t in doc["front"][:8]))
+    for row in doc.get("dt_sweep", []):
+        print(f"  dt {row['dt']:g} s: " + (f"best worst-case error {_f(row['error_max'])}" if row["feasible"]
+                                          else "no feasible design found"))

@@ -1,0 +1,103 @@
+"""The search: Optuna's seeded TPE sampler over the log-scaled space, every trial a robust run.
+
+A trial's score is the worst tracking error over the cases when none violates a constraint,
+and otherwise a penalty above every feasible score that still orders infeasible designs (fewer
+violating cases, runs that last longer). The spec's own design is the first trial.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from hons_codegen.robust.evaluate import CaseResult
+from hons_codegen.robust.runner import Runner
+from hons_codegen.tune.space import Space
+
+PENALTY = 1e3
+
+
+@dataclass
+class Trial:
+    number: int
+    values: dict[str, float]
+    design: dict
+    score: float
+    violating: int
+    error_max: float
+    error_rms: float
+    max_abs_u: float
+    saturated_fraction: float
+
+    @property
+    def feasible(self) -> bool:
+        return self.violating == 0 and math.isfinite(self.error_max)
+
+    def as_dict(self) -> dict:
+        f = lambda v: v if math.isfinite(v) else "inf"  # noqa: E731
+        return {"trial": self.number, "values": self.values, "score": f(self.score), "violating_cases": self.violating,
+                "error_max": f(self.error_max), "error_rms": f(self.error_rms), "max_abs_u": f(self.max_abs_u),
+                "saturated_fraction": self.saturated_fraction}
+
+
+def score(results: list[CaseResult], horizon: float) -> float:
+    viol = sum(r.violated for r in results)
+    worst = max(r.error_max for r in results)
+    if viol == 0 and math.isfinite(worst):
+        return worst
+    lasted = sum(min(r.t_end / horizon, 1.0) for r in results) / len(results)
+    return PENALTY * (1.0 + viol / len(results) + (1.0 - lasted))
+
+
+def summarize(number: int, values: dict, design: dict, results: list[CaseResult], horizon: float) -> Trial:
+    return Trial(number, values, design, score(results, horizon), sum(r.violated for r in results),
+                 max(r.error_max for r in results), max(r.error_rms for r in results),
+                 max(r.max_abs_u for r in results), max(r.saturated_fraction for r in results))
+
+
+@dataclass
+class SearchResult:
+    trials: list[Trial] = field(default_factory=list)
+
+    @property
+    def best(self) -> Trial:
+        return min(self.trials, key=lambda t: t.score)
+
+    def front(self) -> list[Trial]:
+        """Feasible trials not dominated in (worst error, max |u|): the trade-off a user picks from."""
+        feas = sorted((t for t in self.trials if t.feasible), key=lambda t: (t.error_max, t.max_abs_u))
+        out: list[Trial] = []
+        for t in feas:
+            if not out or t.max_abs_u < out[-1].max_abs_u:
+                out.append(t)
+        return out
+
+
+def search(space: Space, runner: Runner, seed: int, cases: int, budget: int, horizon: float,
+           progress: bool = True) -> SearchResult:
+    import optuna
+    from tqdm import tqdm
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    sampler = optuna.samplers.TPESampler(seed=seed, n_startup_trials=max(5, min(20, budget // 4)), multivariate=True)
+    study = optuna.create_study(direction="minimize", sampler=sampler)
+    base = space.baseline()
+    if base is not None:
+        study.enqueue_trial(base)
+    out = SearchResult()
+    indices = list(range(cases))
+    bar = tqdm(total=budget, desc="tune", unit="trial", disable=not progress, leave=False, dynamic_ncols=True)
+    try:
+        for _ in range(budget):
+            trial = study.ask()
+            values = {k: trial.suggest_float(k, lo, hi, log=True) for k, (lo, hi) in sorted(space.ranges.items())}
+            design = space.design(values)
+            results = runner.run(seed, indices, design=design, label=f"trial {trial.number}")
+            t = summarize(trial.number, values, design, results, horizon)
+            study.tell(trial, t.score)
+            out.trials.append(t)
+            bar.update(1)
+            bar.set_postfix(best=f"{out.best.score:.4g}")
+    finally:
+        bar.close()
+    return out
