@@ -10,7 +10,7 @@
 #     L_1 = -0.2*2^(-0.3t) + 0.5 sin t - 0.75
 # which keeps y_d - L_1 = 0.75 + 0.2*2^(-0.3t) > 0 and H_1 - y_d = 0.5 + 0.3*2^(-0.3t) > 0.
 #
-# The paper gives no epsilon_i, delta_i or fuzzy layout: the defaults of DESIGN.md section 2 are
+# The paper gives no epsilon_i, delta_i or fuzzy layout: the defaults of docs/mathematics.md §9 are
 # used (epsilon_i = 0.1, delta_i = 1, 5 rules on the diagonal in [-2, 2], spread 2). g_lower = 2
 # because g_2 = 3 - cos(x1) cos(x2) lies in [2, 4].
 name: example1

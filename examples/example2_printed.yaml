@@ -5,7 +5,7 @@
 # H_2 = 1.5 - 2^(-0.3t); L_bar = 0.1, H_under = -0.1; lambda_1j = 15, lambda_2j = 5, sigma = 1,
 # a = 0.1, gamma = (10, 30), r_2 = 3, x(0) = (0.75, -0.1), theta(0) = (3, 4).
 # The paper gives no p_i: p_1 = 3 (the power x_2 would carry in row 1, see example2.yaml) and
-# p_2 = 1 (u enters linearly); g_lower = 1 since g_2 = 1. epsilon, delta, fuzzy: DESIGN defaults.
+# p_2 = 1 (u enters linearly); g_lower = 1 since g_2 = 1. epsilon, delta, fuzzy: the defaults (docs/mathematics.md §9).
 #
 # FINDING (what the tool reports): as printed, row 1 has no x_2 (g_1 = 0), so nothing can steer
 # x_1: the viability check reports "row 1 of the plant does not contain x2" at t = 0, and

@@ -89,12 +89,14 @@ def build_parser() -> argparse.ArgumentParser:
     tun.add_argument("spec", metavar="SPEC")
     tun.add_argument("-o", "--output", metavar="TUNED.yaml", required=True)
     tun.add_argument("--dt", type=float, metavar="DT", help="sample period (default: deployment.dt)")
-    tun.add_argument("--u-max", type=float, metavar="U", dest="u_max", help="actuator limit (default: deployment.u_max)")
+    tun.add_argument("--u-max", type=float, metavar="U", dest="u_max", help="actuator limit "
+                     "(default: deployment.u_max)")
     tun.add_argument("--cases", type=int, metavar="N", help="robust cases per trial (default 50)")
     tun.add_argument("--budget", type=int, metavar="B", help="trials (default 100)")
     tun.add_argument("--validate", type=int, metavar="M", help="fresh cases the best designs are re-checked on "
                      "(default max(4N, 200); 0: none)")
-    tun.add_argument("--seed", type=int, metavar="S", help="seed of the sampler and the cases (default: deployment.seed)")
+    tun.add_argument("--seed", type=int, metavar="S", help="seed of the sampler and "
+                     "the cases (default: deployment.seed)")
     tun.add_argument("--dt-sweep", metavar="A,B,C", help="also the best error at each of these sample periods")
     tun.add_argument("--json", metavar="FILE", help="write the report as JSON ('-': stdout, nothing else printed)")
     tun.add_argument("--plots", metavar="DIR", help="write the trade-off and dt-sweep plots into DIR")

@@ -60,7 +60,7 @@ CASES = [
     ("piece-without-until", "    lower: \"-1 - 0.2*sin(t + 5)\"\n    upper: \"1.5 - 2**(-0.3*t)\"",
      "    bounds:\n      - lower: -inf\n      - lower: \"-1 - 0.2*sin(t + 5)\"", "states[1].bounds[0].until",
      "needs 'until'", "      - lower: -inf"),
-    # --- untrusted expression text (issue 2, item 3)
+    # --- untrusted expression text (the whitelist of hons_codegen/spec/expressions.py)
     ("expr-import", "reference: \"0.5*sin(t)\"", "reference: \"__import__('os').system('touch /tmp/pwned')\"",
      "reference", "only calls of the listed functions", "reference:"),
     ("expr-attribute", "reference: \"0.5*sin(t)\"", "reference: \"t.real\"", "reference",

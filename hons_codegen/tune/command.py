@@ -108,7 +108,8 @@ def run(args: argparse.Namespace) -> int:
         try:
             sweep = [float(v) for v in args.dt_sweep.split(",") if v.strip()]
         except ValueError:
-            raise _bad(args, "--dt-sweep", f"expected sample periods separated by commas, got {args.dt_sweep!r}") from None
+            raise _bad(args, "--dt-sweep",
+                       f"expected sample periods separated by commas, got {args.dt_sweep!r}") from None
         for v in sweep:
             _positive(args, "--dt-sweep", v)
     quiet = args.quiet or args.json == "-"
