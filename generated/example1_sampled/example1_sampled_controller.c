@@ -184,7 +184,7 @@ int example1_sampled_evaluate(const example1_sampled_state *s, example1_sampled_
     const example1_sampled_real theta_dot_2 = 75.0*c2_0*fabs(e_2) - s->theta[1]; /* (61) adaptive law d theta_2 / dt */
     out->theta_dot[1] = theta_dot_2;
 
-    /* ---- the result must be finite (DESIGN.md section 5) ---- */
+    /* ---- the result must be finite, else EXAMPLE1_SAMPLED_ERR_NONFINITE ---- */
     if (!isfinite(out->u)) {
         return example1_sampled_fail(out, EXAMPLE1_SAMPLED_ERR_NONFINITE, 0);
     }

@@ -4,7 +4,7 @@
  * description: Example 1 from rest, x(0) = 0: the sampled-data example
  * DO NOT EDIT: regenerate from the spec with `hons-codegen generate`.
  *
- * Contract (DESIGN.md section 5): no heap, no state in globals, only <math.h>.
+ * Contract: no heap, no state in globals, only <math.h>. The law: hons-codegen docs/mathematics.md §6-§8.
  * Every function returns EXAMPLE1_SAMPLED_OK (0) or one of the EXAMPLE1_SAMPLED_ERR_* codes; on an error
  * *u is EXAMPLE1_SAMPLED_SAFE_U (never NaN), theta_dot is 0 and the adaptive state is not advanced.
  */

@@ -190,7 +190,7 @@ int example2_evaluate(const example2_state *s, example2_real t, const example2_r
     const example2_real theta_dot_2 = 75.0*c2_0*pow(fabs(e_2), 3.0) - s->theta[1]; /* (61) adaptive law d theta_2 / dt */
     out->theta_dot[1] = theta_dot_2;
 
-    /* ---- the result must be finite (DESIGN.md section 5) ---- */
+    /* ---- the result must be finite, else EXAMPLE2_ERR_NONFINITE ---- */
     if (!isfinite(out->u)) {
         return example2_fail(out, EXAMPLE2_ERR_NONFINITE, 0);
     }

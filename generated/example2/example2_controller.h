@@ -4,7 +4,7 @@
  * description: Paper Example 2 (80) with x1' = x2^3 (printed x1^3 read as a typo)
  * DO NOT EDIT: regenerate from the spec with `hons-codegen generate`.
  *
- * Contract (DESIGN.md section 5): no heap, no state in globals, only <math.h>.
+ * Contract: no heap, no state in globals, only <math.h>. The law: hons-codegen docs/mathematics.md §6-§8.
  * Every function returns EXAMPLE2_OK (0) or one of the EXAMPLE2_ERR_* codes; on an error
  * *u is EXAMPLE2_SAFE_U (never NaN), theta_dot is 0 and the adaptive state is not advanced.
  */

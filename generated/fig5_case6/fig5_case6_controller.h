@@ -4,7 +4,7 @@
  * description: Figs 5-6 (case 6), L_2 lowered by 0.4 so the reference is viable
  * DO NOT EDIT: regenerate from the spec with `hons-codegen generate`.
  *
- * Contract (DESIGN.md section 5): no heap, no state in globals, only <math.h>.
+ * Contract: no heap, no state in globals, only <math.h>. The law: hons-codegen docs/mathematics.md §6-§8.
  * Every function returns FIG5_CASE6_OK (0) or one of the FIG5_CASE6_ERR_* codes; on an error
  * *u is FIG5_CASE6_SAFE_U (never NaN), theta_dot is 0 and the adaptive state is not advanced.
  */

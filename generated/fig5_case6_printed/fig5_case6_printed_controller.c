@@ -185,7 +185,7 @@ int fig5_case6_printed_evaluate(const fig5_case6_printed_state *s, fig5_case6_pr
     const fig5_case6_printed_real theta_dot_2 = 75.0*c2_0*fabs(e_2) - s->theta[1]; /* (61) adaptive law d theta_2 / dt */
     out->theta_dot[1] = theta_dot_2;
 
-    /* ---- the result must be finite (DESIGN.md section 5) ---- */
+    /* ---- the result must be finite, else FIG5_CASE6_PRINTED_ERR_NONFINITE ---- */
     if (!isfinite(out->u)) {
         return fig5_case6_printed_fail(out, FIG5_CASE6_PRINTED_ERR_NONFINITE, 0);
     }

@@ -184,7 +184,7 @@ int fig7a_positive_evaluate(const fig7a_positive_state *s, fig7a_positive_real t
     const fig7a_positive_real theta_dot_2 = 75.0*c2_0*fabs(e_2) - s->theta[1]; /* (61) adaptive law d theta_2 / dt */
     out->theta_dot[1] = theta_dot_2;
 
-    /* ---- the result must be finite (DESIGN.md section 5) ---- */
+    /* ---- the result must be finite, else FIG7A_POSITIVE_ERR_NONFINITE ---- */
     if (!isfinite(out->u)) {
         return fig7a_positive_fail(out, FIG7A_POSITIVE_ERR_NONFINITE, 0);
     }

@@ -124,7 +124,7 @@ def evaluate(theta, t: float, x) -> Signals:
         return _fail(out, ERR_NONFINITE)
     if out.code != OK:
         return out
-    # ---- the result must be finite (DESIGN.md section 5) ----
+    # ---- the result must be finite, else ERR_NONFINITE ----
     if not math.isfinite(out.u) or not all(math.isfinite(v) for v in out.theta_dot):
         return _fail(out, ERR_NONFINITE)
     return out

@@ -184,7 +184,7 @@ int fig7b_negative_evaluate(const fig7b_negative_state *s, fig7b_negative_real t
     const fig7b_negative_real theta_dot_2 = 75.0*c2_0*fabs(e_2) - s->theta[1]; /* (61) adaptive law d theta_2 / dt */
     out->theta_dot[1] = theta_dot_2;
 
-    /* ---- the result must be finite (DESIGN.md section 5) ---- */
+    /* ---- the result must be finite, else FIG7B_NEGATIVE_ERR_NONFINITE ---- */
     if (!isfinite(out->u)) {
         return fig7b_negative_fail(out, FIG7B_NEGATIVE_ERR_NONFINITE, 0);
     }

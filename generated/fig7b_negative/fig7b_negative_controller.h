@@ -4,7 +4,7 @@
  * description: Fig. 7(b): both bounds of x_1 strictly negative (bounds chosen, not printed)
  * DO NOT EDIT: regenerate from the spec with `hons-codegen generate`.
  *
- * Contract (DESIGN.md section 5): no heap, no state in globals, only <math.h>.
+ * Contract: no heap, no state in globals, only <math.h>. The law: hons-codegen docs/mathematics.md §6-§8.
  * Every function returns FIG7B_NEGATIVE_OK (0) or one of the FIG7B_NEGATIVE_ERR_* codes; on an error
  * *u is FIG7B_NEGATIVE_SAFE_U (never NaN), theta_dot is 0 and the adaptive state is not advanced.
  */

@@ -183,7 +183,7 @@ int fig7c_sign_changing_evaluate(const fig7c_sign_changing_state *s, fig7c_sign_
     const fig7c_sign_changing_real theta_dot_2 = 75.0*c2_0*fabs(e_2) - s->theta[1]; /* (61) adaptive law d theta_2 / dt */
     out->theta_dot[1] = theta_dot_2;
 
-    /* ---- the result must be finite (DESIGN.md section 5) ---- */
+    /* ---- the result must be finite, else FIG7C_SIGN_CHANGING_ERR_NONFINITE ---- */
     if (!isfinite(out->u)) {
         return fig7c_sign_changing_fail(out, FIG7C_SIGN_CHANGING_ERR_NONFINITE, 0);
     }

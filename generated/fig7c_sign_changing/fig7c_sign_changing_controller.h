@@ -4,7 +4,7 @@
  * description: Fig. 7(c): sign-changing bounds of x_1 (Remark 2's example)
  * DO NOT EDIT: regenerate from the spec with `hons-codegen generate`.
  *
- * Contract (DESIGN.md section 5): no heap, no state in globals, only <math.h>.
+ * Contract: no heap, no state in globals, only <math.h>. The law: hons-codegen docs/mathematics.md §6-§8.
  * Every function returns FIG7C_SIGN_CHANGING_OK (0) or one of the FIG7C_SIGN_CHANGING_ERR_* codes; on an error
  * *u is FIG7C_SIGN_CHANGING_SAFE_U (never NaN), theta_dot is 0 and the adaptive state is not advanced.
  */

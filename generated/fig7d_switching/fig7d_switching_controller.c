@@ -190,7 +190,7 @@ int fig7d_switching_evaluate(const fig7d_switching_state *s, fig7d_switching_rea
     const fig7d_switching_real theta_dot_2 = 75.0*c2_0*fabs(e_2) - s->theta[1]; /* (61) adaptive law d theta_2 / dt */
     out->theta_dot[1] = theta_dot_2;
 
-    /* ---- the result must be finite (DESIGN.md section 5) ---- */
+    /* ---- the result must be finite, else FIG7D_SWITCHING_ERR_NONFINITE ---- */
     if (!isfinite(out->u)) {
         return fig7d_switching_fail(out, FIG7D_SWITCHING_ERR_NONFINITE, 0);
     }
