@@ -1,6 +1,6 @@
 """Compile a generated controller and call it through ctypes, inside the package (verify uses it).
 
-Only the contract API of DESIGN.md section 5 is bound (NAME_init, NAME_control), so the check
+Only the contract API of NAME_controller.h is bound (NAME_init, NAME_control), so the check
 does not depend on the layout of the diagnostic struct. No compiler found: ``find_cc`` returns
 None and the caller reports its check as not run.
 """
