@@ -15,6 +15,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from hons_codegen.numeric.cbuild import DEFAULT, build, find_cc  # noqa: E402
+
 DRIVER = r"""
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
@@ -67,8 +69,8 @@ def c_ns_per_call(spec: Path, name: str, n: int) -> float:
         src = DRIVER.replace("NAME_N", f"{up}_N").replace("NAME", name)
         Path(tmp, "bench.c").write_text(src)
         exe = Path(tmp, "bench")
-        subprocess.run(["gcc", "-std=c99", "-O2", "-I", tmp, f"{tmp}/bench.c", f"{tmp}/{name}_controller.c", "-o",
-                        str(exe), "-lm"], check=True)
+        build(find_cc() or "cc", [Path(tmp, "bench.c"), Path(tmp, f"{name}_controller.c")], exe, kind="executable",
+              flags=(*DEFAULT, "-I", tmp))
         runs = []
         for _ in range(3):
             ns, fails = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split()

@@ -25,6 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from hons_codegen.numeric.cbuild import build  # noqa: E402
 from hons_codegen.simulate.engines.c_engine import CSim, compiler  # noqa: E402
 from hons_codegen.simulate.engines.casadi_engine import run_casadi  # noqa: E402
 from hons_codegen.spec import load_spec  # noqa: E402
@@ -48,8 +49,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         exe = Path(tmp) / "example1_sim"
         gen = ROOT / "generated" / "example1"
-        subprocess.run([cc, "-std=c99", "-O2", str(gen / "example1_sim.c"), str(gen / "example1_controller.c"),
-                        "-o", str(exe), "-lm"], check=True)
+        build(cc, [gen / "example1_sim.c", gen / "example1_controller.c"], exe, kind="executable")
 
         def binary():
             with open("/dev/null", "w") as null:

@@ -104,3 +104,34 @@ def law_with_scales(prm: Params, t: float, x: list[float], theta: list[float], y
         theta_dot.append(drive - prm.sigma[i] * theta[i])
         scales.append(drive + prm.sigma[i] * theta[i])
     return u, theta_dot, [u_scale, *scales]
+
+
+# ------------------------------------------------------------------ Example 1, typed in from the paper
+
+def ex1_params() -> Params:
+    c = np.linspace(-2.0, 2.0, 5)
+    return Params(p=[3, 3], lambda1=[15, 15], lambda2=[5, 5], sigma=[1, 1], gamma=[10, 30], a=[0.1, 0.1],
+                  epsilon=[0.1, 0.1], delta=[1, 1], r2=3, g_lower=2, lbar=[0.1, 0.1], hund=[-0.1, -0.1],
+                  centers=[np.outer(c, np.ones(4)), np.outer(c, np.ones(6))],
+                  spreads=[np.full(5, 2.0), np.full(5, 2.0)])
+
+
+def ex1_bounds(t: float) -> list[tuple[float, float]]:
+    return [(-0.2 * 2 ** (-0.3 * t) + 0.5 * math.sin(t) - 0.75, 0.3 * 2 ** (-0.3 * t) + 0.5 * math.sin(t) + 0.5),
+            (-1 - 0.2 * math.sin(t + 5), 1.5 - 2 ** (-0.3 * t))]
+
+
+def ex1_yd(t: float) -> list[float]:
+    return [0.5 * math.sin(t), 0.5 * math.cos(t)]
+
+
+def reference(prm: Params, bounds_fn, yd_fn, scaled: bool = True):
+    """The law as a ``check_codegen`` reference: (t, x, theta) -> u and theta_dot, with the size of
+    the terms that cancel in each when ``scaled`` (rounding error is relative to those)."""
+
+    def ref(t: float, x, theta):
+        u, theta_dot, scales = law_with_scales(prm, t, list(x), list(theta), yd_fn(t), bounds_fn(t))
+        values = {"u": u, "theta_dot": theta_dot}
+        return (values, {"u": scales[0], "theta_dot": scales[1:]}) if scaled else values
+
+    return ref

@@ -3,8 +3,6 @@ and tracks the double build; a sanitizer build survives hostile inputs with defi
 
 from __future__ import annotations
 
-import ctypes
-import math
 import subprocess
 
 import numpy as np
@@ -12,7 +10,8 @@ import pytest
 
 from hons_codegen.codegen.emit import generate
 from hons_codegen.spec.loader import load_spec
-from tests.ctools import EXAMPLES, ROOT, CController, build_controller, compile_c
+from tests.ctools import EXAMPLES, ROOT, check_codegen, compile_c
+from tests.reference_law import ex1_bounds, ex1_params, ex1_yd, reference
 
 DRIVER = r"""
 #include <math.h>
@@ -74,31 +73,18 @@ def test_sanitizers_and_safe_outputs(spec_path, tmp_path):
     assert calls > 10000 and bad == 0
 
 
-def test_float_build_is_single_precision_and_tracks_double(tmp_path):
-    text = (EXAMPLES / "example1.yaml").read_text().replace("name: example1", "name: ex1f")
-    text += "codegen:\n  real: float\n"
-    fspec = tmp_path / "ex1f.yaml"
-    fspec.write_text(text)
-    spec_f = load_spec(fspec)
-    gen = tmp_path / "ex1f"
-    generate(spec_f, gen)
-    src = (gen / "ex1f_controller.c").read_text()
-    assert "typedef float ex1f_real;" in (gen / "ex1f_controller.h").read_text()
-    assert "powf(" in src and "sqrtf(" in src and " pow(" not in src and " sqrt(" not in src
-    # -Wdouble-promotion (in the strict set) turns any double literal or call into an error
-    so = compile_c([gen / "ex1f_controller.c"], gen / "libex1f.so", ["-O2"], shared=True)
-    cf = CController(ctypes.CDLL(str(so)), "ex1f", 2, ctypes.c_float)
-    _, cd, _ = build_controller(EXAMPLES / "example1.yaml", tmp_path / "d")
+def test_float_build_is_single_precision_and_tracks_double():
     rng = np.random.default_rng(7)
-    worst = 0.0
+    points = []
     for _ in range(300):
         t = float(rng.uniform(0, 20))
-        l1, h1 = -0.2 * 2 ** (-0.3 * t) + 0.5 * math.sin(t) - 0.75, 0.3 * 2 ** (-0.3 * t) + 0.5 * math.sin(t) + 0.5
-        l2, h2 = -1 - 0.2 * math.sin(t + 5), 1.5 - 2 ** (-0.3 * t)
+        (l1, h1), (l2, h2) = ex1_bounds(t)
         x = [l1 + (h1 - l1) * float(rng.uniform(0.3, 0.7)), l2 + (h2 - l2) * float(rng.uniform(0.3, 0.7))]
-        th = [float(v) for v in rng.uniform(0.5, 5, 2)]
-        rcf, uf, _ = cf.control(cf.state(th), t, x)
-        rcd, ud, _ = cd.control(cd.state(th), t, x)
-        assert rcf == rcd == 0
-        worst = max(worst, abs(uf - ud) / max(abs(ud), 1.0))
-    assert worst < 1e-3, worst
+        points.append((t, x, [float(v) for v in rng.uniform(0.5, 5, 2)]))
+    # -Wdouble-promotion (in the strict set) turns any double literal or call into an error; every
+    # point must succeed and agree with the double reference (and the Python) to 1e-3 max(|u|, 1)
+    checked = check_codegen(EXAMPLES / "example1.yaml", points, reference(ex1_params(), ex1_bounds, ex1_yd, scaled=False),
+                            real="float", rtol=1e-3, atol=1e-3, min_compared=len(points))
+    src = checked.files["example1_controller.c"]
+    assert "typedef float example1_real;" in checked.files["example1_controller.h"]
+    assert "powf(" in src and "sqrtf(" in src and " pow(" not in src and " sqrt(" not in src

@@ -3,6 +3,8 @@ numpy evaluation of the law of docs/mathematics.md §6 (tests/reference_law.py).
 
 from __future__ import annotations
 
+import ctypes
+import dataclasses
 import math
 import os
 import shutil
@@ -13,10 +15,12 @@ import pytest
 import sympy as sp
 
 from hons_codegen.codegen.emit import generate
+from hons_codegen.numeric.cbinding import SIGNALS, CController
+from hons_codegen.numeric.cbuild import find_cc
 from hons_codegen.spec.expressions import T
 from hons_codegen.spec.loader import load_spec
-from tests.ctools import EXAMPLES, ROOT, STRICT, build_controller, compile_c
-from tests.reference_law import Params, law, law_with_scales
+from tests.ctools import EXAMPLES, ROOT, build_controller, check_codegen, compile_c, import_module
+from tests.reference_law import Params, ex1_bounds, ex1_params, ex1_yd, law, reference
 
 EX1 = EXAMPLES / "example1.yaml"
 GENERAL = ROOT / "tests" / "specs" / "general.yaml"
@@ -26,25 +30,6 @@ N_POINTS = 1500
 def rel_close(a: float, b: float, rtol: float = 1e-12, scale: float = 0.0) -> bool:
     """|a - b| <= rtol * max(|a|, |b|, scale); ``scale`` is the size of terms that cancel in a."""
     return abs(a - b) <= rtol * max(abs(a), abs(b), scale) or a == b
-
-
-# ------------------------------------------------------------------ Example 1, typed in from the paper
-
-def ex1_params() -> Params:
-    c = np.linspace(-2.0, 2.0, 5)
-    return Params(p=[3, 3], lambda1=[15, 15], lambda2=[5, 5], sigma=[1, 1], gamma=[10, 30], a=[0.1, 0.1],
-                  epsilon=[0.1, 0.1], delta=[1, 1], r2=3, g_lower=2, lbar=[0.1, 0.1], hund=[-0.1, -0.1],
-                  centers=[np.outer(c, np.ones(4)), np.outer(c, np.ones(6))],
-                  spreads=[np.full(5, 2.0), np.full(5, 2.0)])
-
-
-def ex1_bounds(t: float) -> list[tuple[float, float]]:
-    return [(-0.2 * 2 ** (-0.3 * t) + 0.5 * math.sin(t) - 0.75, 0.3 * 2 ** (-0.3 * t) + 0.5 * math.sin(t) + 0.5),
-            (-1 - 0.2 * math.sin(t + 5), 1.5 - 2 ** (-0.3 * t))]
-
-
-def ex1_yd(t: float) -> list[float]:
-    return [0.5 * math.sin(t), 0.5 * math.cos(t)]
 
 
 # ------------------------------------------------------------------ the general test spec, read from its fields
@@ -97,65 +82,35 @@ def ex1(tmp_path_factory):
     return build_controller(EX1, tmp_path_factory.mktemp("ex1"))
 
 
-@pytest.fixture(scope="module")
-def general(tmp_path_factory):
-    return build_controller(GENERAL, tmp_path_factory.mktemp("general"))
+# the compile-time choices should not change the law: every compiler at hand builds example 1
+COMPILERS = [cc for cc in dict.fromkeys((find_cc(), shutil.which("clang"))) if cc]
 
 
-def _agree(built, prm, bounds_fn, yd_fn, seed: int, horizon: float) -> int:
-    spec, c, py = built
-    rng = np.random.default_rng(seed)
-    checked = 0
-    for t, x, theta in sample(rng, N_POINTS, horizon, bounds_fn):
-        rc, u_c, td_c = c.control(c.state(theta), t, x)
-        sig = py.evaluate(theta, t, x)
-        if rc == 4:  # far from y_d the high-gain law overflows double: both must say so
-            assert sig.code == 4 and u_c == 0.0
-            try:
-                u_ref = law(prm, t, x, theta, yd_fn(t), bounds_fn(t))[0]
-            except OverflowError:
-                u_ref = math.inf
-            assert not math.isfinite(u_ref) or abs(u_ref) > 1e300, (t, x, theta, u_ref)
-            continue
-        assert rc == 0, (t, x, theta, rc)
-        assert sig.code == 0
-        u_ref, td_ref, scales = law_with_scales(prm, t, x, theta, yd_fn(t), bounds_fn(t))
-        assert math.isfinite(u_c)
-        assert rel_close(u_c, sig.u), ("C vs Python u", t, x, theta, u_c, sig.u)
-        assert rel_close(u_c, u_ref, scale=scales[0]), ("C vs reference u", t, x, theta, u_c, u_ref)
-        for a, b, r, sc in zip(td_c, sig.theta_dot, td_ref, scales[1:], strict=True):
-            assert rel_close(a, b), ("C vs Python theta_dot", t, x, theta, a, b)
-            assert rel_close(a, r, scale=sc), ("C vs reference theta_dot", t, x, theta, a, r)
-        checked += 1
-    return checked
+def test_example1_c_python_reference_agree():
+    check_codegen(EX1, sample(np.random.default_rng(1), N_POINTS, 20.0, ex1_bounds),
+                  reference(ex1_params(), ex1_bounds, ex1_yd), compilers=COMPILERS, min_compared=1000)
 
 
-def test_example1_c_python_reference_agree(ex1):
-    assert _agree(ex1, ex1_params(), ex1_bounds, ex1_yd, seed=1, horizon=20.0) >= 1000
-
-
-def test_general_spec_c_python_reference_agree(general):
-    spec = general[0]
+def test_general_spec_c_python_reference_agree():
+    spec = load_spec(GENERAL)
     bounds, yd = general_fns(spec)
-    assert _agree(general, spec_params(spec), bounds, yd, seed=2, horizon=float(spec.horizon)) >= 1000
+    check_codegen(spec, sample(np.random.default_rng(2), N_POINTS, float(spec.horizon), bounds),
+                  reference(spec_params(spec), bounds, yd), min_compared=1000)
 
 
-def test_general_spec_covers_every_piece_kind(general):
-    spec = general[0]
+def test_general_spec_covers_every_piece_kind():
+    spec = load_spec(GENERAL)
     kinds = {pc.kind for st in spec.states for pc in st.pieces}
     assert kinds == {"none", "two-sided", "lower", "upper"}
     assert any(not s.p.is_Integer for s in spec.states)
 
 
-def test_example1_init_and_known_point(ex1):
+def test_example1_init_and_known_point():
     """theta(0) from the spec; u at the paper's initial condition from the reference evaluation."""
-    _, c, py = ex1
-    s = c.state()
-    assert list(s.theta) == [3.0, 4.0]
-    assert list(py.Controller().theta) == [3.0, 4.0]
-    rc, u, td = c.control(s, 0.0, [0.1, -0.1])
-    u_ref, td_ref = law(ex1_params(), 0.0, [0.1, -0.1], [3.0, 4.0], ex1_yd(0.0), ex1_bounds(0.0))
-    assert rc == 0 and rel_close(u, u_ref) and all(rel_close(a, b) for a, b in zip(td, td_ref, strict=True))
+    checked = check_codegen(EX1, [(0.0, [0.1, -0.1], [3.0, 4.0])],
+                            reference(ex1_params(), ex1_bounds, ex1_yd, scaled=False))
+    assert checked.c.initial_theta() == [3.0, 4.0]
+    assert list(checked.py.Controller().theta) == [3.0, 4.0]
 
 
 def test_errors_give_safe_outputs(ex1):
@@ -182,6 +137,40 @@ def test_errors_give_safe_outputs(ex1):
     rc, u, _ = c.control(huge, 0.0, [0.1, -0.1])
     assert rc == 4 and u == 0.0
     assert py.evaluate([1e300, 4.0], 0.0, [0.1, -0.1]).code == 4
+
+
+OFFSETS = r"""
+#include <stddef.h>
+#include <stdio.h>
+#include "NAME_controller.h"
+
+int main(void)
+{
+    printf("%lu\n", (unsigned long)sizeof(NAME_state));
+    printf("%lu\n", (unsigned long)sizeof(NAME_signals));
+FIELDS    return 0;
+}
+"""
+
+
+@pytest.mark.parametrize("real", ["double", "float"])
+def test_binding_signals_layout_is_the_headers(ex1, tmp_path, real):
+    """cbinding's signal fields, the one description of NAME_signals: the C compiler's offsets and
+    size of the header's struct (and the size of NAME_state) equal the ctypes structs built from
+    them, and the Python Signals has the same fields."""
+    spec = dataclasses.replace(ex1[0], real=real)
+    generate(spec, tmp_path)
+    c = CController.for_spec(compile_c([tmp_path / f"{spec.name}_controller.c"], tmp_path / "lib.so", kind="shared"),
+                             spec)
+    fields = "".join(f'    printf("%lu\\n", (unsigned long)offsetof(NAME_signals, {f}));\n' for f, _ in c.signal_fields)
+    (tmp_path / "offsets.c").write_text(OFFSETS.replace("FIELDS", fields).replace("NAME", spec.name))
+    exe = compile_c([tmp_path / "offsets.c"], tmp_path / "offsets", ["-O0", f"-I{tmp_path}"])
+    state, size, *offsets = map(int, subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split())
+    assert state == ctypes.sizeof(c.State) and size == ctypes.sizeof(c.Signals)
+    assert offsets == [getattr(c.Signals, f).offset for f, _ in c.signal_fields]
+    assert [f for f, _ in c.signal_fields] == [f for f, _ in SIGNALS]  # example 1 sets no deployment.u_max
+    py = import_module(tmp_path / f"{spec.name}_controller.py")
+    assert [f for f in vars(py.Signals()) if f != "code"] == [f for f, _ in c.signal_fields]
 
 
 def test_step_matches_exact_adaptive_update(ex1):
@@ -220,7 +209,7 @@ def test_step_matches_exact_adaptive_update(ex1):
 def test_c_compiles_strictly(ex1, tmp_path, opt):
     spec = ex1[0]
     generate(spec, tmp_path / "src")
-    compile_c([tmp_path / "src" / f"{spec.name}_controller.c"], tmp_path / "c.o", [opt, "-c"])
+    compile_c([tmp_path / "src" / f"{spec.name}_controller.c"], tmp_path / "c.o", [opt], kind="object")
 
 
 def required_tool(name: str) -> str:
@@ -238,11 +227,9 @@ def test_clang_compiles_strictly(spec_path, tmp_path):
     clang = required_tool("clang")
     spec = load_spec(spec_path)
     generate(spec, tmp_path / "src")
-    cmd = [clang, *STRICT, "-Weverything", "-Wno-declaration-after-statement", "-Wno-padded",
-           "-Wno-unsafe-buffer-usage", "-Wno-unknown-warning-option", "-O2", "-c",
-           str(tmp_path / "src" / f"{spec.name}_controller.c"), "-o", str(tmp_path / "c.o")]
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    assert proc.returncode == 0 and not proc.stderr.strip(), proc.stderr
+    compile_c([tmp_path / "src" / f"{spec.name}_controller.c"], tmp_path / "c.o",
+              ["-Weverything", "-Wno-declaration-after-statement", "-Wno-padded", "-Wno-unsafe-buffer-usage",
+               "-Wno-unknown-warning-option", "-O2"], kind="object", cc=clang)
 
 
 @pytest.mark.parametrize("spec_path", [EX1, GENERAL], ids=["example1", "general"])

@@ -23,18 +23,15 @@ from hons_codegen.derive.plant import columns
 from hons_codegen.simulate.engines.c_engine import CSim
 from hons_codegen.simulate.engines.casadi_engine import run_casadi
 from hons_codegen.spec.loader import load_spec
-from tests.ctools import EXAMPLES, ROOT, STRICT, cc, import_module
+from tests.ctools import EXAMPLES, ROOT, compile_c, import_module
 
 SPECS = sorted(EXAMPLES.glob("*.yaml"))
 GENERATED = ROOT / "generated"
 
 
-def build_sim(gen: Path, name: str, out: Path, flags: list[str] | None = None) -> Path:
-    cmd = [cc(), *STRICT, *(flags or ["-O2"]), str(gen / f"{name}_sim.c"), str(gen / f"{name}_controller.c"),
-           "-o", str(out), "-lm"]
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    assert proc.returncode == 0 and not proc.stderr.strip(), proc.stderr
-    return out
+def build_sim(gen: Path, name: str, out: Path, flags: tuple[str, ...] = ("-O2",)) -> Path:
+    """NAME_sim.c with NAME_controller.c, strictly through the one builder."""
+    return compile_c([gen / f"{name}_sim.c", gen / f"{name}_controller.c"], out, flags)
 
 
 def parse_csv(text: str) -> tuple[list[str], np.ndarray]:
@@ -85,7 +82,7 @@ def test_sim_c_arguments_and_caps(tmp_path):
 def test_sim_c_has_no_undefined_behaviour(tmp_path):
     spec = load_spec(EXAMPLES / "fig7d_switching.yaml")  # piecewise bounds with 1/(t-5) after the switch
     exe = build_sim(GENERATED / "fig7d_switching", spec.name, tmp_path / "sim",
-                    ["-O1", "-g", "-fsanitize=undefined,address", "-fno-sanitize-recover=all"])
+                    ("-O1", "-g", "-fsanitize=undefined,address", "-fno-sanitize-recover=all"))
     for args in ([], ["--sampled", "1e-6", "--horizon", "1e-4"]):
         proc = subprocess.run([str(exe), "--horizon", "6", *args], capture_output=True, text=True, timeout=120)
         assert "runtime error" not in proc.stderr and "AddressSanitizer" not in proc.stderr, proc.stderr[-2000:]

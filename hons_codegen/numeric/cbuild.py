@@ -1,27 +1,56 @@
-"""Compile a generated controller and call it through ctypes, inside the package (verify uses it).
+"""The one C builder: find the compiler, build a shared object, an executable or an object file.
 
-Only the contract API of NAME_controller.h is bound (NAME_init, NAME_control), so the check
-does not depend on the layout of the diagnostic struct. No compiler found: ``find_cc`` returns
-None and the caller reports its check as not run.
+verify's implementation check, the C simulation engine and the tests all compile through
+``build``, so the compiler, the flags and what counts as a clean build are decided here once.
+No compiler found: ``find_cc`` returns None and the caller reports its check as not run.
 """
 
 from __future__ import annotations
 
-import ctypes
 import os
+import shlex
 import shutil
 import subprocess
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
+
+# The flag set the generated C must compile under without one diagnostic (the tests demand it).
+STRICT = ("-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-Wshadow", "-Wconversion",
+          "-Wdouble-promotion", "-Wstrict-prototypes", "-Wmissing-prototypes", "-Wcast-qual")
+# What verify and the simulation engine build with: the contract's language level, optimised.
+DEFAULT = ("-std=c99", "-O2")
+# What each kind of output adds to the command; only what is linked gets -lm.
+KINDS = {"shared": ("-fPIC", "-shared"), "executable": (), "object": ("-c",)}
 
 
 class BuildError(RuntimeError):
-    pass
+    """The compiler failed; ``command`` and ``diagnostics`` (its whole stderr) say how."""
+
+    def __init__(self, command: Sequence[str], diagnostics: str) -> None:
+        super().__init__(f"{shlex.join(command)} failed:\n{diagnostics.strip()[:2000]}")
+        self.command = tuple(command)
+        self.diagnostics = diagnostics
+
+
+@dataclass(frozen=True)
+class Built:
+    """A successful build; ``diagnostics`` is what the compiler printed (empty when clean)."""
+
+    path: Path
+    command: tuple[str, ...]
+    diagnostics: str
+
+    @property
+    def clean(self) -> bool:
+        return not self.diagnostics.strip()
 
 
 def find_cc() -> str | None:
-    env = os.environ.get("CC")
-    if env and shutil.which(env):
-        return shutil.which(env)
+    """$CC if it names a program (it may carry arguments, e.g. ``ccache gcc``), else cc, gcc or clang."""
+    words = shlex.split(os.environ.get("CC", ""))
+    if words and shutil.which(words[0]):
+        return shlex.join([shutil.which(words[0]) or words[0], *words[1:]])
     for name in ("cc", "gcc", "clang"):
         path = shutil.which(name)
         if path:
@@ -29,46 +58,24 @@ def find_cc() -> str | None:
     return None
 
 
-def build_shared(cc: str, source: Path | list[Path], out: Path, defines: tuple[str, ...] = ()) -> Path:
-    """cc -std=c99 -O2 -shared of one or more generated sources (verify, simulate)."""
-    sources = [source] if isinstance(source, Path) else list(source)
-    cmd = [cc, "-std=c99", "-O2", "-fPIC", "-shared", *(f"-D{d}" for d in defines), *map(str, sources),
-           "-o", str(out), "-lm"]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+def _argv(cc: str) -> list[str]:
+    """The compiler as argv: a path to a program as it is, else split like a shell (find_cc's form)."""
+    return [cc] if os.path.isfile(cc) else shlex.split(cc)
+
+
+def build(cc: str, sources: Path | Sequence[Path], out: Path, *, kind: str = "shared",
+          flags: Sequence[str] = DEFAULT, defines: Sequence[str] = (), timeout: float = 300) -> Built:
+    """``cc FLAGS <kind's flags> -DDEFINES SOURCES -o OUT [-lm]``; BuildError if it fails."""
+    srcs = [sources] if isinstance(sources, Path) else list(sources)
+    cmd = [*_argv(cc), *flags, *KINDS[kind], *(f"-D{d}" for d in defines), *map(str, srcs), "-o", str(out)]
+    if kind != "object":
+        cmd.append("-lm")
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
     if proc.returncode != 0:
-        raise BuildError(f"{' '.join(cmd)} failed:\n{proc.stderr.strip()[:2000]}")
-    return out
+        raise BuildError(cmd, proc.stderr)
+    return Built(out, tuple(cmd), proc.stderr)
 
 
-class CLaw:
-    """ctypes view of NAME_init / NAME_control of a compiled NAME_controller.c."""
-
-    def __init__(self, so: Path, name: str, n: int, real: str = "double") -> None:
-        self.lib = ctypes.CDLL(str(so))
-        self.n = n
-        self.real = ctypes.c_float if real == "float" else ctypes.c_double
-
-        class State(ctypes.Structure):
-            _fields_ = [("theta", self.real * n)]
-
-        self.State = State
-        self.Arr = self.real * n
-        self._init = getattr(self.lib, f"{name}_init")
-        self._init.argtypes, self._init.restype = [ctypes.POINTER(State)], None
-        self._control = getattr(self.lib, f"{name}_control")
-        self._control.argtypes = [ctypes.POINTER(State), self.real, self.Arr, ctypes.POINTER(self.real), self.Arr]
-        self._control.restype = ctypes.c_int
-
-    def initial_theta(self) -> list[float]:
-        s = self.State()
-        self._init(ctypes.byref(s))
-        return list(s.theta)
-
-    def control(self, t: float, x: list[float], theta: list[float]) -> tuple[int, float, list[float]]:
-        s = self.State()
-        for i, v in enumerate(theta):
-            s.theta[i] = v
-        u = self.real()
-        td = self.Arr()
-        rc = self._control(ctypes.byref(s), t, self.Arr(*x), ctypes.byref(u), td)
-        return int(rc), float(u.value), [float(v) for v in td]
+def build_shared(cc: str, source: Path | Sequence[Path], out: Path, defines: Sequence[str] = ()) -> Path:
+    """cc -std=c99 -O2 -shared of one or more generated sources (verify, simulate)."""
+    return build(cc, source, out, kind="shared", defines=defines).path

@@ -15,7 +15,8 @@ import sympy as sp
 
 from hons_codegen.derive.derivation import Derivation, Fuzzy, Quantity
 from hons_codegen.numeric.casadi_bridge import law_function
-from hons_codegen.numeric.cbuild import BuildError, CLaw, build_shared, find_cc
+from hons_codegen.numeric.cbinding import CController
+from hons_codegen.numeric.cbuild import BuildError, build_shared, find_cc
 from hons_codegen.verify.checks.common import bounds_at, state_points
 from hons_codegen.verify.checks.proofs import fmt
 from hons_codegen.verify.registry import CONSTRAINTS, FAIL, NOT_RUN, NUMERIC, PASS, Outcome, Subject, check
@@ -195,10 +196,10 @@ def c_law(subj: Subject):
         except BuildError as exc:
             yield Outcome(FAIL, f"the generated C does not compile: {exc}", NUMERIC, method)
             return
-        claw = CLaw(so, spec.name, spec.n, spec.real)
+        claw = CController.for_spec(so, spec)
 
         def other(t, x, th):
-            rc, u, td = claw.control(t, x, th)
+            rc, u, td = claw.control(claw.state(th), t, x)
             return f"return code {rc}" if rc != 0 else (u, td)
 
         tol = 1e-3 if spec.real == "float" else 1e-9

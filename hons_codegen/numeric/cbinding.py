@@ -1,0 +1,94 @@
+"""The one ctypes binding of a compiled NAME_controller.c (the API of NAME_controller.h).
+
+verify's implementation check and the tests call the generated C through ``CController``.
+``SIGNALS`` (and ``SATURATION_SIGNALS`` after it when the spec sets deployment.u_max) is the
+layout of NAME_signals, field by field in the header's order; the ctypes struct is built from
+it, and a test holds it against the C compiler's offsets and the generated Python ``Signals``.
+With codegen.runtime_params NAME_state also carries the pointer to the design parameters.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from pathlib import Path
+
+# (field, kind): "real" one NAME_real, "vector" NAME_real[NAME_N], "int" an int.
+SIGNALS: tuple[tuple[str, str], ...] = (
+    ("u", "real"), ("theta_dot", "vector"), ("xi", "vector"), ("e", "vector"), ("alpha", "vector"),
+    ("omega2", "vector"), ("lower", "vector"), ("upper", "vector"), ("mu_n", "real"), ("fault_state", "int"),
+)
+SATURATION_SIGNALS: tuple[tuple[str, str], ...] = (("u_unsat", "real"), ("saturated", "int"))
+
+
+def signal_fields(saturation: bool = False) -> tuple[tuple[str, str], ...]:
+    return SIGNALS + (SATURATION_SIGNALS if saturation else ())
+
+
+def ctype_of(real: str) -> type:
+    """NAME_real of the spec's ``codegen.real``."""
+    return ctypes.c_float if real == "float" else ctypes.c_double
+
+
+class CController:
+    """ctypes view of NAME_init, NAME_control, NAME_step and NAME_evaluate of one compiled controller."""
+
+    def __init__(self, lib: ctypes.CDLL | Path, name: str, n: int, real: str = "double", *,
+                 saturation: bool = False, runtime_params: bool = False) -> None:
+        self.lib = lib if isinstance(lib, ctypes.CDLL) else ctypes.CDLL(str(lib))
+        self.name, self.n, self.real = name, n, ctype_of(real)
+        self.signal_fields = signal_fields(saturation)
+        kinds = {"real": self.real, "vector": self.real * n, "int": ctypes.c_int}
+
+        class State(ctypes.Structure):
+            _fields_ = [("theta", self.real * n)] + ([("params", ctypes.c_void_p)] if runtime_params else [])
+
+        class Signals(ctypes.Structure):
+            _fields_ = [(field, kinds[kind]) for field, kind in self.signal_fields]
+
+        self.State, self.Signals, self.Arr = State, Signals, self.real * n
+        state, real_p = ctypes.POINTER(State), ctypes.POINTER(self.real)
+        self._init = self._bind("init", [state], None)
+        self._control = self._bind("control", [state, self.real, self.Arr, real_p, self.Arr], ctypes.c_int)
+        self._step = self._bind("step", [state, self.real, self.Arr, self.real, real_p], ctypes.c_int)
+        self._evaluate = self._bind("evaluate", [state, self.real, self.Arr, ctypes.POINTER(Signals)], ctypes.c_int)
+
+    @classmethod
+    def for_spec(cls, lib: ctypes.CDLL | Path, spec) -> CController:
+        """The binding of the controller generated from ``spec`` (its real type and struct layout)."""
+        saturation = spec.deployment is not None and spec.deployment.u_max is not None
+        return cls(lib, spec.name, spec.n, spec.real, saturation=saturation, runtime_params=spec.runtime_params)
+
+    def _bind(self, what: str, argtypes: list, restype):
+        f = getattr(self.lib, f"{self.name}_{what}")
+        f.argtypes, f.restype = argtypes, restype
+        return f
+
+    def state(self, theta: list[float] | None = None):
+        """A NAME_state: NAME_init's when theta is None, else the given estimates."""
+        s = self.State()
+        self._init(ctypes.byref(s))  # also points s->params at the defaults where the state has them
+        for i, v in enumerate(theta if theta is not None else ()):
+            s.theta[i] = v
+        return s
+
+    def initial_theta(self) -> list[float]:
+        return list(self.state().theta)
+
+    def control(self, s, t: float, x: list[float]) -> tuple[int, float, list[float]]:
+        u, td = self.real(), self.Arr()
+        rc = self._control(ctypes.byref(s), t, self.Arr(*x), ctypes.byref(u), td)
+        return int(rc), float(u.value), list(td)
+
+    def step(self, s, t: float, x: list[float], dt: float) -> tuple[int, float]:
+        u = self.real()
+        rc = self._step(ctypes.byref(s), t, self.Arr(*x), dt, ctypes.byref(u))
+        return int(rc), float(u.value)
+
+    def evaluate(self, s, t: float, x: list[float]):
+        sig = self.Signals()
+        rc = self._evaluate(ctypes.byref(s), t, self.Arr(*x), ctypes.byref(sig))
+        return int(rc), sig
+
+    def fields(self, sig) -> dict[str, float | int | list[float]]:
+        """A NAME_signals as plain Python values, field by field."""
+        return {f: (list(getattr(sig, f)) if kind == "vector" else getattr(sig, f)) for f, kind in self.signal_fields}
