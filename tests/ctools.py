@@ -12,10 +12,14 @@ from __future__ import annotations
 import dataclasses
 import importlib.util
 import math
+import os
+import shutil
 import sys
 import tempfile
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
+
+import pytest
 
 from hons_codegen.codegen.emit import generate
 from hons_codegen.numeric.cbinding import CController
@@ -26,7 +30,7 @@ from hons_codegen.spec.model import Spec
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 __all__ = ["EXAMPLES", "ROOT", "STRICT", "CController", "build_controller", "check_codegen", "compile_c",
-           "import_module"]
+           "import_module", "required_tool"]
 
 
 def compile_c(sources: Sequence[Path], out: Path, flags: Sequence[str] = ("-O2",), kind: str = "executable",
@@ -42,6 +46,16 @@ def compile_c(sources: Sequence[Path], out: Path, flags: Sequence[str] = ("-O2",
     if not built.clean:
         raise AssertionError(f"compiler printed diagnostics: {' '.join(built.command)}\n{built.diagnostics}")
     return built.path
+
+
+def required_tool(name: str) -> str:
+    """The tool's path; in CI (which installs it) its absence fails, elsewhere it skips."""
+    path = shutil.which(name)
+    if path is None:
+        if os.environ.get("CI"):
+            pytest.fail(f"CI must provide {name} (.ci/run installs it)")
+        pytest.skip(f"{name} not installed")
+    return path
 
 
 def import_module(path: Path):

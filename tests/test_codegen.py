@@ -6,7 +6,6 @@ from __future__ import annotations
 import ctypes
 import dataclasses
 import math
-import os
 import shutil
 import subprocess
 
@@ -19,7 +18,7 @@ from hons_codegen.numeric.cbinding import SIGNALS, CController
 from hons_codegen.numeric.cbuild import find_cc
 from hons_codegen.spec.expressions import T
 from hons_codegen.spec.loader import load_spec
-from tests.ctools import EXAMPLES, ROOT, build_controller, check_codegen, compile_c, import_module
+from tests.ctools import EXAMPLES, ROOT, build_controller, check_codegen, compile_c, import_module, required_tool
 from tests.reference_law import Params, ex1_bounds, ex1_params, ex1_yd, law, reference
 
 EX1 = EXAMPLES / "example1.yaml"
@@ -210,16 +209,6 @@ def test_c_compiles_strictly(ex1, tmp_path, opt):
     spec = ex1[0]
     generate(spec, tmp_path / "src")
     compile_c([tmp_path / "src" / f"{spec.name}_controller.c"], tmp_path / "c.o", [opt], kind="object")
-
-
-def required_tool(name: str) -> str:
-    """The tool's path; in CI (which installs it) its absence fails, elsewhere it skips."""
-    path = shutil.which(name)
-    if path is None:
-        if os.environ.get("CI"):
-            pytest.fail(f"CI must provide {name} (.ci/run installs it)")
-        pytest.skip(f"{name} not installed")
-    return path
 
 
 @pytest.mark.parametrize("spec_path", [EX1, GENERAL], ids=["example1", "general"])
