@@ -18,6 +18,7 @@
  * Exit status 0: horizon reached; 1: the run stopped early (a line on stderr says when, which
  * state and which bound: boundary exit, divergence, stall, step or wall-clock cap); 2: bad arguments.
  * Compile with -DEXAMPLE2_SIM_NO_MAIN to use example2_sim_run from another program.
+ * Only the spec part below depends on the spec; the rest is hons-codegen's fixed runtime.
  */
 #include "example2_controller.h"
 
@@ -43,52 +44,102 @@
 /* Called about once a second of wall time during a run (may be NULL). */
 typedef void (*example2_sim_progress)(void *ctx, double t, long steps);
 
-typedef struct {
-    double horizon;    /* end time */
-    double every;      /* spacing of the output rows */
-    double dt;         /* sample period; 0 selects continuous time */
-    double rtol, atol; /* integrator tolerances */
-    double max_wall_s; /* wall-clock cap */
-    double divergence; /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
-    long max_steps;    /* step cap (accepted + rejected) */
-    double x0[EXAMPLE2_N];
-    example2_sim_progress progress; /* NULL: silent */
-    void *progress_ctx;
-} example2_sim_options;
-
-typedef struct {
-    int status;        /* EXAMPLE2_SIM_* */
-    int state;         /* 1-based state concerned, 0 if none */
-    int code;          /* last controller return code (EXAMPLE2_ERR_*) */
-    double t;          /* time reached */
-    double value, lower, upper; /* that state's value and bounds at t */
-    double h;          /* step size when stopped */
-    double hmin, hmax; /* smallest and largest accepted step */
-    long steps, rejected, rhs_evals, rows;
-    long stiff;        /* accepted steps at the explicit method's stability limit (h |lambda| > 3.25) */
-    double x[EXAMPLE2_N], theta[EXAMPLE2_N], u;
-    double t_row;      /* time of the last row written */
-} example2_sim_result;
-
+/* Receives every output row (ncol = EXAMPLE2_SIM_NCOL doubles). */
 typedef void (*example2_sim_sink)(void *ctx, const double *row, int ncol);
 
-/* A sink that stores rows into caller memory (for ctypes): data holds capacity * ncol doubles. */
-typedef struct {
-    double *data;
-    long capacity;
-    long rows;
-} example2_sim_buffer;
+typedef struct example2_sim_options example2_sim_options; /* what to run */
+typedef struct example2_sim_result example2_sim_result;   /* how it ended */
+typedef struct example2_sim_buffer example2_sim_buffer;   /* a sink into caller memory (for ctypes) */
 
 void example2_sim_defaults(example2_sim_options *o);
 int example2_sim_run(const example2_sim_options *o, example2_sim_sink sink, void *ctx, example2_sim_result *r);
 void example2_sim_buffer_sink(void *ctx, const double *row, int ncol);
 int example2_sim_ncol(void);
 
-static const double example2_sim_breaks[] = { 5.0, 0.0 }; /* piece switches; last entry unused */
-static const int example2_sim_nbreaks = 1;
+/* The spec part of NAME_sim.c: the nominal plant (12), the bounds L_i(t), H_i(t), the
+ * reference y_d(t), the times where a bound switches piece, and the CSV header row. */
+void example2_sim_plant(double t, const double x[EXAMPLE2_N], double u, double dx[EXAMPLE2_N]);
+void example2_sim_bounds(double t, double lo[EXAMPLE2_N], double hi[EXAMPLE2_N]);
+double example2_sim_reference(double t);
+extern const double example2_sim_breaks[];
+extern const int example2_sim_nbreaks;
+extern const char example2_sim_header[];
+
+/* The integrator (dopri5.c). A right-hand side returns 0, or a nonzero code when it is undefined
+ * at (t, y): a controller code (EXAMPLE2_ERR_*) or EXAMPLE2_SIM_PLANT_NONFINITE. */
+typedef int (*example2_sim_rhs)(void *ctx, double t, const double *y, double *dy);
+
+typedef struct {
+    example2_sim_rhs f;
+    void *ctx;
+    int n;                  /* length of y: [x, theta] (continuous) or x (sampled) */
+    double rtol, atol, max_wall_s, divergence;
+    long max_steps;
+    time_t started, reported;
+    example2_sim_result *r;     /* counters, and where a run stopped */
+    int sampled;            /* check the bounds after every accepted step */
+    example2_sim_progress progress;
+    void *progress_ctx;
+} example2_sim_int;
+
+/* Advance y from ta to tb exactly (tb > ta), adapting *h; returns a EXAMPLE2_SIM_* status. */
+int example2_sim_advance(example2_sim_int *in, double ta, double tb, double *y, double *h, int right_start);
+/* The weighted RMS norm of err with the scale atol + rtol max(|ya|, |yb|). */
+double example2_sim_wrms(const double *err, const double *ya, const double *yb, int n, double rtol, double atol);
+
+/* What to run; example2_sim_defaults fills it from the spec. */
+struct example2_sim_options {
+    double horizon;                 /* end time */
+    double every;                   /* spacing of the output rows */
+    double dt;                      /* sample period; 0 selects continuous time */
+    double rtol;                    /* relative integrator tolerance */
+    double atol;                    /* absolute integrator tolerance */
+    double max_wall_s;              /* wall-clock cap */
+    double divergence;              /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
+    long max_steps;                 /* step cap (accepted + rejected) */
+    double x0[EXAMPLE2_N];          /* initial state */
+    example2_sim_progress progress; /* NULL: silent */
+    void *progress_ctx;
+};
+
+/* How a run ended. */
+struct example2_sim_result {
+    int status;               /* EXAMPLE2_SIM_* */
+    int state;                /* 1-based state concerned, 0 if none */
+    int code;                 /* last controller return code (EXAMPLE2_ERR_*) */
+    double t;                 /* time reached */
+    double value;             /* that state's value at t */
+    double lower;             /* its lower bound L_i(t) */
+    double upper;             /* its upper bound H_i(t) */
+    double h;                 /* step size when stopped */
+    double hmin;              /* smallest accepted step */
+    double hmax;              /* largest accepted step */
+    long steps;               /* accepted steps */
+    long rejected;            /* rejected steps */
+    long rhs_evals;           /* right-hand side evaluations */
+    long rows;                /* rows written */
+    long stiff;               /* accepted steps at the explicit method's stability limit (h |lambda| > 3.25) */
+    double x[EXAMPLE2_N];     /* state at t */
+    double theta[EXAMPLE2_N]; /* adaptive estimates at t */
+    double u;                 /* the last control value */
+    double t_row;             /* time of the last row written */
+};
+
+/* Rows stored into caller memory by example2_sim_buffer_sink (for ctypes). */
+struct example2_sim_buffer {
+    double *data;  /* capacity * ncol doubles, row after row */
+    long capacity; /* rows data can hold; later rows are dropped */
+    long rows;     /* rows stored */
+};
+
+/* ---------------------------------------------------------------- the spec part */
+
+const double example2_sim_breaks[] = { 5.0, 0.0 }; /* piece switches; last entry unused */
+const int example2_sim_nbreaks = 1;
+const char example2_sim_header[] = "t,x1,x2,theta_1,theta_2,u,y_d,e_1,e_2,alpha_0,alpha_1,lower_x1,lower_x2,upper_x1,upper_x2";
 
 /* The nominal plant (12): dx = f + g x_next^p, with u driving the last row. */
-static void example2_sim_plant(double t, const double x[EXAMPLE2_N], double u, double dx[EXAMPLE2_N])
+void example2_sim_plant(double t, const double x[EXAMPLE2_N], double u, double dx[EXAMPLE2_N])
 {
     (void)t;
     (void)u;
@@ -97,7 +148,7 @@ static void example2_sim_plant(double t, const double x[EXAMPLE2_N], double u, d
 }
 
 /* L_i(t), H_i(t) from the spec's pieces (printed here independently of the controller). */
-static void example2_sim_bounds(double t, double lo[EXAMPLE2_N], double hi[EXAMPLE2_N])
+void example2_sim_bounds(double t, double lo[EXAMPLE2_N], double hi[EXAMPLE2_N])
 {
     (void)t;
     if (t <= 5.0) {
@@ -111,7 +162,7 @@ static void example2_sim_bounds(double t, double lo[EXAMPLE2_N], double hi[EXAMP
     hi[1] = 1.5 - pow(2.0, -0.3*t);
 }
 
-static double example2_sim_reference(double t)
+double example2_sim_reference(double t)
 {
     (void)t;
     return 0.2*sin(t) + 0.5;
@@ -133,84 +184,9 @@ void example2_sim_defaults(example2_sim_options *o)
     o->progress_ctx = NULL;
 }
 
-int example2_sim_ncol(void)
-{
-    return EXAMPLE2_SIM_NCOL;
-}
+/* ---------------------------------------------------------------- the integrator */
 
-void example2_sim_buffer_sink(void *ctx, const double *row, int ncol)
-{
-    example2_sim_buffer *b = (example2_sim_buffer *)ctx;
-    int k;
-    if (b->rows >= b->capacity) {
-        return;
-    }
-    for (k = 0; k < ncol; ++k) {
-        b->data[b->rows * (long)ncol + k] = row[k];
-    }
-    b->rows += 1;
-}
-
-/* ---------------------------------------------------------------- right-hand sides */
-
-typedef int (*example2_sim_rhs)(void *ctx, double t, const double *y, double *dy);
-
-typedef struct {
-    example2_state st; /* theta, filled from y (continuous) or advanced by example2_step (sampled) */
-    double u;            /* continuous: u of the last evaluation; sampled: the held u */
-    int code;            /* last failing controller code */
-    int fault;           /* 1-based state the controller found outside its set */
-} example2_sim_loop;
-
-static int example2_sim_finite(const double *v, int n)
-{
-    int i;
-    for (i = 0; i < n; ++i) {
-        if (!isfinite(v[i])) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
-/* d[x, theta]/dt with the controller inside the ODE. */
-static int example2_sim_closed(void *ctx, double t, const double *y, double *dy)
-{
-    example2_sim_loop *lp = (example2_sim_loop *)ctx;
-    example2_real xr[EXAMPLE2_N];
-    example2_signals sig;
-    int i, rc;
-    for (i = 0; i < EXAMPLE2_N; ++i) {
-        xr[i] = (example2_real)y[i];
-        lp->st.theta[i] = (example2_real)y[EXAMPLE2_N + i];
-    }
-    rc = example2_evaluate(&lp->st, (example2_real)t, xr, &sig);
-    if (rc != EXAMPLE2_OK) {
-        lp->code = rc;
-        lp->fault = sig.fault_state;
-        return rc;
-    }
-    example2_sim_plant(t, y, (double)sig.u, dy);
-    for (i = 0; i < EXAMPLE2_N; ++i) {
-        dy[EXAMPLE2_N + i] = (double)sig.theta_dot[i];
-    }
-    if (!example2_sim_finite(dy, EXAMPLE2_SIM_NY)) {
-        return EXAMPLE2_SIM_PLANT_NONFINITE;
-    }
-    lp->u = (double)sig.u;
-    return 0;
-}
-
-/* dx/dt of the plant alone, u held (sampled data). */
-static int example2_sim_open(void *ctx, double t, const double *y, double *dy)
-{
-    const example2_sim_loop *lp = (const example2_sim_loop *)ctx;
-    example2_sim_plant(t, y, lp->u, dy);
-    return example2_sim_finite(dy, EXAMPLE2_N) ? 0 : EXAMPLE2_SIM_PLANT_NONFINITE;
-}
-
-/* ---------------------------------------------------------------- Dormand-Prince 5(4) */
-
+/* Dormand-Prince 5(4): nodes c, stages a, and the 5th-order weights b (the last row of a) */
 static const double example2_dp_c[7] = {0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0};
 static const double example2_dp_a[7][6] = {
     {0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
@@ -221,27 +197,13 @@ static const double example2_dp_a[7][6] = {
     {9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0},
     {35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0}};
 /* b - b*: the embedded 4th-order error estimate */
-static const double example2_dp_e[7] = {71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0,
-                                   -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0};
-
-typedef struct {
-    example2_sim_rhs f;
-    void *ctx;
-    int n;
-    double rtol, atol, max_wall_s, divergence;
-    long max_steps;
-    time_t started, reported;
-    example2_sim_result *r;
-    int sampled;
-    example2_sim_progress progress;
-    void *progress_ctx;
-} example2_sim_int;
+static const double example2_dp_e[7] = {
+    71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0};
 
 /* The check after every accepted step: divergence always, the bounds in sampled mode
  * (in continuous time the controller refuses a state outside its set, so no step ends there). */
 static int example2_sim_check(const example2_sim_int *in, double t, const double *y)
 {
-    double lo[EXAMPLE2_N], hi[EXAMPLE2_N];
     int i;
     example2_sim_result *r = in->r;
     for (i = 0; i < EXAMPLE2_N; ++i) {
@@ -256,6 +218,7 @@ static int example2_sim_check(const example2_sim_int *in, double t, const double
         }
     }
     if (in->sampled) {
+        double lo[EXAMPLE2_N], hi[EXAMPLE2_N];
         example2_sim_bounds(t, lo, hi);
         for (i = 0; i < EXAMPLE2_N; ++i) {
             if (!(y[i] > lo[i] && y[i] < hi[i])) {
@@ -267,8 +230,7 @@ static int example2_sim_check(const example2_sim_int *in, double t, const double
     return EXAMPLE2_SIM_COMPLETED;
 }
 
-static double example2_sim_wrms(const double *err, const double *ya, const double *yb, int n, double rtol,
-                          double atol)
+double example2_sim_wrms(const double *err, const double *ya, const double *yb, int n, double rtol, double atol)
 {
     double acc = 0.0;
     int i;
@@ -282,7 +244,7 @@ static double example2_sim_wrms(const double *err, const double *ya, const doubl
 
 /* Advance y from ta to tb exactly (tb > ta), adapting *h. right_start: evaluate the first stage
  * just after ta (ta is a piece switch, the law to the right applies). Returns a status. */
-static int example2_sim_advance(example2_sim_int *in, double ta, double tb, double *y, double *h, int right_start)
+int example2_sim_advance(example2_sim_int *in, double ta, double tb, double *y, double *h, int right_start)
 {
     double k[7][EXAMPLE2_SIM_NY];
     double ytmp[EXAMPLE2_SIM_NY], ynew[EXAMPLE2_SIM_NY], err[EXAMPLE2_SIM_NY], ysti[EXAMPLE2_SIM_NY];
@@ -314,13 +276,12 @@ static int example2_sim_advance(example2_sim_int *in, double ta, double tb, doub
             land = 1;
         }
         if (!have_k1) {
-            const double ts = (right_start && t == ta) ? nextafter(t, tb) : t;
+            const double ts = (right_start && t <= ta) ? nextafter(t, tb) : t; /* t <= ta: still at ta */
             r->rhs_evals += 1;
             rc = in->f(in->ctx, ts, y, k[0]);
             if (rc != 0) {
                 r->t = t;
                 r->h = hh;
-                last_fail = rc;
                 return rc == EXAMPLE2_ERR_CONSTRAINT ? EXAMPLE2_SIM_BOUNDARY : EXAMPLE2_SIM_NONFINITE;
             }
             have_k1 = 1;
@@ -414,10 +375,86 @@ static int example2_sim_advance(example2_sim_int *in, double ta, double tb, doub
     return EXAMPLE2_SIM_COMPLETED;
 }
 
+/* ---------------------------------------------------------------- the run loop */
+
+int example2_sim_ncol(void)
+{
+    return EXAMPLE2_SIM_NCOL;
+}
+
+void example2_sim_buffer_sink(void *ctx, const double *row, int ncol)
+{
+    example2_sim_buffer *b = (example2_sim_buffer *)ctx;
+    int k;
+    if (b->rows >= b->capacity) {
+        return;
+    }
+    for (k = 0; k < ncol; ++k) {
+        b->data[b->rows * (long)ncol + k] = row[k];
+    }
+    b->rows += 1;
+}
+
+/* ---------------------------------------------------------------- right-hand sides */
+
+typedef struct {
+    example2_state st; /* theta, filled from y (continuous) or advanced by example2_step (sampled) */
+    double u;      /* continuous: u of the last evaluation; sampled: the held u */
+    int code;      /* last failing controller code */
+    int fault;     /* 1-based state the controller found outside its set */
+} example2_sim_loop;
+
+static int example2_sim_finite(const double *v, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (!isfinite(v[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* d[x, theta]/dt with the controller inside the ODE. */
+static int example2_sim_closed(void *ctx, double t, const double *y, double *dy)
+{
+    example2_sim_loop *lp = (example2_sim_loop *)ctx;
+    example2_real xr[EXAMPLE2_N];
+    example2_signals sig;
+    int i, rc;
+    for (i = 0; i < EXAMPLE2_N; ++i) {
+        xr[i] = (example2_real)y[i];
+        lp->st.theta[i] = (example2_real)y[EXAMPLE2_N + i];
+    }
+    rc = example2_evaluate(&lp->st, (example2_real)t, xr, &sig);
+    if (rc != EXAMPLE2_OK) {
+        lp->code = rc;
+        lp->fault = sig.fault_state;
+        return rc;
+    }
+    example2_sim_plant(t, y, (double)sig.u, dy);
+    for (i = 0; i < EXAMPLE2_N; ++i) {
+        dy[EXAMPLE2_N + i] = (double)sig.theta_dot[i];
+    }
+    if (!example2_sim_finite(dy, EXAMPLE2_SIM_NY)) {
+        return EXAMPLE2_SIM_PLANT_NONFINITE;
+    }
+    lp->u = (double)sig.u;
+    return 0;
+}
+
+/* dx/dt of the plant alone, u held (sampled data). */
+static int example2_sim_open(void *ctx, double t, const double *y, double *dy)
+{
+    const example2_sim_loop *lp = (const example2_sim_loop *)ctx;
+    example2_sim_plant(t, y, lp->u, dy);
+    return example2_sim_finite(dy, EXAMPLE2_N) ? 0 : EXAMPLE2_SIM_PLANT_NONFINITE;
+}
+
 /* ---------------------------------------------------------------- the run */
 
-static void example2_sim_row(example2_sim_sink sink, void *ctx, double t, const double *x,
-                               const example2_state *st, double u, example2_sim_result *r)
+static void example2_sim_row(example2_sim_sink sink, void *ctx, double t, const double *x, const example2_state *st,
+                         double u, example2_sim_result *r)
 {
     double row[EXAMPLE2_SIM_NCOL], lo[EXAMPLE2_N], hi[EXAMPLE2_N];
     example2_real xr[EXAMPLE2_N];
@@ -449,10 +486,11 @@ static void example2_sim_row(example2_sim_sink sink, void *ctx, double t, const 
 /* The state nearest its bounds, for a report of where a run stopped. */
 static void example2_sim_locate(example2_sim_result *r, double t, const double *x)
 {
-    double lo[EXAMPLE2_N], hi[EXAMPLE2_N], best = HUGE_VAL;
-    int i;
+    double lo[EXAMPLE2_N], hi[EXAMPLE2_N];
     example2_sim_bounds(t, lo, hi);
     if (r->state == 0) {
+        double best = HUGE_VAL;
+        int i;
         for (i = 0; i < EXAMPLE2_N; ++i) {
             const double m = fmin(x[i] - lo[i], hi[i] - x[i]);
             if (m < best) {
@@ -472,7 +510,7 @@ static int example2_sim_is_break(double t)
 {
     int b;
     for (b = 0; b < example2_sim_nbreaks; ++b) {
-        if (example2_sim_breaks[b] == t) {
+        if (example2_sim_breaks[b] <= t && example2_sim_breaks[b] >= t) { /* equal, spelled without == */
             return 1;
         }
     }
@@ -494,9 +532,8 @@ int example2_sim_run(const example2_sim_options *o, example2_sim_sink sink, void
 {
     example2_sim_loop lp;
     example2_sim_int in;
-    double y[EXAMPLE2_SIM_NY], d0[EXAMPLE2_SIM_NY];
+    double y[EXAMPLE2_SIM_NY];
     double h, t = 0.0;
-    long out_k = 1;
     int i, status = EXAMPLE2_SIM_COMPLETED;
     memset(r, 0, sizeof(*r));
     memset(&lp, 0, sizeof(lp));
@@ -524,13 +561,13 @@ int example2_sim_run(const example2_sim_options *o, example2_sim_sink sink, void
     }
     if (!in.sampled) {
         /* continuous time: from output time to output time, stopping at every piece switch */
-        double dn;
+        double d0[EXAMPLE2_SIM_NY];
         if (example2_sim_closed(&lp, 0.0, y, d0) != 0) {
-            r->code = lp.code;
-            r->state = lp.fault;
+            r->state = lp.fault; /* r->code is set below */
             status = EXAMPLE2_SIM_BOUNDARY;
         } else {
-            dn = example2_sim_wrms(d0, y, y, EXAMPLE2_SIM_NY, o->rtol, o->atol);
+            long out_k = 1;
+            const double dn = example2_sim_wrms(d0, y, y, EXAMPLE2_SIM_NY, o->rtol, o->atol);
             h = dn > 0.0 ? fmin(o->every, 1e-2 / dn) : o->every;
             h = fmax(h, 1e-12);
             example2_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, r);
@@ -631,8 +668,6 @@ int example2_sim_run(const example2_sim_options *o, example2_sim_sink sink, void
 }
 
 #ifndef EXAMPLE2_SIM_NO_MAIN
-
-static const char *const example2_sim_header = "t,x1,x2,theta_1,theta_2,u,y_d,e_1,e_2,alpha_0,alpha_1,lower_x1,lower_x2,upper_x1,upper_x2";
 
 static void example2_sim_print(void *ctx, const double *row, int ncol)
 {

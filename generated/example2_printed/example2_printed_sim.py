@@ -14,22 +14,32 @@ Needs only numpy and the controller module beside this file.
 
 prints CSV: a header row, then one row per sample (t, x1, x2, theta_1, theta_2, u, y_d, e_1, e_2, alpha_0, alpha_1, lower_x1, lower_x2, upper_x1, upper_x2).
 Exit status 0: horizon reached; 1: stopped early (reason on stderr); 2: bad arguments.
+Only the spec part below depends on the spec; the rest is hons-codegen's fixed runtime.
 """
 
 from __future__ import annotations
 
+import importlib
 import math
 import os
 import sys
 import time
+import types
 
 import numpy as np
 
-_HERE = os.path.dirname(os.path.abspath(__file__))
-if _HERE not in sys.path:
-    sys.path.insert(0, _HERE)
 
-import example2_printed_controller as ctl  # noqa: E402
+def _controller_module(module: str) -> types.ModuleType:
+    """The generated controller module beside this file (NAME_controller.py), imported by name."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    if here not in sys.path:
+        sys.path.insert(0, here)
+    return importlib.import_module(module)
+
+
+ctl = _controller_module("example2_printed_controller")
+
+# ---------------------------------------------------------------- the spec part
 
 N = 2
 COLUMNS = ("t", "x1", "x2", "theta_1", "theta_2", "u", "y_d", "e_1", "e_2", "alpha_0", "alpha_1", "lower_x1", "lower_x2", "upper_x1", "upper_x2", )
@@ -38,11 +48,6 @@ X0 = (0.75, -0.1,)
 DEFAULTS = {"horizon": 20.0, "every": 0.01, "dt": 0.0, "rtol": 1e-08,
             "atol": 1e-10, "max_steps": 300000, "max_wall_s": 300.0,
             "divergence": 1000000.0}
-STATUS = ("completed", "boundary exit", "divergence", "stall", "step cap", "wall-clock cap", "non-finite value")
-COMPLETED, BOUNDARY, DIVERGENCE, STALL, STEP_CAP, WALL_CAP, NONFINITE = range(7)
-PLANT_NONFINITE = 10
-USAGE = ("usage: example2_printed_sim.py [--sampled DT] [--horizon T] [--every S] [--rtol R] [--atol A] "
-         "[--max-steps N] [--max-wall S]")
 
 
 def plant(t: float, x, u: float) -> list[float]:
@@ -70,6 +75,15 @@ def bounds(t: float) -> tuple[list[float], list[float]]:
 
 def reference(t: float) -> float:
     return 0.2*math.sin(t) + 0.5
+
+
+# ---------------------------------------------------------------- the runtime
+
+STATUS = ("completed", "boundary exit", "divergence", "stall", "step cap", "wall-clock cap", "non-finite value")
+COMPLETED, BOUNDARY, DIVERGENCE, STALL, STEP_CAP, WALL_CAP, NONFINITE = range(7)
+PLANT_NONFINITE = 10
+USAGE = ("usage: example2_printed_sim.py [--sampled DT] [--horizon T] [--every S] [--rtol R] [--atol A] "
+         "[--max-steps N] [--max-wall S]")
 
 
 class _Stop(Exception):
@@ -162,7 +176,7 @@ class _Run:
             k = [k1]
             failed = False
             for s in range(1, 7):
-                yt = y + hh * sum(a * kj for a, kj in zip(_A[s], k))
+                yt = y + hh * sum(a * kj for a, kj in zip(_A[s], k, strict=True))
                 try:
                     k.append(self.rhs(tb if land and s >= 5 else t + _C[s] * hh, yt))
                 except _RhsError as exc:
@@ -176,7 +190,7 @@ class _Run:
                 if h < floor_h:
                     raise _Stop(BOUNDARY if last_fail == ctl.ERR_CONSTRAINT else STALL, t, self.fault)
                 continue
-            err = hh * sum(e * kj for e, kj in zip(_E, k))
+            err = hh * sum(e * kj for e, kj in zip(_E, k, strict=True))
             scale = o["atol"] + o["rtol"] * np.maximum(np.abs(y), np.abs(ynew))
             e = math.sqrt(float(np.mean((err / scale) ** 2)))
             if not math.isfinite(e):
@@ -312,7 +326,7 @@ def main(argv: list[str] | None = None) -> int:
     if len(argv) % 2:
         print(f"example2_printed_sim: missing value\n{USAGE}", file=sys.stderr)
         return 2
-    for flag, text in zip(argv[::2], argv[1::2]):
+    for flag, text in zip(argv[::2], argv[1::2], strict=True):
         try:
             value = float(text)
         except ValueError:

@@ -18,6 +18,7 @@
  * Exit status 0: horizon reached; 1: the run stopped early (a line on stderr says when, which
  * state and which bound: boundary exit, divergence, stall, step or wall-clock cap); 2: bad arguments.
  * Compile with -DFIG5_CASE6_SIM_NO_MAIN to use fig5_case6_sim_run from another program.
+ * Only the spec part below depends on the spec; the rest is hons-codegen's fixed runtime.
  */
 #include "fig5_case6_controller.h"
 
@@ -43,52 +44,102 @@
 /* Called about once a second of wall time during a run (may be NULL). */
 typedef void (*fig5_case6_sim_progress)(void *ctx, double t, long steps);
 
-typedef struct {
-    double horizon;    /* end time */
-    double every;      /* spacing of the output rows */
-    double dt;         /* sample period; 0 selects continuous time */
-    double rtol, atol; /* integrator tolerances */
-    double max_wall_s; /* wall-clock cap */
-    double divergence; /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
-    long max_steps;    /* step cap (accepted + rejected) */
-    double x0[FIG5_CASE6_N];
-    fig5_case6_sim_progress progress; /* NULL: silent */
-    void *progress_ctx;
-} fig5_case6_sim_options;
-
-typedef struct {
-    int status;        /* FIG5_CASE6_SIM_* */
-    int state;         /* 1-based state concerned, 0 if none */
-    int code;          /* last controller return code (FIG5_CASE6_ERR_*) */
-    double t;          /* time reached */
-    double value, lower, upper; /* that state's value and bounds at t */
-    double h;          /* step size when stopped */
-    double hmin, hmax; /* smallest and largest accepted step */
-    long steps, rejected, rhs_evals, rows;
-    long stiff;        /* accepted steps at the explicit method's stability limit (h |lambda| > 3.25) */
-    double x[FIG5_CASE6_N], theta[FIG5_CASE6_N], u;
-    double t_row;      /* time of the last row written */
-} fig5_case6_sim_result;
-
+/* Receives every output row (ncol = FIG5_CASE6_SIM_NCOL doubles). */
 typedef void (*fig5_case6_sim_sink)(void *ctx, const double *row, int ncol);
 
-/* A sink that stores rows into caller memory (for ctypes): data holds capacity * ncol doubles. */
-typedef struct {
-    double *data;
-    long capacity;
-    long rows;
-} fig5_case6_sim_buffer;
+typedef struct fig5_case6_sim_options fig5_case6_sim_options; /* what to run */
+typedef struct fig5_case6_sim_result fig5_case6_sim_result;   /* how it ended */
+typedef struct fig5_case6_sim_buffer fig5_case6_sim_buffer;   /* a sink into caller memory (for ctypes) */
 
 void fig5_case6_sim_defaults(fig5_case6_sim_options *o);
 int fig5_case6_sim_run(const fig5_case6_sim_options *o, fig5_case6_sim_sink sink, void *ctx, fig5_case6_sim_result *r);
 void fig5_case6_sim_buffer_sink(void *ctx, const double *row, int ncol);
 int fig5_case6_sim_ncol(void);
 
-static const double fig5_case6_sim_breaks[] = { 0.0 }; /* piece switches; last entry unused */
-static const int fig5_case6_sim_nbreaks = 0;
+/* The spec part of NAME_sim.c: the nominal plant (12), the bounds L_i(t), H_i(t), the
+ * reference y_d(t), the times where a bound switches piece, and the CSV header row. */
+void fig5_case6_sim_plant(double t, const double x[FIG5_CASE6_N], double u, double dx[FIG5_CASE6_N]);
+void fig5_case6_sim_bounds(double t, double lo[FIG5_CASE6_N], double hi[FIG5_CASE6_N]);
+double fig5_case6_sim_reference(double t);
+extern const double fig5_case6_sim_breaks[];
+extern const int fig5_case6_sim_nbreaks;
+extern const char fig5_case6_sim_header[];
+
+/* The integrator (dopri5.c). A right-hand side returns 0, or a nonzero code when it is undefined
+ * at (t, y): a controller code (FIG5_CASE6_ERR_*) or FIG5_CASE6_SIM_PLANT_NONFINITE. */
+typedef int (*fig5_case6_sim_rhs)(void *ctx, double t, const double *y, double *dy);
+
+typedef struct {
+    fig5_case6_sim_rhs f;
+    void *ctx;
+    int n;                  /* length of y: [x, theta] (continuous) or x (sampled) */
+    double rtol, atol, max_wall_s, divergence;
+    long max_steps;
+    time_t started, reported;
+    fig5_case6_sim_result *r;     /* counters, and where a run stopped */
+    int sampled;            /* check the bounds after every accepted step */
+    fig5_case6_sim_progress progress;
+    void *progress_ctx;
+} fig5_case6_sim_int;
+
+/* Advance y from ta to tb exactly (tb > ta), adapting *h; returns a FIG5_CASE6_SIM_* status. */
+int fig5_case6_sim_advance(fig5_case6_sim_int *in, double ta, double tb, double *y, double *h, int right_start);
+/* The weighted RMS norm of err with the scale atol + rtol max(|ya|, |yb|). */
+double fig5_case6_sim_wrms(const double *err, const double *ya, const double *yb, int n, double rtol, double atol);
+
+/* What to run; fig5_case6_sim_defaults fills it from the spec. */
+struct fig5_case6_sim_options {
+    double horizon;                   /* end time */
+    double every;                     /* spacing of the output rows */
+    double dt;                        /* sample period; 0 selects continuous time */
+    double rtol;                      /* relative integrator tolerance */
+    double atol;                      /* absolute integrator tolerance */
+    double max_wall_s;                /* wall-clock cap */
+    double divergence;                /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
+    long max_steps;                   /* step cap (accepted + rejected) */
+    double x0[FIG5_CASE6_N];          /* initial state */
+    fig5_case6_sim_progress progress; /* NULL: silent */
+    void *progress_ctx;
+};
+
+/* How a run ended. */
+struct fig5_case6_sim_result {
+    int status;                 /* FIG5_CASE6_SIM_* */
+    int state;                  /* 1-based state concerned, 0 if none */
+    int code;                   /* last controller return code (FIG5_CASE6_ERR_*) */
+    double t;                   /* time reached */
+    double value;               /* that state's value at t */
+    double lower;               /* its lower bound L_i(t) */
+    double upper;               /* its upper bound H_i(t) */
+    double h;                   /* step size when stopped */
+    double hmin;                /* smallest accepted step */
+    double hmax;                /* largest accepted step */
+    long steps;                 /* accepted steps */
+    long rejected;              /* rejected steps */
+    long rhs_evals;             /* right-hand side evaluations */
+    long rows;                  /* rows written */
+    long stiff;                 /* accepted steps at the explicit method's stability limit (h |lambda| > 3.25) */
+    double x[FIG5_CASE6_N];     /* state at t */
+    double theta[FIG5_CASE6_N]; /* adaptive estimates at t */
+    double u;                   /* the last control value */
+    double t_row;               /* time of the last row written */
+};
+
+/* Rows stored into caller memory by fig5_case6_sim_buffer_sink (for ctypes). */
+struct fig5_case6_sim_buffer {
+    double *data;  /* capacity * ncol doubles, row after row */
+    long capacity; /* rows data can hold; later rows are dropped */
+    long rows;     /* rows stored */
+};
+
+/* ---------------------------------------------------------------- the spec part */
+
+const double fig5_case6_sim_breaks[] = { 0.0 }; /* piece switches; last entry unused */
+const int fig5_case6_sim_nbreaks = 0;
+const char fig5_case6_sim_header[] = "t,x1,x2,theta_1,theta_2,u,y_d,e_1,e_2,alpha_0,alpha_1,lower_x1,lower_x2,upper_x1,upper_x2";
 
 /* The nominal plant (12): dx = f + g x_next^p, with u driving the last row. */
-static void fig5_case6_sim_plant(double t, const double x[FIG5_CASE6_N], double u, double dx[FIG5_CASE6_N])
+void fig5_case6_sim_plant(double t, const double x[FIG5_CASE6_N], double u, double dx[FIG5_CASE6_N])
 {
     (void)t;
     (void)u;
@@ -97,7 +148,7 @@ static void fig5_case6_sim_plant(double t, const double x[FIG5_CASE6_N], double 
 }
 
 /* L_i(t), H_i(t) from the spec's pieces (printed here independently of the controller). */
-static void fig5_case6_sim_bounds(double t, double lo[FIG5_CASE6_N], double hi[FIG5_CASE6_N])
+void fig5_case6_sim_bounds(double t, double lo[FIG5_CASE6_N], double hi[FIG5_CASE6_N])
 {
     (void)t;
     lo[0] = 1.5*sin(0.5*t) - 0.8 - 0.5*pow(2.0, -0.5*t);
@@ -106,7 +157,7 @@ static void fig5_case6_sim_bounds(double t, double lo[FIG5_CASE6_N], double hi[F
     hi[1] = 1.5 - pow(2.0, -0.3*t);
 }
 
-static double fig5_case6_sim_reference(double t)
+double fig5_case6_sim_reference(double t)
 {
     (void)t;
     return 1.5*sin(0.5*t);
@@ -128,84 +179,9 @@ void fig5_case6_sim_defaults(fig5_case6_sim_options *o)
     o->progress_ctx = NULL;
 }
 
-int fig5_case6_sim_ncol(void)
-{
-    return FIG5_CASE6_SIM_NCOL;
-}
+/* ---------------------------------------------------------------- the integrator */
 
-void fig5_case6_sim_buffer_sink(void *ctx, const double *row, int ncol)
-{
-    fig5_case6_sim_buffer *b = (fig5_case6_sim_buffer *)ctx;
-    int k;
-    if (b->rows >= b->capacity) {
-        return;
-    }
-    for (k = 0; k < ncol; ++k) {
-        b->data[b->rows * (long)ncol + k] = row[k];
-    }
-    b->rows += 1;
-}
-
-/* ---------------------------------------------------------------- right-hand sides */
-
-typedef int (*fig5_case6_sim_rhs)(void *ctx, double t, const double *y, double *dy);
-
-typedef struct {
-    fig5_case6_state st; /* theta, filled from y (continuous) or advanced by fig5_case6_step (sampled) */
-    double u;            /* continuous: u of the last evaluation; sampled: the held u */
-    int code;            /* last failing controller code */
-    int fault;           /* 1-based state the controller found outside its set */
-} fig5_case6_sim_loop;
-
-static int fig5_case6_sim_finite(const double *v, int n)
-{
-    int i;
-    for (i = 0; i < n; ++i) {
-        if (!isfinite(v[i])) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
-/* d[x, theta]/dt with the controller inside the ODE. */
-static int fig5_case6_sim_closed(void *ctx, double t, const double *y, double *dy)
-{
-    fig5_case6_sim_loop *lp = (fig5_case6_sim_loop *)ctx;
-    fig5_case6_real xr[FIG5_CASE6_N];
-    fig5_case6_signals sig;
-    int i, rc;
-    for (i = 0; i < FIG5_CASE6_N; ++i) {
-        xr[i] = (fig5_case6_real)y[i];
-        lp->st.theta[i] = (fig5_case6_real)y[FIG5_CASE6_N + i];
-    }
-    rc = fig5_case6_evaluate(&lp->st, (fig5_case6_real)t, xr, &sig);
-    if (rc != FIG5_CASE6_OK) {
-        lp->code = rc;
-        lp->fault = sig.fault_state;
-        return rc;
-    }
-    fig5_case6_sim_plant(t, y, (double)sig.u, dy);
-    for (i = 0; i < FIG5_CASE6_N; ++i) {
-        dy[FIG5_CASE6_N + i] = (double)sig.theta_dot[i];
-    }
-    if (!fig5_case6_sim_finite(dy, FIG5_CASE6_SIM_NY)) {
-        return FIG5_CASE6_SIM_PLANT_NONFINITE;
-    }
-    lp->u = (double)sig.u;
-    return 0;
-}
-
-/* dx/dt of the plant alone, u held (sampled data). */
-static int fig5_case6_sim_open(void *ctx, double t, const double *y, double *dy)
-{
-    const fig5_case6_sim_loop *lp = (const fig5_case6_sim_loop *)ctx;
-    fig5_case6_sim_plant(t, y, lp->u, dy);
-    return fig5_case6_sim_finite(dy, FIG5_CASE6_N) ? 0 : FIG5_CASE6_SIM_PLANT_NONFINITE;
-}
-
-/* ---------------------------------------------------------------- Dormand-Prince 5(4) */
-
+/* Dormand-Prince 5(4): nodes c, stages a, and the 5th-order weights b (the last row of a) */
 static const double fig5_case6_dp_c[7] = {0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0};
 static const double fig5_case6_dp_a[7][6] = {
     {0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
@@ -216,27 +192,13 @@ static const double fig5_case6_dp_a[7][6] = {
     {9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0},
     {35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0}};
 /* b - b*: the embedded 4th-order error estimate */
-static const double fig5_case6_dp_e[7] = {71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0,
-                                   -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0};
-
-typedef struct {
-    fig5_case6_sim_rhs f;
-    void *ctx;
-    int n;
-    double rtol, atol, max_wall_s, divergence;
-    long max_steps;
-    time_t started, reported;
-    fig5_case6_sim_result *r;
-    int sampled;
-    fig5_case6_sim_progress progress;
-    void *progress_ctx;
-} fig5_case6_sim_int;
+static const double fig5_case6_dp_e[7] = {
+    71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0};
 
 /* The check after every accepted step: divergence always, the bounds in sampled mode
  * (in continuous time the controller refuses a state outside its set, so no step ends there). */
 static int fig5_case6_sim_check(const fig5_case6_sim_int *in, double t, const double *y)
 {
-    double lo[FIG5_CASE6_N], hi[FIG5_CASE6_N];
     int i;
     fig5_case6_sim_result *r = in->r;
     for (i = 0; i < FIG5_CASE6_N; ++i) {
@@ -251,6 +213,7 @@ static int fig5_case6_sim_check(const fig5_case6_sim_int *in, double t, const do
         }
     }
     if (in->sampled) {
+        double lo[FIG5_CASE6_N], hi[FIG5_CASE6_N];
         fig5_case6_sim_bounds(t, lo, hi);
         for (i = 0; i < FIG5_CASE6_N; ++i) {
             if (!(y[i] > lo[i] && y[i] < hi[i])) {
@@ -262,8 +225,7 @@ static int fig5_case6_sim_check(const fig5_case6_sim_int *in, double t, const do
     return FIG5_CASE6_SIM_COMPLETED;
 }
 
-static double fig5_case6_sim_wrms(const double *err, const double *ya, const double *yb, int n, double rtol,
-                          double atol)
+double fig5_case6_sim_wrms(const double *err, const double *ya, const double *yb, int n, double rtol, double atol)
 {
     double acc = 0.0;
     int i;
@@ -277,7 +239,7 @@ static double fig5_case6_sim_wrms(const double *err, const double *ya, const dou
 
 /* Advance y from ta to tb exactly (tb > ta), adapting *h. right_start: evaluate the first stage
  * just after ta (ta is a piece switch, the law to the right applies). Returns a status. */
-static int fig5_case6_sim_advance(fig5_case6_sim_int *in, double ta, double tb, double *y, double *h, int right_start)
+int fig5_case6_sim_advance(fig5_case6_sim_int *in, double ta, double tb, double *y, double *h, int right_start)
 {
     double k[7][FIG5_CASE6_SIM_NY];
     double ytmp[FIG5_CASE6_SIM_NY], ynew[FIG5_CASE6_SIM_NY], err[FIG5_CASE6_SIM_NY], ysti[FIG5_CASE6_SIM_NY];
@@ -309,13 +271,12 @@ static int fig5_case6_sim_advance(fig5_case6_sim_int *in, double ta, double tb, 
             land = 1;
         }
         if (!have_k1) {
-            const double ts = (right_start && t == ta) ? nextafter(t, tb) : t;
+            const double ts = (right_start && t <= ta) ? nextafter(t, tb) : t; /* t <= ta: still at ta */
             r->rhs_evals += 1;
             rc = in->f(in->ctx, ts, y, k[0]);
             if (rc != 0) {
                 r->t = t;
                 r->h = hh;
-                last_fail = rc;
                 return rc == FIG5_CASE6_ERR_CONSTRAINT ? FIG5_CASE6_SIM_BOUNDARY : FIG5_CASE6_SIM_NONFINITE;
             }
             have_k1 = 1;
@@ -409,10 +370,86 @@ static int fig5_case6_sim_advance(fig5_case6_sim_int *in, double ta, double tb, 
     return FIG5_CASE6_SIM_COMPLETED;
 }
 
+/* ---------------------------------------------------------------- the run loop */
+
+int fig5_case6_sim_ncol(void)
+{
+    return FIG5_CASE6_SIM_NCOL;
+}
+
+void fig5_case6_sim_buffer_sink(void *ctx, const double *row, int ncol)
+{
+    fig5_case6_sim_buffer *b = (fig5_case6_sim_buffer *)ctx;
+    int k;
+    if (b->rows >= b->capacity) {
+        return;
+    }
+    for (k = 0; k < ncol; ++k) {
+        b->data[b->rows * (long)ncol + k] = row[k];
+    }
+    b->rows += 1;
+}
+
+/* ---------------------------------------------------------------- right-hand sides */
+
+typedef struct {
+    fig5_case6_state st; /* theta, filled from y (continuous) or advanced by fig5_case6_step (sampled) */
+    double u;      /* continuous: u of the last evaluation; sampled: the held u */
+    int code;      /* last failing controller code */
+    int fault;     /* 1-based state the controller found outside its set */
+} fig5_case6_sim_loop;
+
+static int fig5_case6_sim_finite(const double *v, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (!isfinite(v[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* d[x, theta]/dt with the controller inside the ODE. */
+static int fig5_case6_sim_closed(void *ctx, double t, const double *y, double *dy)
+{
+    fig5_case6_sim_loop *lp = (fig5_case6_sim_loop *)ctx;
+    fig5_case6_real xr[FIG5_CASE6_N];
+    fig5_case6_signals sig;
+    int i, rc;
+    for (i = 0; i < FIG5_CASE6_N; ++i) {
+        xr[i] = (fig5_case6_real)y[i];
+        lp->st.theta[i] = (fig5_case6_real)y[FIG5_CASE6_N + i];
+    }
+    rc = fig5_case6_evaluate(&lp->st, (fig5_case6_real)t, xr, &sig);
+    if (rc != FIG5_CASE6_OK) {
+        lp->code = rc;
+        lp->fault = sig.fault_state;
+        return rc;
+    }
+    fig5_case6_sim_plant(t, y, (double)sig.u, dy);
+    for (i = 0; i < FIG5_CASE6_N; ++i) {
+        dy[FIG5_CASE6_N + i] = (double)sig.theta_dot[i];
+    }
+    if (!fig5_case6_sim_finite(dy, FIG5_CASE6_SIM_NY)) {
+        return FIG5_CASE6_SIM_PLANT_NONFINITE;
+    }
+    lp->u = (double)sig.u;
+    return 0;
+}
+
+/* dx/dt of the plant alone, u held (sampled data). */
+static int fig5_case6_sim_open(void *ctx, double t, const double *y, double *dy)
+{
+    const fig5_case6_sim_loop *lp = (const fig5_case6_sim_loop *)ctx;
+    fig5_case6_sim_plant(t, y, lp->u, dy);
+    return fig5_case6_sim_finite(dy, FIG5_CASE6_N) ? 0 : FIG5_CASE6_SIM_PLANT_NONFINITE;
+}
+
 /* ---------------------------------------------------------------- the run */
 
-static void fig5_case6_sim_row(fig5_case6_sim_sink sink, void *ctx, double t, const double *x,
-                               const fig5_case6_state *st, double u, fig5_case6_sim_result *r)
+static void fig5_case6_sim_row(fig5_case6_sim_sink sink, void *ctx, double t, const double *x, const fig5_case6_state *st,
+                         double u, fig5_case6_sim_result *r)
 {
     double row[FIG5_CASE6_SIM_NCOL], lo[FIG5_CASE6_N], hi[FIG5_CASE6_N];
     fig5_case6_real xr[FIG5_CASE6_N];
@@ -444,10 +481,11 @@ static void fig5_case6_sim_row(fig5_case6_sim_sink sink, void *ctx, double t, co
 /* The state nearest its bounds, for a report of where a run stopped. */
 static void fig5_case6_sim_locate(fig5_case6_sim_result *r, double t, const double *x)
 {
-    double lo[FIG5_CASE6_N], hi[FIG5_CASE6_N], best = HUGE_VAL;
-    int i;
+    double lo[FIG5_CASE6_N], hi[FIG5_CASE6_N];
     fig5_case6_sim_bounds(t, lo, hi);
     if (r->state == 0) {
+        double best = HUGE_VAL;
+        int i;
         for (i = 0; i < FIG5_CASE6_N; ++i) {
             const double m = fmin(x[i] - lo[i], hi[i] - x[i]);
             if (m < best) {
@@ -467,7 +505,7 @@ static int fig5_case6_sim_is_break(double t)
 {
     int b;
     for (b = 0; b < fig5_case6_sim_nbreaks; ++b) {
-        if (fig5_case6_sim_breaks[b] == t) {
+        if (fig5_case6_sim_breaks[b] <= t && fig5_case6_sim_breaks[b] >= t) { /* equal, spelled without == */
             return 1;
         }
     }
@@ -489,9 +527,8 @@ int fig5_case6_sim_run(const fig5_case6_sim_options *o, fig5_case6_sim_sink sink
 {
     fig5_case6_sim_loop lp;
     fig5_case6_sim_int in;
-    double y[FIG5_CASE6_SIM_NY], d0[FIG5_CASE6_SIM_NY];
+    double y[FIG5_CASE6_SIM_NY];
     double h, t = 0.0;
-    long out_k = 1;
     int i, status = FIG5_CASE6_SIM_COMPLETED;
     memset(r, 0, sizeof(*r));
     memset(&lp, 0, sizeof(lp));
@@ -519,13 +556,13 @@ int fig5_case6_sim_run(const fig5_case6_sim_options *o, fig5_case6_sim_sink sink
     }
     if (!in.sampled) {
         /* continuous time: from output time to output time, stopping at every piece switch */
-        double dn;
+        double d0[FIG5_CASE6_SIM_NY];
         if (fig5_case6_sim_closed(&lp, 0.0, y, d0) != 0) {
-            r->code = lp.code;
-            r->state = lp.fault;
+            r->state = lp.fault; /* r->code is set below */
             status = FIG5_CASE6_SIM_BOUNDARY;
         } else {
-            dn = fig5_case6_sim_wrms(d0, y, y, FIG5_CASE6_SIM_NY, o->rtol, o->atol);
+            long out_k = 1;
+            const double dn = fig5_case6_sim_wrms(d0, y, y, FIG5_CASE6_SIM_NY, o->rtol, o->atol);
             h = dn > 0.0 ? fmin(o->every, 1e-2 / dn) : o->every;
             h = fmax(h, 1e-12);
             fig5_case6_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, r);
@@ -626,8 +663,6 @@ int fig5_case6_sim_run(const fig5_case6_sim_options *o, fig5_case6_sim_sink sink
 }
 
 #ifndef FIG5_CASE6_SIM_NO_MAIN
-
-static const char *const fig5_case6_sim_header = "t,x1,x2,theta_1,theta_2,u,y_d,e_1,e_2,alpha_0,alpha_1,lower_x1,lower_x2,upper_x1,upper_x2";
 
 static void fig5_case6_sim_print(void *ctx, const double *row, int ncol)
 {

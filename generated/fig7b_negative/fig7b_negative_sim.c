@@ -18,6 +18,7 @@
  * Exit status 0: horizon reached; 1: the run stopped early (a line on stderr says when, which
  * state and which bound: boundary exit, divergence, stall, step or wall-clock cap); 2: bad arguments.
  * Compile with -DFIG7B_NEGATIVE_SIM_NO_MAIN to use fig7b_negative_sim_run from another program.
+ * Only the spec part below depends on the spec; the rest is hons-codegen's fixed runtime.
  */
 #include "fig7b_negative_controller.h"
 
@@ -43,52 +44,102 @@
 /* Called about once a second of wall time during a run (may be NULL). */
 typedef void (*fig7b_negative_sim_progress)(void *ctx, double t, long steps);
 
-typedef struct {
-    double horizon;    /* end time */
-    double every;      /* spacing of the output rows */
-    double dt;         /* sample period; 0 selects continuous time */
-    double rtol, atol; /* integrator tolerances */
-    double max_wall_s; /* wall-clock cap */
-    double divergence; /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
-    long max_steps;    /* step cap (accepted + rejected) */
-    double x0[FIG7B_NEGATIVE_N];
-    fig7b_negative_sim_progress progress; /* NULL: silent */
-    void *progress_ctx;
-} fig7b_negative_sim_options;
-
-typedef struct {
-    int status;        /* FIG7B_NEGATIVE_SIM_* */
-    int state;         /* 1-based state concerned, 0 if none */
-    int code;          /* last controller return code (FIG7B_NEGATIVE_ERR_*) */
-    double t;          /* time reached */
-    double value, lower, upper; /* that state's value and bounds at t */
-    double h;          /* step size when stopped */
-    double hmin, hmax; /* smallest and largest accepted step */
-    long steps, rejected, rhs_evals, rows;
-    long stiff;        /* accepted steps at the explicit method's stability limit (h |lambda| > 3.25) */
-    double x[FIG7B_NEGATIVE_N], theta[FIG7B_NEGATIVE_N], u;
-    double t_row;      /* time of the last row written */
-} fig7b_negative_sim_result;
-
+/* Receives every output row (ncol = FIG7B_NEGATIVE_SIM_NCOL doubles). */
 typedef void (*fig7b_negative_sim_sink)(void *ctx, const double *row, int ncol);
 
-/* A sink that stores rows into caller memory (for ctypes): data holds capacity * ncol doubles. */
-typedef struct {
-    double *data;
-    long capacity;
-    long rows;
-} fig7b_negative_sim_buffer;
+typedef struct fig7b_negative_sim_options fig7b_negative_sim_options; /* what to run */
+typedef struct fig7b_negative_sim_result fig7b_negative_sim_result;   /* how it ended */
+typedef struct fig7b_negative_sim_buffer fig7b_negative_sim_buffer;   /* a sink into caller memory (for ctypes) */
 
 void fig7b_negative_sim_defaults(fig7b_negative_sim_options *o);
 int fig7b_negative_sim_run(const fig7b_negative_sim_options *o, fig7b_negative_sim_sink sink, void *ctx, fig7b_negative_sim_result *r);
 void fig7b_negative_sim_buffer_sink(void *ctx, const double *row, int ncol);
 int fig7b_negative_sim_ncol(void);
 
-static const double fig7b_negative_sim_breaks[] = { 0.0 }; /* piece switches; last entry unused */
-static const int fig7b_negative_sim_nbreaks = 0;
+/* The spec part of NAME_sim.c: the nominal plant (12), the bounds L_i(t), H_i(t), the
+ * reference y_d(t), the times where a bound switches piece, and the CSV header row. */
+void fig7b_negative_sim_plant(double t, const double x[FIG7B_NEGATIVE_N], double u, double dx[FIG7B_NEGATIVE_N]);
+void fig7b_negative_sim_bounds(double t, double lo[FIG7B_NEGATIVE_N], double hi[FIG7B_NEGATIVE_N]);
+double fig7b_negative_sim_reference(double t);
+extern const double fig7b_negative_sim_breaks[];
+extern const int fig7b_negative_sim_nbreaks;
+extern const char fig7b_negative_sim_header[];
+
+/* The integrator (dopri5.c). A right-hand side returns 0, or a nonzero code when it is undefined
+ * at (t, y): a controller code (FIG7B_NEGATIVE_ERR_*) or FIG7B_NEGATIVE_SIM_PLANT_NONFINITE. */
+typedef int (*fig7b_negative_sim_rhs)(void *ctx, double t, const double *y, double *dy);
+
+typedef struct {
+    fig7b_negative_sim_rhs f;
+    void *ctx;
+    int n;                  /* length of y: [x, theta] (continuous) or x (sampled) */
+    double rtol, atol, max_wall_s, divergence;
+    long max_steps;
+    time_t started, reported;
+    fig7b_negative_sim_result *r;     /* counters, and where a run stopped */
+    int sampled;            /* check the bounds after every accepted step */
+    fig7b_negative_sim_progress progress;
+    void *progress_ctx;
+} fig7b_negative_sim_int;
+
+/* Advance y from ta to tb exactly (tb > ta), adapting *h; returns a FIG7B_NEGATIVE_SIM_* status. */
+int fig7b_negative_sim_advance(fig7b_negative_sim_int *in, double ta, double tb, double *y, double *h, int right_start);
+/* The weighted RMS norm of err with the scale atol + rtol max(|ya|, |yb|). */
+double fig7b_negative_sim_wrms(const double *err, const double *ya, const double *yb, int n, double rtol, double atol);
+
+/* What to run; fig7b_negative_sim_defaults fills it from the spec. */
+struct fig7b_negative_sim_options {
+    double horizon;                       /* end time */
+    double every;                         /* spacing of the output rows */
+    double dt;                            /* sample period; 0 selects continuous time */
+    double rtol;                          /* relative integrator tolerance */
+    double atol;                          /* absolute integrator tolerance */
+    double max_wall_s;                    /* wall-clock cap */
+    double divergence;                    /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
+    long max_steps;                       /* step cap (accepted + rejected) */
+    double x0[FIG7B_NEGATIVE_N];          /* initial state */
+    fig7b_negative_sim_progress progress; /* NULL: silent */
+    void *progress_ctx;
+};
+
+/* How a run ended. */
+struct fig7b_negative_sim_result {
+    int status;                     /* FIG7B_NEGATIVE_SIM_* */
+    int state;                      /* 1-based state concerned, 0 if none */
+    int code;                       /* last controller return code (FIG7B_NEGATIVE_ERR_*) */
+    double t;                       /* time reached */
+    double value;                   /* that state's value at t */
+    double lower;                   /* its lower bound L_i(t) */
+    double upper;                   /* its upper bound H_i(t) */
+    double h;                       /* step size when stopped */
+    double hmin;                    /* smallest accepted step */
+    double hmax;                    /* largest accepted step */
+    long steps;                     /* accepted steps */
+    long rejected;                  /* rejected steps */
+    long rhs_evals;                 /* right-hand side evaluations */
+    long rows;                      /* rows written */
+    long stiff;                     /* accepted steps at the explicit method's stability limit (h |lambda| > 3.25) */
+    double x[FIG7B_NEGATIVE_N];     /* state at t */
+    double theta[FIG7B_NEGATIVE_N]; /* adaptive estimates at t */
+    double u;                       /* the last control value */
+    double t_row;                   /* time of the last row written */
+};
+
+/* Rows stored into caller memory by fig7b_negative_sim_buffer_sink (for ctypes). */
+struct fig7b_negative_sim_buffer {
+    double *data;  /* capacity * ncol doubles, row after row */
+    long capacity; /* rows data can hold; later rows are dropped */
+    long rows;     /* rows stored */
+};
+
+/* ---------------------------------------------------------------- the spec part */
+
+const double fig7b_negative_sim_breaks[] = { 0.0 }; /* piece switches; last entry unused */
+const int fig7b_negative_sim_nbreaks = 0;
+const char fig7b_negative_sim_header[] = "t,x1,x2,theta_1,theta_2,u,y_d,e_1,e_2,alpha_0,alpha_1,lower_x1,lower_x2,upper_x1,upper_x2";
 
 /* The nominal plant (12): dx = f + g x_next^p, with u driving the last row. */
-static void fig7b_negative_sim_plant(double t, const double x[FIG7B_NEGATIVE_N], double u, double dx[FIG7B_NEGATIVE_N])
+void fig7b_negative_sim_plant(double t, const double x[FIG7B_NEGATIVE_N], double u, double dx[FIG7B_NEGATIVE_N])
 {
     (void)t;
     (void)u;
@@ -97,7 +148,7 @@ static void fig7b_negative_sim_plant(double t, const double x[FIG7B_NEGATIVE_N],
 }
 
 /* L_i(t), H_i(t) from the spec's pieces (printed here independently of the controller). */
-static void fig7b_negative_sim_bounds(double t, double lo[FIG7B_NEGATIVE_N], double hi[FIG7B_NEGATIVE_N])
+void fig7b_negative_sim_bounds(double t, double lo[FIG7B_NEGATIVE_N], double hi[FIG7B_NEGATIVE_N])
 {
     (void)t;
     lo[0] = 0.3*sin(t) - 0.8 - 0.1*pow(2.0, -0.3*t);
@@ -106,7 +157,7 @@ static void fig7b_negative_sim_bounds(double t, double lo[FIG7B_NEGATIVE_N], dou
     hi[1] = 1.5 - pow(2.0, -0.3*t);
 }
 
-static double fig7b_negative_sim_reference(double t)
+double fig7b_negative_sim_reference(double t)
 {
     (void)t;
     return 0.3*sin(t) - 0.5;
@@ -128,84 +179,9 @@ void fig7b_negative_sim_defaults(fig7b_negative_sim_options *o)
     o->progress_ctx = NULL;
 }
 
-int fig7b_negative_sim_ncol(void)
-{
-    return FIG7B_NEGATIVE_SIM_NCOL;
-}
+/* ---------------------------------------------------------------- the integrator */
 
-void fig7b_negative_sim_buffer_sink(void *ctx, const double *row, int ncol)
-{
-    fig7b_negative_sim_buffer *b = (fig7b_negative_sim_buffer *)ctx;
-    int k;
-    if (b->rows >= b->capacity) {
-        return;
-    }
-    for (k = 0; k < ncol; ++k) {
-        b->data[b->rows * (long)ncol + k] = row[k];
-    }
-    b->rows += 1;
-}
-
-/* ---------------------------------------------------------------- right-hand sides */
-
-typedef int (*fig7b_negative_sim_rhs)(void *ctx, double t, const double *y, double *dy);
-
-typedef struct {
-    fig7b_negative_state st; /* theta, filled from y (continuous) or advanced by fig7b_negative_step (sampled) */
-    double u;            /* continuous: u of the last evaluation; sampled: the held u */
-    int code;            /* last failing controller code */
-    int fault;           /* 1-based state the controller found outside its set */
-} fig7b_negative_sim_loop;
-
-static int fig7b_negative_sim_finite(const double *v, int n)
-{
-    int i;
-    for (i = 0; i < n; ++i) {
-        if (!isfinite(v[i])) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
-/* d[x, theta]/dt with the controller inside the ODE. */
-static int fig7b_negative_sim_closed(void *ctx, double t, const double *y, double *dy)
-{
-    fig7b_negative_sim_loop *lp = (fig7b_negative_sim_loop *)ctx;
-    fig7b_negative_real xr[FIG7B_NEGATIVE_N];
-    fig7b_negative_signals sig;
-    int i, rc;
-    for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
-        xr[i] = (fig7b_negative_real)y[i];
-        lp->st.theta[i] = (fig7b_negative_real)y[FIG7B_NEGATIVE_N + i];
-    }
-    rc = fig7b_negative_evaluate(&lp->st, (fig7b_negative_real)t, xr, &sig);
-    if (rc != FIG7B_NEGATIVE_OK) {
-        lp->code = rc;
-        lp->fault = sig.fault_state;
-        return rc;
-    }
-    fig7b_negative_sim_plant(t, y, (double)sig.u, dy);
-    for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
-        dy[FIG7B_NEGATIVE_N + i] = (double)sig.theta_dot[i];
-    }
-    if (!fig7b_negative_sim_finite(dy, FIG7B_NEGATIVE_SIM_NY)) {
-        return FIG7B_NEGATIVE_SIM_PLANT_NONFINITE;
-    }
-    lp->u = (double)sig.u;
-    return 0;
-}
-
-/* dx/dt of the plant alone, u held (sampled data). */
-static int fig7b_negative_sim_open(void *ctx, double t, const double *y, double *dy)
-{
-    const fig7b_negative_sim_loop *lp = (const fig7b_negative_sim_loop *)ctx;
-    fig7b_negative_sim_plant(t, y, lp->u, dy);
-    return fig7b_negative_sim_finite(dy, FIG7B_NEGATIVE_N) ? 0 : FIG7B_NEGATIVE_SIM_PLANT_NONFINITE;
-}
-
-/* ---------------------------------------------------------------- Dormand-Prince 5(4) */
-
+/* Dormand-Prince 5(4): nodes c, stages a, and the 5th-order weights b (the last row of a) */
 static const double fig7b_negative_dp_c[7] = {0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0};
 static const double fig7b_negative_dp_a[7][6] = {
     {0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
@@ -216,27 +192,13 @@ static const double fig7b_negative_dp_a[7][6] = {
     {9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0},
     {35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0}};
 /* b - b*: the embedded 4th-order error estimate */
-static const double fig7b_negative_dp_e[7] = {71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0,
-                                   -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0};
-
-typedef struct {
-    fig7b_negative_sim_rhs f;
-    void *ctx;
-    int n;
-    double rtol, atol, max_wall_s, divergence;
-    long max_steps;
-    time_t started, reported;
-    fig7b_negative_sim_result *r;
-    int sampled;
-    fig7b_negative_sim_progress progress;
-    void *progress_ctx;
-} fig7b_negative_sim_int;
+static const double fig7b_negative_dp_e[7] = {
+    71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0};
 
 /* The check after every accepted step: divergence always, the bounds in sampled mode
  * (in continuous time the controller refuses a state outside its set, so no step ends there). */
 static int fig7b_negative_sim_check(const fig7b_negative_sim_int *in, double t, const double *y)
 {
-    double lo[FIG7B_NEGATIVE_N], hi[FIG7B_NEGATIVE_N];
     int i;
     fig7b_negative_sim_result *r = in->r;
     for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
@@ -251,6 +213,7 @@ static int fig7b_negative_sim_check(const fig7b_negative_sim_int *in, double t, 
         }
     }
     if (in->sampled) {
+        double lo[FIG7B_NEGATIVE_N], hi[FIG7B_NEGATIVE_N];
         fig7b_negative_sim_bounds(t, lo, hi);
         for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
             if (!(y[i] > lo[i] && y[i] < hi[i])) {
@@ -262,8 +225,7 @@ static int fig7b_negative_sim_check(const fig7b_negative_sim_int *in, double t, 
     return FIG7B_NEGATIVE_SIM_COMPLETED;
 }
 
-static double fig7b_negative_sim_wrms(const double *err, const double *ya, const double *yb, int n, double rtol,
-                          double atol)
+double fig7b_negative_sim_wrms(const double *err, const double *ya, const double *yb, int n, double rtol, double atol)
 {
     double acc = 0.0;
     int i;
@@ -277,7 +239,7 @@ static double fig7b_negative_sim_wrms(const double *err, const double *ya, const
 
 /* Advance y from ta to tb exactly (tb > ta), adapting *h. right_start: evaluate the first stage
  * just after ta (ta is a piece switch, the law to the right applies). Returns a status. */
-static int fig7b_negative_sim_advance(fig7b_negative_sim_int *in, double ta, double tb, double *y, double *h, int right_start)
+int fig7b_negative_sim_advance(fig7b_negative_sim_int *in, double ta, double tb, double *y, double *h, int right_start)
 {
     double k[7][FIG7B_NEGATIVE_SIM_NY];
     double ytmp[FIG7B_NEGATIVE_SIM_NY], ynew[FIG7B_NEGATIVE_SIM_NY], err[FIG7B_NEGATIVE_SIM_NY], ysti[FIG7B_NEGATIVE_SIM_NY];
@@ -309,13 +271,12 @@ static int fig7b_negative_sim_advance(fig7b_negative_sim_int *in, double ta, dou
             land = 1;
         }
         if (!have_k1) {
-            const double ts = (right_start && t == ta) ? nextafter(t, tb) : t;
+            const double ts = (right_start && t <= ta) ? nextafter(t, tb) : t; /* t <= ta: still at ta */
             r->rhs_evals += 1;
             rc = in->f(in->ctx, ts, y, k[0]);
             if (rc != 0) {
                 r->t = t;
                 r->h = hh;
-                last_fail = rc;
                 return rc == FIG7B_NEGATIVE_ERR_CONSTRAINT ? FIG7B_NEGATIVE_SIM_BOUNDARY : FIG7B_NEGATIVE_SIM_NONFINITE;
             }
             have_k1 = 1;
@@ -409,10 +370,86 @@ static int fig7b_negative_sim_advance(fig7b_negative_sim_int *in, double ta, dou
     return FIG7B_NEGATIVE_SIM_COMPLETED;
 }
 
+/* ---------------------------------------------------------------- the run loop */
+
+int fig7b_negative_sim_ncol(void)
+{
+    return FIG7B_NEGATIVE_SIM_NCOL;
+}
+
+void fig7b_negative_sim_buffer_sink(void *ctx, const double *row, int ncol)
+{
+    fig7b_negative_sim_buffer *b = (fig7b_negative_sim_buffer *)ctx;
+    int k;
+    if (b->rows >= b->capacity) {
+        return;
+    }
+    for (k = 0; k < ncol; ++k) {
+        b->data[b->rows * (long)ncol + k] = row[k];
+    }
+    b->rows += 1;
+}
+
+/* ---------------------------------------------------------------- right-hand sides */
+
+typedef struct {
+    fig7b_negative_state st; /* theta, filled from y (continuous) or advanced by fig7b_negative_step (sampled) */
+    double u;      /* continuous: u of the last evaluation; sampled: the held u */
+    int code;      /* last failing controller code */
+    int fault;     /* 1-based state the controller found outside its set */
+} fig7b_negative_sim_loop;
+
+static int fig7b_negative_sim_finite(const double *v, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (!isfinite(v[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* d[x, theta]/dt with the controller inside the ODE. */
+static int fig7b_negative_sim_closed(void *ctx, double t, const double *y, double *dy)
+{
+    fig7b_negative_sim_loop *lp = (fig7b_negative_sim_loop *)ctx;
+    fig7b_negative_real xr[FIG7B_NEGATIVE_N];
+    fig7b_negative_signals sig;
+    int i, rc;
+    for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
+        xr[i] = (fig7b_negative_real)y[i];
+        lp->st.theta[i] = (fig7b_negative_real)y[FIG7B_NEGATIVE_N + i];
+    }
+    rc = fig7b_negative_evaluate(&lp->st, (fig7b_negative_real)t, xr, &sig);
+    if (rc != FIG7B_NEGATIVE_OK) {
+        lp->code = rc;
+        lp->fault = sig.fault_state;
+        return rc;
+    }
+    fig7b_negative_sim_plant(t, y, (double)sig.u, dy);
+    for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
+        dy[FIG7B_NEGATIVE_N + i] = (double)sig.theta_dot[i];
+    }
+    if (!fig7b_negative_sim_finite(dy, FIG7B_NEGATIVE_SIM_NY)) {
+        return FIG7B_NEGATIVE_SIM_PLANT_NONFINITE;
+    }
+    lp->u = (double)sig.u;
+    return 0;
+}
+
+/* dx/dt of the plant alone, u held (sampled data). */
+static int fig7b_negative_sim_open(void *ctx, double t, const double *y, double *dy)
+{
+    const fig7b_negative_sim_loop *lp = (const fig7b_negative_sim_loop *)ctx;
+    fig7b_negative_sim_plant(t, y, lp->u, dy);
+    return fig7b_negative_sim_finite(dy, FIG7B_NEGATIVE_N) ? 0 : FIG7B_NEGATIVE_SIM_PLANT_NONFINITE;
+}
+
 /* ---------------------------------------------------------------- the run */
 
-static void fig7b_negative_sim_row(fig7b_negative_sim_sink sink, void *ctx, double t, const double *x,
-                               const fig7b_negative_state *st, double u, fig7b_negative_sim_result *r)
+static void fig7b_negative_sim_row(fig7b_negative_sim_sink sink, void *ctx, double t, const double *x, const fig7b_negative_state *st,
+                         double u, fig7b_negative_sim_result *r)
 {
     double row[FIG7B_NEGATIVE_SIM_NCOL], lo[FIG7B_NEGATIVE_N], hi[FIG7B_NEGATIVE_N];
     fig7b_negative_real xr[FIG7B_NEGATIVE_N];
@@ -444,10 +481,11 @@ static void fig7b_negative_sim_row(fig7b_negative_sim_sink sink, void *ctx, doub
 /* The state nearest its bounds, for a report of where a run stopped. */
 static void fig7b_negative_sim_locate(fig7b_negative_sim_result *r, double t, const double *x)
 {
-    double lo[FIG7B_NEGATIVE_N], hi[FIG7B_NEGATIVE_N], best = HUGE_VAL;
-    int i;
+    double lo[FIG7B_NEGATIVE_N], hi[FIG7B_NEGATIVE_N];
     fig7b_negative_sim_bounds(t, lo, hi);
     if (r->state == 0) {
+        double best = HUGE_VAL;
+        int i;
         for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
             const double m = fmin(x[i] - lo[i], hi[i] - x[i]);
             if (m < best) {
@@ -467,7 +505,7 @@ static int fig7b_negative_sim_is_break(double t)
 {
     int b;
     for (b = 0; b < fig7b_negative_sim_nbreaks; ++b) {
-        if (fig7b_negative_sim_breaks[b] == t) {
+        if (fig7b_negative_sim_breaks[b] <= t && fig7b_negative_sim_breaks[b] >= t) { /* equal, spelled without == */
             return 1;
         }
     }
@@ -489,9 +527,8 @@ int fig7b_negative_sim_run(const fig7b_negative_sim_options *o, fig7b_negative_s
 {
     fig7b_negative_sim_loop lp;
     fig7b_negative_sim_int in;
-    double y[FIG7B_NEGATIVE_SIM_NY], d0[FIG7B_NEGATIVE_SIM_NY];
+    double y[FIG7B_NEGATIVE_SIM_NY];
     double h, t = 0.0;
-    long out_k = 1;
     int i, status = FIG7B_NEGATIVE_SIM_COMPLETED;
     memset(r, 0, sizeof(*r));
     memset(&lp, 0, sizeof(lp));
@@ -519,13 +556,13 @@ int fig7b_negative_sim_run(const fig7b_negative_sim_options *o, fig7b_negative_s
     }
     if (!in.sampled) {
         /* continuous time: from output time to output time, stopping at every piece switch */
-        double dn;
+        double d0[FIG7B_NEGATIVE_SIM_NY];
         if (fig7b_negative_sim_closed(&lp, 0.0, y, d0) != 0) {
-            r->code = lp.code;
-            r->state = lp.fault;
+            r->state = lp.fault; /* r->code is set below */
             status = FIG7B_NEGATIVE_SIM_BOUNDARY;
         } else {
-            dn = fig7b_negative_sim_wrms(d0, y, y, FIG7B_NEGATIVE_SIM_NY, o->rtol, o->atol);
+            long out_k = 1;
+            const double dn = fig7b_negative_sim_wrms(d0, y, y, FIG7B_NEGATIVE_SIM_NY, o->rtol, o->atol);
             h = dn > 0.0 ? fmin(o->every, 1e-2 / dn) : o->every;
             h = fmax(h, 1e-12);
             fig7b_negative_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, r);
@@ -626,8 +663,6 @@ int fig7b_negative_sim_run(const fig7b_negative_sim_options *o, fig7b_negative_s
 }
 
 #ifndef FIG7B_NEGATIVE_SIM_NO_MAIN
-
-static const char *const fig7b_negative_sim_header = "t,x1,x2,theta_1,theta_2,u,y_d,e_1,e_2,alpha_0,alpha_1,lower_x1,lower_x2,upper_x1,upper_x2";
 
 static void fig7b_negative_sim_print(void *ctx, const double *row, int ncol)
 {

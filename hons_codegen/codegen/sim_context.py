@@ -1,13 +1,21 @@
-"""What the emitted simulations need from the spec, printed: plant rows, bounds, reference, defaults.
+"""What the emitted simulations need from the spec, printed: plant rows, bounds, reference, defaults;
+and the runtime pieces (integrator, run loop) copied around them with the prefix substituted.
 
 The bounds are printed afresh from the spec pieces rather than read back from the controller, so
 a simulation checks the constraints on its own. The rows go through the controllers' printers,
-so the sign-safe power rules are the same.
+so the sign-safe power rules are the same. A runtime helper is pasted only when the printer
+recorded a call to it.
 """
 
 from __future__ import annotations
 
+from pathlib import Path
+
+from hons_codegen.codegen import runtime
+from hons_codegen.codegen.backends import c as c_backend
+from hons_codegen.codegen.backends import python as py_backend
 from hons_codegen.codegen.backends.c.printer import CPrinter
+from hons_codegen.codegen.backends.c.sim_structs import c_declarations
 from hons_codegen.codegen.backends.python.printer import PyPrinter
 from hons_codegen.derive.plant import U, breakpoints, columns, plant_rows
 from hons_codegen.spec.expressions import T
@@ -26,6 +34,38 @@ def _pieces_text(spec: Spec, pr: CPrinter | PyPrinter, neg_inf: str, pos_inf: st
     return out
 
 
+C_HEAD = c_backend.RUNTIME_DIR / "sim_runtime.h"
+C_BODY = c_backend.RUNTIME_DIR / "sim_runtime.c"
+C_INTEGRATOR = c_backend.RUNTIME_DIR / "dopri5.c"
+PY_RUNTIME = py_backend.RUNTIME_DIR / "sim_runtime.py"
+
+
+def _helpers(path: Path, used: set[str], name: str) -> str:
+    """The runtime sections of the helpers the printed text calls, in a fixed order."""
+    return "\n\n".join(runtime.section(path, h, name) for h in sorted(used))
+
+
+def c_standalone_files(name: str) -> dict[str, str]:
+    """The pieces NAME_sim.c pastes, as files (prefix substituted) that compile on their own beside
+    NAME_controller.h, so the runtime is checked apart from any spec part."""
+    return {"sim_runtime.h": runtime.whole(C_HEAD, name), "sim_structs.h": c_declarations(name),
+            "dopri5.c": runtime.whole(C_INTEGRATOR, name), "sim_runtime.c": runtime.whole(C_BODY, name)}
+
+
+def runtime_context(name: str, c_helpers: set[str], py_helpers: set[str]) -> dict:
+    """The runtime text the sim templates place around the spec part."""
+    return {
+        "sim_c_head": runtime.section(C_HEAD, "head", name),
+        "sim_c_structs": c_declarations(name).rstrip("\n"),
+        "sim_c_helpers": _helpers(C_BODY, c_helpers, name),
+        "sim_c_integrator": runtime.section(C_INTEGRATOR, "integrator", name),
+        "sim_c_body": runtime.section(C_BODY, "body", name),
+        "sim_py_head": runtime.section(PY_RUNTIME, "head", name),
+        "sim_py_helpers": _helpers(PY_RUNTIME, py_helpers, name),
+        "sim_py_body": runtime.section(PY_RUNTIME, "body", name),
+    }
+
+
 def sim_context(spec: Spec) -> dict:
     """Template context for NAME_sim.c and NAME_sim.py."""
     name = spec.name
@@ -40,12 +80,10 @@ def sim_context(spec: Spec) -> dict:
     py_bounds = _pieces_text(spec, py, "-math.inf", "math.inf")
     c_ref, py_ref = c.expr(spec.reference), py.expr(spec.reference)
     sim = spec.simulation
-    return {
+    return runtime_context(name, c.used_helpers, py.used_helpers) | {
         "sim_c_rows": c_rows, "sim_py_rows": py_rows,
         "sim_c_bounds": c_bounds, "sim_py_bounds": py_bounds,
         "sim_c_reference": c_ref, "sim_py_reference": py_ref,
-        "sim_uses_oddpow": "oddpow" in c.used_helpers,
-        "sim_py_uses_oddpow": "oddpow" in py.used_helpers,
         "sim_breaks": [repr(b) for b in breakpoints(spec, sim.horizon)],
         "sim_x0": [repr(float(v)) for v in spec.x0],
         "sim_horizon": repr(sim.horizon), "sim_every": repr(sim.output_dt), "sim_rtol": repr(sim.rtol),

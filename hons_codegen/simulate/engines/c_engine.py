@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hons_codegen.codegen.backends.c.sim_structs import ctypes_structs
 from hons_codegen.codegen.emit import render
 from hons_codegen.derive.plant import columns
 from hons_codegen.numeric.cbuild import BuildError, build_shared, find_cc
@@ -50,27 +51,8 @@ class CSim:
         except BuildError as exc:
             raise CompileError(str(exc)) from None
         self.lib = ctypes.CDLL(str(so))
-        n = spec.n
-
-        class Options(ctypes.Structure):
-            _fields_ = [("horizon", ctypes.c_double), ("every", ctypes.c_double), ("dt", ctypes.c_double),
-                        ("rtol", ctypes.c_double), ("atol", ctypes.c_double), ("max_wall_s", ctypes.c_double),
-                        ("divergence", ctypes.c_double), ("max_steps", ctypes.c_long), ("x0", ctypes.c_double * n),
-                        ("progress", ctypes.c_void_p), ("progress_ctx", ctypes.c_void_p)]
-
-        class Result(ctypes.Structure):
-            _fields_ = [("status", ctypes.c_int), ("state", ctypes.c_int), ("code", ctypes.c_int),
-                        ("t", ctypes.c_double), ("value", ctypes.c_double), ("lower", ctypes.c_double),
-                        ("upper", ctypes.c_double), ("h", ctypes.c_double), ("hmin", ctypes.c_double),
-                        ("hmax", ctypes.c_double), ("steps", ctypes.c_long), ("rejected", ctypes.c_long),
-                        ("rhs_evals", ctypes.c_long), ("rows", ctypes.c_long), ("stiff", ctypes.c_long),
-                        ("x", ctypes.c_double * n),
-                        ("theta", ctypes.c_double * n), ("u", ctypes.c_double), ("t_row", ctypes.c_double)]
-
-        class Buffer(ctypes.Structure):
-            _fields_ = [("data", ctypes.POINTER(ctypes.c_double)), ("capacity", ctypes.c_long),
-                        ("rows", ctypes.c_long)]
-
+        structs = ctypes_structs(spec.n)  # the same field list NAME_sim.c declares its structs from
+        Options, Result, Buffer = structs["sim_options"], structs["sim_result"], structs["sim_buffer"]
         self.Options, self.Result, self.Buffer = Options, Result, Buffer
         self._run = getattr(self.lib, f"{name}_sim_run")
         self._run.argtypes = [ctypes.POINTER(Options), ctypes.c_void_p, ctypes.c_void_p, ctypes.POINTER(Result)]

@@ -1,9 +1,10 @@
 """The C99 backend: ``printer`` spells expressions, ``statements`` spells the law's blocks, the
-templates place them into the files below; ``runtime/`` holds the C sources copied verbatim."""
+templates place them into the files below; ``runtime/`` holds the C sources copied in with the prefix substituted."""
 
 from pathlib import Path
 
 TEMPLATE_DIR = Path(__file__).resolve().parent / "templates"
+RUNTIME_DIR = Path(__file__).resolve().parent / "runtime"
 # output file (``{name}`` is the spec's name) -> template in TEMPLATE_DIR
 TEMPLATES = {
     "{name}_controller.h": "controller.h.j2",

@@ -1,0 +1,120 @@
+"""The one description of the simulation's C structs: options, result and row buffer.
+
+``NAME_sim.c`` declares these structs from the fields below (``c_declarations``), and the
+simulate command's ctypes view of the compiled simulation is built from the same fields
+(``ctypes_structs``), so the two can only disagree if a C type and its ctypes type do; a test
+compiles the declarations and compares ``sizeof`` and ``offsetof`` with ctypes. C type names use
+the runtime's placeholder prefix (``hons_``), substituted like the runtime text.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from dataclasses import dataclass
+
+from hons_codegen.codegen.runtime import substitute_prefix
+
+# C spelling -> ctypes type; a function pointer is passed as an address
+CTYPES: dict[str, type] = {
+    "int": ctypes.c_int,
+    "long": ctypes.c_long,
+    "double": ctypes.c_double,
+    "double *": ctypes.POINTER(ctypes.c_double),
+    "void *": ctypes.c_void_p,
+    "hons_sim_progress": ctypes.c_void_p,
+}
+
+
+@dataclass(frozen=True)
+class Field:
+    name: str
+    ctype: str  # a key of CTYPES
+    count: str | None = None  # None: a scalar; "N": one per state (HONS_N)
+    comment: str = ""
+
+
+@dataclass(frozen=True)
+class Struct:
+    tag: str  # the C name after the prefix, e.g. "sim_options"
+    comment: str
+    fields: tuple[Field, ...]
+
+
+D, L, I_ = "double", "long", "int"
+
+OPTIONS = Struct("sim_options", "What to run; hons_sim_defaults fills it from the spec.", (
+    Field("horizon", D, comment="end time"),
+    Field("every", D, comment="spacing of the output rows"),
+    Field("dt", D, comment="sample period; 0 selects continuous time"),
+    Field("rtol", D, comment="relative integrator tolerance"),
+    Field("atol", D, comment="absolute integrator tolerance"),
+    Field("max_wall_s", D, comment="wall-clock cap"),
+    Field("divergence", D, comment="divergence limit on |x_i| (theta must stay finite; u is reported, not limited)"),
+    Field("max_steps", L, comment="step cap (accepted + rejected)"),
+    Field("x0", D, "N", "initial state"),
+    Field("progress", "hons_sim_progress", comment="NULL: silent"),
+    Field("progress_ctx", "void *"),
+))
+
+RESULT = Struct("sim_result", "How a run ended.", (
+    Field("status", I_, comment="HONS_SIM_*"),
+    Field("state", I_, comment="1-based state concerned, 0 if none"),
+    Field("code", I_, comment="last controller return code (HONS_ERR_*)"),
+    Field("t", D, comment="time reached"),
+    Field("value", D, comment="that state's value at t"),
+    Field("lower", D, comment="its lower bound L_i(t)"),
+    Field("upper", D, comment="its upper bound H_i(t)"),
+    Field("h", D, comment="step size when stopped"),
+    Field("hmin", D, comment="smallest accepted step"),
+    Field("hmax", D, comment="largest accepted step"),
+    Field("steps", L, comment="accepted steps"),
+    Field("rejected", L, comment="rejected steps"),
+    Field("rhs_evals", L, comment="right-hand side evaluations"),
+    Field("rows", L, comment="rows written"),
+    Field("stiff", L, comment="accepted steps at the explicit method's stability limit (h |lambda| > 3.25)"),
+    Field("x", D, "N", "state at t"),
+    Field("theta", D, "N", "adaptive estimates at t"),
+    Field("u", D, comment="the last control value"),
+    Field("t_row", D, comment="time of the last row written"),
+))
+
+BUFFER = Struct("sim_buffer", "Rows stored into caller memory by hons_sim_buffer_sink (for ctypes).", (
+    Field("data", "double *", comment="capacity * ncol doubles, row after row"),
+    Field("capacity", L, comment="rows data can hold; later rows are dropped"),
+    Field("rows", L, comment="rows stored"),
+))
+
+STRUCTS: tuple[Struct, ...] = (OPTIONS, RESULT, BUFFER)
+
+
+def _c_field(f: Field) -> str:
+    star = f.ctype.endswith("*")
+    base = f.ctype.rstrip(" *")
+    dims = "" if f.count is None else f"[HONS_{f.count}]"
+    return f"{base} {'*' if star else ''}{f.name}{dims};"
+
+
+def c_declarations(name: str) -> str:
+    """The C definitions of every struct (their typedefs are in the runtime's head section)."""
+    out: list[str] = []
+    for st in STRUCTS:
+        decls = [substitute_prefix(_c_field(f), name) for f in st.fields]
+        width = max(len(d) for d in decls)
+        out += [substitute_prefix(f"/* {st.comment} */", name), f"struct {name}_{st.tag} {{"]
+        for f, d in zip(st.fields, decls, strict=True):
+            out.append(f"    {d.ljust(width)} /* {substitute_prefix(f.comment, name)} */" if f.comment else f"    {d}")
+        out += ["};", ""]
+    return "\n".join(out)
+
+
+def ctypes_fields(st: Struct, n: int) -> list[tuple[str, type]]:
+    return [(f.name, CTYPES[f.ctype] if f.count is None else CTYPES[f.ctype] * n) for f in st.fields]
+
+
+def ctypes_structs(n: int) -> dict[str, type[ctypes.Structure]]:
+    """ctypes ``Structure`` classes of every struct for a spec with n states, keyed by tag."""
+    out: dict[str, type[ctypes.Structure]] = {}
+    for st in STRUCTS:
+        cls_name = "".join(w.title() for w in st.tag.split("_"))
+        out[st.tag] = type(cls_name, (ctypes.Structure,), {"_fields_": ctypes_fields(st, n)})
+    return out
