@@ -409,6 +409,19 @@ def test_lemma1_bound_halved(subj, monkeypatch):
     assert fails(subj, "lemma.1")
 
 
+# ---------------------------------------------------------------- the deployment section
+
+def test_actuator_limit_is_not_a_pass(spec):
+    """With deployment.u_max the controller clamps u: Theorem 1 then covers only |u| < u_max."""
+    from hons_codegen.spec.deployment_section import Deployment
+
+    dep = Deployment(dt=0.01, u_max=2.0, noise_std=(0.0,) * spec.n, x0_box=tuple((v, v) for v in map(float, spec.x0)),
+                     delay=0, disturbance=sp.Integer(0), uncertainty={}, cases=1, seed=1, error_after=0.0,
+                     error_max=None)
+    rs = run_all(with_spec(spec, deployment=dep), only=["deploy.saturation"])
+    assert [r.status for r in rs] == [HOLDS_ON] and "|u| < 2" in rs[0].detail and rs[0].holds_on
+
+
 # ---------------------------------------------------------------- generated code
 
 def _render_replacing(old: str, new: str, suffix: str):

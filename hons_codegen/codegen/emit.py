@@ -21,6 +21,7 @@ from hons_codegen.codegen.files import Rendered, write_atomic
 from hons_codegen.codegen.printing import number_text
 from hons_codegen.codegen.sim_context import sim_context
 from hons_codegen.derive.derivation import Derivation, derive
+from hons_codegen.derive.params import MEANING, default_values, r2_min
 from hons_codegen.derive.program import Program, build
 from hons_codegen.spec.model import Spec
 
@@ -50,8 +51,34 @@ def _layout_tables(d: Derivation, lit) -> list[dict]:
     return out
 
 
+def _params_fields(spec: Spec, lit) -> list[dict]:
+    """The NAME_params / Params record (codegen.runtime_params): each field with its default."""
+    out = []
+    for f, v in default_values(spec).items():
+        per_step = isinstance(v, tuple)
+        out.append({"field": f, "per_step": per_step, "meaning": MEANING[f],
+                    "value": ", ".join(lit(x) for x in v) if per_step else lit(v)})
+    return out
+
+
+def _deploy_context(spec: Spec, c: CLang, py: PyLang) -> dict:
+    """Saturation (deployment.u_max) and runtime design parameters (codegen.runtime_params)."""
+    u_max = spec.deployment.u_max if spec.deployment is not None else None
+    u_max_q = sp.Rational(repr(u_max)) if u_max is not None else sp.Integer(0)
+    return {
+        "saturation": u_max is not None,
+        "c_u_max": c.p.lit(u_max_q),
+        "py_u_max": py.p.lit(u_max_q),
+        "runtime_params": spec.runtime_params,
+        "c_params": _params_fields(spec, c.p.lit),
+        "py_params": _params_fields(spec, py.p.lit),
+        "c_r2_min": c.p.lit(r2_min(spec)),
+        "py_r2_min": py.p.lit(r2_min(spec)),
+    }
+
+
 def context(spec: Spec, d: Derivation | None = None) -> dict:
-    d = d or derive(spec)
+    d = d or derive(spec, runtime_params=spec.runtime_params)
     prog: Program = build(d)
     c = CLang(d)
     py = PyLang(d)
@@ -85,7 +112,7 @@ def context(spec: Spec, d: Derivation | None = None) -> dict:
         "state_names": [s.name for s in spec.states],
         "powers": [str(s.p) for s in spec.states],
         "number_text": number_text,
-    }
+    } | _deploy_context(spec, c, py)
 
 
 # the order files are listed (and printed by ``generate``) in

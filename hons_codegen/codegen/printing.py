@@ -149,16 +149,26 @@ class SharedPrinter:
             return self.call("sqrt", self._print(base))  # type: ignore[attr-defined]
         if ex == -sp.Rational(1, 2):
             return f"{self.lit(sp.Integer(1))}/{self.call('sqrt', self._print(base))}"  # type: ignore[attr-defined]
-        ex_text = self.lit(ex) if ex.is_Rational else self._print(ex)  # type: ignore[attr-defined]
+        ex_text = self.lit(ex) if ex.is_Rational else self._exponent(ex)
         return self.call_pow(self._print(base), ex_text, _atomic(base))  # type: ignore[attr-defined]
 
+    def _exponent(self, ex: sp.Expr) -> str:
+        """A non-literal exponent (a runtime parameter's, codegen.runtime_params): must be real."""
+        if ex.is_number:
+            return self.lit(ex)
+        if not ex.is_real:
+            raise CodegenError(f"the exponent {ex} is not provably real")
+        return self._print(ex)  # type: ignore[attr-defined]
+
     def _print_OddPow(self, expr: OddPow) -> str:
+        if not expr.args[1].is_number:
+            raise CodegenError(f"{expr}: an odd power needs a numeric exponent")
         self.used_helpers.add("oddpow")
         return self.call_helper("oddpow", self._print(expr.args[0]), self.lit(expr.args[1]))  # type: ignore[attr-defined]
 
     def _print_AbsPow(self, expr: AbsPow) -> str:
         base = self.call("fabs", self._print(expr.args[0]))  # type: ignore[attr-defined]
-        return self.call_pow(base, self.lit(expr.args[1]), True)
+        return self.call_pow(base, self._exponent(expr.args[1]), True)
 
 
 

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from hons_codegen.derive.mapping import HUND, LBAR, H, L, PieceMap, X, piece_map
+from hons_codegen.derive.params import Slot, design_params
 from hons_codegen.spec.expressions import AbsPow, T
 from hons_codegen.spec.model import FuzzyLayout, Piece, Spec
 
@@ -84,6 +85,7 @@ class Derivation:
     omega2: tuple[sp.Symbol, ...]
     mu_n: sp.Symbol
     constants: dict[str, sp.Expr] = field(default_factory=dict)
+    params: tuple[Slot, ...] = ()  # runtime design parameters (codegen.runtime_params); () when folded
 
     def step_quantities(self) -> list[Quantity]:
         return [q for b in self.steps for q in b.items if isinstance(q, Quantity)]
@@ -96,8 +98,11 @@ def _sym(name: str, positive: bool = False) -> sp.Symbol:
     return sp.Symbol(name, positive=True) if positive else sp.Symbol(name, real=True)
 
 
-def derive(spec: Spec) -> Derivation:
+def derive(spec: Spec, runtime_params: bool = False) -> Derivation:
+    """The law of ``spec``; with ``runtime_params`` over symbols for the design constants
+    (``derive.params``), else with the spec's numbers folded in (what verify checks)."""
     n = spec.n
+    dp = design_params(spec, runtime_params)
     p = spec.p
     x = spec.symbols
     theta = tuple(_sym(f"theta_{i + 1}", positive=True) for i in range(n))
@@ -153,8 +158,8 @@ def derive(spec: Spec) -> Derivation:
         last = i == n - 1
         P = spec.P(i)
         p_i = spec.states[i].p
-        a_i, delta_i = spec.a[i], spec.delta[i]
-        ki = P * spec.r2 - p - 1
+        a_i, delta_i = dp.a[i], dp.delta[i]
+        ki = P * dp.r2 - p - 1
         constants[f"k_{k}"] = ki
         constants[f"P_{k}"] = P
         prev = alpha[0] if i == 0 else alpha[i]
@@ -173,7 +178,7 @@ def derive(spec: Spec) -> Derivation:
         e2k = _sym(f"e2k_{k}", positive=True)
         items.append(Quantity(e2k, AbsPow(e_i, 2 * ki), "(44)", f"|e_{k}|^(2 k_{k}), k_{k} = {ki}"))
         g = _sym(f"G_{k}", positive=True)
-        items.append(Quantity(g, spec.lambda1[i] + spec.lambda2[i] * e2k / sp.sqrt(e2k + spec.epsilon[i] ** 2) + phi,
+        items.append(Quantity(g, dp.lambda1[i] + dp.lambda2[i] * e2k / sp.sqrt(e2k + dp.epsilon[i] ** 2) + phi,
                               "(60)" if last else "(53)", f"G_{k}"))
         lam = _sym(f"Lambda_{k}", positive=True)
         if not last:
@@ -181,15 +186,15 @@ def derive(spec: Spec) -> Derivation:
             items.append(Quantity(alpha[i + 1], -lam * e_i, "(52)", f"virtual control alpha_{k}"))
         else:
             gain = _sym(f"gain_{k}", positive=True)
-            items.append(Quantity(gain, g / (mu_n * spec.g_lower), "(60)", f"G_{k} / (mu_{k} g_lower)"))
+            items.append(Quantity(gain, g / (mu_n * dp.g_lower), "(60)", f"G_{k} / (mu_{k} g_lower)"))
             items.append(Quantity(lam, gain ** (1 / p_i), "(60)", f"Lambda_{k} = (G_{k} / (mu_{k} g_lower))^(1/p_{k})"))
             items.append(Quantity(u, -lam * e_i, "(59)", "control input u"))
         eq = "(45)" if i == 0 else ("(61)" if last else "(54)")
-        items.append(Quantity(theta_dot[i], spec.gamma[i] * AbsPow(e_i, P - 1) / (4 * a_i * omega2[i])
-                              - spec.sigma[i] * theta[i], eq, f"adaptive law d theta_{k} / dt"))
+        items.append(Quantity(theta_dot[i], dp.gamma[i] * AbsPow(e_i, P - 1) / (4 * a_i * omega2[i])
+                              - dp.sigma[i] * theta[i], eq, f"adaptive law d theta_{k} / dt"))
         title = f"step {k} of {n}" + (": actual control" if last else ": virtual control")
         steps.append(StepBlock(i, title, tuple(items)))
 
     return Derivation(spec=spec, t=T, x=x, theta=theta, reference=tuple(reference), states=tuple(states),
                       steps=tuple(steps), u=u, theta_dot=theta_dot, xi=xi, e=e_syms, alpha=alpha,
-                      omega2=omega2, mu_n=mu_n, constants=constants)
+                      omega2=omega2, mu_n=mu_n, constants=constants, params=dp.slots)

@@ -2,14 +2,15 @@
 
 Importing a module registers its checks (``hons_codegen.verify.registry.check``); ``register_all`` imports
 them in the order the report lists them: the spec, the mapping (14), the law and the steps of
-Sec. III-B, the lemmas, the settling-time analysis, and the generated code.
+Sec. III-B, the lemmas, the settling-time analysis, what the deployment section changes, and the
+generated code.
 """
 
 from __future__ import annotations
 
 import importlib
 
-MODULES = ("spec", "mapping", "law", "lemmas", "settling", "implementation")
+MODULES = ("spec", "mapping", "law", "lemmas", "settling", "deployment", "implementation")
 
 
 def register_all() -> None:

@@ -78,12 +78,19 @@ def _random_points(subj: Subject, n: int, salt: int) -> list[tuple[float, list[f
             for t, x in state_points(subj.spec, rng, n)]
 
 
-def _casadi(d: Derivation):
+def _casadi(d: Derivation, clamp: bool = False):
+    """The law through CasADi; with ``clamp`` u as the generated code outputs it: clamped to
+    [-u_max, u_max] after (59) when the spec sets deployment.u_max (theta_dot is unchanged)."""
     f = law_function(d)
+    dep = d.spec.deployment
+    u_max = dep.u_max if clamp and dep is not None else None
 
     def call(t: float, x: list[float], th: list[float]) -> tuple[float, list[float]]:
         out = f(t, x, th)
-        return float(out[0]), [float(v) for v in np.array(out[1]).ravel()]
+        u = float(out[0])
+        if u_max is not None and math.isfinite(u):
+            u = min(u_max, max(-u_max, u))
+        return u, [float(v) for v in np.array(out[1]).ravel()]
 
     return call
 
@@ -204,7 +211,7 @@ def c_law(subj: Subject):
 
         tol = 1e-3 if spec.real == "float" else 1e-9
         pts = _points(subj, subj.samples, 2) + _random_points(subj, subj.samples // 2, 4)
-        res = _compare(pts, _casadi(subj.derivation), other, "C")
+        res = _compare(pts, _casadi(subj.derivation, clamp=True), other, "C")
         theta0 = claw.initial_theta()
         ok0 = all(abs(a - float(b)) <= 1e-6 * max(1.0, abs(float(b))) for a, b in zip(theta0, spec.theta0, strict=True))
         out = _verdict(res, tol, f"C ({cc}, {spec.real})", method)
@@ -245,6 +252,6 @@ def python_law(subj: Subject):
         return float(u), [float(v) for v in td]
 
     pts = _points(subj, subj.samples, 3) + _random_points(subj, subj.samples // 2, 5)
-    res = _compare(pts, _casadi(subj.derivation), other, "Python")
+    res = _compare(pts, _casadi(subj.derivation, clamp=True), other, "Python")
     yield _verdict(res, 1e-9, "Python", method)
 

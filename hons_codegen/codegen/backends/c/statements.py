@@ -20,6 +20,8 @@ class CLang(StatementWriter):
         for i, s in enumerate(d.theta):
             self.names[s] = f"s->theta[{i}]"
         self.names[d.t] = "t"
+        for slot in d.params:  # codegen.runtime_params: read from the NAME_params record
+            self.names[slot.symbol] = f"prm->{slot.field}" + ("" if slot.index is None else f"[{slot.index}]")
         self.p = CPrinter(name, d.spec.real, self.names)
         self.upper = name.upper()
 

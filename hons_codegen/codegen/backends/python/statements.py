@@ -18,6 +18,8 @@ class PyLang(StatementWriter):
         for i, s in enumerate(d.theta):
             self.names[s] = f"th[{i}]"
         self.names[d.t] = "t"
+        for slot in d.params:  # codegen.runtime_params: read from the Params record
+            self.names[slot.symbol] = f"prm.{slot.field}" + ("" if slot.index is None else f"[{slot.index}]")
         self.p = PyPrinter(self.names)
 
     out_ref = "out."
