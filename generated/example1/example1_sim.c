@@ -57,8 +57,9 @@ void example1_sim_buffer_sink(void *ctx, const double *row, int ncol);
 int example1_sim_ncol(void);
 
 /* The spec part of NAME_sim.c: the nominal plant (12), the bounds L_i(t), H_i(t), the
- * reference y_d(t), the times where a bound switches piece, and the CSV header row. */
-void example1_sim_plant(double t, const double x[EXAMPLE1_N], double u, double dx[EXAMPLE1_N]);
+ * reference y_d(t), the times where a bound switches piece, and the CSV header row. The plant
+ * reads o->plant_params and adds o->disturbance times the deployment's disturbance to dx_n/dt. */
+void example1_sim_plant(const example1_sim_options *o, double t, const double x[EXAMPLE1_N], double u, double dx[EXAMPLE1_N]);
 void example1_sim_bounds(double t, double lo[EXAMPLE1_N], double hi[EXAMPLE1_N]);
 double example1_sim_reference(double t);
 extern const double example1_sim_breaks[];
@@ -87,19 +88,27 @@ int example1_sim_advance(example1_sim_int *in, double ta, double tb, double *y, 
 /* The weighted RMS norm of err with the scale atol + rtol max(|ya|, |yb|). */
 double example1_sim_wrms(const double *err, const double *ya, const double *yb, int n, double rtol, double atol);
 
+#define EXAMPLE1_SIM_NP 1 /* slots of plant_params */
+
 /* What to run; example1_sim_defaults fills it from the spec. */
 struct example1_sim_options {
-    double horizon;                 /* end time */
-    double every;                   /* spacing of the output rows */
-    double dt;                      /* sample period; 0 selects continuous time */
-    double rtol;                    /* relative integrator tolerance */
-    double atol;                    /* absolute integrator tolerance */
-    double max_wall_s;              /* wall-clock cap */
-    double divergence;              /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
-    long max_steps;                 /* step cap (accepted + rejected) */
-    double x0[EXAMPLE1_N];          /* initial state */
-    example1_sim_progress progress; /* NULL: silent */
+    double horizon;                       /* end time */
+    double every;                         /* spacing of the output rows */
+    double dt;                            /* sample period; 0 selects continuous time */
+    double rtol;                          /* relative integrator tolerance */
+    double atol;                          /* absolute integrator tolerance */
+    double max_wall_s;                    /* wall-clock cap */
+    double divergence;                    /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
+    long max_steps;                       /* step cap (accepted + rejected) */
+    double x0[EXAMPLE1_N];                /* initial state */
+    example1_sim_progress progress;       /* NULL: silent */
     void *progress_ctx;
+    double plant_params[EXAMPLE1_SIM_NP]; /* plant.params in declaration order (the nominal values by default) */
+    const double *noise;                  /* sampled data: noise_rows x EXAMPLE1_N added to the measured x (NULL: none) */
+    long noise_rows;                      /* rows of noise; samples beyond it are measured exactly */
+    int delay;                            /* sampled data: 0, or 1 to apply u one sample after it was computed */
+    double disturbance;                   /* scale of deployment.disturbance added to dx_n/dt (0: the nominal plant) */
+    const void *design;                   /* runtime parameters: a example1_params record (NULL: the defaults) */
 };
 
 /* How a run ended. */
@@ -138,9 +147,10 @@ const double example1_sim_breaks[] = { 0.0 }; /* piece switches; last entry unus
 const int example1_sim_nbreaks = 0;
 const char example1_sim_header[] = "t,x1,x2,theta_1,theta_2,u,y_d,e_1,e_2,alpha_0,alpha_1,lower_x1,lower_x2,upper_x1,upper_x2";
 
-/* The nominal plant (12): dx = f + g x_next^p, with u driving the last row. */
-void example1_sim_plant(double t, const double x[EXAMPLE1_N], double u, double dx[EXAMPLE1_N])
+/* The plant (12): dx = f + g x_next^p, with u driving the last row. */
+void example1_sim_plant(const example1_sim_options *o, double t, const double x[EXAMPLE1_N], double u, double dx[EXAMPLE1_N])
 {
+    (void)o;
     (void)t;
     (void)u;
     dx[0] = (x[1]*x[1]*x[1])*(x[0]*x[0] + 1.0) + exp(-0.5*x[1])*sin(x[0]);
@@ -177,6 +187,12 @@ void example1_sim_defaults(example1_sim_options *o)
     o->max_steps = 5000000L;
     o->progress = NULL;
     o->progress_ctx = NULL;
+    o->plant_params[0] = 0.0; /* the plant has no parameters */
+    o->noise = NULL;
+    o->noise_rows = 0;
+    o->delay = 0;
+    o->disturbance = 0.0;
+    o->design = NULL;
 }
 
 /* ---------------------------------------------------------------- the integrator */
@@ -393,6 +409,7 @@ void example1_sim_buffer_sink(void *ctx, const double *row, int ncol)
 /* ---------------------------------------------------------------- right-hand sides */
 
 typedef struct {
+    const example1_sim_options *o; /* the plant's parameters and disturbance */
     example1_state st; /* theta, filled from y (continuous) or advanced by example1_step (sampled) */
     double u;      /* continuous: u of the last evaluation; sampled: the held u */
     int code;      /* last failing controller code */
@@ -427,7 +444,7 @@ static int example1_sim_closed(void *ctx, double t, const double *y, double *dy)
         lp->fault = sig.fault_state;
         return rc;
     }
-    example1_sim_plant(t, y, (double)sig.u, dy);
+    example1_sim_plant(lp->o, t, y, (double)sig.u, dy);
     for (i = 0; i < EXAMPLE1_N; ++i) {
         dy[EXAMPLE1_N + i] = (double)sig.theta_dot[i];
     }
@@ -442,7 +459,7 @@ static int example1_sim_closed(void *ctx, double t, const double *y, double *dy)
 static int example1_sim_open(void *ctx, double t, const double *y, double *dy)
 {
     const example1_sim_loop *lp = (const example1_sim_loop *)ctx;
-    example1_sim_plant(t, y, lp->u, dy);
+    example1_sim_plant(lp->o, t, y, lp->u, dy);
     return example1_sim_finite(dy, EXAMPLE1_N) ? 0 : EXAMPLE1_SIM_PLANT_NONFINITE;
 }
 
@@ -532,7 +549,13 @@ int example1_sim_run(const example1_sim_options *o, example1_sim_sink sink, void
     int i, status = EXAMPLE1_SIM_COMPLETED;
     memset(r, 0, sizeof(*r));
     memset(&lp, 0, sizeof(lp));
+    lp.o = o;
     example1_init(&lp.st);
+#ifdef EXAMPLE1_ERR_PARAMS
+    if (o->design != NULL) { /* runtime design parameters: this run's candidate design */
+        example1_init_params(&lp.st, (const example1_params *)o->design);
+    }
+#endif
     for (i = 0; i < EXAMPLE1_N; ++i) {
         y[i] = o->x0[i];
         y[EXAMPLE1_N + i] = (double)lp.st.theta[i];
@@ -589,6 +612,7 @@ int example1_sim_run(const example1_sim_options *o, example1_sim_sink sink, void
         /* sampled data: u and theta updated every dt by example1_step, plant integrated between */
         long k = 0;
         double next_row = 0.0;
+        double u_next = (double)EXAMPLE1_SAFE_U; /* delay 1: the u computed at the previous sample */
         h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == EXAMPLE1_SIM_COMPLETED) {
             example1_real xr[EXAMPLE1_N], ur = (example1_real)0;
@@ -603,8 +627,9 @@ int example1_sim_run(const example1_sim_options *o, example1_sim_sink sink, void
             if (tk1 > o->horizon - 1e-9 * o->dt) {
                 tk1 = o->horizon;
             }
-            for (i = 0; i < EXAMPLE1_N; ++i) {
-                xr[i] = (example1_real)y[i];
+            for (i = 0; i < EXAMPLE1_N; ++i) { /* the measured state: x plus this sample's noise */
+                const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * EXAMPLE1_N + i] : 0.0;
+                xr[i] = (example1_real)(y[i] + nz);
             }
             rc = example1_evaluate(&lp.st, (example1_real)tk, xr, &sig);
             if (rc == EXAMPLE1_OK) {
@@ -617,13 +642,18 @@ int example1_sim_run(const example1_sim_options *o, example1_sim_sink sink, void
                 status = rc == EXAMPLE1_ERR_CONSTRAINT ? EXAMPLE1_SIM_BOUNDARY : EXAMPLE1_SIM_NONFINITE;
                 break;
             }
+            if (o->delay > 0) { /* a computation delay of one sample: apply the previous u */
+                const double later = (double)ur;
+                ur = (example1_real)u_next;
+                u_next = later;
+            }
             if (tk >= next_row - 1e-9 * o->dt) {
                 /* the row shows theta before this sample's update and the u held over it */
-                example1_state before;
+                example1_state before = lp.st;
                 for (i = 0; i < EXAMPLE1_N; ++i) {
                     before.theta[i] = (example1_real)y[EXAMPLE1_N + i];
                 }
-                example1_sim_row(sink, ctx, tk, y, &before, (double)sig.u, r);
+                example1_sim_row(sink, ctx, tk, y, &before, (double)ur, r);
                 while (next_row <= tk + 1e-9 * o->dt) {
                     next_row += o->every;
                 }
@@ -644,7 +674,7 @@ int example1_sim_run(const example1_sim_options *o, example1_sim_sink sink, void
     r->t = status == EXAMPLE1_SIM_COMPLETED ? o->horizon : r->t;
     if (status != EXAMPLE1_SIM_COMPLETED) {
         /* one more row where the run stopped (the state may be outside its set; e, alpha are 0 then) */
-        example1_state at;
+        example1_state at = lp.st;
         for (i = 0; i < EXAMPLE1_N; ++i) {
             at.theta[i] = in.sampled ? lp.st.theta[i] : (example1_real)y[EXAMPLE1_N + i];
         }

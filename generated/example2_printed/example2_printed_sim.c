@@ -57,8 +57,9 @@ void example2_printed_sim_buffer_sink(void *ctx, const double *row, int ncol);
 int example2_printed_sim_ncol(void);
 
 /* The spec part of NAME_sim.c: the nominal plant (12), the bounds L_i(t), H_i(t), the
- * reference y_d(t), the times where a bound switches piece, and the CSV header row. */
-void example2_printed_sim_plant(double t, const double x[EXAMPLE2_PRINTED_N], double u, double dx[EXAMPLE2_PRINTED_N]);
+ * reference y_d(t), the times where a bound switches piece, and the CSV header row. The plant
+ * reads o->plant_params and adds o->disturbance times the deployment's disturbance to dx_n/dt. */
+void example2_printed_sim_plant(const example2_printed_sim_options *o, double t, const double x[EXAMPLE2_PRINTED_N], double u, double dx[EXAMPLE2_PRINTED_N]);
 void example2_printed_sim_bounds(double t, double lo[EXAMPLE2_PRINTED_N], double hi[EXAMPLE2_PRINTED_N]);
 double example2_printed_sim_reference(double t);
 extern const double example2_printed_sim_breaks[];
@@ -87,19 +88,27 @@ int example2_printed_sim_advance(example2_printed_sim_int *in, double ta, double
 /* The weighted RMS norm of err with the scale atol + rtol max(|ya|, |yb|). */
 double example2_printed_sim_wrms(const double *err, const double *ya, const double *yb, int n, double rtol, double atol);
 
+#define EXAMPLE2_PRINTED_SIM_NP 1 /* slots of plant_params */
+
 /* What to run; example2_printed_sim_defaults fills it from the spec. */
 struct example2_printed_sim_options {
-    double horizon;                         /* end time */
-    double every;                           /* spacing of the output rows */
-    double dt;                              /* sample period; 0 selects continuous time */
-    double rtol;                            /* relative integrator tolerance */
-    double atol;                            /* absolute integrator tolerance */
-    double max_wall_s;                      /* wall-clock cap */
-    double divergence;                      /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
-    long max_steps;                         /* step cap (accepted + rejected) */
-    double x0[EXAMPLE2_PRINTED_N];          /* initial state */
-    example2_printed_sim_progress progress; /* NULL: silent */
+    double horizon;                               /* end time */
+    double every;                                 /* spacing of the output rows */
+    double dt;                                    /* sample period; 0 selects continuous time */
+    double rtol;                                  /* relative integrator tolerance */
+    double atol;                                  /* absolute integrator tolerance */
+    double max_wall_s;                            /* wall-clock cap */
+    double divergence;                            /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
+    long max_steps;                               /* step cap (accepted + rejected) */
+    double x0[EXAMPLE2_PRINTED_N];                /* initial state */
+    example2_printed_sim_progress progress;       /* NULL: silent */
     void *progress_ctx;
+    double plant_params[EXAMPLE2_PRINTED_SIM_NP]; /* plant.params in declaration order (the nominal values by default) */
+    const double *noise;                          /* sampled data: noise_rows x EXAMPLE2_PRINTED_N added to the measured x (NULL: none) */
+    long noise_rows;                              /* rows of noise; samples beyond it are measured exactly */
+    int delay;                                    /* sampled data: 0, or 1 to apply u one sample after it was computed */
+    double disturbance;                           /* scale of deployment.disturbance added to dx_n/dt (0: the nominal plant) */
+    const void *design;                           /* runtime parameters: a example2_printed_params record (NULL: the defaults) */
 };
 
 /* How a run ended. */
@@ -138,9 +147,10 @@ const double example2_printed_sim_breaks[] = { 5.0, 0.0 }; /* piece switches; la
 const int example2_printed_sim_nbreaks = 1;
 const char example2_printed_sim_header[] = "t,x1,x2,theta_1,theta_2,u,y_d,e_1,e_2,alpha_0,alpha_1,lower_x1,lower_x2,upper_x1,upper_x2";
 
-/* The nominal plant (12): dx = f + g x_next^p, with u driving the last row. */
-void example2_printed_sim_plant(double t, const double x[EXAMPLE2_PRINTED_N], double u, double dx[EXAMPLE2_PRINTED_N])
+/* The plant (12): dx = f + g x_next^p, with u driving the last row. */
+void example2_printed_sim_plant(const example2_printed_sim_options *o, double t, const double x[EXAMPLE2_PRINTED_N], double u, double dx[EXAMPLE2_PRINTED_N])
 {
+    (void)o;
     (void)t;
     (void)u;
     dx[0] = x[0]*x[0]*x[0];
@@ -182,6 +192,12 @@ void example2_printed_sim_defaults(example2_printed_sim_options *o)
     o->max_steps = 300000L;
     o->progress = NULL;
     o->progress_ctx = NULL;
+    o->plant_params[0] = 0.0; /* the plant has no parameters */
+    o->noise = NULL;
+    o->noise_rows = 0;
+    o->delay = 0;
+    o->disturbance = 0.0;
+    o->design = NULL;
 }
 
 /* ---------------------------------------------------------------- the integrator */
@@ -398,6 +414,7 @@ void example2_printed_sim_buffer_sink(void *ctx, const double *row, int ncol)
 /* ---------------------------------------------------------------- right-hand sides */
 
 typedef struct {
+    const example2_printed_sim_options *o; /* the plant's parameters and disturbance */
     example2_printed_state st; /* theta, filled from y (continuous) or advanced by example2_printed_step (sampled) */
     double u;      /* continuous: u of the last evaluation; sampled: the held u */
     int code;      /* last failing controller code */
@@ -432,7 +449,7 @@ static int example2_printed_sim_closed(void *ctx, double t, const double *y, dou
         lp->fault = sig.fault_state;
         return rc;
     }
-    example2_printed_sim_plant(t, y, (double)sig.u, dy);
+    example2_printed_sim_plant(lp->o, t, y, (double)sig.u, dy);
     for (i = 0; i < EXAMPLE2_PRINTED_N; ++i) {
         dy[EXAMPLE2_PRINTED_N + i] = (double)sig.theta_dot[i];
     }
@@ -447,7 +464,7 @@ static int example2_printed_sim_closed(void *ctx, double t, const double *y, dou
 static int example2_printed_sim_open(void *ctx, double t, const double *y, double *dy)
 {
     const example2_printed_sim_loop *lp = (const example2_printed_sim_loop *)ctx;
-    example2_printed_sim_plant(t, y, lp->u, dy);
+    example2_printed_sim_plant(lp->o, t, y, lp->u, dy);
     return example2_printed_sim_finite(dy, EXAMPLE2_PRINTED_N) ? 0 : EXAMPLE2_PRINTED_SIM_PLANT_NONFINITE;
 }
 
@@ -537,7 +554,13 @@ int example2_printed_sim_run(const example2_printed_sim_options *o, example2_pri
     int i, status = EXAMPLE2_PRINTED_SIM_COMPLETED;
     memset(r, 0, sizeof(*r));
     memset(&lp, 0, sizeof(lp));
+    lp.o = o;
     example2_printed_init(&lp.st);
+#ifdef EXAMPLE2_PRINTED_ERR_PARAMS
+    if (o->design != NULL) { /* runtime design parameters: this run's candidate design */
+        example2_printed_init_params(&lp.st, (const example2_printed_params *)o->design);
+    }
+#endif
     for (i = 0; i < EXAMPLE2_PRINTED_N; ++i) {
         y[i] = o->x0[i];
         y[EXAMPLE2_PRINTED_N + i] = (double)lp.st.theta[i];
@@ -594,6 +617,7 @@ int example2_printed_sim_run(const example2_printed_sim_options *o, example2_pri
         /* sampled data: u and theta updated every dt by example2_printed_step, plant integrated between */
         long k = 0;
         double next_row = 0.0;
+        double u_next = (double)EXAMPLE2_PRINTED_SAFE_U; /* delay 1: the u computed at the previous sample */
         h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == EXAMPLE2_PRINTED_SIM_COMPLETED) {
             example2_printed_real xr[EXAMPLE2_PRINTED_N], ur = (example2_printed_real)0;
@@ -608,8 +632,9 @@ int example2_printed_sim_run(const example2_printed_sim_options *o, example2_pri
             if (tk1 > o->horizon - 1e-9 * o->dt) {
                 tk1 = o->horizon;
             }
-            for (i = 0; i < EXAMPLE2_PRINTED_N; ++i) {
-                xr[i] = (example2_printed_real)y[i];
+            for (i = 0; i < EXAMPLE2_PRINTED_N; ++i) { /* the measured state: x plus this sample's noise */
+                const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * EXAMPLE2_PRINTED_N + i] : 0.0;
+                xr[i] = (example2_printed_real)(y[i] + nz);
             }
             rc = example2_printed_evaluate(&lp.st, (example2_printed_real)tk, xr, &sig);
             if (rc == EXAMPLE2_PRINTED_OK) {
@@ -622,13 +647,18 @@ int example2_printed_sim_run(const example2_printed_sim_options *o, example2_pri
                 status = rc == EXAMPLE2_PRINTED_ERR_CONSTRAINT ? EXAMPLE2_PRINTED_SIM_BOUNDARY : EXAMPLE2_PRINTED_SIM_NONFINITE;
                 break;
             }
+            if (o->delay > 0) { /* a computation delay of one sample: apply the previous u */
+                const double later = (double)ur;
+                ur = (example2_printed_real)u_next;
+                u_next = later;
+            }
             if (tk >= next_row - 1e-9 * o->dt) {
                 /* the row shows theta before this sample's update and the u held over it */
-                example2_printed_state before;
+                example2_printed_state before = lp.st;
                 for (i = 0; i < EXAMPLE2_PRINTED_N; ++i) {
                     before.theta[i] = (example2_printed_real)y[EXAMPLE2_PRINTED_N + i];
                 }
-                example2_printed_sim_row(sink, ctx, tk, y, &before, (double)sig.u, r);
+                example2_printed_sim_row(sink, ctx, tk, y, &before, (double)ur, r);
                 while (next_row <= tk + 1e-9 * o->dt) {
                     next_row += o->every;
                 }
@@ -649,7 +679,7 @@ int example2_printed_sim_run(const example2_printed_sim_options *o, example2_pri
     r->t = status == EXAMPLE2_PRINTED_SIM_COMPLETED ? o->horizon : r->t;
     if (status != EXAMPLE2_PRINTED_SIM_COMPLETED) {
         /* one more row where the run stopped (the state may be outside its set; e, alpha are 0 then) */
-        example2_printed_state at;
+        example2_printed_state at = lp.st;
         for (i = 0; i < EXAMPLE2_PRINTED_N; ++i) {
             at.theta[i] = in.sampled ? lp.st.theta[i] : (example2_printed_real)y[EXAMPLE2_PRINTED_N + i];
         }

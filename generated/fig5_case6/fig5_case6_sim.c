@@ -57,8 +57,9 @@ void fig5_case6_sim_buffer_sink(void *ctx, const double *row, int ncol);
 int fig5_case6_sim_ncol(void);
 
 /* The spec part of NAME_sim.c: the nominal plant (12), the bounds L_i(t), H_i(t), the
- * reference y_d(t), the times where a bound switches piece, and the CSV header row. */
-void fig5_case6_sim_plant(double t, const double x[FIG5_CASE6_N], double u, double dx[FIG5_CASE6_N]);
+ * reference y_d(t), the times where a bound switches piece, and the CSV header row. The plant
+ * reads o->plant_params and adds o->disturbance times the deployment's disturbance to dx_n/dt. */
+void fig5_case6_sim_plant(const fig5_case6_sim_options *o, double t, const double x[FIG5_CASE6_N], double u, double dx[FIG5_CASE6_N]);
 void fig5_case6_sim_bounds(double t, double lo[FIG5_CASE6_N], double hi[FIG5_CASE6_N]);
 double fig5_case6_sim_reference(double t);
 extern const double fig5_case6_sim_breaks[];
@@ -87,19 +88,27 @@ int fig5_case6_sim_advance(fig5_case6_sim_int *in, double ta, double tb, double 
 /* The weighted RMS norm of err with the scale atol + rtol max(|ya|, |yb|). */
 double fig5_case6_sim_wrms(const double *err, const double *ya, const double *yb, int n, double rtol, double atol);
 
+#define FIG5_CASE6_SIM_NP 1 /* slots of plant_params */
+
 /* What to run; fig5_case6_sim_defaults fills it from the spec. */
 struct fig5_case6_sim_options {
-    double horizon;                   /* end time */
-    double every;                     /* spacing of the output rows */
-    double dt;                        /* sample period; 0 selects continuous time */
-    double rtol;                      /* relative integrator tolerance */
-    double atol;                      /* absolute integrator tolerance */
-    double max_wall_s;                /* wall-clock cap */
-    double divergence;                /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
-    long max_steps;                   /* step cap (accepted + rejected) */
-    double x0[FIG5_CASE6_N];          /* initial state */
-    fig5_case6_sim_progress progress; /* NULL: silent */
+    double horizon;                         /* end time */
+    double every;                           /* spacing of the output rows */
+    double dt;                              /* sample period; 0 selects continuous time */
+    double rtol;                            /* relative integrator tolerance */
+    double atol;                            /* absolute integrator tolerance */
+    double max_wall_s;                      /* wall-clock cap */
+    double divergence;                      /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
+    long max_steps;                         /* step cap (accepted + rejected) */
+    double x0[FIG5_CASE6_N];                /* initial state */
+    fig5_case6_sim_progress progress;       /* NULL: silent */
     void *progress_ctx;
+    double plant_params[FIG5_CASE6_SIM_NP]; /* plant.params in declaration order (the nominal values by default) */
+    const double *noise;                    /* sampled data: noise_rows x FIG5_CASE6_N added to the measured x (NULL: none) */
+    long noise_rows;                        /* rows of noise; samples beyond it are measured exactly */
+    int delay;                              /* sampled data: 0, or 1 to apply u one sample after it was computed */
+    double disturbance;                     /* scale of deployment.disturbance added to dx_n/dt (0: the nominal plant) */
+    const void *design;                     /* runtime parameters: a fig5_case6_params record (NULL: the defaults) */
 };
 
 /* How a run ended. */
@@ -138,9 +147,10 @@ const double fig5_case6_sim_breaks[] = { 0.0 }; /* piece switches; last entry un
 const int fig5_case6_sim_nbreaks = 0;
 const char fig5_case6_sim_header[] = "t,x1,x2,theta_1,theta_2,u,y_d,e_1,e_2,alpha_0,alpha_1,lower_x1,lower_x2,upper_x1,upper_x2";
 
-/* The nominal plant (12): dx = f + g x_next^p, with u driving the last row. */
-void fig5_case6_sim_plant(double t, const double x[FIG5_CASE6_N], double u, double dx[FIG5_CASE6_N])
+/* The plant (12): dx = f + g x_next^p, with u driving the last row. */
+void fig5_case6_sim_plant(const fig5_case6_sim_options *o, double t, const double x[FIG5_CASE6_N], double u, double dx[FIG5_CASE6_N])
 {
+    (void)o;
     (void)t;
     (void)u;
     dx[0] = (x[1]*x[1]*x[1])*(x[0]*x[0] + 1.0) + exp(-0.5*x[1])*sin(x[0]);
@@ -177,6 +187,12 @@ void fig5_case6_sim_defaults(fig5_case6_sim_options *o)
     o->max_steps = 5000000L;
     o->progress = NULL;
     o->progress_ctx = NULL;
+    o->plant_params[0] = 0.0; /* the plant has no parameters */
+    o->noise = NULL;
+    o->noise_rows = 0;
+    o->delay = 0;
+    o->disturbance = 0.0;
+    o->design = NULL;
 }
 
 /* ---------------------------------------------------------------- the integrator */
@@ -393,6 +409,7 @@ void fig5_case6_sim_buffer_sink(void *ctx, const double *row, int ncol)
 /* ---------------------------------------------------------------- right-hand sides */
 
 typedef struct {
+    const fig5_case6_sim_options *o; /* the plant's parameters and disturbance */
     fig5_case6_state st; /* theta, filled from y (continuous) or advanced by fig5_case6_step (sampled) */
     double u;      /* continuous: u of the last evaluation; sampled: the held u */
     int code;      /* last failing controller code */
@@ -427,7 +444,7 @@ static int fig5_case6_sim_closed(void *ctx, double t, const double *y, double *d
         lp->fault = sig.fault_state;
         return rc;
     }
-    fig5_case6_sim_plant(t, y, (double)sig.u, dy);
+    fig5_case6_sim_plant(lp->o, t, y, (double)sig.u, dy);
     for (i = 0; i < FIG5_CASE6_N; ++i) {
         dy[FIG5_CASE6_N + i] = (double)sig.theta_dot[i];
     }
@@ -442,7 +459,7 @@ static int fig5_case6_sim_closed(void *ctx, double t, const double *y, double *d
 static int fig5_case6_sim_open(void *ctx, double t, const double *y, double *dy)
 {
     const fig5_case6_sim_loop *lp = (const fig5_case6_sim_loop *)ctx;
-    fig5_case6_sim_plant(t, y, lp->u, dy);
+    fig5_case6_sim_plant(lp->o, t, y, lp->u, dy);
     return fig5_case6_sim_finite(dy, FIG5_CASE6_N) ? 0 : FIG5_CASE6_SIM_PLANT_NONFINITE;
 }
 
@@ -532,7 +549,13 @@ int fig5_case6_sim_run(const fig5_case6_sim_options *o, fig5_case6_sim_sink sink
     int i, status = FIG5_CASE6_SIM_COMPLETED;
     memset(r, 0, sizeof(*r));
     memset(&lp, 0, sizeof(lp));
+    lp.o = o;
     fig5_case6_init(&lp.st);
+#ifdef FIG5_CASE6_ERR_PARAMS
+    if (o->design != NULL) { /* runtime design parameters: this run's candidate design */
+        fig5_case6_init_params(&lp.st, (const fig5_case6_params *)o->design);
+    }
+#endif
     for (i = 0; i < FIG5_CASE6_N; ++i) {
         y[i] = o->x0[i];
         y[FIG5_CASE6_N + i] = (double)lp.st.theta[i];
@@ -589,6 +612,7 @@ int fig5_case6_sim_run(const fig5_case6_sim_options *o, fig5_case6_sim_sink sink
         /* sampled data: u and theta updated every dt by fig5_case6_step, plant integrated between */
         long k = 0;
         double next_row = 0.0;
+        double u_next = (double)FIG5_CASE6_SAFE_U; /* delay 1: the u computed at the previous sample */
         h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == FIG5_CASE6_SIM_COMPLETED) {
             fig5_case6_real xr[FIG5_CASE6_N], ur = (fig5_case6_real)0;
@@ -603,8 +627,9 @@ int fig5_case6_sim_run(const fig5_case6_sim_options *o, fig5_case6_sim_sink sink
             if (tk1 > o->horizon - 1e-9 * o->dt) {
                 tk1 = o->horizon;
             }
-            for (i = 0; i < FIG5_CASE6_N; ++i) {
-                xr[i] = (fig5_case6_real)y[i];
+            for (i = 0; i < FIG5_CASE6_N; ++i) { /* the measured state: x plus this sample's noise */
+                const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * FIG5_CASE6_N + i] : 0.0;
+                xr[i] = (fig5_case6_real)(y[i] + nz);
             }
             rc = fig5_case6_evaluate(&lp.st, (fig5_case6_real)tk, xr, &sig);
             if (rc == FIG5_CASE6_OK) {
@@ -617,13 +642,18 @@ int fig5_case6_sim_run(const fig5_case6_sim_options *o, fig5_case6_sim_sink sink
                 status = rc == FIG5_CASE6_ERR_CONSTRAINT ? FIG5_CASE6_SIM_BOUNDARY : FIG5_CASE6_SIM_NONFINITE;
                 break;
             }
+            if (o->delay > 0) { /* a computation delay of one sample: apply the previous u */
+                const double later = (double)ur;
+                ur = (fig5_case6_real)u_next;
+                u_next = later;
+            }
             if (tk >= next_row - 1e-9 * o->dt) {
                 /* the row shows theta before this sample's update and the u held over it */
-                fig5_case6_state before;
+                fig5_case6_state before = lp.st;
                 for (i = 0; i < FIG5_CASE6_N; ++i) {
                     before.theta[i] = (fig5_case6_real)y[FIG5_CASE6_N + i];
                 }
-                fig5_case6_sim_row(sink, ctx, tk, y, &before, (double)sig.u, r);
+                fig5_case6_sim_row(sink, ctx, tk, y, &before, (double)ur, r);
                 while (next_row <= tk + 1e-9 * o->dt) {
                     next_row += o->every;
                 }
@@ -644,7 +674,7 @@ int fig5_case6_sim_run(const fig5_case6_sim_options *o, fig5_case6_sim_sink sink
     r->t = status == FIG5_CASE6_SIM_COMPLETED ? o->horizon : r->t;
     if (status != FIG5_CASE6_SIM_COMPLETED) {
         /* one more row where the run stopped (the state may be outside its set; e, alpha are 0 then) */
-        fig5_case6_state at;
+        fig5_case6_state at = lp.st;
         for (i = 0; i < FIG5_CASE6_N; ++i) {
             at.theta[i] = in.sampled ? lp.st.theta[i] : (fig5_case6_real)y[FIG5_CASE6_N + i];
         }

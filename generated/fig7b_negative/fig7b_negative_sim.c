@@ -57,8 +57,9 @@ void fig7b_negative_sim_buffer_sink(void *ctx, const double *row, int ncol);
 int fig7b_negative_sim_ncol(void);
 
 /* The spec part of NAME_sim.c: the nominal plant (12), the bounds L_i(t), H_i(t), the
- * reference y_d(t), the times where a bound switches piece, and the CSV header row. */
-void fig7b_negative_sim_plant(double t, const double x[FIG7B_NEGATIVE_N], double u, double dx[FIG7B_NEGATIVE_N]);
+ * reference y_d(t), the times where a bound switches piece, and the CSV header row. The plant
+ * reads o->plant_params and adds o->disturbance times the deployment's disturbance to dx_n/dt. */
+void fig7b_negative_sim_plant(const fig7b_negative_sim_options *o, double t, const double x[FIG7B_NEGATIVE_N], double u, double dx[FIG7B_NEGATIVE_N]);
 void fig7b_negative_sim_bounds(double t, double lo[FIG7B_NEGATIVE_N], double hi[FIG7B_NEGATIVE_N]);
 double fig7b_negative_sim_reference(double t);
 extern const double fig7b_negative_sim_breaks[];
@@ -87,19 +88,27 @@ int fig7b_negative_sim_advance(fig7b_negative_sim_int *in, double ta, double tb,
 /* The weighted RMS norm of err with the scale atol + rtol max(|ya|, |yb|). */
 double fig7b_negative_sim_wrms(const double *err, const double *ya, const double *yb, int n, double rtol, double atol);
 
+#define FIG7B_NEGATIVE_SIM_NP 1 /* slots of plant_params */
+
 /* What to run; fig7b_negative_sim_defaults fills it from the spec. */
 struct fig7b_negative_sim_options {
-    double horizon;                       /* end time */
-    double every;                         /* spacing of the output rows */
-    double dt;                            /* sample period; 0 selects continuous time */
-    double rtol;                          /* relative integrator tolerance */
-    double atol;                          /* absolute integrator tolerance */
-    double max_wall_s;                    /* wall-clock cap */
-    double divergence;                    /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
-    long max_steps;                       /* step cap (accepted + rejected) */
-    double x0[FIG7B_NEGATIVE_N];          /* initial state */
-    fig7b_negative_sim_progress progress; /* NULL: silent */
+    double horizon;                             /* end time */
+    double every;                               /* spacing of the output rows */
+    double dt;                                  /* sample period; 0 selects continuous time */
+    double rtol;                                /* relative integrator tolerance */
+    double atol;                                /* absolute integrator tolerance */
+    double max_wall_s;                          /* wall-clock cap */
+    double divergence;                          /* divergence limit on |x_i| (theta must stay finite; u is reported, not limited) */
+    long max_steps;                             /* step cap (accepted + rejected) */
+    double x0[FIG7B_NEGATIVE_N];                /* initial state */
+    fig7b_negative_sim_progress progress;       /* NULL: silent */
     void *progress_ctx;
+    double plant_params[FIG7B_NEGATIVE_SIM_NP]; /* plant.params in declaration order (the nominal values by default) */
+    const double *noise;                        /* sampled data: noise_rows x FIG7B_NEGATIVE_N added to the measured x (NULL: none) */
+    long noise_rows;                            /* rows of noise; samples beyond it are measured exactly */
+    int delay;                                  /* sampled data: 0, or 1 to apply u one sample after it was computed */
+    double disturbance;                         /* scale of deployment.disturbance added to dx_n/dt (0: the nominal plant) */
+    const void *design;                         /* runtime parameters: a fig7b_negative_params record (NULL: the defaults) */
 };
 
 /* How a run ended. */
@@ -138,9 +147,10 @@ const double fig7b_negative_sim_breaks[] = { 0.0 }; /* piece switches; last entr
 const int fig7b_negative_sim_nbreaks = 0;
 const char fig7b_negative_sim_header[] = "t,x1,x2,theta_1,theta_2,u,y_d,e_1,e_2,alpha_0,alpha_1,lower_x1,lower_x2,upper_x1,upper_x2";
 
-/* The nominal plant (12): dx = f + g x_next^p, with u driving the last row. */
-void fig7b_negative_sim_plant(double t, const double x[FIG7B_NEGATIVE_N], double u, double dx[FIG7B_NEGATIVE_N])
+/* The plant (12): dx = f + g x_next^p, with u driving the last row. */
+void fig7b_negative_sim_plant(const fig7b_negative_sim_options *o, double t, const double x[FIG7B_NEGATIVE_N], double u, double dx[FIG7B_NEGATIVE_N])
 {
+    (void)o;
     (void)t;
     (void)u;
     dx[0] = (x[1]*x[1]*x[1])*(x[0]*x[0] + 1.0) + exp(-0.5*x[1])*sin(x[0]);
@@ -177,6 +187,12 @@ void fig7b_negative_sim_defaults(fig7b_negative_sim_options *o)
     o->max_steps = 5000000L;
     o->progress = NULL;
     o->progress_ctx = NULL;
+    o->plant_params[0] = 0.0; /* the plant has no parameters */
+    o->noise = NULL;
+    o->noise_rows = 0;
+    o->delay = 0;
+    o->disturbance = 0.0;
+    o->design = NULL;
 }
 
 /* ---------------------------------------------------------------- the integrator */
@@ -393,6 +409,7 @@ void fig7b_negative_sim_buffer_sink(void *ctx, const double *row, int ncol)
 /* ---------------------------------------------------------------- right-hand sides */
 
 typedef struct {
+    const fig7b_negative_sim_options *o; /* the plant's parameters and disturbance */
     fig7b_negative_state st; /* theta, filled from y (continuous) or advanced by fig7b_negative_step (sampled) */
     double u;      /* continuous: u of the last evaluation; sampled: the held u */
     int code;      /* last failing controller code */
@@ -427,7 +444,7 @@ static int fig7b_negative_sim_closed(void *ctx, double t, const double *y, doubl
         lp->fault = sig.fault_state;
         return rc;
     }
-    fig7b_negative_sim_plant(t, y, (double)sig.u, dy);
+    fig7b_negative_sim_plant(lp->o, t, y, (double)sig.u, dy);
     for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
         dy[FIG7B_NEGATIVE_N + i] = (double)sig.theta_dot[i];
     }
@@ -442,7 +459,7 @@ static int fig7b_negative_sim_closed(void *ctx, double t, const double *y, doubl
 static int fig7b_negative_sim_open(void *ctx, double t, const double *y, double *dy)
 {
     const fig7b_negative_sim_loop *lp = (const fig7b_negative_sim_loop *)ctx;
-    fig7b_negative_sim_plant(t, y, lp->u, dy);
+    fig7b_negative_sim_plant(lp->o, t, y, lp->u, dy);
     return fig7b_negative_sim_finite(dy, FIG7B_NEGATIVE_N) ? 0 : FIG7B_NEGATIVE_SIM_PLANT_NONFINITE;
 }
 
@@ -532,7 +549,13 @@ int fig7b_negative_sim_run(const fig7b_negative_sim_options *o, fig7b_negative_s
     int i, status = FIG7B_NEGATIVE_SIM_COMPLETED;
     memset(r, 0, sizeof(*r));
     memset(&lp, 0, sizeof(lp));
+    lp.o = o;
     fig7b_negative_init(&lp.st);
+#ifdef FIG7B_NEGATIVE_ERR_PARAMS
+    if (o->design != NULL) { /* runtime design parameters: this run's candidate design */
+        fig7b_negative_init_params(&lp.st, (const fig7b_negative_params *)o->design);
+    }
+#endif
     for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
         y[i] = o->x0[i];
         y[FIG7B_NEGATIVE_N + i] = (double)lp.st.theta[i];
@@ -589,6 +612,7 @@ int fig7b_negative_sim_run(const fig7b_negative_sim_options *o, fig7b_negative_s
         /* sampled data: u and theta updated every dt by fig7b_negative_step, plant integrated between */
         long k = 0;
         double next_row = 0.0;
+        double u_next = (double)FIG7B_NEGATIVE_SAFE_U; /* delay 1: the u computed at the previous sample */
         h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == FIG7B_NEGATIVE_SIM_COMPLETED) {
             fig7b_negative_real xr[FIG7B_NEGATIVE_N], ur = (fig7b_negative_real)0;
@@ -603,8 +627,9 @@ int fig7b_negative_sim_run(const fig7b_negative_sim_options *o, fig7b_negative_s
             if (tk1 > o->horizon - 1e-9 * o->dt) {
                 tk1 = o->horizon;
             }
-            for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
-                xr[i] = (fig7b_negative_real)y[i];
+            for (i = 0; i < FIG7B_NEGATIVE_N; ++i) { /* the measured state: x plus this sample's noise */
+                const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * FIG7B_NEGATIVE_N + i] : 0.0;
+                xr[i] = (fig7b_negative_real)(y[i] + nz);
             }
             rc = fig7b_negative_evaluate(&lp.st, (fig7b_negative_real)tk, xr, &sig);
             if (rc == FIG7B_NEGATIVE_OK) {
@@ -617,13 +642,18 @@ int fig7b_negative_sim_run(const fig7b_negative_sim_options *o, fig7b_negative_s
                 status = rc == FIG7B_NEGATIVE_ERR_CONSTRAINT ? FIG7B_NEGATIVE_SIM_BOUNDARY : FIG7B_NEGATIVE_SIM_NONFINITE;
                 break;
             }
+            if (o->delay > 0) { /* a computation delay of one sample: apply the previous u */
+                const double later = (double)ur;
+                ur = (fig7b_negative_real)u_next;
+                u_next = later;
+            }
             if (tk >= next_row - 1e-9 * o->dt) {
                 /* the row shows theta before this sample's update and the u held over it */
-                fig7b_negative_state before;
+                fig7b_negative_state before = lp.st;
                 for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
                     before.theta[i] = (fig7b_negative_real)y[FIG7B_NEGATIVE_N + i];
                 }
-                fig7b_negative_sim_row(sink, ctx, tk, y, &before, (double)sig.u, r);
+                fig7b_negative_sim_row(sink, ctx, tk, y, &before, (double)ur, r);
                 while (next_row <= tk + 1e-9 * o->dt) {
                     next_row += o->every;
                 }
@@ -644,7 +674,7 @@ int fig7b_negative_sim_run(const fig7b_negative_sim_options *o, fig7b_negative_s
     r->t = status == FIG7B_NEGATIVE_SIM_COMPLETED ? o->horizon : r->t;
     if (status != FIG7B_NEGATIVE_SIM_COMPLETED) {
         /* one more row where the run stopped (the state may be outside its set; e, alpha are 0 then) */
-        fig7b_negative_state at;
+        fig7b_negative_state at = lp.st;
         for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
             at.theta[i] = in.sampled ? lp.st.theta[i] : (fig7b_negative_real)y[FIG7B_NEGATIVE_N + i];
         }

@@ -52,11 +52,11 @@ def c_standalone_files(name: str) -> dict[str, str]:
             "dopri5.c": runtime.whole(C_INTEGRATOR, name), "sim_runtime.c": runtime.whole(C_BODY, name)}
 
 
-def runtime_context(name: str, c_helpers: set[str], py_helpers: set[str]) -> dict:
+def runtime_context(name: str, c_helpers: set[str], py_helpers: set[str], n_params: int = 0) -> dict:
     """The runtime text the sim templates place around the spec part."""
     return {
         "sim_c_head": runtime.section(C_HEAD, "head", name),
-        "sim_c_structs": c_declarations(name).rstrip("\n"),
+        "sim_c_structs": c_declarations(name, n_params).rstrip("\n"),
         "sim_c_helpers": _helpers(C_BODY, c_helpers, name),
         "sim_c_integrator": runtime.section(C_INTEGRATOR, "integrator", name),
         "sim_c_body": runtime.section(C_BODY, "body", name),
@@ -72,16 +72,21 @@ def sim_context(spec: Spec) -> dict:
     rows = plant_rows(spec)
     c_names = {st.symbol: f"x[{i}]" for i, st in enumerate(spec.states)} | {T: "t", U: "u"}
     py_names = dict(c_names)
+    c_names |= {sym: f"o->plant_params[{k}]" for k, sym in enumerate(spec.param_symbols().values())}
     c = CPrinter(f"{name}_sim", "double", c_names)
     py = PyPrinter(py_names)
-    c_rows = [c.expr(r) for r in rows]
-    py_rows = [py.expr(r) for r in rows]
+    c_rows = [c.expr(r) for r in plant_rows(spec, with_params=True)]  # parameters from the options
+    py_rows = [py.expr(r) for r in rows]  # the nominal plant
+    dist = spec.deployment.disturbance if spec.deployment is not None else 0
+    c_disturbance = None if dist == 0 else c.expr(dist)
     c_bounds = _pieces_text(spec, c, "-HUGE_VAL", "HUGE_VAL")
     py_bounds = _pieces_text(spec, py, "-math.inf", "math.inf")
     c_ref, py_ref = c.expr(spec.reference), py.expr(spec.reference)
     sim = spec.simulation
-    return runtime_context(name, c.used_helpers, py.used_helpers) | {
-        "sim_c_rows": c_rows, "sim_py_rows": py_rows,
+    return runtime_context(name, c.used_helpers, py.used_helpers, len(spec.plant_params)) | {
+        "sim_c_rows": c_rows, "sim_py_rows": py_rows, "sim_c_disturbance": c_disturbance,
+        "sim_plant_params": [repr(float(v)) for v in spec.plant_params.values()],
+        "sim_param_names": list(spec.plant_params),
         "sim_c_bounds": c_bounds, "sim_py_bounds": py_bounds,
         "sim_c_reference": c_ref, "sim_py_reference": py_ref,
         "sim_breaks": [repr(b) for b in breakpoints(spec, sim.horizon)],

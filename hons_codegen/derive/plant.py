@@ -14,12 +14,18 @@ from hons_codegen.spec.model import Spec
 U = sp.Symbol("u_plant", real=True)
 
 
-def plant_rows(spec: Spec, u: sp.Symbol = U) -> list[sp.Expr]:
-    """x_i' = f_i + g_i x_{i+1}^{p_i} (i < n), x_n' = f_n + g_n u^{p_n}, odd powers sign-safe."""
+def plant_rows(spec: Spec, u: sp.Symbol = U, with_params: bool = False) -> list[sp.Expr]:
+    """x_i' = f_i + g_i x_{i+1}^{p_i} (i < n), x_n' = f_n + g_n u^{p_n}, odd powers sign-safe.
+
+    With ``with_params`` the plant parameters stay symbols (``spec.param_symbols()``), so one
+    compiled simulation runs any drawn parameter set; otherwise their nominal values are in.
+    """
+    f = spec.plant_f_params if with_params and spec.plant_f_params else spec.plant_f
+    g = spec.plant_g_params if with_params and spec.plant_g_params else spec.plant_g
     out = []
     for i, st in enumerate(spec.states):
         nxt = spec.states[i + 1].symbol if i + 1 < spec.n else u
-        out.append(spec.plant_f[i] + spec.plant_g[i] * OddPow(nxt, st.p))
+        out.append(f[i] + g[i] * OddPow(nxt, st.p))
     return out
 
 

@@ -92,3 +92,26 @@ class CController:
     def fields(self, sig) -> dict[str, float | int | list[float]]:
         """A NAME_signals as plain Python values, field by field."""
         return {f: (list(getattr(sig, f)) if kind == "vector" else getattr(sig, f)) for f, kind in self.signal_fields}
+
+
+def params_struct(n: int, real: str = "double") -> type[ctypes.Structure]:
+    """ctypes view of NAME_params (codegen.runtime_params), in the record order of derive.params."""
+    from hons_codegen.derive.params import FIELDS, PER_STEP
+
+    r = ctype_of(real)
+    return type("Params", (ctypes.Structure,), {"_fields_": [(f, r * n if f in PER_STEP else r) for f in FIELDS]})
+
+
+def fill_params(struct: type[ctypes.Structure], design: dict) -> ctypes.Structure:
+    """A NAME_params record from a design dict (per-step lists and the scalars r2, g_lower)."""
+    from hons_codegen.derive.params import FIELDS, PER_STEP
+
+    rec = struct()
+    for f in FIELDS:
+        if f in PER_STEP:
+            arr = getattr(rec, f)
+            for i, v in enumerate(design[f]):
+                arr[i] = float(v)
+        else:
+            setattr(rec, f, float(design[f]))
+    return rec

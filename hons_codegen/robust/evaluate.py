@@ -90,7 +90,7 @@ class Evaluator:
         return self.sim.run(dt=dep.dt, horizon=self.horizon, every=dep.dt, x0=list(case.x0),
                             plant_params=[case.params[k] for k in self.spec.plant_params],
                             noise=noise_for(dep, seed, case.index, self.samples + 1), delay=dep.delay,
-                            design=design)
+                            disturbance=True, design=design)
 
     def run(self, case: Case, seed: int, design: dict | None = None) -> CaseResult:
         tr = self.trajectory(case, seed, design)

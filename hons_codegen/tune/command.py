@@ -123,7 +123,7 @@ def run(args: argparse.Namespace) -> int:
     run1 = _tune_once(args, text, seed, cases, budget, validate, quiet)
     chosen: Trial | None = run1["chosen"] if validate else (run1["result"].best if run1["result"].best.feasible
                                                              else None)
-    command = "hons-codegen tune " + " ".join(shlex.quote(a) for a in (args.argv or []))
+    command = "hons-codegen " + " ".join(shlex.quote(a) for a in (getattr(args, "argv", None) or ["tune", args.spec]))
     doc: dict = {"spec": args.spec, "name": spec.name, "seed": seed, "cases": cases, "budget": budget,
                  "validate_cases": validate, "workers": run1["workers"], "searched": run1["space"].ranges,
                  "fixed": run1["space"].fixed, "trials": [t.as_dict() for t in run1["result"].trials],

@@ -18,6 +18,7 @@ import numpy as np
 from hons_codegen.codegen.backends.c.sim_structs import ctypes_structs
 from hons_codegen.codegen.emit import render
 from hons_codegen.derive.plant import columns
+from hons_codegen.numeric.cbinding import fill_params, params_struct
 from hons_codegen.numeric.cbuild import BuildError, build_shared, find_cc
 from hons_codegen.simulate.engines.casadi_engine import STATUSES, Trajectory, json_number
 from hons_codegen.spec.model import Spec
@@ -51,7 +52,8 @@ class CSim:
         except BuildError as exc:
             raise CompileError(str(exc)) from None
         self.lib = ctypes.CDLL(str(so))
-        structs = ctypes_structs(spec.n)  # the same field list NAME_sim.c declares its structs from
+        # the same field list NAME_sim.c declares its structs from
+        structs = ctypes_structs(spec.n, len(spec.plant_params))
         Options, Result, Buffer = structs["sim_options"], structs["sim_result"], structs["sim_buffer"]
         self.Options, self.Result, self.Buffer = Options, Result, Buffer
         self._run = getattr(self.lib, f"{name}_sim_run")
@@ -69,9 +71,15 @@ class CSim:
         self._dir.cleanup()
 
     def run(self, dt: float | None = None, horizon: float | None = None, every: float | None = None,
-            x0: list[float] | None = None, progress: Callable[[float, float], None] | None = None) -> Trajectory:
+            x0: list[float] | None = None, progress: Callable[[float, float], None] | None = None, *,
+            plant_params: list[float] | None = None, noise: np.ndarray | None = None, delay: int = 0,
+            disturbance: bool = False, design: dict | None = None) -> Trajectory:
         """dt None or 0: continuous time; else sampled data with period dt. ``progress(t, wall)``
-        is called about once a second of a long run."""
+        is called about once a second of a long run.
+
+        The deployment inputs (``robust``): plant parameters, a (samples, n) noise array added to
+        the measured x, a delay of one sample, the spec's disturbance on dx_n/dt, and, for a
+        spec built with codegen.runtime_params, a design dict (derive.params field names)."""
         spec, sim = self.spec, self.spec.simulation
         o = self.Options()
         self._defaults(ctypes.byref(o))
@@ -81,6 +89,25 @@ class CSim:
         if x0 is not None:
             for i, v in enumerate(x0):
                 o.x0[i] = v
+        keep: list = []  # buffers the C reads during the run
+        if plant_params is not None:
+            for i, v in enumerate(plant_params):
+                o.plant_params[i] = float(v)
+        if noise is not None:
+            arr = np.ascontiguousarray(noise, dtype=float)
+            if arr.ndim != 2 or arr.shape[1] != spec.n:
+                raise ValueError(f"noise must have shape (samples, {spec.n})")
+            keep.append(arr)
+            o.noise = arr.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+            o.noise_rows = arr.shape[0]
+        o.delay = int(delay)
+        o.disturbance = 1.0 if disturbance else 0.0
+        if design is not None:
+            if not spec.runtime_params:
+                raise ValueError("a design at run time needs a spec built with codegen.runtime_params")
+            rec = fill_params(params_struct(spec.n, spec.real), design)
+            keep.append(rec)
+            o.design = ctypes.cast(ctypes.byref(rec), ctypes.c_void_p)
         step = min(o.every, o.dt) if o.dt > 0 else o.every
         cap = int(o.horizon / step) + 16 + 2 * len(spec.states) * 64
         data = np.zeros((cap, self.ncol))
@@ -93,6 +120,7 @@ class CSim:
             o.progress = ctypes.cast(callback, ctypes.c_void_p)
         rc = self._run(ctypes.byref(o), self._sink, ctypes.byref(buf), ctypes.byref(res))
         wall = time.perf_counter() - started
+        del keep
         if rc < 0:
             raise ValueError("the C simulation rejected its options")
         status = STATUSES[res.status] if 0 <= res.status < len(STATUSES) else "nonfinite"

@@ -20,6 +20,8 @@ CTYPES: dict[str, type] = {
     "long": ctypes.c_long,
     "double": ctypes.c_double,
     "double *": ctypes.POINTER(ctypes.c_double),
+    "const double *": ctypes.POINTER(ctypes.c_double),
+    "const void *": ctypes.c_void_p,
     "void *": ctypes.c_void_p,
     "hons_sim_progress": ctypes.c_void_p,
 }
@@ -29,7 +31,7 @@ CTYPES: dict[str, type] = {
 class Field:
     name: str
     ctype: str  # a key of CTYPES
-    count: str | None = None  # None: a scalar; "N": one per state (HONS_N)
+    count: str | None = None  # None: a scalar; "N": one per state (HONS_N); "SIM_NP": one per plant parameter
     comment: str = ""
 
 
@@ -54,6 +56,12 @@ OPTIONS = Struct("sim_options", "What to run; hons_sim_defaults fills it from th
     Field("x0", D, "N", "initial state"),
     Field("progress", "hons_sim_progress", comment="NULL: silent"),
     Field("progress_ctx", "void *"),
+    Field("plant_params", D, "SIM_NP", "plant.params in declaration order (the nominal values by default)"),
+    Field("noise", "const double *", comment="sampled data: noise_rows x HONS_N added to the measured x (NULL: none)"),
+    Field("noise_rows", L, comment="rows of noise; samples beyond it are measured exactly"),
+    Field("delay", I_, comment="sampled data: 0, or 1 to apply u one sample after it was computed"),
+    Field("disturbance", D, comment="scale of deployment.disturbance added to dx_n/dt (0: the nominal plant)"),
+    Field("design", "const void *", comment="runtime parameters: a hons_params record (NULL: the defaults)"),
 ))
 
 RESULT = Struct("sim_result", "How a run ended.", (
@@ -94,9 +102,9 @@ def _c_field(f: Field) -> str:
     return f"{base} {'*' if star else ''}{f.name}{dims};"
 
 
-def c_declarations(name: str) -> str:
+def c_declarations(name: str, n_params: int = 0) -> str:
     """The C definitions of every struct (their typedefs are in the runtime's head section)."""
-    out: list[str] = []
+    out: list[str] = [f"#define {name.upper()}_SIM_NP {param_slots(n_params)} /* slots of plant_params */", ""]
     for st in STRUCTS:
         decls = [substitute_prefix(_c_field(f), name) for f in st.fields]
         width = max(len(d) for d in decls)
@@ -107,14 +115,20 @@ def c_declarations(name: str) -> str:
     return "\n".join(out)
 
 
-def ctypes_fields(st: Struct, n: int) -> list[tuple[str, type]]:
-    return [(f.name, CTYPES[f.ctype] if f.count is None else CTYPES[f.ctype] * n) for f in st.fields]
+def param_slots(n_params: int) -> int:
+    """HONS_SIM_NP: C has no zero-length arrays, so a plant without parameters keeps one slot."""
+    return max(1, n_params)
 
 
-def ctypes_structs(n: int) -> dict[str, type[ctypes.Structure]]:
+def ctypes_fields(st: Struct, n: int, n_params: int = 0) -> list[tuple[str, type]]:
+    counts = {"N": n, "SIM_NP": param_slots(n_params)}
+    return [(f.name, CTYPES[f.ctype] if f.count is None else CTYPES[f.ctype] * counts[f.count]) for f in st.fields]
+
+
+def ctypes_structs(n: int, n_params: int = 0) -> dict[str, type[ctypes.Structure]]:
     """ctypes ``Structure`` classes of every struct for a spec with n states, keyed by tag."""
     out: dict[str, type[ctypes.Structure]] = {}
     for st in STRUCTS:
         cls_name = "".join(w.title() for w in st.tag.split("_"))
-        out[st.tag] = type(cls_name, (ctypes.Structure,), {"_fields_": ctypes_fields(st, n)})
+        out[st.tag] = type(cls_name, (ctypes.Structure,), {"_fields_": ctypes_fields(st, n, n_params)})
     return out

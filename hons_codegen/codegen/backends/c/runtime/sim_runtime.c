@@ -47,6 +47,7 @@ void hons_sim_buffer_sink(void *ctx, const double *row, int ncol)
 /* ---------------------------------------------------------------- right-hand sides */
 
 typedef struct {
+    const hons_sim_options *o; /* the plant's parameters and disturbance */
     hons_state st; /* theta, filled from y (continuous) or advanced by hons_step (sampled) */
     double u;      /* continuous: u of the last evaluation; sampled: the held u */
     int code;      /* last failing controller code */
@@ -81,7 +82,7 @@ static int hons_sim_closed(void *ctx, double t, const double *y, double *dy)
         lp->fault = sig.fault_state;
         return rc;
     }
-    hons_sim_plant(t, y, (double)sig.u, dy);
+    hons_sim_plant(lp->o, t, y, (double)sig.u, dy);
     for (i = 0; i < HONS_N; ++i) {
         dy[HONS_N + i] = (double)sig.theta_dot[i];
     }
@@ -96,7 +97,7 @@ static int hons_sim_closed(void *ctx, double t, const double *y, double *dy)
 static int hons_sim_open(void *ctx, double t, const double *y, double *dy)
 {
     const hons_sim_loop *lp = (const hons_sim_loop *)ctx;
-    hons_sim_plant(t, y, lp->u, dy);
+    hons_sim_plant(lp->o, t, y, lp->u, dy);
     return hons_sim_finite(dy, HONS_N) ? 0 : HONS_SIM_PLANT_NONFINITE;
 }
 
@@ -186,7 +187,13 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
     int i, status = HONS_SIM_COMPLETED;
     memset(r, 0, sizeof(*r));
     memset(&lp, 0, sizeof(lp));
+    lp.o = o;
     hons_init(&lp.st);
+#ifdef HONS_ERR_PARAMS
+    if (o->design != NULL) { /* runtime design parameters: this run's candidate design */
+        hons_init_params(&lp.st, (const hons_params *)o->design);
+    }
+#endif
     for (i = 0; i < HONS_N; ++i) {
         y[i] = o->x0[i];
         y[HONS_N + i] = (double)lp.st.theta[i];
@@ -243,6 +250,7 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
         /* sampled data: u and theta updated every dt by hons_step, plant integrated between */
         long k = 0;
         double next_row = 0.0;
+        double u_next = (double)HONS_SAFE_U; /* delay 1: the u computed at the previous sample */
         h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == HONS_SIM_COMPLETED) {
             hons_real xr[HONS_N], ur = (hons_real)0;
@@ -257,8 +265,9 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
             if (tk1 > o->horizon - 1e-9 * o->dt) {
                 tk1 = o->horizon;
             }
-            for (i = 0; i < HONS_N; ++i) {
-                xr[i] = (hons_real)y[i];
+            for (i = 0; i < HONS_N; ++i) { /* the measured state: x plus this sample's noise */
+                const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * HONS_N + i] : 0.0;
+                xr[i] = (hons_real)(y[i] + nz);
             }
             rc = hons_evaluate(&lp.st, (hons_real)tk, xr, &sig);
             if (rc == HONS_OK) {
@@ -271,13 +280,18 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
                 status = rc == HONS_ERR_CONSTRAINT ? HONS_SIM_BOUNDARY : HONS_SIM_NONFINITE;
                 break;
             }
+            if (o->delay > 0) { /* a computation delay of one sample: apply the previous u */
+                const double later = (double)ur;
+                ur = (hons_real)u_next;
+                u_next = later;
+            }
             if (tk >= next_row - 1e-9 * o->dt) {
                 /* the row shows theta before this sample's update and the u held over it */
-                hons_state before;
+                hons_state before = lp.st;
                 for (i = 0; i < HONS_N; ++i) {
                     before.theta[i] = (hons_real)y[HONS_N + i];
                 }
-                hons_sim_row(sink, ctx, tk, y, &before, (double)sig.u, r);
+                hons_sim_row(sink, ctx, tk, y, &before, (double)ur, r);
                 while (next_row <= tk + 1e-9 * o->dt) {
                     next_row += o->every;
                 }
@@ -298,7 +312,7 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
     r->t = status == HONS_SIM_COMPLETED ? o->horizon : r->t;
     if (status != HONS_SIM_COMPLETED) {
         /* one more row where the run stopped (the state may be outside its set; e, alpha are 0 then) */
-        hons_state at;
+        hons_state at = lp.st;
         for (i = 0; i < HONS_N; ++i) {
             at.theta[i] = in.sampled ? lp.st.theta[i] : (hons_real)y[HONS_N + i];
         }

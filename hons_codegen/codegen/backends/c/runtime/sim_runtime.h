@@ -54,8 +54,9 @@ void hons_sim_buffer_sink(void *ctx, const double *row, int ncol);
 int hons_sim_ncol(void);
 
 /* The spec part of NAME_sim.c: the nominal plant (12), the bounds L_i(t), H_i(t), the
- * reference y_d(t), the times where a bound switches piece, and the CSV header row. */
-void hons_sim_plant(double t, const double x[HONS_N], double u, double dx[HONS_N]);
+ * reference y_d(t), the times where a bound switches piece, and the CSV header row. The plant
+ * reads o->plant_params and adds o->disturbance times the deployment's disturbance to dx_n/dt. */
+void hons_sim_plant(const hons_sim_options *o, double t, const double x[HONS_N], double u, double dx[HONS_N]);
 void hons_sim_bounds(double t, double lo[HONS_N], double hi[HONS_N]);
 double hons_sim_reference(double t);
 extern const double hons_sim_breaks[];
