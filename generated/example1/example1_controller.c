@@ -209,26 +209,33 @@ int example1_control(const example1_state *s, example1_real t, const example1_re
     return rc;
 }
 
-int example1_step(example1_state *s, example1_real t, const example1_real x[EXAMPLE1_N],
-                    example1_real dt, example1_real *u)
+int example1_step_signals(example1_state *s, example1_real t, const example1_real x[EXAMPLE1_N],
+                            example1_real dt, example1_signals *out)
 {
-    example1_real theta_dot[EXAMPLE1_N];
     int i, rc;
     if (!(dt > 0.0) || !isfinite(dt)) {
-        *u = EXAMPLE1_SAFE_U;
-        return EXAMPLE1_ERR_INPUT;
+        return example1_fail(out, EXAMPLE1_ERR_INPUT, 0);
     }
-    rc = example1_control(s, t, x, u, theta_dot);
+    rc = example1_evaluate(s, t, x, out);
     if (rc != EXAMPLE1_OK) {
         return rc;
     }
     /* d theta/dt = c - sigma theta with the drive c held over dt: exactly
      * theta(t + dt) = theta e^{-sigma dt} + (c / sigma)(1 - e^{-sigma dt}), and c >= 0. */
     for (i = 0; i < EXAMPLE1_N; ++i) {
-        const example1_real drive = theta_dot[i] + example1_sigma[i] * s->theta[i];
+        const example1_real drive = out->theta_dot[i] + example1_sigma[i] * s->theta[i];
         const example1_real decay = exp(-example1_sigma[i] * dt);
         const example1_real next = s->theta[i] * decay - (drive / example1_sigma[i]) * expm1(-example1_sigma[i] * dt);
         s->theta[i] = next > 1e-09 ? next : 1e-09;
     }
     return EXAMPLE1_OK;
+}
+
+int example1_step(example1_state *s, example1_real t, const example1_real x[EXAMPLE1_N],
+                    example1_real dt, example1_real *u)
+{
+    example1_signals sig;
+    const int rc = example1_step_signals(s, t, x, dt, &sig);
+    *u = sig.u;
+    return rc;
 }

@@ -60,6 +60,11 @@ int example1_control(const example1_state *s, example1_real t, const example1_re
 int example1_step(example1_state *s, example1_real t, const example1_real x[EXAMPLE1_N],
                     example1_real dt, example1_real *u);
 
+/* example1_step that also fills every signal of its evaluation (for logging at the sample rate
+ * without a second evaluation); on an error the signals are those of the failing evaluation. */
+int example1_step_signals(example1_state *s, example1_real t, const example1_real x[EXAMPLE1_N],
+                            example1_real dt, example1_signals *out);
+
 /* Everything example1_control computes, in one struct. */
 int example1_evaluate(const example1_state *s, example1_real t, const example1_real x[EXAMPLE1_N],
                         example1_signals *out);

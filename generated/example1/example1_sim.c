@@ -465,17 +465,23 @@ static int example1_sim_open(void *ctx, double t, const double *y, double *dy)
 
 /* ---------------------------------------------------------------- the run */
 
+/* One output row. known: the controller's signals of this sample when the caller has them (the
+ * sampled loop: evaluated at the measured state), else NULL and they are evaluated at x. */
 static void example1_sim_row(example1_sim_sink sink, void *ctx, double t, const double *x, const example1_state *st,
-                         double u, example1_sim_result *r)
+                         double u, const example1_signals *known, example1_sim_result *r)
 {
     double row[EXAMPLE1_SIM_NCOL], lo[EXAMPLE1_N], hi[EXAMPLE1_N];
-    example1_real xr[EXAMPLE1_N];
     example1_signals sig;
     int i;
-    for (i = 0; i < EXAMPLE1_N; ++i) {
-        xr[i] = (example1_real)x[i];
+    if (known != NULL) {
+        sig = *known;
+    } else {
+        example1_real xr[EXAMPLE1_N];
+        for (i = 0; i < EXAMPLE1_N; ++i) {
+            xr[i] = (example1_real)x[i];
+        }
+        (void)example1_evaluate(st, (example1_real)t, xr, &sig);
     }
-    (void)example1_evaluate(st, (example1_real)t, xr, &sig);
     example1_sim_bounds(t, lo, hi);
     row[0] = t;
     for (i = 0; i < EXAMPLE1_N; ++i) {
@@ -588,7 +594,7 @@ int example1_sim_run(const example1_sim_options *o, example1_sim_sink sink, void
             const double dn = example1_sim_wrms(d0, y, y, EXAMPLE1_SIM_NY, o->rtol, o->atol);
             h = dn > 0.0 ? fmin(o->every, 1e-2 / dn) : o->every;
             h = fmax(h, 1e-12);
-            example1_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, r);
+            example1_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, NULL, r);
             while (status == EXAMPLE1_SIM_COMPLETED && t < o->horizon) {
                 double t_out = fmin((double)out_k * o->every, o->horizon);
                 const double t_next = fmin(t_out, example1_sim_next_break(t));
@@ -599,7 +605,7 @@ int example1_sim_run(const example1_sim_options *o, example1_sim_sink sink, void
                 t = r->t;
                 if (status == EXAMPLE1_SIM_COMPLETED && t >= t_out) {
                     (void)example1_sim_closed(&lp, t, y, d0);
-                    example1_sim_row(sink, ctx, t, y, &lp.st, lp.u, r);
+                    example1_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
                     out_k += 1;
                 }
             }
@@ -611,7 +617,7 @@ int example1_sim_run(const example1_sim_options *o, example1_sim_sink sink, void
     } else {
         /* sampled data: u and theta updated every dt by example1_step, plant integrated between */
         long k = 0;
-        double next_row = 0.0;
+        long row_k = 0; /* the next row is at row_k * every (a product: no drift from summing) */
         double u_next = (double)EXAMPLE1_SAFE_U; /* delay 1: the u computed at the previous sample */
         h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == EXAMPLE1_SIM_COMPLETED) {
@@ -631,10 +637,8 @@ int example1_sim_run(const example1_sim_options *o, example1_sim_sink sink, void
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * EXAMPLE1_N + i] : 0.0;
                 xr[i] = (example1_real)(y[i] + nz);
             }
-            rc = example1_evaluate(&lp.st, (example1_real)tk, xr, &sig);
-            if (rc == EXAMPLE1_OK) {
-                rc = example1_step(&lp.st, (example1_real)tk, xr, (example1_real)(tk1 - tk), &ur);
-            }
+            rc = example1_step_signals(&lp.st, (example1_real)tk, xr, (example1_real)(tk1 - tk), &sig);
+            ur = sig.u;
             if (rc != EXAMPLE1_OK) {
                 r->code = rc;
                 r->t = tk;
@@ -647,15 +651,15 @@ int example1_sim_run(const example1_sim_options *o, example1_sim_sink sink, void
                 ur = (example1_real)u_next;
                 u_next = later;
             }
-            if (tk >= next_row - 1e-9 * o->dt) {
+            if (tk >= (double)row_k * o->every - 1e-9 * o->dt) {
                 /* the row shows theta before this sample's update and the u held over it */
                 example1_state before = lp.st;
                 for (i = 0; i < EXAMPLE1_N; ++i) {
                     before.theta[i] = (example1_real)y[EXAMPLE1_N + i];
                 }
-                example1_sim_row(sink, ctx, tk, y, &before, (double)ur, r);
-                while (next_row <= tk + 1e-9 * o->dt) {
-                    next_row += o->every;
+                example1_sim_row(sink, ctx, tk, y, &before, (double)ur, &sig, r);
+                while ((double)row_k * o->every <= tk + 1e-9 * o->dt) {
+                    row_k += 1;
                 }
             }
             lp.u = (double)ur;
@@ -668,7 +672,7 @@ int example1_sim_run(const example1_sim_options *o, example1_sim_sink sink, void
         }
         if (status == EXAMPLE1_SIM_COMPLETED) {
             /* the final row at the horizon */
-            example1_sim_row(sink, ctx, t, y, &lp.st, lp.u, r);
+            example1_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
         }
     }
     r->t = status == EXAMPLE1_SIM_COMPLETED ? o->horizon : r->t;
@@ -679,7 +683,7 @@ int example1_sim_run(const example1_sim_options *o, example1_sim_sink sink, void
             at.theta[i] = in.sampled ? lp.st.theta[i] : (example1_real)y[EXAMPLE1_N + i];
         }
         if (r->rows == 0 || r->t > r->t_row) {
-            example1_sim_row(sink, ctx, r->t, y, &at, lp.u, r);
+            example1_sim_row(sink, ctx, r->t, y, &at, lp.u, NULL, r);
         }
         example1_sim_locate(r, r->t, y);
     }

@@ -209,26 +209,33 @@ int example1_sampled_control(const example1_sampled_state *s, example1_sampled_r
     return rc;
 }
 
-int example1_sampled_step(example1_sampled_state *s, example1_sampled_real t, const example1_sampled_real x[EXAMPLE1_SAMPLED_N],
-                    example1_sampled_real dt, example1_sampled_real *u)
+int example1_sampled_step_signals(example1_sampled_state *s, example1_sampled_real t, const example1_sampled_real x[EXAMPLE1_SAMPLED_N],
+                            example1_sampled_real dt, example1_sampled_signals *out)
 {
-    example1_sampled_real theta_dot[EXAMPLE1_SAMPLED_N];
     int i, rc;
     if (!(dt > 0.0) || !isfinite(dt)) {
-        *u = EXAMPLE1_SAMPLED_SAFE_U;
-        return EXAMPLE1_SAMPLED_ERR_INPUT;
+        return example1_sampled_fail(out, EXAMPLE1_SAMPLED_ERR_INPUT, 0);
     }
-    rc = example1_sampled_control(s, t, x, u, theta_dot);
+    rc = example1_sampled_evaluate(s, t, x, out);
     if (rc != EXAMPLE1_SAMPLED_OK) {
         return rc;
     }
     /* d theta/dt = c - sigma theta with the drive c held over dt: exactly
      * theta(t + dt) = theta e^{-sigma dt} + (c / sigma)(1 - e^{-sigma dt}), and c >= 0. */
     for (i = 0; i < EXAMPLE1_SAMPLED_N; ++i) {
-        const example1_sampled_real drive = theta_dot[i] + example1_sampled_sigma[i] * s->theta[i];
+        const example1_sampled_real drive = out->theta_dot[i] + example1_sampled_sigma[i] * s->theta[i];
         const example1_sampled_real decay = exp(-example1_sampled_sigma[i] * dt);
         const example1_sampled_real next = s->theta[i] * decay - (drive / example1_sampled_sigma[i]) * expm1(-example1_sampled_sigma[i] * dt);
         s->theta[i] = next > 1e-09 ? next : 1e-09;
     }
     return EXAMPLE1_SAMPLED_OK;
+}
+
+int example1_sampled_step(example1_sampled_state *s, example1_sampled_real t, const example1_sampled_real x[EXAMPLE1_SAMPLED_N],
+                    example1_sampled_real dt, example1_sampled_real *u)
+{
+    example1_sampled_signals sig;
+    const int rc = example1_sampled_step_signals(s, t, x, dt, &sig);
+    *u = sig.u;
+    return rc;
 }

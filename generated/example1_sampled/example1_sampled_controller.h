@@ -60,6 +60,11 @@ int example1_sampled_control(const example1_sampled_state *s, example1_sampled_r
 int example1_sampled_step(example1_sampled_state *s, example1_sampled_real t, const example1_sampled_real x[EXAMPLE1_SAMPLED_N],
                     example1_sampled_real dt, example1_sampled_real *u);
 
+/* example1_sampled_step that also fills every signal of its evaluation (for logging at the sample rate
+ * without a second evaluation); on an error the signals are those of the failing evaluation. */
+int example1_sampled_step_signals(example1_sampled_state *s, example1_sampled_real t, const example1_sampled_real x[EXAMPLE1_SAMPLED_N],
+                            example1_sampled_real dt, example1_sampled_signals *out);
+
 /* Everything example1_sampled_control computes, in one struct. */
 int example1_sampled_evaluate(const example1_sampled_state *s, example1_sampled_real t, const example1_sampled_real x[EXAMPLE1_SAMPLED_N],
                         example1_sampled_signals *out);

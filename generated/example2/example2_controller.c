@@ -215,26 +215,33 @@ int example2_control(const example2_state *s, example2_real t, const example2_re
     return rc;
 }
 
-int example2_step(example2_state *s, example2_real t, const example2_real x[EXAMPLE2_N],
-                    example2_real dt, example2_real *u)
+int example2_step_signals(example2_state *s, example2_real t, const example2_real x[EXAMPLE2_N],
+                            example2_real dt, example2_signals *out)
 {
-    example2_real theta_dot[EXAMPLE2_N];
     int i, rc;
     if (!(dt > 0.0) || !isfinite(dt)) {
-        *u = EXAMPLE2_SAFE_U;
-        return EXAMPLE2_ERR_INPUT;
+        return example2_fail(out, EXAMPLE2_ERR_INPUT, 0);
     }
-    rc = example2_control(s, t, x, u, theta_dot);
+    rc = example2_evaluate(s, t, x, out);
     if (rc != EXAMPLE2_OK) {
         return rc;
     }
     /* d theta/dt = c - sigma theta with the drive c held over dt: exactly
      * theta(t + dt) = theta e^{-sigma dt} + (c / sigma)(1 - e^{-sigma dt}), and c >= 0. */
     for (i = 0; i < EXAMPLE2_N; ++i) {
-        const example2_real drive = theta_dot[i] + example2_sigma[i] * s->theta[i];
+        const example2_real drive = out->theta_dot[i] + example2_sigma[i] * s->theta[i];
         const example2_real decay = exp(-example2_sigma[i] * dt);
         const example2_real next = s->theta[i] * decay - (drive / example2_sigma[i]) * expm1(-example2_sigma[i] * dt);
         s->theta[i] = next > 1e-09 ? next : 1e-09;
     }
     return EXAMPLE2_OK;
+}
+
+int example2_step(example2_state *s, example2_real t, const example2_real x[EXAMPLE2_N],
+                    example2_real dt, example2_real *u)
+{
+    example2_signals sig;
+    const int rc = example2_step_signals(s, t, x, dt, &sig);
+    *u = sig.u;
+    return rc;
 }

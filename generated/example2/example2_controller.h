@@ -60,6 +60,11 @@ int example2_control(const example2_state *s, example2_real t, const example2_re
 int example2_step(example2_state *s, example2_real t, const example2_real x[EXAMPLE2_N],
                     example2_real dt, example2_real *u);
 
+/* example2_step that also fills every signal of its evaluation (for logging at the sample rate
+ * without a second evaluation); on an error the signals are those of the failing evaluation. */
+int example2_step_signals(example2_state *s, example2_real t, const example2_real x[EXAMPLE2_N],
+                            example2_real dt, example2_signals *out);
+
 /* Everything example2_control computes, in one struct. */
 int example2_evaluate(const example2_state *s, example2_real t, const example2_real x[EXAMPLE2_N],
                         example2_signals *out);

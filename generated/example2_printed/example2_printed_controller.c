@@ -215,26 +215,33 @@ int example2_printed_control(const example2_printed_state *s, example2_printed_r
     return rc;
 }
 
-int example2_printed_step(example2_printed_state *s, example2_printed_real t, const example2_printed_real x[EXAMPLE2_PRINTED_N],
-                    example2_printed_real dt, example2_printed_real *u)
+int example2_printed_step_signals(example2_printed_state *s, example2_printed_real t, const example2_printed_real x[EXAMPLE2_PRINTED_N],
+                            example2_printed_real dt, example2_printed_signals *out)
 {
-    example2_printed_real theta_dot[EXAMPLE2_PRINTED_N];
     int i, rc;
     if (!(dt > 0.0) || !isfinite(dt)) {
-        *u = EXAMPLE2_PRINTED_SAFE_U;
-        return EXAMPLE2_PRINTED_ERR_INPUT;
+        return example2_printed_fail(out, EXAMPLE2_PRINTED_ERR_INPUT, 0);
     }
-    rc = example2_printed_control(s, t, x, u, theta_dot);
+    rc = example2_printed_evaluate(s, t, x, out);
     if (rc != EXAMPLE2_PRINTED_OK) {
         return rc;
     }
     /* d theta/dt = c - sigma theta with the drive c held over dt: exactly
      * theta(t + dt) = theta e^{-sigma dt} + (c / sigma)(1 - e^{-sigma dt}), and c >= 0. */
     for (i = 0; i < EXAMPLE2_PRINTED_N; ++i) {
-        const example2_printed_real drive = theta_dot[i] + example2_printed_sigma[i] * s->theta[i];
+        const example2_printed_real drive = out->theta_dot[i] + example2_printed_sigma[i] * s->theta[i];
         const example2_printed_real decay = exp(-example2_printed_sigma[i] * dt);
         const example2_printed_real next = s->theta[i] * decay - (drive / example2_printed_sigma[i]) * expm1(-example2_printed_sigma[i] * dt);
         s->theta[i] = next > 1e-09 ? next : 1e-09;
     }
     return EXAMPLE2_PRINTED_OK;
+}
+
+int example2_printed_step(example2_printed_state *s, example2_printed_real t, const example2_printed_real x[EXAMPLE2_PRINTED_N],
+                    example2_printed_real dt, example2_printed_real *u)
+{
+    example2_printed_signals sig;
+    const int rc = example2_printed_step_signals(s, t, x, dt, &sig);
+    *u = sig.u;
+    return rc;
 }

@@ -60,6 +60,11 @@ int example2_printed_control(const example2_printed_state *s, example2_printed_r
 int example2_printed_step(example2_printed_state *s, example2_printed_real t, const example2_printed_real x[EXAMPLE2_PRINTED_N],
                     example2_printed_real dt, example2_printed_real *u);
 
+/* example2_printed_step that also fills every signal of its evaluation (for logging at the sample rate
+ * without a second evaluation); on an error the signals are those of the failing evaluation. */
+int example2_printed_step_signals(example2_printed_state *s, example2_printed_real t, const example2_printed_real x[EXAMPLE2_PRINTED_N],
+                            example2_printed_real dt, example2_printed_signals *out);
+
 /* Everything example2_printed_control computes, in one struct. */
 int example2_printed_evaluate(const example2_printed_state *s, example2_printed_real t, const example2_printed_real x[EXAMPLE2_PRINTED_N],
                         example2_printed_signals *out);

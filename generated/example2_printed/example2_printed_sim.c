@@ -470,17 +470,23 @@ static int example2_printed_sim_open(void *ctx, double t, const double *y, doubl
 
 /* ---------------------------------------------------------------- the run */
 
+/* One output row. known: the controller's signals of this sample when the caller has them (the
+ * sampled loop: evaluated at the measured state), else NULL and they are evaluated at x. */
 static void example2_printed_sim_row(example2_printed_sim_sink sink, void *ctx, double t, const double *x, const example2_printed_state *st,
-                         double u, example2_printed_sim_result *r)
+                         double u, const example2_printed_signals *known, example2_printed_sim_result *r)
 {
     double row[EXAMPLE2_PRINTED_SIM_NCOL], lo[EXAMPLE2_PRINTED_N], hi[EXAMPLE2_PRINTED_N];
-    example2_printed_real xr[EXAMPLE2_PRINTED_N];
     example2_printed_signals sig;
     int i;
-    for (i = 0; i < EXAMPLE2_PRINTED_N; ++i) {
-        xr[i] = (example2_printed_real)x[i];
+    if (known != NULL) {
+        sig = *known;
+    } else {
+        example2_printed_real xr[EXAMPLE2_PRINTED_N];
+        for (i = 0; i < EXAMPLE2_PRINTED_N; ++i) {
+            xr[i] = (example2_printed_real)x[i];
+        }
+        (void)example2_printed_evaluate(st, (example2_printed_real)t, xr, &sig);
     }
-    (void)example2_printed_evaluate(st, (example2_printed_real)t, xr, &sig);
     example2_printed_sim_bounds(t, lo, hi);
     row[0] = t;
     for (i = 0; i < EXAMPLE2_PRINTED_N; ++i) {
@@ -593,7 +599,7 @@ int example2_printed_sim_run(const example2_printed_sim_options *o, example2_pri
             const double dn = example2_printed_sim_wrms(d0, y, y, EXAMPLE2_PRINTED_SIM_NY, o->rtol, o->atol);
             h = dn > 0.0 ? fmin(o->every, 1e-2 / dn) : o->every;
             h = fmax(h, 1e-12);
-            example2_printed_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, r);
+            example2_printed_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, NULL, r);
             while (status == EXAMPLE2_PRINTED_SIM_COMPLETED && t < o->horizon) {
                 double t_out = fmin((double)out_k * o->every, o->horizon);
                 const double t_next = fmin(t_out, example2_printed_sim_next_break(t));
@@ -604,7 +610,7 @@ int example2_printed_sim_run(const example2_printed_sim_options *o, example2_pri
                 t = r->t;
                 if (status == EXAMPLE2_PRINTED_SIM_COMPLETED && t >= t_out) {
                     (void)example2_printed_sim_closed(&lp, t, y, d0);
-                    example2_printed_sim_row(sink, ctx, t, y, &lp.st, lp.u, r);
+                    example2_printed_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
                     out_k += 1;
                 }
             }
@@ -616,7 +622,7 @@ int example2_printed_sim_run(const example2_printed_sim_options *o, example2_pri
     } else {
         /* sampled data: u and theta updated every dt by example2_printed_step, plant integrated between */
         long k = 0;
-        double next_row = 0.0;
+        long row_k = 0; /* the next row is at row_k * every (a product: no drift from summing) */
         double u_next = (double)EXAMPLE2_PRINTED_SAFE_U; /* delay 1: the u computed at the previous sample */
         h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == EXAMPLE2_PRINTED_SIM_COMPLETED) {
@@ -636,10 +642,8 @@ int example2_printed_sim_run(const example2_printed_sim_options *o, example2_pri
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * EXAMPLE2_PRINTED_N + i] : 0.0;
                 xr[i] = (example2_printed_real)(y[i] + nz);
             }
-            rc = example2_printed_evaluate(&lp.st, (example2_printed_real)tk, xr, &sig);
-            if (rc == EXAMPLE2_PRINTED_OK) {
-                rc = example2_printed_step(&lp.st, (example2_printed_real)tk, xr, (example2_printed_real)(tk1 - tk), &ur);
-            }
+            rc = example2_printed_step_signals(&lp.st, (example2_printed_real)tk, xr, (example2_printed_real)(tk1 - tk), &sig);
+            ur = sig.u;
             if (rc != EXAMPLE2_PRINTED_OK) {
                 r->code = rc;
                 r->t = tk;
@@ -652,15 +656,15 @@ int example2_printed_sim_run(const example2_printed_sim_options *o, example2_pri
                 ur = (example2_printed_real)u_next;
                 u_next = later;
             }
-            if (tk >= next_row - 1e-9 * o->dt) {
+            if (tk >= (double)row_k * o->every - 1e-9 * o->dt) {
                 /* the row shows theta before this sample's update and the u held over it */
                 example2_printed_state before = lp.st;
                 for (i = 0; i < EXAMPLE2_PRINTED_N; ++i) {
                     before.theta[i] = (example2_printed_real)y[EXAMPLE2_PRINTED_N + i];
                 }
-                example2_printed_sim_row(sink, ctx, tk, y, &before, (double)ur, r);
-                while (next_row <= tk + 1e-9 * o->dt) {
-                    next_row += o->every;
+                example2_printed_sim_row(sink, ctx, tk, y, &before, (double)ur, &sig, r);
+                while ((double)row_k * o->every <= tk + 1e-9 * o->dt) {
+                    row_k += 1;
                 }
             }
             lp.u = (double)ur;
@@ -673,7 +677,7 @@ int example2_printed_sim_run(const example2_printed_sim_options *o, example2_pri
         }
         if (status == EXAMPLE2_PRINTED_SIM_COMPLETED) {
             /* the final row at the horizon */
-            example2_printed_sim_row(sink, ctx, t, y, &lp.st, lp.u, r);
+            example2_printed_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
         }
     }
     r->t = status == EXAMPLE2_PRINTED_SIM_COMPLETED ? o->horizon : r->t;
@@ -684,7 +688,7 @@ int example2_printed_sim_run(const example2_printed_sim_options *o, example2_pri
             at.theta[i] = in.sampled ? lp.st.theta[i] : (example2_printed_real)y[EXAMPLE2_PRINTED_N + i];
         }
         if (r->rows == 0 || r->t > r->t_row) {
-            example2_printed_sim_row(sink, ctx, r->t, y, &at, lp.u, r);
+            example2_printed_sim_row(sink, ctx, r->t, y, &at, lp.u, NULL, r);
         }
         example2_printed_sim_locate(r, r->t, y);
     }

@@ -210,26 +210,33 @@ int fig5_case6_control(const fig5_case6_state *s, fig5_case6_real t, const fig5_
     return rc;
 }
 
-int fig5_case6_step(fig5_case6_state *s, fig5_case6_real t, const fig5_case6_real x[FIG5_CASE6_N],
-                    fig5_case6_real dt, fig5_case6_real *u)
+int fig5_case6_step_signals(fig5_case6_state *s, fig5_case6_real t, const fig5_case6_real x[FIG5_CASE6_N],
+                            fig5_case6_real dt, fig5_case6_signals *out)
 {
-    fig5_case6_real theta_dot[FIG5_CASE6_N];
     int i, rc;
     if (!(dt > 0.0) || !isfinite(dt)) {
-        *u = FIG5_CASE6_SAFE_U;
-        return FIG5_CASE6_ERR_INPUT;
+        return fig5_case6_fail(out, FIG5_CASE6_ERR_INPUT, 0);
     }
-    rc = fig5_case6_control(s, t, x, u, theta_dot);
+    rc = fig5_case6_evaluate(s, t, x, out);
     if (rc != FIG5_CASE6_OK) {
         return rc;
     }
     /* d theta/dt = c - sigma theta with the drive c held over dt: exactly
      * theta(t + dt) = theta e^{-sigma dt} + (c / sigma)(1 - e^{-sigma dt}), and c >= 0. */
     for (i = 0; i < FIG5_CASE6_N; ++i) {
-        const fig5_case6_real drive = theta_dot[i] + fig5_case6_sigma[i] * s->theta[i];
+        const fig5_case6_real drive = out->theta_dot[i] + fig5_case6_sigma[i] * s->theta[i];
         const fig5_case6_real decay = exp(-fig5_case6_sigma[i] * dt);
         const fig5_case6_real next = s->theta[i] * decay - (drive / fig5_case6_sigma[i]) * expm1(-fig5_case6_sigma[i] * dt);
         s->theta[i] = next > 1e-09 ? next : 1e-09;
     }
     return FIG5_CASE6_OK;
+}
+
+int fig5_case6_step(fig5_case6_state *s, fig5_case6_real t, const fig5_case6_real x[FIG5_CASE6_N],
+                    fig5_case6_real dt, fig5_case6_real *u)
+{
+    fig5_case6_signals sig;
+    const int rc = fig5_case6_step_signals(s, t, x, dt, &sig);
+    *u = sig.u;
+    return rc;
 }

@@ -60,6 +60,11 @@ int fig5_case6_control(const fig5_case6_state *s, fig5_case6_real t, const fig5_
 int fig5_case6_step(fig5_case6_state *s, fig5_case6_real t, const fig5_case6_real x[FIG5_CASE6_N],
                     fig5_case6_real dt, fig5_case6_real *u);
 
+/* fig5_case6_step that also fills every signal of its evaluation (for logging at the sample rate
+ * without a second evaluation); on an error the signals are those of the failing evaluation. */
+int fig5_case6_step_signals(fig5_case6_state *s, fig5_case6_real t, const fig5_case6_real x[FIG5_CASE6_N],
+                            fig5_case6_real dt, fig5_case6_signals *out);
+
 /* Everything fig5_case6_control computes, in one struct. */
 int fig5_case6_evaluate(const fig5_case6_state *s, fig5_case6_real t, const fig5_case6_real x[FIG5_CASE6_N],
                         fig5_case6_signals *out);

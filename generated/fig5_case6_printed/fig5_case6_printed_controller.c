@@ -210,26 +210,33 @@ int fig5_case6_printed_control(const fig5_case6_printed_state *s, fig5_case6_pri
     return rc;
 }
 
-int fig5_case6_printed_step(fig5_case6_printed_state *s, fig5_case6_printed_real t, const fig5_case6_printed_real x[FIG5_CASE6_PRINTED_N],
-                    fig5_case6_printed_real dt, fig5_case6_printed_real *u)
+int fig5_case6_printed_step_signals(fig5_case6_printed_state *s, fig5_case6_printed_real t, const fig5_case6_printed_real x[FIG5_CASE6_PRINTED_N],
+                            fig5_case6_printed_real dt, fig5_case6_printed_signals *out)
 {
-    fig5_case6_printed_real theta_dot[FIG5_CASE6_PRINTED_N];
     int i, rc;
     if (!(dt > 0.0) || !isfinite(dt)) {
-        *u = FIG5_CASE6_PRINTED_SAFE_U;
-        return FIG5_CASE6_PRINTED_ERR_INPUT;
+        return fig5_case6_printed_fail(out, FIG5_CASE6_PRINTED_ERR_INPUT, 0);
     }
-    rc = fig5_case6_printed_control(s, t, x, u, theta_dot);
+    rc = fig5_case6_printed_evaluate(s, t, x, out);
     if (rc != FIG5_CASE6_PRINTED_OK) {
         return rc;
     }
     /* d theta/dt = c - sigma theta with the drive c held over dt: exactly
      * theta(t + dt) = theta e^{-sigma dt} + (c / sigma)(1 - e^{-sigma dt}), and c >= 0. */
     for (i = 0; i < FIG5_CASE6_PRINTED_N; ++i) {
-        const fig5_case6_printed_real drive = theta_dot[i] + fig5_case6_printed_sigma[i] * s->theta[i];
+        const fig5_case6_printed_real drive = out->theta_dot[i] + fig5_case6_printed_sigma[i] * s->theta[i];
         const fig5_case6_printed_real decay = exp(-fig5_case6_printed_sigma[i] * dt);
         const fig5_case6_printed_real next = s->theta[i] * decay - (drive / fig5_case6_printed_sigma[i]) * expm1(-fig5_case6_printed_sigma[i] * dt);
         s->theta[i] = next > 1e-09 ? next : 1e-09;
     }
     return FIG5_CASE6_PRINTED_OK;
+}
+
+int fig5_case6_printed_step(fig5_case6_printed_state *s, fig5_case6_printed_real t, const fig5_case6_printed_real x[FIG5_CASE6_PRINTED_N],
+                    fig5_case6_printed_real dt, fig5_case6_printed_real *u)
+{
+    fig5_case6_printed_signals sig;
+    const int rc = fig5_case6_printed_step_signals(s, t, x, dt, &sig);
+    *u = sig.u;
+    return rc;
 }

@@ -60,6 +60,11 @@ int fig5_case6_printed_control(const fig5_case6_printed_state *s, fig5_case6_pri
 int fig5_case6_printed_step(fig5_case6_printed_state *s, fig5_case6_printed_real t, const fig5_case6_printed_real x[FIG5_CASE6_PRINTED_N],
                     fig5_case6_printed_real dt, fig5_case6_printed_real *u);
 
+/* fig5_case6_printed_step that also fills every signal of its evaluation (for logging at the sample rate
+ * without a second evaluation); on an error the signals are those of the failing evaluation. */
+int fig5_case6_printed_step_signals(fig5_case6_printed_state *s, fig5_case6_printed_real t, const fig5_case6_printed_real x[FIG5_CASE6_PRINTED_N],
+                            fig5_case6_printed_real dt, fig5_case6_printed_signals *out);
+
 /* Everything fig5_case6_printed_control computes, in one struct. */
 int fig5_case6_printed_evaluate(const fig5_case6_printed_state *s, fig5_case6_printed_real t, const fig5_case6_printed_real x[FIG5_CASE6_PRINTED_N],
                         fig5_case6_printed_signals *out);

@@ -465,17 +465,23 @@ static int fig5_case6_printed_sim_open(void *ctx, double t, const double *y, dou
 
 /* ---------------------------------------------------------------- the run */
 
+/* One output row. known: the controller's signals of this sample when the caller has them (the
+ * sampled loop: evaluated at the measured state), else NULL and they are evaluated at x. */
 static void fig5_case6_printed_sim_row(fig5_case6_printed_sim_sink sink, void *ctx, double t, const double *x, const fig5_case6_printed_state *st,
-                         double u, fig5_case6_printed_sim_result *r)
+                         double u, const fig5_case6_printed_signals *known, fig5_case6_printed_sim_result *r)
 {
     double row[FIG5_CASE6_PRINTED_SIM_NCOL], lo[FIG5_CASE6_PRINTED_N], hi[FIG5_CASE6_PRINTED_N];
-    fig5_case6_printed_real xr[FIG5_CASE6_PRINTED_N];
     fig5_case6_printed_signals sig;
     int i;
-    for (i = 0; i < FIG5_CASE6_PRINTED_N; ++i) {
-        xr[i] = (fig5_case6_printed_real)x[i];
+    if (known != NULL) {
+        sig = *known;
+    } else {
+        fig5_case6_printed_real xr[FIG5_CASE6_PRINTED_N];
+        for (i = 0; i < FIG5_CASE6_PRINTED_N; ++i) {
+            xr[i] = (fig5_case6_printed_real)x[i];
+        }
+        (void)fig5_case6_printed_evaluate(st, (fig5_case6_printed_real)t, xr, &sig);
     }
-    (void)fig5_case6_printed_evaluate(st, (fig5_case6_printed_real)t, xr, &sig);
     fig5_case6_printed_sim_bounds(t, lo, hi);
     row[0] = t;
     for (i = 0; i < FIG5_CASE6_PRINTED_N; ++i) {
@@ -588,7 +594,7 @@ int fig5_case6_printed_sim_run(const fig5_case6_printed_sim_options *o, fig5_cas
             const double dn = fig5_case6_printed_sim_wrms(d0, y, y, FIG5_CASE6_PRINTED_SIM_NY, o->rtol, o->atol);
             h = dn > 0.0 ? fmin(o->every, 1e-2 / dn) : o->every;
             h = fmax(h, 1e-12);
-            fig5_case6_printed_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, r);
+            fig5_case6_printed_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, NULL, r);
             while (status == FIG5_CASE6_PRINTED_SIM_COMPLETED && t < o->horizon) {
                 double t_out = fmin((double)out_k * o->every, o->horizon);
                 const double t_next = fmin(t_out, fig5_case6_printed_sim_next_break(t));
@@ -599,7 +605,7 @@ int fig5_case6_printed_sim_run(const fig5_case6_printed_sim_options *o, fig5_cas
                 t = r->t;
                 if (status == FIG5_CASE6_PRINTED_SIM_COMPLETED && t >= t_out) {
                     (void)fig5_case6_printed_sim_closed(&lp, t, y, d0);
-                    fig5_case6_printed_sim_row(sink, ctx, t, y, &lp.st, lp.u, r);
+                    fig5_case6_printed_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
                     out_k += 1;
                 }
             }
@@ -611,7 +617,7 @@ int fig5_case6_printed_sim_run(const fig5_case6_printed_sim_options *o, fig5_cas
     } else {
         /* sampled data: u and theta updated every dt by fig5_case6_printed_step, plant integrated between */
         long k = 0;
-        double next_row = 0.0;
+        long row_k = 0; /* the next row is at row_k * every (a product: no drift from summing) */
         double u_next = (double)FIG5_CASE6_PRINTED_SAFE_U; /* delay 1: the u computed at the previous sample */
         h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == FIG5_CASE6_PRINTED_SIM_COMPLETED) {
@@ -631,10 +637,8 @@ int fig5_case6_printed_sim_run(const fig5_case6_printed_sim_options *o, fig5_cas
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * FIG5_CASE6_PRINTED_N + i] : 0.0;
                 xr[i] = (fig5_case6_printed_real)(y[i] + nz);
             }
-            rc = fig5_case6_printed_evaluate(&lp.st, (fig5_case6_printed_real)tk, xr, &sig);
-            if (rc == FIG5_CASE6_PRINTED_OK) {
-                rc = fig5_case6_printed_step(&lp.st, (fig5_case6_printed_real)tk, xr, (fig5_case6_printed_real)(tk1 - tk), &ur);
-            }
+            rc = fig5_case6_printed_step_signals(&lp.st, (fig5_case6_printed_real)tk, xr, (fig5_case6_printed_real)(tk1 - tk), &sig);
+            ur = sig.u;
             if (rc != FIG5_CASE6_PRINTED_OK) {
                 r->code = rc;
                 r->t = tk;
@@ -647,15 +651,15 @@ int fig5_case6_printed_sim_run(const fig5_case6_printed_sim_options *o, fig5_cas
                 ur = (fig5_case6_printed_real)u_next;
                 u_next = later;
             }
-            if (tk >= next_row - 1e-9 * o->dt) {
+            if (tk >= (double)row_k * o->every - 1e-9 * o->dt) {
                 /* the row shows theta before this sample's update and the u held over it */
                 fig5_case6_printed_state before = lp.st;
                 for (i = 0; i < FIG5_CASE6_PRINTED_N; ++i) {
                     before.theta[i] = (fig5_case6_printed_real)y[FIG5_CASE6_PRINTED_N + i];
                 }
-                fig5_case6_printed_sim_row(sink, ctx, tk, y, &before, (double)ur, r);
-                while (next_row <= tk + 1e-9 * o->dt) {
-                    next_row += o->every;
+                fig5_case6_printed_sim_row(sink, ctx, tk, y, &before, (double)ur, &sig, r);
+                while ((double)row_k * o->every <= tk + 1e-9 * o->dt) {
+                    row_k += 1;
                 }
             }
             lp.u = (double)ur;
@@ -668,7 +672,7 @@ int fig5_case6_printed_sim_run(const fig5_case6_printed_sim_options *o, fig5_cas
         }
         if (status == FIG5_CASE6_PRINTED_SIM_COMPLETED) {
             /* the final row at the horizon */
-            fig5_case6_printed_sim_row(sink, ctx, t, y, &lp.st, lp.u, r);
+            fig5_case6_printed_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
         }
     }
     r->t = status == FIG5_CASE6_PRINTED_SIM_COMPLETED ? o->horizon : r->t;
@@ -679,7 +683,7 @@ int fig5_case6_printed_sim_run(const fig5_case6_printed_sim_options *o, fig5_cas
             at.theta[i] = in.sampled ? lp.st.theta[i] : (fig5_case6_printed_real)y[FIG5_CASE6_PRINTED_N + i];
         }
         if (r->rows == 0 || r->t > r->t_row) {
-            fig5_case6_printed_sim_row(sink, ctx, r->t, y, &at, lp.u, r);
+            fig5_case6_printed_sim_row(sink, ctx, r->t, y, &at, lp.u, NULL, r);
         }
         fig5_case6_printed_sim_locate(r, r->t, y);
     }

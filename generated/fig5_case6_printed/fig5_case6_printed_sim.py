@@ -264,7 +264,7 @@ def simulate(**overrides) -> tuple[np.ndarray, dict]:
         else:
             dt = o["dt"]
             h = dt  # not tied to the row spacing, so rows never change the trajectory
-            k, next_row = 0, 0.0
+            k, row_k = 0, 0  # the next row is at row_k * every (a product: no drift from summing)
             while True:
                 tk = k * dt
                 if tk >= o["horizon"] - 1e-9 * dt:
@@ -281,10 +281,10 @@ def simulate(**overrides) -> tuple[np.ndarray, dict]:
                         raise _Stop(NONFINITE, tk) from None
                     run.code = exc.code
                     raise _Stop(BOUNDARY if exc.code == ctl.ERR_CONSTRAINT else NONFINITE, tk, exc.state) from None
-                if tk >= next_row - 1e-9 * dt:
+                if tk >= row_k * o["every"] - 1e-9 * dt:
                     rows.append(run.row(tk, y[:N], before, u))
-                    while next_row <= tk + 1e-9 * dt:
-                        next_row += o["every"]
+                    while row_k * o["every"] <= tk + 1e-9 * dt:
+                        row_k += 1
                 run.u = u
                 xs, h = run.advance(tk, tk1, y[:N].copy(), h, False)
                 t = tk1

@@ -209,26 +209,33 @@ int fig7a_positive_control(const fig7a_positive_state *s, fig7a_positive_real t,
     return rc;
 }
 
-int fig7a_positive_step(fig7a_positive_state *s, fig7a_positive_real t, const fig7a_positive_real x[FIG7A_POSITIVE_N],
-                    fig7a_positive_real dt, fig7a_positive_real *u)
+int fig7a_positive_step_signals(fig7a_positive_state *s, fig7a_positive_real t, const fig7a_positive_real x[FIG7A_POSITIVE_N],
+                            fig7a_positive_real dt, fig7a_positive_signals *out)
 {
-    fig7a_positive_real theta_dot[FIG7A_POSITIVE_N];
     int i, rc;
     if (!(dt > 0.0) || !isfinite(dt)) {
-        *u = FIG7A_POSITIVE_SAFE_U;
-        return FIG7A_POSITIVE_ERR_INPUT;
+        return fig7a_positive_fail(out, FIG7A_POSITIVE_ERR_INPUT, 0);
     }
-    rc = fig7a_positive_control(s, t, x, u, theta_dot);
+    rc = fig7a_positive_evaluate(s, t, x, out);
     if (rc != FIG7A_POSITIVE_OK) {
         return rc;
     }
     /* d theta/dt = c - sigma theta with the drive c held over dt: exactly
      * theta(t + dt) = theta e^{-sigma dt} + (c / sigma)(1 - e^{-sigma dt}), and c >= 0. */
     for (i = 0; i < FIG7A_POSITIVE_N; ++i) {
-        const fig7a_positive_real drive = theta_dot[i] + fig7a_positive_sigma[i] * s->theta[i];
+        const fig7a_positive_real drive = out->theta_dot[i] + fig7a_positive_sigma[i] * s->theta[i];
         const fig7a_positive_real decay = exp(-fig7a_positive_sigma[i] * dt);
         const fig7a_positive_real next = s->theta[i] * decay - (drive / fig7a_positive_sigma[i]) * expm1(-fig7a_positive_sigma[i] * dt);
         s->theta[i] = next > 1e-09 ? next : 1e-09;
     }
     return FIG7A_POSITIVE_OK;
+}
+
+int fig7a_positive_step(fig7a_positive_state *s, fig7a_positive_real t, const fig7a_positive_real x[FIG7A_POSITIVE_N],
+                    fig7a_positive_real dt, fig7a_positive_real *u)
+{
+    fig7a_positive_signals sig;
+    const int rc = fig7a_positive_step_signals(s, t, x, dt, &sig);
+    *u = sig.u;
+    return rc;
 }

@@ -60,6 +60,11 @@ int fig7a_positive_control(const fig7a_positive_state *s, fig7a_positive_real t,
 int fig7a_positive_step(fig7a_positive_state *s, fig7a_positive_real t, const fig7a_positive_real x[FIG7A_POSITIVE_N],
                     fig7a_positive_real dt, fig7a_positive_real *u);
 
+/* fig7a_positive_step that also fills every signal of its evaluation (for logging at the sample rate
+ * without a second evaluation); on an error the signals are those of the failing evaluation. */
+int fig7a_positive_step_signals(fig7a_positive_state *s, fig7a_positive_real t, const fig7a_positive_real x[FIG7A_POSITIVE_N],
+                            fig7a_positive_real dt, fig7a_positive_signals *out);
+
 /* Everything fig7a_positive_control computes, in one struct. */
 int fig7a_positive_evaluate(const fig7a_positive_state *s, fig7a_positive_real t, const fig7a_positive_real x[FIG7A_POSITIVE_N],
                         fig7a_positive_signals *out);

@@ -465,17 +465,23 @@ static int fig7a_positive_sim_open(void *ctx, double t, const double *y, double 
 
 /* ---------------------------------------------------------------- the run */
 
+/* One output row. known: the controller's signals of this sample when the caller has them (the
+ * sampled loop: evaluated at the measured state), else NULL and they are evaluated at x. */
 static void fig7a_positive_sim_row(fig7a_positive_sim_sink sink, void *ctx, double t, const double *x, const fig7a_positive_state *st,
-                         double u, fig7a_positive_sim_result *r)
+                         double u, const fig7a_positive_signals *known, fig7a_positive_sim_result *r)
 {
     double row[FIG7A_POSITIVE_SIM_NCOL], lo[FIG7A_POSITIVE_N], hi[FIG7A_POSITIVE_N];
-    fig7a_positive_real xr[FIG7A_POSITIVE_N];
     fig7a_positive_signals sig;
     int i;
-    for (i = 0; i < FIG7A_POSITIVE_N; ++i) {
-        xr[i] = (fig7a_positive_real)x[i];
+    if (known != NULL) {
+        sig = *known;
+    } else {
+        fig7a_positive_real xr[FIG7A_POSITIVE_N];
+        for (i = 0; i < FIG7A_POSITIVE_N; ++i) {
+            xr[i] = (fig7a_positive_real)x[i];
+        }
+        (void)fig7a_positive_evaluate(st, (fig7a_positive_real)t, xr, &sig);
     }
-    (void)fig7a_positive_evaluate(st, (fig7a_positive_real)t, xr, &sig);
     fig7a_positive_sim_bounds(t, lo, hi);
     row[0] = t;
     for (i = 0; i < FIG7A_POSITIVE_N; ++i) {
@@ -588,7 +594,7 @@ int fig7a_positive_sim_run(const fig7a_positive_sim_options *o, fig7a_positive_s
             const double dn = fig7a_positive_sim_wrms(d0, y, y, FIG7A_POSITIVE_SIM_NY, o->rtol, o->atol);
             h = dn > 0.0 ? fmin(o->every, 1e-2 / dn) : o->every;
             h = fmax(h, 1e-12);
-            fig7a_positive_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, r);
+            fig7a_positive_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, NULL, r);
             while (status == FIG7A_POSITIVE_SIM_COMPLETED && t < o->horizon) {
                 double t_out = fmin((double)out_k * o->every, o->horizon);
                 const double t_next = fmin(t_out, fig7a_positive_sim_next_break(t));
@@ -599,7 +605,7 @@ int fig7a_positive_sim_run(const fig7a_positive_sim_options *o, fig7a_positive_s
                 t = r->t;
                 if (status == FIG7A_POSITIVE_SIM_COMPLETED && t >= t_out) {
                     (void)fig7a_positive_sim_closed(&lp, t, y, d0);
-                    fig7a_positive_sim_row(sink, ctx, t, y, &lp.st, lp.u, r);
+                    fig7a_positive_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
                     out_k += 1;
                 }
             }
@@ -611,7 +617,7 @@ int fig7a_positive_sim_run(const fig7a_positive_sim_options *o, fig7a_positive_s
     } else {
         /* sampled data: u and theta updated every dt by fig7a_positive_step, plant integrated between */
         long k = 0;
-        double next_row = 0.0;
+        long row_k = 0; /* the next row is at row_k * every (a product: no drift from summing) */
         double u_next = (double)FIG7A_POSITIVE_SAFE_U; /* delay 1: the u computed at the previous sample */
         h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == FIG7A_POSITIVE_SIM_COMPLETED) {
@@ -631,10 +637,8 @@ int fig7a_positive_sim_run(const fig7a_positive_sim_options *o, fig7a_positive_s
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * FIG7A_POSITIVE_N + i] : 0.0;
                 xr[i] = (fig7a_positive_real)(y[i] + nz);
             }
-            rc = fig7a_positive_evaluate(&lp.st, (fig7a_positive_real)tk, xr, &sig);
-            if (rc == FIG7A_POSITIVE_OK) {
-                rc = fig7a_positive_step(&lp.st, (fig7a_positive_real)tk, xr, (fig7a_positive_real)(tk1 - tk), &ur);
-            }
+            rc = fig7a_positive_step_signals(&lp.st, (fig7a_positive_real)tk, xr, (fig7a_positive_real)(tk1 - tk), &sig);
+            ur = sig.u;
             if (rc != FIG7A_POSITIVE_OK) {
                 r->code = rc;
                 r->t = tk;
@@ -647,15 +651,15 @@ int fig7a_positive_sim_run(const fig7a_positive_sim_options *o, fig7a_positive_s
                 ur = (fig7a_positive_real)u_next;
                 u_next = later;
             }
-            if (tk >= next_row - 1e-9 * o->dt) {
+            if (tk >= (double)row_k * o->every - 1e-9 * o->dt) {
                 /* the row shows theta before this sample's update and the u held over it */
                 fig7a_positive_state before = lp.st;
                 for (i = 0; i < FIG7A_POSITIVE_N; ++i) {
                     before.theta[i] = (fig7a_positive_real)y[FIG7A_POSITIVE_N + i];
                 }
-                fig7a_positive_sim_row(sink, ctx, tk, y, &before, (double)ur, r);
-                while (next_row <= tk + 1e-9 * o->dt) {
-                    next_row += o->every;
+                fig7a_positive_sim_row(sink, ctx, tk, y, &before, (double)ur, &sig, r);
+                while ((double)row_k * o->every <= tk + 1e-9 * o->dt) {
+                    row_k += 1;
                 }
             }
             lp.u = (double)ur;
@@ -668,7 +672,7 @@ int fig7a_positive_sim_run(const fig7a_positive_sim_options *o, fig7a_positive_s
         }
         if (status == FIG7A_POSITIVE_SIM_COMPLETED) {
             /* the final row at the horizon */
-            fig7a_positive_sim_row(sink, ctx, t, y, &lp.st, lp.u, r);
+            fig7a_positive_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
         }
     }
     r->t = status == FIG7A_POSITIVE_SIM_COMPLETED ? o->horizon : r->t;
@@ -679,7 +683,7 @@ int fig7a_positive_sim_run(const fig7a_positive_sim_options *o, fig7a_positive_s
             at.theta[i] = in.sampled ? lp.st.theta[i] : (fig7a_positive_real)y[FIG7A_POSITIVE_N + i];
         }
         if (r->rows == 0 || r->t > r->t_row) {
-            fig7a_positive_sim_row(sink, ctx, r->t, y, &at, lp.u, r);
+            fig7a_positive_sim_row(sink, ctx, r->t, y, &at, lp.u, NULL, r);
         }
         fig7a_positive_sim_locate(r, r->t, y);
     }

@@ -209,26 +209,33 @@ int fig7b_negative_control(const fig7b_negative_state *s, fig7b_negative_real t,
     return rc;
 }
 
-int fig7b_negative_step(fig7b_negative_state *s, fig7b_negative_real t, const fig7b_negative_real x[FIG7B_NEGATIVE_N],
-                    fig7b_negative_real dt, fig7b_negative_real *u)
+int fig7b_negative_step_signals(fig7b_negative_state *s, fig7b_negative_real t, const fig7b_negative_real x[FIG7B_NEGATIVE_N],
+                            fig7b_negative_real dt, fig7b_negative_signals *out)
 {
-    fig7b_negative_real theta_dot[FIG7B_NEGATIVE_N];
     int i, rc;
     if (!(dt > 0.0) || !isfinite(dt)) {
-        *u = FIG7B_NEGATIVE_SAFE_U;
-        return FIG7B_NEGATIVE_ERR_INPUT;
+        return fig7b_negative_fail(out, FIG7B_NEGATIVE_ERR_INPUT, 0);
     }
-    rc = fig7b_negative_control(s, t, x, u, theta_dot);
+    rc = fig7b_negative_evaluate(s, t, x, out);
     if (rc != FIG7B_NEGATIVE_OK) {
         return rc;
     }
     /* d theta/dt = c - sigma theta with the drive c held over dt: exactly
      * theta(t + dt) = theta e^{-sigma dt} + (c / sigma)(1 - e^{-sigma dt}), and c >= 0. */
     for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
-        const fig7b_negative_real drive = theta_dot[i] + fig7b_negative_sigma[i] * s->theta[i];
+        const fig7b_negative_real drive = out->theta_dot[i] + fig7b_negative_sigma[i] * s->theta[i];
         const fig7b_negative_real decay = exp(-fig7b_negative_sigma[i] * dt);
         const fig7b_negative_real next = s->theta[i] * decay - (drive / fig7b_negative_sigma[i]) * expm1(-fig7b_negative_sigma[i] * dt);
         s->theta[i] = next > 1e-09 ? next : 1e-09;
     }
     return FIG7B_NEGATIVE_OK;
+}
+
+int fig7b_negative_step(fig7b_negative_state *s, fig7b_negative_real t, const fig7b_negative_real x[FIG7B_NEGATIVE_N],
+                    fig7b_negative_real dt, fig7b_negative_real *u)
+{
+    fig7b_negative_signals sig;
+    const int rc = fig7b_negative_step_signals(s, t, x, dt, &sig);
+    *u = sig.u;
+    return rc;
 }

@@ -60,6 +60,11 @@ int fig7b_negative_control(const fig7b_negative_state *s, fig7b_negative_real t,
 int fig7b_negative_step(fig7b_negative_state *s, fig7b_negative_real t, const fig7b_negative_real x[FIG7B_NEGATIVE_N],
                     fig7b_negative_real dt, fig7b_negative_real *u);
 
+/* fig7b_negative_step that also fills every signal of its evaluation (for logging at the sample rate
+ * without a second evaluation); on an error the signals are those of the failing evaluation. */
+int fig7b_negative_step_signals(fig7b_negative_state *s, fig7b_negative_real t, const fig7b_negative_real x[FIG7B_NEGATIVE_N],
+                            fig7b_negative_real dt, fig7b_negative_signals *out);
+
 /* Everything fig7b_negative_control computes, in one struct. */
 int fig7b_negative_evaluate(const fig7b_negative_state *s, fig7b_negative_real t, const fig7b_negative_real x[FIG7B_NEGATIVE_N],
                         fig7b_negative_signals *out);

@@ -208,26 +208,33 @@ int fig7c_sign_changing_control(const fig7c_sign_changing_state *s, fig7c_sign_c
     return rc;
 }
 
-int fig7c_sign_changing_step(fig7c_sign_changing_state *s, fig7c_sign_changing_real t, const fig7c_sign_changing_real x[FIG7C_SIGN_CHANGING_N],
-                    fig7c_sign_changing_real dt, fig7c_sign_changing_real *u)
+int fig7c_sign_changing_step_signals(fig7c_sign_changing_state *s, fig7c_sign_changing_real t, const fig7c_sign_changing_real x[FIG7C_SIGN_CHANGING_N],
+                            fig7c_sign_changing_real dt, fig7c_sign_changing_signals *out)
 {
-    fig7c_sign_changing_real theta_dot[FIG7C_SIGN_CHANGING_N];
     int i, rc;
     if (!(dt > 0.0) || !isfinite(dt)) {
-        *u = FIG7C_SIGN_CHANGING_SAFE_U;
-        return FIG7C_SIGN_CHANGING_ERR_INPUT;
+        return fig7c_sign_changing_fail(out, FIG7C_SIGN_CHANGING_ERR_INPUT, 0);
     }
-    rc = fig7c_sign_changing_control(s, t, x, u, theta_dot);
+    rc = fig7c_sign_changing_evaluate(s, t, x, out);
     if (rc != FIG7C_SIGN_CHANGING_OK) {
         return rc;
     }
     /* d theta/dt = c - sigma theta with the drive c held over dt: exactly
      * theta(t + dt) = theta e^{-sigma dt} + (c / sigma)(1 - e^{-sigma dt}), and c >= 0. */
     for (i = 0; i < FIG7C_SIGN_CHANGING_N; ++i) {
-        const fig7c_sign_changing_real drive = theta_dot[i] + fig7c_sign_changing_sigma[i] * s->theta[i];
+        const fig7c_sign_changing_real drive = out->theta_dot[i] + fig7c_sign_changing_sigma[i] * s->theta[i];
         const fig7c_sign_changing_real decay = exp(-fig7c_sign_changing_sigma[i] * dt);
         const fig7c_sign_changing_real next = s->theta[i] * decay - (drive / fig7c_sign_changing_sigma[i]) * expm1(-fig7c_sign_changing_sigma[i] * dt);
         s->theta[i] = next > 1e-09 ? next : 1e-09;
     }
     return FIG7C_SIGN_CHANGING_OK;
+}
+
+int fig7c_sign_changing_step(fig7c_sign_changing_state *s, fig7c_sign_changing_real t, const fig7c_sign_changing_real x[FIG7C_SIGN_CHANGING_N],
+                    fig7c_sign_changing_real dt, fig7c_sign_changing_real *u)
+{
+    fig7c_sign_changing_signals sig;
+    const int rc = fig7c_sign_changing_step_signals(s, t, x, dt, &sig);
+    *u = sig.u;
+    return rc;
 }

@@ -60,6 +60,11 @@ int fig7c_sign_changing_control(const fig7c_sign_changing_state *s, fig7c_sign_c
 int fig7c_sign_changing_step(fig7c_sign_changing_state *s, fig7c_sign_changing_real t, const fig7c_sign_changing_real x[FIG7C_SIGN_CHANGING_N],
                     fig7c_sign_changing_real dt, fig7c_sign_changing_real *u);
 
+/* fig7c_sign_changing_step that also fills every signal of its evaluation (for logging at the sample rate
+ * without a second evaluation); on an error the signals are those of the failing evaluation. */
+int fig7c_sign_changing_step_signals(fig7c_sign_changing_state *s, fig7c_sign_changing_real t, const fig7c_sign_changing_real x[FIG7C_SIGN_CHANGING_N],
+                            fig7c_sign_changing_real dt, fig7c_sign_changing_signals *out);
+
 /* Everything fig7c_sign_changing_control computes, in one struct. */
 int fig7c_sign_changing_evaluate(const fig7c_sign_changing_state *s, fig7c_sign_changing_real t, const fig7c_sign_changing_real x[FIG7C_SIGN_CHANGING_N],
                         fig7c_sign_changing_signals *out);

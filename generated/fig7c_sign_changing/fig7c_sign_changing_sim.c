@@ -465,17 +465,23 @@ static int fig7c_sign_changing_sim_open(void *ctx, double t, const double *y, do
 
 /* ---------------------------------------------------------------- the run */
 
+/* One output row. known: the controller's signals of this sample when the caller has them (the
+ * sampled loop: evaluated at the measured state), else NULL and they are evaluated at x. */
 static void fig7c_sign_changing_sim_row(fig7c_sign_changing_sim_sink sink, void *ctx, double t, const double *x, const fig7c_sign_changing_state *st,
-                         double u, fig7c_sign_changing_sim_result *r)
+                         double u, const fig7c_sign_changing_signals *known, fig7c_sign_changing_sim_result *r)
 {
     double row[FIG7C_SIGN_CHANGING_SIM_NCOL], lo[FIG7C_SIGN_CHANGING_N], hi[FIG7C_SIGN_CHANGING_N];
-    fig7c_sign_changing_real xr[FIG7C_SIGN_CHANGING_N];
     fig7c_sign_changing_signals sig;
     int i;
-    for (i = 0; i < FIG7C_SIGN_CHANGING_N; ++i) {
-        xr[i] = (fig7c_sign_changing_real)x[i];
+    if (known != NULL) {
+        sig = *known;
+    } else {
+        fig7c_sign_changing_real xr[FIG7C_SIGN_CHANGING_N];
+        for (i = 0; i < FIG7C_SIGN_CHANGING_N; ++i) {
+            xr[i] = (fig7c_sign_changing_real)x[i];
+        }
+        (void)fig7c_sign_changing_evaluate(st, (fig7c_sign_changing_real)t, xr, &sig);
     }
-    (void)fig7c_sign_changing_evaluate(st, (fig7c_sign_changing_real)t, xr, &sig);
     fig7c_sign_changing_sim_bounds(t, lo, hi);
     row[0] = t;
     for (i = 0; i < FIG7C_SIGN_CHANGING_N; ++i) {
@@ -588,7 +594,7 @@ int fig7c_sign_changing_sim_run(const fig7c_sign_changing_sim_options *o, fig7c_
             const double dn = fig7c_sign_changing_sim_wrms(d0, y, y, FIG7C_SIGN_CHANGING_SIM_NY, o->rtol, o->atol);
             h = dn > 0.0 ? fmin(o->every, 1e-2 / dn) : o->every;
             h = fmax(h, 1e-12);
-            fig7c_sign_changing_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, r);
+            fig7c_sign_changing_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, NULL, r);
             while (status == FIG7C_SIGN_CHANGING_SIM_COMPLETED && t < o->horizon) {
                 double t_out = fmin((double)out_k * o->every, o->horizon);
                 const double t_next = fmin(t_out, fig7c_sign_changing_sim_next_break(t));
@@ -599,7 +605,7 @@ int fig7c_sign_changing_sim_run(const fig7c_sign_changing_sim_options *o, fig7c_
                 t = r->t;
                 if (status == FIG7C_SIGN_CHANGING_SIM_COMPLETED && t >= t_out) {
                     (void)fig7c_sign_changing_sim_closed(&lp, t, y, d0);
-                    fig7c_sign_changing_sim_row(sink, ctx, t, y, &lp.st, lp.u, r);
+                    fig7c_sign_changing_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
                     out_k += 1;
                 }
             }
@@ -611,7 +617,7 @@ int fig7c_sign_changing_sim_run(const fig7c_sign_changing_sim_options *o, fig7c_
     } else {
         /* sampled data: u and theta updated every dt by fig7c_sign_changing_step, plant integrated between */
         long k = 0;
-        double next_row = 0.0;
+        long row_k = 0; /* the next row is at row_k * every (a product: no drift from summing) */
         double u_next = (double)FIG7C_SIGN_CHANGING_SAFE_U; /* delay 1: the u computed at the previous sample */
         h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == FIG7C_SIGN_CHANGING_SIM_COMPLETED) {
@@ -631,10 +637,8 @@ int fig7c_sign_changing_sim_run(const fig7c_sign_changing_sim_options *o, fig7c_
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * FIG7C_SIGN_CHANGING_N + i] : 0.0;
                 xr[i] = (fig7c_sign_changing_real)(y[i] + nz);
             }
-            rc = fig7c_sign_changing_evaluate(&lp.st, (fig7c_sign_changing_real)tk, xr, &sig);
-            if (rc == FIG7C_SIGN_CHANGING_OK) {
-                rc = fig7c_sign_changing_step(&lp.st, (fig7c_sign_changing_real)tk, xr, (fig7c_sign_changing_real)(tk1 - tk), &ur);
-            }
+            rc = fig7c_sign_changing_step_signals(&lp.st, (fig7c_sign_changing_real)tk, xr, (fig7c_sign_changing_real)(tk1 - tk), &sig);
+            ur = sig.u;
             if (rc != FIG7C_SIGN_CHANGING_OK) {
                 r->code = rc;
                 r->t = tk;
@@ -647,15 +651,15 @@ int fig7c_sign_changing_sim_run(const fig7c_sign_changing_sim_options *o, fig7c_
                 ur = (fig7c_sign_changing_real)u_next;
                 u_next = later;
             }
-            if (tk >= next_row - 1e-9 * o->dt) {
+            if (tk >= (double)row_k * o->every - 1e-9 * o->dt) {
                 /* the row shows theta before this sample's update and the u held over it */
                 fig7c_sign_changing_state before = lp.st;
                 for (i = 0; i < FIG7C_SIGN_CHANGING_N; ++i) {
                     before.theta[i] = (fig7c_sign_changing_real)y[FIG7C_SIGN_CHANGING_N + i];
                 }
-                fig7c_sign_changing_sim_row(sink, ctx, tk, y, &before, (double)ur, r);
-                while (next_row <= tk + 1e-9 * o->dt) {
-                    next_row += o->every;
+                fig7c_sign_changing_sim_row(sink, ctx, tk, y, &before, (double)ur, &sig, r);
+                while ((double)row_k * o->every <= tk + 1e-9 * o->dt) {
+                    row_k += 1;
                 }
             }
             lp.u = (double)ur;
@@ -668,7 +672,7 @@ int fig7c_sign_changing_sim_run(const fig7c_sign_changing_sim_options *o, fig7c_
         }
         if (status == FIG7C_SIGN_CHANGING_SIM_COMPLETED) {
             /* the final row at the horizon */
-            fig7c_sign_changing_sim_row(sink, ctx, t, y, &lp.st, lp.u, r);
+            fig7c_sign_changing_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
         }
     }
     r->t = status == FIG7C_SIGN_CHANGING_SIM_COMPLETED ? o->horizon : r->t;
@@ -679,7 +683,7 @@ int fig7c_sign_changing_sim_run(const fig7c_sign_changing_sim_options *o, fig7c_
             at.theta[i] = in.sampled ? lp.st.theta[i] : (fig7c_sign_changing_real)y[FIG7C_SIGN_CHANGING_N + i];
         }
         if (r->rows == 0 || r->t > r->t_row) {
-            fig7c_sign_changing_sim_row(sink, ctx, r->t, y, &at, lp.u, r);
+            fig7c_sign_changing_sim_row(sink, ctx, r->t, y, &at, lp.u, NULL, r);
         }
         fig7c_sign_changing_sim_locate(r, r->t, y);
     }

@@ -215,26 +215,33 @@ int fig7d_switching_control(const fig7d_switching_state *s, fig7d_switching_real
     return rc;
 }
 
-int fig7d_switching_step(fig7d_switching_state *s, fig7d_switching_real t, const fig7d_switching_real x[FIG7D_SWITCHING_N],
-                    fig7d_switching_real dt, fig7d_switching_real *u)
+int fig7d_switching_step_signals(fig7d_switching_state *s, fig7d_switching_real t, const fig7d_switching_real x[FIG7D_SWITCHING_N],
+                            fig7d_switching_real dt, fig7d_switching_signals *out)
 {
-    fig7d_switching_real theta_dot[FIG7D_SWITCHING_N];
     int i, rc;
     if (!(dt > 0.0) || !isfinite(dt)) {
-        *u = FIG7D_SWITCHING_SAFE_U;
-        return FIG7D_SWITCHING_ERR_INPUT;
+        return fig7d_switching_fail(out, FIG7D_SWITCHING_ERR_INPUT, 0);
     }
-    rc = fig7d_switching_control(s, t, x, u, theta_dot);
+    rc = fig7d_switching_evaluate(s, t, x, out);
     if (rc != FIG7D_SWITCHING_OK) {
         return rc;
     }
     /* d theta/dt = c - sigma theta with the drive c held over dt: exactly
      * theta(t + dt) = theta e^{-sigma dt} + (c / sigma)(1 - e^{-sigma dt}), and c >= 0. */
     for (i = 0; i < FIG7D_SWITCHING_N; ++i) {
-        const fig7d_switching_real drive = theta_dot[i] + fig7d_switching_sigma[i] * s->theta[i];
+        const fig7d_switching_real drive = out->theta_dot[i] + fig7d_switching_sigma[i] * s->theta[i];
         const fig7d_switching_real decay = exp(-fig7d_switching_sigma[i] * dt);
         const fig7d_switching_real next = s->theta[i] * decay - (drive / fig7d_switching_sigma[i]) * expm1(-fig7d_switching_sigma[i] * dt);
         s->theta[i] = next > 1e-09 ? next : 1e-09;
     }
     return FIG7D_SWITCHING_OK;
+}
+
+int fig7d_switching_step(fig7d_switching_state *s, fig7d_switching_real t, const fig7d_switching_real x[FIG7D_SWITCHING_N],
+                    fig7d_switching_real dt, fig7d_switching_real *u)
+{
+    fig7d_switching_signals sig;
+    const int rc = fig7d_switching_step_signals(s, t, x, dt, &sig);
+    *u = sig.u;
+    return rc;
 }

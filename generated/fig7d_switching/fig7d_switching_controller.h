@@ -60,6 +60,11 @@ int fig7d_switching_control(const fig7d_switching_state *s, fig7d_switching_real
 int fig7d_switching_step(fig7d_switching_state *s, fig7d_switching_real t, const fig7d_switching_real x[FIG7D_SWITCHING_N],
                     fig7d_switching_real dt, fig7d_switching_real *u);
 
+/* fig7d_switching_step that also fills every signal of its evaluation (for logging at the sample rate
+ * without a second evaluation); on an error the signals are those of the failing evaluation. */
+int fig7d_switching_step_signals(fig7d_switching_state *s, fig7d_switching_real t, const fig7d_switching_real x[FIG7D_SWITCHING_N],
+                            fig7d_switching_real dt, fig7d_switching_signals *out);
+
 /* Everything fig7d_switching_control computes, in one struct. */
 int fig7d_switching_evaluate(const fig7d_switching_state *s, fig7d_switching_real t, const fig7d_switching_real x[FIG7D_SWITCHING_N],
                         fig7d_switching_signals *out);

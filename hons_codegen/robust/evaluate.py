@@ -43,7 +43,7 @@ def measure(spec: Spec, tr: Trajectory, error_after: float, u_max: float | None,
     t = tr.t
     n = spec.n
     x = np.column_stack([tr.col(s.name) for s in spec.states]) if t.size else np.zeros((0, n))
-    if grid is not None and t.size <= grid[0].size and np.array_equal(t, grid[0][: t.size]):
+    if grid is not None and t.size <= grid[0].size and np.allclose(t, grid[0][: t.size], rtol=0.0, atol=1e-12):
         lo, hi, yd = grid[1][:, : t.size], grid[2][:, : t.size], grid[3][: t.size]
     else:
         lo, hi = bounds_on_grid(spec, t)

@@ -103,17 +103,23 @@ static int hons_sim_open(void *ctx, double t, const double *y, double *dy)
 
 /* ---------------------------------------------------------------- the run */
 
+/* One output row. known: the controller's signals of this sample when the caller has them (the
+ * sampled loop: evaluated at the measured state), else NULL and they are evaluated at x. */
 static void hons_sim_row(hons_sim_sink sink, void *ctx, double t, const double *x, const hons_state *st,
-                         double u, hons_sim_result *r)
+                         double u, const hons_signals *known, hons_sim_result *r)
 {
     double row[HONS_SIM_NCOL], lo[HONS_N], hi[HONS_N];
-    hons_real xr[HONS_N];
     hons_signals sig;
     int i;
-    for (i = 0; i < HONS_N; ++i) {
-        xr[i] = (hons_real)x[i];
+    if (known != NULL) {
+        sig = *known;
+    } else {
+        hons_real xr[HONS_N];
+        for (i = 0; i < HONS_N; ++i) {
+            xr[i] = (hons_real)x[i];
+        }
+        (void)hons_evaluate(st, (hons_real)t, xr, &sig);
     }
-    (void)hons_evaluate(st, (hons_real)t, xr, &sig);
     hons_sim_bounds(t, lo, hi);
     row[0] = t;
     for (i = 0; i < HONS_N; ++i) {
@@ -226,7 +232,7 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
             const double dn = hons_sim_wrms(d0, y, y, HONS_SIM_NY, o->rtol, o->atol);
             h = dn > 0.0 ? fmin(o->every, 1e-2 / dn) : o->every;
             h = fmax(h, 1e-12);
-            hons_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, r);
+            hons_sim_row(sink, ctx, 0.0, y, &lp.st, lp.u, NULL, r);
             while (status == HONS_SIM_COMPLETED && t < o->horizon) {
                 double t_out = fmin((double)out_k * o->every, o->horizon);
                 const double t_next = fmin(t_out, hons_sim_next_break(t));
@@ -237,7 +243,7 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
                 t = r->t;
                 if (status == HONS_SIM_COMPLETED && t >= t_out) {
                     (void)hons_sim_closed(&lp, t, y, d0);
-                    hons_sim_row(sink, ctx, t, y, &lp.st, lp.u, r);
+                    hons_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
                     out_k += 1;
                 }
             }
@@ -249,7 +255,7 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
     } else {
         /* sampled data: u and theta updated every dt by hons_step, plant integrated between */
         long k = 0;
-        double next_row = 0.0;
+        long row_k = 0; /* the next row is at row_k * every (a product: no drift from summing) */
         double u_next = (double)HONS_SAFE_U; /* delay 1: the u computed at the previous sample */
         h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == HONS_SIM_COMPLETED) {
@@ -269,10 +275,8 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * HONS_N + i] : 0.0;
                 xr[i] = (hons_real)(y[i] + nz);
             }
-            rc = hons_evaluate(&lp.st, (hons_real)tk, xr, &sig);
-            if (rc == HONS_OK) {
-                rc = hons_step(&lp.st, (hons_real)tk, xr, (hons_real)(tk1 - tk), &ur);
-            }
+            rc = hons_step_signals(&lp.st, (hons_real)tk, xr, (hons_real)(tk1 - tk), &sig);
+            ur = sig.u;
             if (rc != HONS_OK) {
                 r->code = rc;
                 r->t = tk;
@@ -285,15 +289,15 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
                 ur = (hons_real)u_next;
                 u_next = later;
             }
-            if (tk >= next_row - 1e-9 * o->dt) {
+            if (tk >= (double)row_k * o->every - 1e-9 * o->dt) {
                 /* the row shows theta before this sample's update and the u held over it */
                 hons_state before = lp.st;
                 for (i = 0; i < HONS_N; ++i) {
                     before.theta[i] = (hons_real)y[HONS_N + i];
                 }
-                hons_sim_row(sink, ctx, tk, y, &before, (double)ur, r);
-                while (next_row <= tk + 1e-9 * o->dt) {
-                    next_row += o->every;
+                hons_sim_row(sink, ctx, tk, y, &before, (double)ur, &sig, r);
+                while ((double)row_k * o->every <= tk + 1e-9 * o->dt) {
+                    row_k += 1;
                 }
             }
             lp.u = (double)ur;
@@ -306,7 +310,7 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
         }
         if (status == HONS_SIM_COMPLETED) {
             /* the final row at the horizon */
-            hons_sim_row(sink, ctx, t, y, &lp.st, lp.u, r);
+            hons_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
         }
     }
     r->t = status == HONS_SIM_COMPLETED ? o->horizon : r->t;
@@ -317,7 +321,7 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
             at.theta[i] = in.sampled ? lp.st.theta[i] : (hons_real)y[HONS_N + i];
         }
         if (r->rows == 0 || r->t > r->t_row) {
-            hons_sim_row(sink, ctx, r->t, y, &at, lp.u, r);
+            hons_sim_row(sink, ctx, r->t, y, &at, lp.u, NULL, r);
         }
         hons_sim_locate(r, r->t, y);
     }
