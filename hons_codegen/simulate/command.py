@@ -85,12 +85,18 @@ def run(args: argparse.Namespace) -> int:
     csim: CSim | None = None
     search = None
     try:
-        if args.mode == "sampled" or engine == "c":
+        if (args.mode == "sampled" or engine == "c") and getattr(args, "case", None) is None:
             try:
                 csim = CSim(spec)
             except CompileError as exc:
                 raise _bad(args, "--mode", f"cannot build the generated C simulation: {exc}") from None
-        if args.find_max_dt:
+        if getattr(args, "case", None) is not None:
+            args.mode = "sampled"
+            tr, case_doc = replay_case(args, spec, horizon)
+            report = metrics(spec, tr)
+            report["case"] = case_doc
+            expectations = judge(spec, report, viability, horizon)
+        elif args.find_max_dt:
             assert csim is not None
             search, tr, report, expectations = find_max_dt(spec, csim, horizon, viability, progress)
         else:
@@ -134,6 +140,32 @@ def run(args: argparse.Namespace) -> int:
     except BrokenPipeError:
         sys.stdout = open(os.devnull, "w")  # silence the interpreter's final flush
     return 0 if passed else 1
+
+
+def replay_case(args: argparse.Namespace, spec: Spec, horizon: float) -> tuple[Trajectory, dict]:
+    """Monte Carlo case K of ``robust``, exactly: the same draws, the same C, rows every sample."""
+    from hons_codegen.robust.cases import draw_case
+    from hons_codegen.robust.evaluate import Evaluator, measure
+
+    dep = spec.deployment
+    if dep is None:
+        raise _bad(args, "--case", "the spec has no deployment section to draw the case from")
+    seed = dep.seed if args.seed is None else args.seed
+    if args.case < 0 or seed < 0:
+        raise _bad(args, "--case", f"expected a case index and a seed >= 0, got {args.case} and {seed}")
+    if args.find_max_dt or args.dt is not None or horizon != spec.simulation.horizon:
+        raise _bad(args, "--case", "a replayed case runs as robust does: at deployment.dt over the whole horizon")
+    try:
+        ev = Evaluator(spec)
+    except CompileError as exc:
+        raise _bad(args, "--case", f"cannot build the generated C simulation: {exc}") from None
+    try:
+        case = draw_case(dep, {k: float(v) for k, v in spec.plant_params.items()}, seed, args.case)
+        tr = ev.trajectory(case, seed)
+        robust = measure(spec, tr, dep.error_after, dep.u_max, ev.grid)
+    finally:
+        ev.close()
+    return tr, {**case.as_dict(), "seed": seed, "robust_measures": robust}
 
 
 def find_max_dt(spec: Spec, csim: CSim, horizon: float, viability: dict, progress: _Progress):
