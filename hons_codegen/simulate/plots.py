@@ -83,23 +83,30 @@ def write_plots(spec: Spec, tr: Trajectory, out_dir: str | Path, viability: dict
     ax.axhline(-band, color="0.5", ls=":", lw=0.8)
     save(fig, ax, path)
 
-    if n >= 2:
-        x2, a1 = tr.col(names[1]), tr.col("alpha_1")
-        (tl, lo2), (_, hi2) = bound("lower", 1), bound("upper", 1)
-        fig, ax, path = figure("x2_alpha1", "x_2, virtual control alpha_1 and bounds L_2, H_2 (Figs 4, 10)")
-        ax.plot(tl, hi2, "g-.", lw=1.0, label="$H_2$")
-        ax.plot(tl, lo2, "m-.", lw=1.0, label="$L_2$")
-        ax.plot(t, a1, "r--", lw=1.0, label=r"$\alpha_1$")
-        ax.plot(t, x2, "b-", lw=1.2, label="$x_2$")
-        if viability and names[1] in viability.get("arrays", {}):
+    for i in range(1, n):  # every further state with the virtual control it tracks (Figs 4, 10 for x_2)
+        k = i + 1
+        xi, ai = tr.col(names[i]), tr.col(f"alpha_{i}")
+        (tl, lo_i), (_, hi_i) = bound("lower", i), bound("upper", i)
+        stem = "x2_alpha1" if k == 2 else f"x{k}_alpha{i}"
+        fig, ax, path = figure(stem, f"x_{k}, virtual control alpha_{i} and bounds L_{k}, H_{k}"
+                               + (" (Figs 4, 10)" if k == 2 else ""))
+        ax.plot(tl, hi_i, "g-.", lw=1.0, label=f"$H_{k}$")
+        ax.plot(tl, lo_i, "m-.", lw=1.0, label=f"$L_{k}$")
+        ax.plot(t, ai, "r--", lw=1.0, label=rf"$\alpha_{i}$")
+        ax.plot(t, xi, "b-", lw=1.2, label=f"$x_{k}$")
+        if viability and names[i] in viability.get("arrays", {}):
             arr = viability["arrays"]
-            ax.plot(arr["t"], arr[names[1]], color="0.45", ls=":", lw=1.0, label="$x_2$ needed along $y_d$")
-        _limits(ax, [x2, lo2, hi2], 0.1)
+            ax.plot(arr["t"], arr[names[i]], color="0.45", ls=":", lw=1.0, label=f"$x_{k}$ needed along $y_d$")
+        _limits(ax, [xi, lo_i, hi_i], 0.1)
         save(fig, ax, path)
 
     u = tr.col("u")
     fig, ax, path = figure("u", "control input u (Fig. 11)")
     ax.plot(t, u, "b-", lw=1.0, label="$u$")
+    dep = spec.deployment
+    if dep is not None and dep.u_max is not None:
+        for sgn in (1, -1):
+            ax.axhline(sgn * dep.u_max, color="0.5", ls=":", lw=0.8, label="$\\pm u_{max}$" if sgn > 0 else None)
     if u.size > 20:
         tail = u[int(0.05 * u.size):]
         _limits(ax, [tail], 0.15)
