@@ -41,8 +41,11 @@ def _positive(args: argparse.Namespace, option: str, v: float | None) -> None:
 def with_deployment(text: str, **changes) -> str:
     """The spec text with deployment fields changed (dt, u_max)."""
     data = yaml_source.load("<spec>", text).data
+    given = {k: v for k, v in changes.items() if v is not None}
+    if not given:
+        return text
     dep = dict(data.get("deployment") or {})
-    dep.update({k: v for k, v in changes.items() if v is not None})
+    dep.update(given)
     return replace_sections(text, {"deployment": dep})
 
 
@@ -68,6 +71,23 @@ def design_block(text: str, design: dict) -> dict:
     if "fuzzy" in raw:
         out["fuzzy"] = raw["fuzzy"]
     return out
+
+
+# expectations about the source design's performance, which the tuned design was not judged by
+_DESIGN_EXPECTATIONS = ("min_margin", "error_max", "error_rms", "settling_time", "within_bound_T", "max_abs_u")
+
+
+def retarget_expectations(text: str) -> str:
+    """Drop the source design's performance expectations from ``simulation.expect`` (the tuned design
+    is judged by robust over the deployment set instead); keep outcome, violations and viability."""
+    data = yaml_source.load("<spec>", text).data
+    sim = data.get("simulation")
+    if not isinstance(sim, dict) or not isinstance(sim.get("expect"), dict):
+        return text
+    expect = {k: v for k, v in sim["expect"].items() if k not in _DESIGN_EXPECTATIONS}
+    if expect == sim["expect"]:
+        return text
+    return replace_sections(text, {"simulation": {**sim, "expect": expect}})
 
 
 def _validate(args, runner: Runner, result: SearchResult, seed: int, cases: int, horizon: float) -> list[Trial]:
@@ -139,8 +159,9 @@ def run(args: argparse.Namespace) -> int:
                   f"(seed {seed + 1}): {chosen.violating} violating, worst max|y - y_d| {chosen.error_max:.4g} "
                   f"(t >= {dep.error_after:g}), max|u| {chosen.max_abs_u:.4g}, saturated "
                   f"{100 * chosen.saturated_fraction:.1f}% of samples at dt = {dep.dt:g} s",
-                  "Only the design section (and deployment, for --dt/--u-max) differs from the source spec."]
-        tuned = replace_sections(text, {"design": design_block(text, chosen.design)}, header)
+                  "Only the design section, the source design's performance expectations (dropped from "
+                  "simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec."]
+        tuned = retarget_expectations(replace_sections(text, {"design": design_block(text, chosen.design)}, header))
         load_spec_bytes(args.output, tuned.encode())
         out = Path(args.output)
         try:
