@@ -90,13 +90,17 @@ def retarget_expectations(text: str) -> str:
     return replace_sections(text, {"simulation": {**sim, "expect": expect}})
 
 
-def _validate(args, runner: Runner, result: SearchResult, seed: int, cases: int, horizon: float) -> list[Trial]:
-    """The best distinct feasible designs on fresh cases; sorted best first."""
-    picks = [t for t in sorted(result.trials, key=lambda t: t.score) if t.feasible][:3]
+def _validate(args, runner: Runner, result: SearchResult, seed: int, cases: int, horizon: float,
+              top: int = 8) -> list[Trial]:
+    """The best feasible designs of the search, in score order, on fresh cases until one has no
+    violating case (at most ``top``): a design that only fits the search cases is not written."""
+    picks = [t for t in sorted(result.trials, key=lambda t: t.score) if t.feasible][:top]
     out = []
     for t in picks:
         res = runner.run(seed, list(range(cases)), design=t.design, label="validate")
         out.append(summarize(t.number, t.values, t.design, res, horizon))
+        if out[-1].feasible:
+            break
     return sorted(out, key=lambda t: t.score)
 
 
