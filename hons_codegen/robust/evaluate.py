@@ -56,7 +56,10 @@ def measure(spec: Spec, tr: Trajectory, error_after: float, u_max: float | None,
     err = np.abs(x[:, 0] - yd) if t.size else np.zeros(0)
     sel = t >= error_after - 1e-12
     u = np.abs(tr.col("u")) if t.size else np.zeros(0)
-    sat = float(np.mean(u >= u_max * (1 - 1e-12))) if (u_max is not None and u.size) else 0.0
+    # the last row (at the horizon, or where the run stopped) repeats the u held over the last
+    # sample; it is not a sample of its own, so the fraction of samples leaves it out
+    u_samples = u[:-1] if u.size > 1 else u
+    sat = float(np.mean(u_samples >= u_max * (1 - 1e-12))) if (u_max is not None and u_samples.size) else 0.0
     return {
         "status": tr.status, "violated": bool(outside > 0 or not completed),
         "margin": float(finite.min()) if finite.size else math.inf,
