@@ -1,6 +1,7 @@
 # Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/example1.yaml -o examples/tuned/example1.yaml --cases 50 --budget 100 --workers 2 --validate 500 --seed 1 --json /tmp/tune1.json --quiet
 # seed 1; searched on 50 cases x 100 trials; checked on 500 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.06419 (t >= 5), max|u| 4.245, saturated 0.0% of samples at dt = 0.001 s
-# Only the design section (and deployment, for --dt/--u-max) differs from the source spec.
+# Only the design section, the source design's performance expectations (dropped from
+# simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec.
 # The paper's Example 1 as it would be deployed on firmware: the plant, bounds and reference of
 # examples/example1.yaml (see its comments for the correction to the printed L_1), run as a
 # sampled loop at 1 kHz with an actuator limit, measurement noise, an initial condition anywhere

@@ -163,7 +163,7 @@ def run(args: argparse.Namespace) -> int:
                   f"(seed {seed + 1}): {chosen.violating} violating, worst max|y - y_d| {chosen.error_max:.4g} "
                   f"(t >= {dep.error_after:g}), max|u| {chosen.max_abs_u:.4g}, saturated "
                   f"{100 * chosen.saturated_fraction:.1f}% of samples at dt = {dep.dt:g} s",
-                  "Only the design section, the source design's performance expectations (dropped from "
+                  "Only the design section, the source design's performance expectations (dropped from",
                   "simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec."]
         tuned = retarget_expectations(replace_sections(text, {"design": design_block(text, chosen.design)}, header))
         load_spec_bytes(args.output, tuned.encode())

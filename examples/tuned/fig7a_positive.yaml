@@ -1,0 +1,56 @@
+# Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/fig7a_positive.yaml -o examples/tuned/fig7a_positive.yaml --cases 30 --budget 60 --validate 500 --seed 1 --workers 2 --json /tmp/tunes/fig7a_positive.json --quiet
+# seed 1; searched on 30 cases x 60 trials; checked on 500 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.09225 (t >= 1), max|u| 5.086, saturated 0.0% of samples at dt = 0.001 s
+# Only the design section, the source design's performance expectations (dropped from
+# simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec.
+# examples/fig7a_positive.yaml deployed on firmware (see its comments for the setup and any
+# correction to the printed paper): a 1 kHz sampled loop, |u| <= 20, measurement noise 1e-3,
+# x(0) anywhere in plant.x0 +- 0.02 and a +-10% error in the actuator gain k of the last row.
+# The design section holds the paper's gains; `hons-codegen tune` searches one for this
+# deployment: examples/tuned/fig7a_positive.yaml.
+name: fig7a_positive
+description: "Fig. 7(a): both bounds of x_1 strictly positive (bounds chosen, not printed)"
+horizon: 20
+reference: "0.5 + 0.3*sin(t)"
+states:
+  - name: x1
+    p: 3
+    lower: "0.3 + 0.2*sin(t) - 0.05*2**(-0.3*t)"
+    upper: "0.8 + 0.3*sin(t) + 0.1*2**(-0.3*t)"
+    L_bar: 0.1
+    H_under: -0.1
+  - name: x2
+    p: 3
+    lower: "-1 - 0.2*sin(t + 5)"
+    upper: "1.5 - 2**(-0.3*t)"
+    L_bar: 0.1
+    H_under: -0.1
+design:
+  lambda1: 2.58613
+  lambda2: 12.0928
+  sigma: 0.588495
+  gamma: 86.8206
+  a: 0.40993
+  epsilon: 0.1
+  delta: 1.62678
+  r2: 3.0
+  g_lower: 1.8
+  theta0: [3.0, 4.0]
+plant:
+  params: {k: 1.0}   # actuator gain of the last row (1 in the paper)
+  f: ["sin(x1)*exp(-0.5*x2)", "x1*x2**2"]
+  g: ["1 + x1**2", "k*(3 - cos(x1)*cos(x2))"]
+  x0: [0.4, -0.1]
+deployment:
+  dt: 0.001          # a 1 kHz firmware loop
+  u_max: 20          # actuator limit
+  noise_std: 1e-3    # measurement noise on every state
+  x0_box: 0.02       # x(0) anywhere in plant.x0 +- 0.02
+  uncertainty: {k: [0.9, 1.1]}
+  cases: 500
+  seed: 1
+  error_after: 1
+simulation:
+  expect:
+    violations: 0
+    error_after: 1
+    viable: true
