@@ -27,18 +27,63 @@ def _load(path: str):
     return load_spec(path)
 
 
+def _options(args: argparse.Namespace, spec):
+    """The codegen options of generate/verify (codegen.options): --real, --caller-signals."""
+    from hons_codegen.codegen.options import Options, parse_caller_signals
+
+    cs = getattr(args, "caller_signals", None)
+    return Options(real=getattr(args, "real", None),
+                   caller_signals=parse_caller_signals(cs, spec) if cs is not None else None)
+
+
+def _check(args: argparse.Namespace, spec, rendered) -> int:
+    """generate --check: write nothing; 0 when DIR holds exactly these files, else 1 naming each."""
+    from pathlib import Path
+
+    from hons_codegen.codegen.manifest import check_folder, manifest_name
+
+    folder = Path(args.output)
+    if folder.exists() and not folder.is_dir():
+        raise SpecErrors([SpecError(args.output, "-o", "exists and is not a folder")])
+    drift = check_folder(folder, rendered.files, manifest_name(spec))
+    if drift.clean:
+        print(f"{folder}: up to date ({len(rendered.files)} files of {spec.name})")
+        return EXIT_OK
+    for line in drift.lines:
+        print(line)
+    if args.verbose:
+        for diff in drift.diffs:
+            sys.stdout.write(diff if diff.endswith("\n") else diff + "\n")
+    print(f"{folder}: {len(drift.lines)} of the files of {spec.name} differ from what the spec generates; "
+          "regenerate with `hons-codegen generate` (same options)", file=sys.stderr)
+    return EXIT_FAIL
+
+
+def _codegen_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--real", choices=["double", "float"], help="override the spec's codegen.real "
+                   "(e.g. float for a single-precision FPU)")
+    p.add_argument("--caller-signals", metavar="LIST", help="'reference' and/or state names, comma separated: "
+                   "y_d and its derivatives, and those states' L_i, H_i, come from the caller (NAME_inputs) "
+                   "instead of the spec's expressions of t")
+
+
 def cmd_generate(args: argparse.Namespace) -> int:
     from hons_codegen.codegen.emit import render
     from hons_codegen.codegen.files import write_atomic
 
+    if not args.output.strip() or "\0" in args.output:
+        raise SpecErrors([SpecError(args.spec, "-o", f"expected an output folder name, got {args.output!r}")])
     spec = _load(args.spec)
+    options = _options(args, spec)
     try:
-        rendered = render(spec)
+        rendered = render(spec, options)
     except CodegenError as exc:
         raise SpecErrors([SpecError(args.spec, "", f"cannot generate code: {exc}")]) from None
+    if args.check:
+        return _check(args, spec, rendered)
     try:
         written = write_atomic(rendered, args.output)
-    except OSError as exc:
+    except (OSError, ValueError) as exc:
         raise SpecErrors([SpecError(args.output, "-o", f"cannot write the output folder: {exc}")]) from None
     for path in written:
         print(path)
@@ -52,12 +97,19 @@ def build_parser() -> argparse.ArgumentParser:
     gen = sub.add_parser("generate", help="write the C and Python controllers for SPEC into DIR (atomically)")
     gen.add_argument("spec", metavar="SPEC")
     gen.add_argument("-o", "--output", metavar="DIR", required=True)
+    _codegen_options(gen)
+    gen.add_argument("--check", action="store_true", help="write nothing; exit 0 when DIR holds exactly what "
+                     "SPEC generates, 1 naming each file that differs (drift check for CI)")
+    gen.add_argument("-v", "--verbose", action="store_true", help="with --check: a unified diff of each file")
     gen.set_defaults(func=cmd_generate)
     ver = sub.add_parser("verify", help="run every check the controller's guarantees rest on")
     ver.add_argument("spec", metavar="SPEC")
-    ver.add_argument("--json", metavar="FILE", help="write the report as JSON")
+    ver.add_argument("--json", metavar="FILE", help="write the report as JSON ('-': stdout, nothing else printed)")
     ver.add_argument("--junit", metavar="FILE", help="write the report as JUnit XML")
     ver.add_argument("--strict", action="store_true", help="a result that holds only on a stated set fails")
+    ver.add_argument("--budget", type=_seconds, metavar="S", help="wall-clock seconds per check (default 120); "
+                     "a check over it is 'not run: budget exceeded' and verify exits 1")
+    ver.add_argument("--quiet", action="store_true", help="no progress line on stderr")
     ver.set_defaults(func=_lazy("verify.runner"))
     sim = sub.add_parser("simulate", help="simulate the closed loop on the spec's nominal plant")
     sim.add_argument("spec", metavar="SPEC")
@@ -97,6 +149,8 @@ def build_parser() -> argparse.ArgumentParser:
                      "(default max(4N, 200); 0: none)")
     tun.add_argument("--seed", type=int, metavar="S", help="seed of the sampler and "
                      "the cases (default: deployment.seed)")
+    tun.add_argument("--max-saturation", type=float, metavar="F", dest="max_saturation",
+                     help="largest fraction of a case's samples at the actuator limit a design may have (default 0.05)")
     tun.add_argument("--dt-sweep", metavar="A,B,C", help="also the best error at each of these sample periods")
     tun.add_argument("--json", metavar="FILE", help="write the report as JSON ('-': stdout, nothing else printed)")
     tun.add_argument("--plots", metavar="DIR", help="write the trade-off and dt-sweep plots into DIR")
@@ -104,6 +158,16 @@ def build_parser() -> argparse.ArgumentParser:
     _scale_out(tun)
     tun.set_defaults(func=_lazy("tune.command"))
     return parser
+
+
+def _seconds(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not (v > 0 and v < 1e7):
+        raise argparse.ArgumentTypeError(f"expected 0 < seconds < 1e7, got {text}")
+    return v
 
 
 def _scale_out(p: argparse.ArgumentParser) -> None:

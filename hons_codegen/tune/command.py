@@ -24,7 +24,7 @@ from hons_codegen.robust.command import read_spec
 from hons_codegen.robust.runner import Runner
 from hons_codegen.spec import yaml_source
 from hons_codegen.spec.loader import load_spec_bytes
-from hons_codegen.tune.search import SearchResult, Trial, search, summarize
+from hons_codegen.tune.search import MAX_SATURATION, SearchResult, Trial, search, summarize
 from hons_codegen.tune.space import PER_STEP, Space
 from hons_codegen.tune.spec_text import replace_sections
 
@@ -98,7 +98,7 @@ def _validate(args, runner: Runner, result: SearchResult, seed: int, cases: int,
     out = []
     for t in picks:
         res = runner.run(seed, list(range(cases)), design=t.design, label="validate")
-        out.append(summarize(t.number, t.values, t.design, res, horizon))
+        out.append(summarize(t.number, t.values, t.design, res, horizon, args.max_saturation))
         if out[-1].feasible:
             break
     return sorted(out, key=lambda t: t.score)
@@ -110,7 +110,8 @@ def _tune_once(args, text: str, seed: int, cases: int, budget: int, validate: in
     space = Space.of(spec)
     horizon = spec.simulation.horizon
     with Runner(args.spec, raw, workers=args.workers, scheduler=args.scheduler, progress=False) as runner:
-        result = search(space, runner, seed, cases, budget, horizon, progress=not quiet)
+        result = search(space, runner, seed, cases, budget, horizon, progress=not quiet,
+                        max_saturation=args.max_saturation)
         checked = _validate(args, runner, result, seed + 1, validate, horizon) if validate else []
         workers = runner.parallelism
     chosen = next((t for t in checked if t.feasible), None)
@@ -125,6 +126,10 @@ def run(args: argparse.Namespace) -> int:
     for opt, v, lo in (("--cases", args.cases, 1), ("--budget", args.budget, 1), ("--validate", args.validate, 0)):
         if v is not None and not lo <= v <= 100_000:
             raise _bad(args, opt, f"expected {lo} to 100000, got {v}")
+    if args.max_saturation is None:
+        args.max_saturation = MAX_SATURATION
+    if not 0 <= args.max_saturation <= 1:
+        raise _bad(args, "--max-saturation", f"expected a fraction in [0, 1], got {args.max_saturation}")
     if args.workers is not None and not 0 <= args.workers <= 256:
         raise _bad(args, "--workers", f"expected 0 to 256 workers, got {args.workers}")
     sweep = []
@@ -149,6 +154,7 @@ def run(args: argparse.Namespace) -> int:
                                                              else None)
     command = "hons-codegen " + " ".join(shlex.quote(a) for a in (getattr(args, "argv", None) or ["tune", args.spec]))
     doc: dict = {"spec": args.spec, "name": spec.name, "seed": seed, "cases": cases, "budget": budget,
+                 "max_saturation": args.max_saturation,
                  "validate_cases": validate, "workers": run1["workers"], "searched": run1["space"].ranges,
                  "fixed": run1["space"].fixed, "trials": [t.as_dict() for t in run1["result"].trials],
                  "front": [t.as_dict() for t in run1["result"].front()],
@@ -239,7 +245,8 @@ def print_summary(doc: dict) -> None:
               f"{t['violating_cases']} violating, "
               f"worst error {_f(t['error_max'])}, max |u| {_f(t['max_abs_u'])}")
     if doc["chosen"] is None:
-        print("  no design met the constraints on every case: nothing written")
+        print("  no design met the constraints on every case (with at most "
+              f"{100 * doc['max_saturation']:g}% of samples saturated): nothing written")
     else:
         print(f"  wrote {doc['written']}; verify exit {doc['verify_exit']}")
         print("  design: " + ", ".join(f"{k} {v:.4g}" for k, v in sorted(doc["chosen"]["values"].items())))

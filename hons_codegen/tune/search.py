@@ -1,8 +1,11 @@
 """The search: Optuna's seeded TPE sampler over the log-scaled space, every trial a robust run.
 
-A trial's score is the worst tracking error over the cases when none violates a constraint,
-and otherwise a penalty above every feasible score that still orders infeasible designs (fewer
-violating cases, runs that last longer). The spec's own design is the first trial.
+A trial's score is the worst tracking error over the cases when none violates a constraint and
+no case spends more than ``max_saturation`` of its samples at the actuator limit (Theorem 1's
+argument does not cover saturated intervals, and a loop that chatters between +-u_max is no
+design for hardware); otherwise a penalty above every feasible score that still orders the
+rest (saturating designs before violating ones; fewer violating cases, runs that last longer).
+The spec's own design is the first trial.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ from hons_codegen.robust.runner import Runner
 from hons_codegen.tune.space import Space
 
 PENALTY = 1e3
+MAX_SATURATION = 0.05  # default: at most 5% of a case's samples at the actuator limit
 
 
 @dataclass
@@ -28,10 +32,12 @@ class Trial:
     error_rms: float
     max_abs_u: float
     saturated_fraction: float
+    max_saturation: float = MAX_SATURATION
 
     @property
     def feasible(self) -> bool:
-        return self.violating == 0 and math.isfinite(self.error_max)
+        return (self.violating == 0 and math.isfinite(self.error_max)
+                and self.saturated_fraction <= self.max_saturation)
 
     def as_dict(self) -> dict:
         f = lambda v: v if math.isfinite(v) else "inf"  # noqa: E731
@@ -40,19 +46,21 @@ class Trial:
                 "saturated_fraction": self.saturated_fraction}
 
 
-def score(results: list[CaseResult], horizon: float) -> float:
+def score(results: list[CaseResult], horizon: float, max_saturation: float = MAX_SATURATION) -> float:
     viol = sum(r.violated for r in results)
     worst = max(r.error_max for r in results)
+    sat = max(r.saturated_fraction for r in results)
     if viol == 0 and math.isfinite(worst):
-        return worst
+        return worst if sat <= max_saturation else 0.5 * PENALTY * (1.0 + sat)
     lasted = sum(min(r.t_end / horizon, 1.0) for r in results) / len(results)
     return PENALTY * (1.0 + viol / len(results) + (1.0 - lasted))
 
 
-def summarize(number: int, values: dict, design: dict, results: list[CaseResult], horizon: float) -> Trial:
-    return Trial(number, values, design, score(results, horizon), sum(r.violated for r in results),
+def summarize(number: int, values: dict, design: dict, results: list[CaseResult], horizon: float,
+              max_saturation: float = MAX_SATURATION) -> Trial:
+    return Trial(number, values, design, score(results, horizon, max_saturation), sum(r.violated for r in results),
                  max(r.error_max for r in results), max(r.error_rms for r in results),
-                 max(r.max_abs_u for r in results), max(r.saturated_fraction for r in results))
+                 max(r.max_abs_u for r in results), max(r.saturated_fraction for r in results), max_saturation)
 
 
 @dataclass
@@ -74,7 +82,7 @@ class SearchResult:
 
 
 def search(space: Space, runner: Runner, seed: int, cases: int, budget: int, horizon: float,
-           progress: bool = True) -> SearchResult:
+           progress: bool = True, max_saturation: float = MAX_SATURATION) -> SearchResult:
     import optuna
     from tqdm import tqdm
 
@@ -93,7 +101,7 @@ def search(space: Space, runner: Runner, seed: int, cases: int, budget: int, hor
             values = {k: trial.suggest_float(k, lo, hi, log=True) for k, (lo, hi) in sorted(space.ranges.items())}
             design = space.design(values)
             results = runner.run(seed, indices, design=design, label=f"trial {trial.number}")
-            t = summarize(trial.number, values, design, results, horizon)
+            t = summarize(trial.number, values, design, results, horizon, max_saturation)
             study.tell(trial, t.score)
             out.trials.append(t)
             bar.update(1)
