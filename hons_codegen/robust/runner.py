@@ -57,7 +57,7 @@ def dask_client(workers: int | None, scheduler: str | None):
         return
     n = workers or os.cpu_count() or 1
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                           dashboard_address=None, silence_logs=40)
+                           dashboard_address="127.0.0.1:0", silence_logs=40)  # no fixed port (8787 may be taken)
     client = Client(cluster)
     try:
         yield client
