@@ -239,7 +239,7 @@ def test_viability_finds_the_printed_case6_intervals(tmp_path):
 
 
 def test_rejected_printed_setups_exit_2(capsys):
-    for name, when in (("example1_printed", "t = 5"), ("fig7d_switching_printed", "t = 10.625")):
+    for name, when in (("example1_printed", "t = 4.129"), ("fig7d_switching_printed", "t = 10.43")):
         rc = main(["simulate", f"examples/rejected/{name}.yaml", "--quiet"])
         err = capsys.readouterr().err
         assert rc == 2

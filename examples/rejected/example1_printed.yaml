@@ -1,7 +1,7 @@
 # REJECTED ON PURPOSE (exit 2): the paper's Example 1 (79) with L_1 exactly as printed,
 #   L_1 = -0.2*2^(-0.3t) - 0.5 sin t - 0.75.
 # With y_d = 0.5 sin t that bound crosses the reference; the spec loader finds it:
-#   error: ...: reference: the reference y_d reaches the lower bound of x1 at t = 5 (value -0.138)
+#   error: ...: reference: the reference y_d reaches the lower bound of x1 at t = 4.12926 (first crossing; ...)
 # example1.yaml uses the corrected sign (+0.5 sin t), as Fig. 2 plots it. Not generated; the
 # tests assert the rejection.
 name: example1_printed

@@ -2,7 +2,7 @@
 #   L_1 = 0.2 - 0.2*2^(-0.3t) - 0.3 sin t - 1/(t-5)  for t > 5,
 # and the reference of fig7d_switching.yaml (y_d = 0.5 + 0.3 sin t; the paper prints none).
 # The spec loader proves y_d - L_1 > 0 over the horizon and finds it false:
-#   error: ...: reference: the reference y_d reaches the lower bound of x1 at t = 10.625 (value -0.0595)
+#   error: ...: reference: the reference y_d reaches the lower bound of x1 at t = 10.4313 (first crossing; ...)
 # See fig7d_switching.yaml for the corrected sign. Not generated (the loader refuses it); the
 # tests assert the rejection.
 name: fig7d_switching_printed

@@ -1,21 +1,34 @@
-"""Conditions of the spec that need all of it: the r_2 condition, L < H, (15), y_d and x(0) inside.
+"""Conditions of the spec that need all of it: the r_2 condition, L < H, (15), y_d and x(0) inside,
+and what the generated code can represent (``spec.limits``).
 
 Conditions over time are proved over the whole horizon by interval branch-and-bound
-(``spec.intervals``), never sampled on a grid, so a crossing between grid points is found.
+(``spec.intervals``), never sampled on a grid, so a crossing between grid points is found; a
+reported crossing is the first one, located by bisection. A bound that is undefined somewhere on
+its window (a pole, log or sqrt of a negative number) is reported as undefined there, once, and
+the conditions that use it are not tried.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 
 import sympy as sp
 
 from hons_codegen.spec.expressions import T
-from hons_codegen.spec.intervals import Unsupported, prove_positive
-from hons_codegen.spec.model import Spec, window
+from hons_codegen.spec.intervals import Unsupported, compile_point, prove_positive
+from hons_codegen.spec.limits import (
+    check_expression_numbers,
+    check_numbers,
+    check_powers,
+    time_function_problem,
+)
+from hons_codegen.spec.model import Piece, Spec, window
+
+Add = Callable[[tuple, str], None]
 
 
-def check_conditions(spec: Spec, add: Callable[[tuple, str], None]) -> None:
+def check_conditions(spec: Spec, add: Add) -> None:
     """Conditions that need the whole spec; ``add(path, message)`` records each failure."""
     p = spec.p
     for i in range(spec.n):
@@ -25,32 +38,40 @@ def check_conditions(spec: Spec, add: Callable[[tuple, str], None]) -> None:
             add(("design", "r2"), f"r2 = {spec.r2} must exceed max(1, (3/2 + p)/P_{i + 1}) = {need} "
                     f"(p = {p}, P_{i + 1} = {P}), so that 2k_{i + 1} > 1")
             break
+    check_powers(spec, add)
+    _check_constants(spec, add)
     horizon = float(spec.horizon)
+    ref_ok = _check_reference(spec, horizon, add)
     for i, st in enumerate(spec.states):
         for k, piece in enumerate(st.pieces):
             path = ("states", i) if len(st.pieces) == 1 else ("states", i, "bounds", k)
             for w in window(piece, horizon):
-                if piece.upper is not None and piece.lower is not None:
+                ok = {side: _check_bound(spec, st.name, piece, side, path, w, add)
+                      for side in ("lower", "upper") if getattr(piece, side) is not None}
+                lo_ok, hi_ok = ok.get("lower", False), ok.get("upper", False)
+                if lo_ok and hi_ok:
                     _positivity(add, path, piece.upper - piece.lower, w, "upper > lower",
-                                    f"the boundaries of {st.name} cross (lower >= upper)")
-                if piece.lower is not None and not st.L_bar > 0:
+                                f"the boundaries of {st.name} cross (lower >= upper)")
+                if lo_ok and not st.L_bar > 0:
                     _positivity(add, path + ("L_bar",), piece.lower**2 + st.L_bar, w, "(15)",
-                                    f"(15) fails: L^2 + L_bar must stay > 0 for {st.name}")
-                if piece.upper is not None and not st.H_under < 0:
+                                f"(15) fails: L^2 + L_bar must stay > 0 for {st.name}")
+                if hi_ok and not st.H_under < 0:
                     _positivity(add, path + ("H_under",), piece.upper**2 - st.H_under, w, "(15)",
-                                    f"(15) fails: H^2 - H_under must stay > 0 for {st.name}")
-                if i == 0 and piece.upper is not None:
+                                f"(15) fails: H^2 - H_under must stay > 0 for {st.name}")
+                if i == 0 and hi_ok and ref_ok:
                     _positivity(add, ("reference",), piece.upper - spec.reference, w, "H_1 > y_d",
-                                    f"the reference y_d reaches the upper bound of {st.name}")
-                if i == 0 and piece.lower is not None:
+                                f"the reference y_d reaches the upper bound of {st.name}")
+                if i == 0 and lo_ok and ref_ok:
                     _positivity(add, ("reference",), spec.reference - piece.lower, w, "y_d > L_1",
-                                    f"the reference y_d reaches the lower bound of {st.name}")
+                                f"the reference y_d reaches the lower bound of {st.name}")
         piece = st.piece_at(0.0)
         x0 = spec.x0[i]
         for bound, sign, word in ((piece.lower, 1, "lower"), (piece.upper, -1, "upper")):
             if bound is None:
                 continue
-            v = float(bound.subs(T, 0))
+            v = compile_point(bound)(0.0)
+            if v != v:
+                continue  # undefined at 0: reported with the bound above
             if not sign * (float(x0) - v) > 0:
                 add(("plant", "x0", i), f"x0 = {float(x0)} is not strictly inside the {word} bound of "
                         f"{st.name} at t = 0 ({word} = {v:.6g})")
@@ -62,15 +83,82 @@ def check_conditions(spec: Spec, add: Callable[[tuple, str], None]) -> None:
                             f"strictly inside its {word} bound at t = 0 ({word} = {v:.6g})")
 
 
-def _positivity(add: Callable[[tuple, str], None], path: tuple, f: sp.Expr, w: tuple[float, float], what: str,
-                message: str) -> None:
+def _check_constants(spec: Spec, add: Add) -> None:
+    """Every number the generated code holds must be a usable literal of the chosen real type."""
+    real = spec.real
+    for key in ("lambda1", "lambda2", "sigma", "gamma", "a", "epsilon", "delta", "theta0"):
+        for j, v in enumerate(getattr(spec, key)):
+            check_numbers(("design", key), [v], real, add, f"{key}[{j}]: ")
+    check_numbers(("design", "r2"), [spec.r2], real, add)
+    check_numbers(("design", "g_lower"), [spec.g_lower], real, add)
+    check_numbers(("codegen", "safe_u"), [spec.safe_u], real, add)
+    check_numbers(("codegen", "theta_min"), [spec.theta_min], real, add)
+    check_numbers(("plant", "x0"), spec.x0, real, add)
+    for i, lay in enumerate(spec.fuzzy):
+        path = ("design", "fuzzy")
+        check_numbers(path, [c for row in lay.centers for c in row], real, add, f"step {i + 1} centers: ")
+        check_numbers(path, [s for s in lay.spreads], real, add, f"step {i + 1} spreads: ")
+        check_numbers(path, [1 / (s * s) for s in lay.spreads], real, add, f"step {i + 1}, 1/spread^2: ")
+    check_expression_numbers(("reference",), spec.reference, real, add)
+    for i, st in enumerate(spec.states):
+        for k, pc in enumerate(st.pieces):
+            base = ("states", i) if len(st.pieces) == 1 else ("states", i, "bounds", k)
+            for side in ("lower", "upper"):
+                e = getattr(pc, side)
+                if e is not None:
+                    check_expression_numbers(base + (side,), e, real, add)
+    for j, (f, g) in enumerate(zip(spec.plant_f, spec.plant_g, strict=False)):
+        check_expression_numbers(("plant", "f", j), f, "double", add)
+        check_expression_numbers(("plant", "g", j), g, "double", add)
+
+
+def _check_reference(spec: Spec, horizon: float, add: Add) -> bool:
+    """y_d and the derivatives the law uses (up to order n-1) are defined and representable."""
+    d = spec.reference
+    for k in range(spec.n):
+        why = time_function_problem(d, (0.0, horizon), spec.real)
+        if why is not None:
+            which = "the reference y_d" if k == 0 else f"the derivative y_d^({k}) of the reference (the law uses it)"
+            add(("reference",), f"{which}: {why}")
+            return False
+        d = sp.diff(d, T)
+    return True
+
+
+def _check_bound(spec: Spec, name: str, piece: Piece, side: str, path: tuple, w: tuple[float, float],
+                 add: Add) -> bool:
+    expr = getattr(piece, side)
+    why = time_function_problem(expr, w, spec.real)
+    if why is None:
+        return True
+    word = "lower" if side == "lower" else "upper"
+    hint = ""
+    m = re.search(r"(?:undefined at|near) t = ([-+0-9.e]+)", why)
+    if m:
+        t = float(m.group(1))
+        end = None if piece.end is None else float(piece.end)
+        if end is not None and abs(t - end) <= 1e-9 * max(1.0, abs(end)):
+            hint = ("; this piece holds up to and including its 'until' (a piece holds for until_(k-1) < t <= "
+                    "until_k), so a bound singular there belongs to the next piece")
+        elif w[0] < t < w[1] and t < float(spec.horizon):
+            hint = (f"; if the bound is meant to switch at t = {t:.6g}, give a piecewise `bounds` entry that switches "
+                    "there (bounds: [{until: T, lower: ..., upper: ...}, {lower: ..., upper: ...}]; a piece holds "
+                    "for until_(k-1) < t <= until_k, so the next piece may start at its singularity)")
+    add(path + (side,), f"the {word} bound of {name}: {why}{hint}")
+    return False
+
+
+def _positivity(add: Add, path: tuple, f: sp.Expr, w: tuple[float, float], what: str, message: str) -> None:
     try:
         res = prove_positive(f, w[0], w[1])
     except Unsupported as exc:
         add(path, f"cannot bound {what} over t in [{w[0]:g}, {w[1]:g}]: {exc}")
         return
     if res.status == "violated":
-        add(path, f"{message} at t = {res.worst_t:.6g} (value {res.worst_value:.3g})")
+        if res.undefined:
+            add(path, f"cannot check {what}: it is undefined at t = {res.worst_t:.6g} ({res.undefined})")
+        else:
+            add(path, f"{message} at t = {res.worst_t:.6g} (first crossing; value there {res.worst_value:.3g})")
     elif res.status == "inconclusive":
         add(path, f"could not prove {what} on t in [{w[0]:g}, {w[1]:g}] (smallest value seen "
                      f"{res.worst_value:.3g} at t = {res.worst_t:.6g}); widen the margin")

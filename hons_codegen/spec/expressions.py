@@ -18,6 +18,7 @@ MAX_NODES = 400
 MAX_DEPTH = 40
 MAX_EXPONENT = 64
 MAX_INT_DIGITS = 15
+MAX_EXACT_BITS = 4096  # an exact constant power a**k may have at most this many bits (about 1233 digits)
 
 
 class OddPow(sp.Function):
@@ -36,7 +37,12 @@ class OddPow(sp.Function):
             return sp.sign(x) * sp.Abs(x) ** r
         if x.is_positive:
             return x**r
+        if x.is_number and x.is_extended_negative:
+            return -((-x) ** r)  # a negative constant like 1/20 - sin(1): the odd power of its magnitude
         return None
+
+    def _eval_evalf(self, prec: int):
+        return self.rewrite(sp.Abs)._eval_evalf(prec)
 
     def fdiff(self, argindex: int = 1) -> sp.Expr:
         x, r = self.args
@@ -67,7 +73,12 @@ class AbsPow(sp.Function):
             return sp.Abs(x) ** r
         if x.is_nonnegative:
             return x**r
+        if x.is_number and x.is_extended_negative:
+            return (-x) ** r
         return None
+
+    def _eval_evalf(self, prec: int):
+        return self.rewrite(sp.Abs)._eval_evalf(prec)
 
     def fdiff(self, argindex: int = 1) -> sp.Expr:
         x, r = self.args
@@ -155,7 +166,34 @@ def parse(text: str, variables: dict[str, sp.Symbol], allow_inf: bool = False) -
     count = sum(1 for _ in ast.walk(tree))
     if count > MAX_NODES:
         raise ExpressionError(f"expression too large ({count} nodes, at most {MAX_NODES})")
-    return _Builder(variables).build(tree.body, 0)
+    try:
+        expr = _Builder(variables).build(tree.body, 0)
+        check_real_form(expr)
+    except ExpressionError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - sympy on untrusted input: any failure is a refusal, not a crash
+        raise ExpressionError(f"sympy cannot evaluate this expression ({type(exc).__name__})") from None
+    return expr
+
+
+# the nodes a parsed expression may hold after sympy's own simplification (tan(pi/2 - t) is cot(t))
+_ALLOWED_FUNCS = tuple({f for _, f in FUNCTIONS.values()} - {sp.sqrt}) + (sp.cot,)
+
+
+def check_real_form(expr: sp.Expr) -> None:
+    """Refuse what sympy reduced to something not real or undefined (log(t - t) is zoo, sqrt(-1) is I,
+    abs(exp(t**(7/5))) holds re/arg because t**(7/5) is complex for t < 0)."""
+    if expr.has(sp.zoo, sp.nan, sp.AccumBounds):
+        raise ExpressionError("the expression is undefined (it reduces to a division by zero or a log of 0)")
+    if expr.has(sp.I):
+        raise ExpressionError("the expression is not real (it reduces to a complex number: a log, sqrt or "
+                              "fractional power of a negative number; use oddpow(x, r) for odd powers)")
+    if expr.has(sp.oo, -sp.oo):
+        raise ExpressionError("the expression is infinite")
+    for node in sp.preorder_traversal(expr):
+        if isinstance(node, sp.Function) and not isinstance(node, _ALLOWED_FUNCS):
+            raise ExpressionError(f"the expression is not provably real: sympy rewrites it with {node.func} "
+                                  "(a fractional power of a possibly negative number? use oddpow(x, r))")
 
 
 class _Builder:
@@ -166,6 +204,14 @@ class _Builder:
         return ExpressionError(message, getattr(node, "col_offset", None))
 
     def build(self, node: ast.AST, depth: int) -> sp.Expr:
+        out = self._build(node, depth)
+        if isinstance(node, (ast.Call, ast.BinOp)) and out.has(sp.I, sp.zoo, sp.nan, sp.AccumBounds):
+            # stop at once: sympy's further simplification of complex or undefined parts can recurse deeply
+            raise self.fail(node, "this part is not real or is undefined (a complex value, a division by zero, a log "
+                            "of 0; use oddpow(x, r) for odd powers of negative numbers)")
+        return out
+
+    def _build(self, node: ast.AST, depth: int) -> sp.Expr:
         if depth > MAX_DEPTH:
             raise self.fail(node, f"expression nested deeper than {MAX_DEPTH}")
         d = depth + 1
@@ -240,7 +286,16 @@ class _Builder:
             raise self.fail(node, "base too large for a variable exponent")
         if base == 0 and exponent.is_Number and exponent <= 0:
             raise self.fail(node, "zero to a non-positive power")
-        return sp.Pow(base, exponent)
+        if base.is_Rational and exponent.is_Rational:
+            r = sp.Rational(base)
+            bits = max(abs(int(r.p)).bit_length(), int(r.q).bit_length()) * abs(int(sp.Rational(exponent).p))
+            if bits > MAX_EXACT_BITS:
+                raise self.fail(node, f"the exact value of this power would need about {int(bits * 0.30103)} "
+                                f"digits (at most {int(MAX_EXACT_BITS * 0.30103)})")
+        result = sp.Pow(base, exponent)
+        if result.is_Pow and result.exp.is_Number and abs(float(result.exp)) > MAX_EXPONENT:
+            raise self.fail(node, f"combined exponent {result.exp} too large (|exponent| at most {MAX_EXPONENT})")
+        return result
 
 
 def is_odd_rational(r: sp.Rational) -> bool:

@@ -27,6 +27,7 @@ from hons_codegen.spec.expressions import (
     parse_number_literal,
     parse_ratio,
 )
+from hons_codegen.spec.intervals import undefined_constant
 from hons_codegen.spec.model import FuzzyLayout, Piece, Spec, State
 from hons_codegen.spec.schema import (
     C_KEYWORDS,
@@ -75,6 +76,10 @@ class _Collector:
             raise SpecErrors(self.errors)
 
 
+def _clip(text: str, n: int = 120) -> str:
+    return text if len(text) <= n else text[:n] + "..."
+
+
 def _clean_loc(loc: tuple) -> tuple:
     out = []
     for part in loc:
@@ -89,21 +94,29 @@ def load_spec(path: str | Path) -> Spec:
     """Read, validate and resolve a spec file; raise SpecErrors (exit code 2) on any problem."""
     path = Path(path)
     file = str(path)
+    if not file:
+        raise SpecErrors([SpecError("SPEC", "", "the spec file name is empty")])
     try:
-        raw_bytes = path.read_bytes()
+        with path.open("rb") as fh:  # never more than the limit + 1 bytes (SPEC may be /dev/zero or a pipe)
+            raw_bytes = fh.read(MAX_SPEC_BYTES + 1)
     except OSError as exc:
-        raise SpecErrors([SpecError(file, "", f"cannot read the spec file: {exc.strerror}")]) from None
+        raise SpecErrors([SpecError(file, "", f"cannot read the spec file: {exc.strerror or exc}")]) from None
     return load_spec_bytes(file, raw_bytes)
+
+
+MAX_SPEC_BYTES = 1_000_000
 
 
 def load_spec_bytes(file: str, raw_bytes: bytes) -> Spec:
     """The same as ``load_spec`` for a spec's bytes already in memory (a Dask worker gets them so)."""
+    if len(raw_bytes) > MAX_SPEC_BYTES:
+        raise SpecErrors([SpecError(file, "", "the spec file is larger than 1 MB")])
     try:
         text = raw_bytes.decode("utf-8")
     except UnicodeDecodeError:
         raise SpecErrors([SpecError(file, "", "the spec file is not UTF-8 text")]) from None
-    if len(raw_bytes) > 1_000_000:
-        raise SpecErrors([SpecError(file, "", "the spec file is larger than 1 MB")])
+    if "\x00" in text:
+        raise SpecErrors([SpecError(file, "", "the spec file holds NUL characters (not a text file)")])
     try:
         doc = yamlsource.load(file, text)
     except SpecError as exc:
@@ -166,8 +179,8 @@ class _Resolver:
 
     def run(self, file: str, sha: str) -> Spec:
         raw, col = self.raw, self.col
-        if not NAME_RE.match(raw.name) or raw.name in C_KEYWORDS or keyword.iskeyword(raw.name):
-            col.add(("name",), f"'{raw.name}' is not usable as a C and Python identifier prefix "
+        if not NAME_RE.fullmatch(raw.name) or raw.name in C_KEYWORDS or keyword.iskeyword(raw.name):
+            col.add(("name",), f"{raw.name!r} is not usable as a C and Python identifier prefix "
                     "(letters, digits, '_', starting with a letter, at most 40 characters, not a keyword)")
         horizon = self.positive(("horizon",), raw.horizon)
         if horizon is not None and horizon > 10**6:
@@ -179,8 +192,8 @@ class _Resolver:
         names = []
         for i, st in enumerate(raw.states):
             name = st.name if st.name is not None else f"x{i + 1}"
-            if not STATE_RE.match(name) or name in RESERVED or keyword.iskeyword(name):
-                col.add(("states", i, "name"), f"'{name}' is not a usable state name (an identifier, at most "
+            if not STATE_RE.fullmatch(name) or name in RESERVED or keyword.iskeyword(name):
+                col.add(("states", i, "name"), f"{name!r} is not a usable state name (an identifier, at most "
                         f"16 characters, not one of: {', '.join(sorted(RESERVED))})")
             elif name in names:
                 col.add(("states", i, "name"), f"state name '{name}' is used twice")
@@ -250,16 +263,39 @@ class _Resolver:
             runtime_params=cg.runtime_params,
         )
         check_conditions(spec, col.add)
+        from hons_codegen.derive.mappings.applicability import resolve_mappings  # docs/mappings.md
+
+        spec = resolve_mappings(spec, raw, col.add, check=not col.errors)
+        col.raise_if_any()
+        self.check_names(spec)
         col.raise_if_any()
         return spec
+
+    def check_names(self, spec: Spec) -> None:
+        """State and parameter names must not be names the generator itself uses (``derive.names``)."""
+        from hons_codegen.derive.names import collisions
+
+        try:
+            hits = collisions(spec, [st.name for st in spec.states] + list(spec.plant_params))
+        except Exception as exc:  # noqa: BLE001 - the law cannot be derived: say so at the spec, not as a traceback
+            self.col.add((), f"cannot derive the control law for this spec: {type(exc).__name__}: {exc}")
+            return
+        for i, st in enumerate(spec.states):
+            if st.name in hits:
+                self.col.add(("states", i, "name"), f"'{st.name}' is a name the generator uses itself (family "
+                             f"{hits[st.name]}, from the derivation's symbols); choose another state name")
+        for nm in spec.plant_params:
+            if nm in hits:
+                self.col.add(("plant", "params", nm), f"'{nm}' is a name the generator uses itself (family "
+                             f"{hits[nm]}, from the derivation's symbols); choose another parameter name")
 
     def plant_params(self, raw: RawSpec, states: list[str]) -> dict[str, sp.Rational]:
         """plant.params: identifiers that name neither a state nor a function or constant."""
         out: dict[str, sp.Rational] = {}
         for name, value in raw.plant.params.items():
             path = ("plant", "params", name)
-            if not STATE_RE.match(name) or name in RESERVED or keyword.iskeyword(name) or name in C_KEYWORDS:
-                self.col.add(path, f"'{name}' is not a usable parameter name (an identifier, at most 16 "
+            if not STATE_RE.fullmatch(name) or name in RESERVED or keyword.iskeyword(name) or name in C_KEYWORDS:
+                self.col.add(path, f"{name!r} is not a usable parameter name (an identifier, at most 16 "
                              f"characters, not one of: {', '.join(sorted(RESERVED))})")
             elif name in states:
                 self.col.add(path, f"'{name}' is also a state name")
@@ -294,11 +330,16 @@ class _Resolver:
     def expr(self, path: tuple, value: ExprText, variables: dict, allow_inf: bool = False) -> sp.Expr:
         text = value if isinstance(value, str) else repr(value)
         try:
-            return parse(text, variables, allow_inf=allow_inf)
+            out = parse(text, variables, allow_inf=allow_inf)
         except ExpressionError as exc:
             where = f" (at column {exc.col + 1})" if exc.col is not None else ""
-            self.col.add(path, f"{exc}{where}: {text!r}")
+            self.col.add(path, f"{exc}{where}: {_clip(text)!r}")
             return sp.Integer(0)
+        why = undefined_constant(out) if out not in (sp.oo, -sp.oo) else None
+        if why is not None:
+            self.col.add(path, f"the expression is not a real number: {why}: {_clip(text)!r}")
+            return sp.Integer(0)
+        return out
 
     def pieces(self, i: int, st: RawState, t_only: dict) -> tuple[Piece, ...]:
         base = ("states", i)

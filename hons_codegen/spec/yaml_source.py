@@ -54,6 +54,11 @@ def field_name(path: Path) -> str:
     return out
 
 
+MAX_VALUES = 100_000  # values after expanding YAML aliases (a spec has a few hundred)
+MAX_DEPTH = 32  # nesting of mappings and lists (a spec needs 5)
+MAX_NUMBER_CHARS = 64  # characters of one numeric scalar
+
+
 def load(file: str, text: str) -> Document:
     try:
         node = yaml.compose(text, Loader=_Loader)
@@ -62,14 +67,24 @@ def load(file: str, text: str) -> Document:
         line = mark.line + 1 if mark is not None else None
         problem = getattr(exc, "problem", None) or str(exc)
         raise SpecError(file, "", f"not valid YAML: {problem}", line) from None
+    except (RecursionError, MemoryError):
+        raise SpecError(file, "", f"the YAML is nested too deeply (at most {MAX_DEPTH} levels)") from None
     if node is None:
         raise SpecError(file, "", "the file is empty; expected a mapping of spec fields", 1)
     lines: dict[Path, int] = {}
-    data = _convert(file, node, (), lines, _Loader(""))
+    data = _convert(file, node, (), lines, _Loader(""), [0])
     return Document(file, data, lines)
 
 
-def _convert(file: str, node: yaml.Node, path: Path, lines: dict[Path, int], scalars: _Loader) -> Any:
+def _convert(file: str, node: yaml.Node, path: Path, lines: dict[Path, int], scalars: _Loader,
+             count: list[int]) -> Any:
+    count[0] += 1
+    if count[0] > MAX_VALUES:
+        raise SpecError(file, field_name(path), f"more than {MAX_VALUES} values (YAML aliases that expand "
+                        "exponentially?)", node.start_mark.line + 1)
+    if len(path) > MAX_DEPTH:
+        raise SpecError(file, field_name(path[:MAX_DEPTH]), f"nested deeper than {MAX_DEPTH} levels",
+                        node.start_mark.line + 1)
     lines[path] = node.start_mark.line + 1
     if isinstance(node, yaml.MappingNode):
         out: dict[str, Any] = {}
@@ -82,14 +97,19 @@ def _convert(file: str, node: yaml.Node, path: Path, lines: dict[Path, int], sca
                     file, field_name(path + (key,)), "duplicate key (it already appears above)",
                     key_node.start_mark.line + 1,
                 )
-            out[key] = _convert(file, value_node, path + (key,), lines, scalars)
+            out[key] = _convert(file, value_node, path + (key,), lines, scalars, count)
             lines[path + (key,)] = key_node.start_mark.line + 1
         return out
     if isinstance(node, yaml.SequenceNode):
-        return [_convert(file, item, path + (i,), lines, scalars) for i, item in enumerate(node.value)]
+        return [_convert(file, item, path + (i,), lines, scalars, count) for i, item in enumerate(node.value)]
     if node.tag == "tag:yaml.org,2002:merge" or node.value == "<<":
         raise SpecError(file, field_name(path), "YAML merge keys are not supported", node.start_mark.line + 1)
+    if node.tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float") and len(node.value) > MAX_NUMBER_CHARS:
+        raise SpecError(file, field_name(path), f"number written with more than {MAX_NUMBER_CHARS} characters",
+                        node.start_mark.line + 1)
     try:
         return scalars.construct_object(node, deep=True)
     except yaml.YAMLError as exc:
+        raise SpecError(file, field_name(path), f"bad value: {exc}", node.start_mark.line + 1) from None
+    except (ValueError, OverflowError, TypeError) as exc:
         raise SpecError(file, field_name(path), f"bad value: {exc}", node.start_mark.line + 1) from None

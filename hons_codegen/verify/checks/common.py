@@ -38,9 +38,9 @@ def prove_on(expr: sp.Expr, w: tuple[float, float]) -> Positivity | str:
 def positivity_outcome(expr: sp.Expr, spec: Spec, piece: Piece, instance: str, what: str) -> Outcome:
     """expr(t) > 0 on the piece's part of the horizon, by branch and bound (cannot miss a dip)."""
     ws = windows(spec, piece)
-    method = (f"branch and bound on t over the piece's part of [0, {float(spec.horizon):g}] with outward-rounded "
-              "natural and mean-value interval bounds (intervals.prove_positive); a dip between samples "
-              "cannot be missed")
+    method = (f"branch and bound on t over the piece's part of [0, {float(spec.horizon):g}] with natural and "
+              "mean-value interval bounds evaluated in Arb ball arithmetic (intervals.prove_positive); a dip "
+              "between samples cannot be missed")
     if not ws:
         return Outcome(PASS, "the piece does not meet the horizon", INTERVAL, method, instance)
     lows, worst = [], []
@@ -49,9 +49,12 @@ def positivity_outcome(expr: sp.Expr, spec: Spec, piece: Piece, instance: str, w
         if isinstance(res, str):
             return Outcome(FAIL, f"{what}: {res}", INTERVAL, method, instance)
         where = f"smallest value seen {fmt(res.worst_value)} at t = {res.worst_t:.9g}"
+        if res.status == "violated" and res.undefined:
+            return Outcome(FAIL, f"{what} cannot hold: the expression is undefined at t = {res.worst_t:.9g} "
+                           f"({res.undefined})", INTERVAL, method, instance, worst=where)
         if res.status == "violated":
-            return Outcome(FAIL, f"{what} is violated: value {fmt(res.worst_value)} at t = {res.worst_t:.9g}",
-                           INTERVAL, method, instance, worst=where)
+            return Outcome(FAIL, f"{what} is violated: value {fmt(res.worst_value)} at t = {res.worst_t:.9g} "
+                           "(the first crossing)", INTERVAL, method, instance, worst=where)
         if res.status == "inconclusive":
             return Outcome(FAIL, f"{what} could not be proven on t in [{w[0]:.9g}, {w[1]:.9g}] "
                            f"({res.cells} cells): it touches or nearly touches 0 ({where})",

@@ -1,0 +1,124 @@
+"""What the generated code can represent: the chosen real type's range, and exact sizes.
+
+A spec can be mathematically fine and still give useless code: a constant that is ``inf`` in C
+(``1e15**64``), a bound that overflows the real type somewhere on the horizon
+(``exp(exp(exp(exp(t))))``), a pole inside the horizon, a ``theta0`` that is 0 once it is a float,
+or powers whose exact constants have thousands of digits (``p: '1001/999'``). Each is refused
+here with the field it comes from; the bounds over time are judged with the rigorous enclosures
+of ``spec.intervals``, so "finite on the horizon" is proven, not sampled.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Callable, Iterable
+
+import sympy as sp
+
+from hons_codegen.spec.expressions import MAX_EXACT_BITS, T
+
+# largest finite value and smallest normal value of each real type
+REAL_RANGE = {"double": (sys.float_info.max, sys.float_info.min),
+              "float": (3.4028234663852886e38, 1.1754943508222875e-38)}
+# |bound| and |y_d^(k)| stay below this: (14) and (33) square them and multiply them by x
+TIME_LIMIT = {"double": 2.0**511, "float": 2.0**63}
+
+Add = Callable[[tuple, str], None]
+
+
+def _bits(r: sp.Rational) -> int:
+    r = sp.Rational(r)
+    return max(abs(int(r.p)).bit_length(), int(r.q).bit_length())
+
+
+def number_problem(value: sp.Expr, real: str) -> str | None:
+    """Why the exact number ``value`` does not survive as a ``real`` literal (None if it does)."""
+    big, tiny = REAL_RANGE[real]
+    r = sp.Rational(value)
+    if r == 0:
+        return None
+    if _bits(r) > 4 * MAX_EXACT_BITS:
+        return f"the number has about {int(_bits(r) * 0.30103)} digits"
+    mag = abs(r)
+    if mag > sp.Rational(big):
+        return f"{_show(r)} overflows the {real} type (largest {big:.4g})"
+    if mag < sp.Rational(tiny):
+        return f"{_show(r)} is below the smallest normal {real} ({tiny:.4g}): it would be 0 or lose its digits"
+    return None
+
+
+def _show(r: sp.Rational) -> str:
+    try:
+        return f"{float(r):.6g}" if math.isfinite(float(r)) and float(r) != 0 else f"about 10^{_log10(r):.0f}"
+    except (OverflowError, ValueError):
+        return f"about 10^{_log10(r):.0f}"
+
+
+def _log10(r: sp.Rational) -> float:
+    r = abs(sp.Rational(r))
+    return (int(r.p).bit_length() - int(r.q).bit_length()) * 0.30103
+
+
+def check_numbers(path: tuple, values: Iterable[sp.Expr], real: str, add: Add, what: str = "") -> None:
+    for v in values:
+        if v is None:
+            continue
+        why = number_problem(v, real)
+        if why is not None:
+            add(path, f"{what}{why}")
+            return
+
+
+def check_expression_numbers(path: tuple, expr: sp.Expr, real: str, add: Add) -> None:
+    """Every exact number an expression holds must be a usable literal of the real type."""
+    for atom in sorted(expr.atoms(sp.Rational), key=lambda r: -abs(r)):
+        why = number_problem(atom, real)
+        if why is not None:
+            add(path, f"the constant in this expression: {why}")
+            return
+
+
+def check_powers(spec, add: Add) -> None:
+    """The exact constants the law derives from p_i stay small: (p_i/((P_i-1) delta_i))^(p_i/(P_i-1))
+    and ((P_i-1)/(p+1))^((p+1)/(P_i-1)) of phi_i (40)/(50) are computed exactly."""
+    p = spec.p
+    for i, st in enumerate(spec.states):
+        P = spec.P(i)
+        if P - 1 == 0:
+            continue
+        for base, ex in ((st.p / ((P - 1) * spec.delta[i]), st.p / (P - 1)), ((P - 1) / (p + 1), (p + 1) / (P - 1))):
+            cost = _bits(base) * abs(int(sp.Rational(ex).p))
+            if cost > MAX_EXACT_BITS:
+                add(("states", i, "p"), f"p = {st.p} (with p = max p_i = {p}) makes the exact constant "
+                    f"({base})^({ex}) of phi_{i + 1} (40)/(50) need about {int(cost * 0.30103)} digits (at most "
+                    f"{int(MAX_EXACT_BITS * 0.30103)}); use odd ratios with smaller terms, like 3 or 5/3")
+                return
+
+
+def time_function_problem(expr: sp.Expr, w: tuple[float, float], real: str) -> str | None:
+    """Why ``expr`` is not defined and within the real type's safe range on all of ``w`` (None: it is)."""
+    from hons_codegen.spec.intervals import Unsupported, prove_positive
+
+    limit = TIME_LIMIT[real]
+    if T not in expr.free_symbols:
+        try:
+            v = sp.Rational(expr) if expr.is_Rational else None
+        except TypeError:
+            v = None
+        if v is not None:
+            return None if abs(v) < limit else f"its value {_show(v)} is beyond +-{limit:.3g}"
+    try:
+        res = prove_positive(sp.Integer(1) - (expr / sp.Integer(2) ** int(math.log2(limit))) ** 2, w[0], w[1],
+                             mean_value=False, max_cells=20_000)
+    except Unsupported as exc:
+        return f"it cannot be bounded ({exc})"
+    if res.status == "proven":
+        return None
+    if res.status == "violated":
+        if res.undefined:
+            return f"it is undefined at t = {res.worst_t:.9g} ({res.undefined})"
+        return f"its magnitude reaches {limit:.3g} at t = {res.worst_t:.9g} (the {real} code would overflow)"
+    near = res.undecided_t if res.undecided_t is not None else res.worst_t
+    return (f"it could not be proven finite on t in [{w[0]:g}, {w[1]:g}] (undecided near t = {near:.9g}: a pole, "
+            f"or growth beyond {limit:.3g}?)")
