@@ -71,7 +71,34 @@ def _check_args(args: argparse.Namespace, spec: Spec) -> float:
         raise _bad(args, "--find-max-dt", "give either --dt or --find-max-dt")
     if args.mode == "sampled" and getattr(args, "engine", None) == "casadi":
         raise _bad(args, "--engine", "the sampled-data loop always runs the generated C (--engine c)")
+    if args.mode == "sampled":
+        if args.find_max_dt:
+            _check_buffer(args, spec, horizon, spec.simulation.sampled.dt_min, "simulation.sampled.dt_min")
+        elif args.dt is not None:
+            _check_buffer(args, spec, horizon, args.dt, "--dt")
+        else:
+            _check_buffer(args, spec, horizon, spec.simulation.sampled.dt, "simulation.sampled.dt")
+    elif getattr(args, "engine", None) == "c":
+        _check_buffer(args, spec, horizon, 0.0, "simulation.output_dt")
     return horizon
+
+
+MAX_BUFFER_BYTES = 1 << 30  # the trajectory buffer of one run (rows x columns of doubles)
+
+
+def _check_buffer(args: argparse.Namespace, spec: Spec, horizon: float, dt: float, field: str) -> None:
+    """Refuse a run whose trajectory buffer would be too large before anything is allocated: the C
+    simulation keeps a row per min(output_dt, dt) (``engines.c_engine``), so --dt 1e-12 would ask for
+    terabytes."""
+    every = spec.simulation.output_dt
+    step = min(every, dt) if dt > 0 else every
+    rows = horizon / step + 16 + 2 * spec.n * 64
+    cols = 1 + 7 * spec.n + 2
+    need = rows * cols * 8
+    if not need <= MAX_BUFFER_BYTES:
+        raise _bad(args, field, f"a run over {horizon:g} s with a row every {step:g} s needs about "
+                   f"{need / 2**30:.3g} GiB of trajectory buffer (at most {MAX_BUFFER_BYTES / 2**30:g} GiB); "
+                   "use a longer sample period or a shorter --horizon")
 
 
 def run(args: argparse.Namespace) -> int:

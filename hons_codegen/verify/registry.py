@@ -8,11 +8,14 @@ that the check with the right id fails. The check bodies live in ``hons_codegen.
 
 from __future__ import annotations
 
+import os
+import threading
 import time
 import traceback
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 
+from hons_codegen.budget import BudgetExceeded, cancel_thread, deadline
 from hons_codegen.derive.derivation import Derivation, derive
 from hons_codegen.derive.mapping import GenericForm, generic
 from hons_codegen.spec.model import Spec
@@ -85,6 +88,7 @@ class Result:
     worst: str | None
     holds_on: str | None
     seconds: float
+    budget_exceeded: bool = False  # NOT_RUN because the check ran out of its wall-clock budget
 
     @property
     def name(self) -> str:
@@ -94,7 +98,7 @@ class Result:
         return {"id": self.id, "instance": self.instance, "name": self.name, "eq": self.eq, "title": self.title,
                 "guarantee": self.guarantee, "status": self.status, "method_kind": self.kind,
                 "method": self.method, "detail": self.detail, "worst": self.worst, "holds_on": self.holds_on,
-                "seconds": round(self.seconds, 4)}
+                "seconds": round(self.seconds, 4), "budget_exceeded": self.budget_exceeded}
 
 
 CheckFn = Callable[[Subject], Iterable[Outcome]]
@@ -131,29 +135,68 @@ def all_checks() -> list[CheckDef]:
     return list(REGISTRY.values())
 
 
-def run_check(cd: CheckDef, subj: Subject) -> Iterator[Result]:
-    """Run one check; an exception inside it is a failure of that check, never a pass."""
+# wall-clock seconds one check may take (``verify --budget``; env HONS_VERIFY_BUDGET)
+DEFAULT_BUDGET = float(os.environ.get("HONS_VERIFY_BUDGET", "120"))
+_GRACE = 2.0  # beyond the budget, for a check that stops at its next checkpoint
+
+
+def _budget_outcome(budget: float) -> Outcome:
+    return Outcome(NOT_RUN, f"not run: budget exceeded (the check took longer than its {budget:g} s wall-clock "
+                   "budget and was stopped; raise it with --budget)", "-", "-")
+
+
+def run_check(cd: CheckDef, subj: Subject, budget: float | None = None) -> Iterator[Result]:
+    """Run one check; an exception inside it is a failure of that check, never a pass.
+
+    The check runs in a worker thread under a wall-clock ``budget``: the long loops inside it stop
+    at their next ``budget.checkpoint()``, and a check that does not return within the budget (plus
+    a grace period) is abandoned; either way its result is NOT_RUN "budget exceeded", never a hang.
+    """
+    budget = DEFAULT_BUDGET if budget is None else budget
     t0 = time.perf_counter()
-    try:
-        outcomes = list(cd.fn(subj))
+    box: dict[str, object] = {}
+
+    def work() -> None:
+        try:
+            with deadline(budget):
+                box["outcomes"] = list(cd.fn(subj))
+        except BudgetExceeded:
+            box["budget"] = True
+        except Exception as exc:  # noqa: BLE001 - a broken check must show up as a failure
+            box["error"] = traceback.format_exception_only(type(exc), exc)[-1].strip()
+
+    worker = threading.Thread(target=work, name=f"verify {cd.id}", daemon=True)
+    worker.start()
+    worker.join(budget + _GRACE)
+    over = False
+    if worker.is_alive():
+        cancel_thread(worker)  # it stops at its next checkpoint; its result is ignored
+        outcomes, over = [_budget_outcome(budget)], True
+    elif box.get("budget"):
+        outcomes, over = [_budget_outcome(budget)], True
+    elif "error" in box:
+        outcomes = [Outcome(FAIL, f"the check raised an error: {box['error']}", "-", "-")]
+    else:
+        outcomes = list(box.get("outcomes") or [])  # type: ignore[arg-type]
         if not outcomes:
             outcomes = [Outcome(NOT_RUN, "no instance of this check applies to the spec", EXACT, "-")]
-    except Exception as exc:  # noqa: BLE001 - a broken check must show up as a failure
-        tb = traceback.format_exception_only(type(exc), exc)[-1].strip()
-        outcomes = [Outcome(FAIL, f"the check raised an error: {tb}", "-", "-")]
     dt = (time.perf_counter() - t0) / len(outcomes)
     for o in outcomes:
         if o.status not in STATUSES:
             raise ValueError(f"check {cd.id} reported unknown status {o.status!r}")
         yield Result(cd.id, o.instance, o.eq or cd.eq, cd.title, cd.guarantee, o.status, o.kind, o.method,
-                     o.detail, o.worst, o.holds_on, dt)
+                     o.detail, o.worst, o.holds_on, dt, over)
 
 
-def run_all(subj: Subject, only: Iterable[str] | None = None) -> list[Result]:
+def run_all(subj: Subject, only: Iterable[str] | None = None, budget: float | None = None,
+            progress: Callable[[int, int, str], None] | None = None) -> list[Result]:
+    """Every registered check (or those in ``only``), each under its wall-clock ``budget``;
+    ``progress(k, total, id)`` is called before check k runs."""
     wanted = set(only) if only is not None else None
+    todo = [cd for cd in all_checks() if wanted is None or cd.id in wanted]
     out: list[Result] = []
-    for cd in all_checks():
-        if wanted is not None and cd.id not in wanted:
-            continue
-        out.extend(run_check(cd, subj))
+    for k, cd in enumerate(todo):
+        if progress is not None:
+            progress(k, len(todo), cd.id)
+        out.extend(run_check(cd, subj, budget))
     return out

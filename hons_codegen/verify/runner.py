@@ -11,9 +11,11 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
+import sys
 import textwrap
 import time
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -68,8 +70,12 @@ class Report:
         self.counts = {s: sum(1 for r in self.results if r.status == s) for s in _MARK}
 
     @property
+    def over_budget(self) -> list[str]:
+        return sorted({r.name for r in self.results if r.budget_exceeded})
+
+    @property
     def exit_code(self) -> int:
-        if self.counts[FAIL] or (self.strict and self.counts[HOLDS_ON]):
+        if self.counts[FAIL] or (self.strict and self.counts[HOLDS_ON]) or self.over_budget:
             return 1
         return 0
 
@@ -88,7 +94,9 @@ class Report:
         failed = sorted({r.name for r in rs if r.status == FAIL})
         only_on = sorted({r.name for r in rs if r.status == HOLDS_ON})
         not_run = sorted({r.name for r in rs if r.status == NOT_RUN})
-        state = "not established" if failed else ("holds only on stated sets" if only_on else "holds")
+        over = any(r.budget_exceeded for r in rs)
+        state = ("not established" if failed else "not established (checks over budget)" if over
+                 else ("holds only on stated sets" if only_on else "holds"))
         return {"title": GUARANTEE_TITLES[guarantee], "state": state, "failed": failed, "holds_only_on": only_on,
                 "not_run": not_run}
 
@@ -123,12 +131,34 @@ def fixed_time_section(spec: Spec, results: list[Result]) -> dict:
     }
 
 
-def build_report(spec: Spec, strict: bool = False, subject: Subject | None = None) -> Report:
+def build_report(spec: Spec, strict: bool = False, subject: Subject | None = None, budget: float | None = None,
+                 progress: Callable[[int, int, str], None] | None = None) -> Report:
     t0 = time.perf_counter()
     subj = subject or Subject.of(spec)
-    results = run_all(subj)
+    results = run_all(subj, budget=budget, progress=progress)
     ft = fixed_time_section(spec, results)
     return Report(spec, results, ft, strict, time.perf_counter() - t0)
+
+
+class _Progress:
+    """``[k/N] check`` on one rewritten stderr line, only on a terminal and not under --quiet."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled
+        self.width = 0
+
+    def __call__(self, k: int, total: int, cid: str) -> None:
+        if not self.enabled:
+            return
+        text = f"verify: [{k + 1}/{total}] {cid}"
+        sys.stderr.write("\r" + text.ljust(self.width))
+        sys.stderr.flush()
+        self.width = len(text)
+
+    def done(self) -> None:
+        if self.enabled and self.width:
+            sys.stderr.write("\r" + " " * self.width + "\r")
+            sys.stderr.flush()
 
 
 # ---------------------------------------------------------------- terminal
@@ -255,14 +285,61 @@ def _json_default(o):
 
 
 def run(args: argparse.Namespace) -> int:
-    spec = load_spec(args.spec)
-    rep = build_report(spec, strict=bool(getattr(args, "strict", False)))
-    print(render_table(rep))
-    if getattr(args, "json", None):
-        _write(args.json, "--json", lambda p: p.write_text(json.dumps(rep.as_dict(), indent=2, default=_json_default)
-                                                            + "\n", encoding="utf-8"))
-    if getattr(args, "junit", None):
+    json_path, junit_path = getattr(args, "json", None), getattr(args, "junit", None)
+    to_stdout = json_path == "-"
+    quiet = bool(getattr(args, "quiet", False)) or to_stdout
+    try:
+        spec = load_spec(args.spec)
+    except SpecErrors as exc:
+        _error_reports(args, exc, json_path, junit_path)
+        raise
+    progress = _Progress(not quiet and sys.stderr.isatty())
+    try:
+        rep = build_report(spec, strict=bool(getattr(args, "strict", False)), budget=getattr(args, "budget", None),
+                           progress=progress)
+    finally:
+        progress.done()
+    doc = json.dumps(rep.as_dict(), indent=2, default=_json_default) + "\n"
+    if to_stdout:
+        sys.stdout.write(doc)
+    else:
+        print(render_table(rep))
+        if json_path:
+            _write(json_path, "--json", lambda p: p.write_text(doc, encoding="utf-8"))
+    if junit_path:
         tree = junit_xml(rep)
         ET.indent(tree)
-        _write(args.junit, "--junit", lambda p: tree.write(p, encoding="utf-8", xml_declaration=True))
+        _write(junit_path, "--junit", lambda p: tree.write(p, encoding="utf-8", xml_declaration=True))
     return rep.exit_code
+
+
+def _error_reports(args: argparse.Namespace, exc: SpecErrors, json_path: str | None, junit_path: str | None) -> None:
+    """A bad spec still gets both reports, with each spec error as a failing case, so CI shows it."""
+    file = str(args.spec)
+    errors = [{"file": e.file, "line": e.line, "field": e.field, "message": e.message, "text": str(e)}
+              for e in exc.errors]
+    if json_path:
+        doc = {"tool": f"hons-codegen {__version__}", "spec": file, "exit_code": 2, "spec_errors": errors,
+               "summary": {s: 0 for s in _MARK} | {"spec_errors": len(errors)}, "checks": []}
+        text = json.dumps(doc, indent=2) + "\n"
+        if json_path == "-":
+            sys.stdout.write(text)
+        else:
+            _write(json_path, "--json", lambda p: p.write_text(text, encoding="utf-8"))
+    if junit_path:
+        root = ET.Element("testsuites", name=f"hons-codegen verify {file}", tests=str(len(errors)),
+                          failures=str(len(errors)), errors="0", skipped="0", time="0")
+        suite = ET.SubElement(root, "testsuite", name="verify.spec: the spec file loads", tests=str(len(errors)),
+                              failures=str(len(errors)), errors="0", skipped="0", time="0")
+        props = ET.SubElement(suite, "properties")
+        ET.SubElement(props, "property", name="spec", value=file)
+        for k, e in enumerate(exc.errors):
+            where = f"{e.file}:{e.line}" if e.line else e.file
+            tc = ET.SubElement(suite, "testcase", classname="hons_codegen.verify.spec",
+                               name=f"spec[{e.field or 'file'}]" + (f"#{k + 1}" if len(exc.errors) > 1 else ""),
+                               time="0")
+            f = ET.SubElement(tc, "failure", message=e.message[:500], type="spec-error")
+            f.text = f"{where}: {e.field or '(file)'}: {e.message}"
+        tree = ET.ElementTree(root)
+        ET.indent(tree)
+        _write(junit_path, "--junit", lambda p: tree.write(p, encoding="utf-8", xml_declaration=True))
