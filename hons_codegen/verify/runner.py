@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import shutil
 import sys
 import textwrap
@@ -313,6 +314,14 @@ def run(args: argparse.Namespace) -> int:
     return rep.exit_code
 
 
+_XML_BAD = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff\ud800-\udfff]")
+
+
+def _xml_safe(text: str) -> str:
+    """XML 1.0 cannot hold most control characters (nor lone surrogates): shown as U+XXXX."""
+    return _XML_BAD.sub(lambda m: f"U+{ord(m.group()):04X}", text)
+
+
 def _error_reports(args: argparse.Namespace, exc: SpecErrors, json_path: str | None, junit_path: str | None) -> None:
     """A bad spec still gets both reports, with each spec error as a failing case, so CI shows it."""
     file = str(args.spec)
@@ -332,14 +341,13 @@ def _error_reports(args: argparse.Namespace, exc: SpecErrors, json_path: str | N
         suite = ET.SubElement(root, "testsuite", name="verify.spec: the spec file loads", tests=str(len(errors)),
                               failures=str(len(errors)), errors="0", skipped="0", time="0")
         props = ET.SubElement(suite, "properties")
-        ET.SubElement(props, "property", name="spec", value=file)
+        ET.SubElement(props, "property", name="spec", value=_xml_safe(file))
         for k, e in enumerate(exc.errors):
             where = f"{e.file}:{e.line}" if e.line else e.file
-            tc = ET.SubElement(suite, "testcase", classname="hons_codegen.verify.spec",
-                               name=f"spec[{e.field or 'file'}]" + (f"#{k + 1}" if len(exc.errors) > 1 else ""),
-                               time="0")
-            f = ET.SubElement(tc, "failure", message=e.message[:500], type="spec-error")
-            f.text = f"{where}: {e.field or '(file)'}: {e.message}"
+            label = f"spec[{e.field or 'file'}]" + (f"#{k + 1}" if len(exc.errors) > 1 else "")
+            tc = ET.SubElement(suite, "testcase", classname="hons_codegen.verify.spec", name=_xml_safe(label), time="0")
+            f = ET.SubElement(tc, "failure", message=_xml_safe(e.message[:500]), type="spec-error")
+            f.text = _xml_safe(f"{where}: {e.field or '(file)'}: {e.message}")
         tree = ET.ElementTree(root)
         ET.indent(tree)
         _write(junit_path, "--junit", lambda p: tree.write(p, encoding="utf-8", xml_declaration=True))
