@@ -17,6 +17,7 @@ from hons_codegen.codegen.backends import c as c_backend
 from hons_codegen.codegen.backends import python as py_backend
 from hons_codegen.codegen.backends.c.statements import CLang
 from hons_codegen.codegen.backends.python.statements import PyLang
+from hons_codegen.codegen.escape import c_comment, py_docstring
 from hons_codegen.codegen.files import Rendered, write_atomic
 from hons_codegen.codegen.printing import number_text
 from hons_codegen.codegen.sim_context import sim_context
@@ -90,7 +91,8 @@ def context(spec: Spec, d: Derivation | None = None) -> dict:
         "NAME": spec.name.upper(),
         "n": n,
         "real": spec.real,
-        "header": _header_lines(spec),
+        "header": [c_comment(ln) for ln in _header_lines(spec)],  # spec text: escaped per target (escape.py)
+        "py_header": [py_docstring(ln) for ln in _header_lines(spec)],
         "version": __version__,
         "c_body": c_body,
         "py_body": py_body,
@@ -126,7 +128,8 @@ def render(spec: Spec) -> Rendered:
     for backend in (c_backend, py_backend):
         env = _env(backend.TEMPLATE_DIR)
         for out_name, template in backend.TEMPLATES.items():
-            made[out_name] = env.get_template(template).render(**ctx)
+            bctx = ctx | {"header": ctx["py_header"]} if backend is py_backend else ctx
+            made[out_name] = env.get_template(template).render(**bctx)
     return Rendered({key.format(name=spec.name): made[key] for key in _ORDER})
 
 

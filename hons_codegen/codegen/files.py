@@ -1,12 +1,39 @@
-"""Atomic writing of a rendered file set: every file or none, nothing half-written."""
+"""Atomic writing of a rendered file set: after any crash (even ``kill -9``) the output folder holds
+either the complete old set or the complete new set, never a mix and never a half-written file.
+
+How: the new folder is built completely beside the target (``.NAME.hons-stage-*``), then put in
+place with *one* rename. A new target is a plain ``rename``. An existing target is swapped with
+the staged folder in one atomic step (Linux ``renameat2(RENAME_EXCHANGE)``); the staged folder
+first receives hard links (or copies) of every other file the existing folder holds, so nothing
+of the user's is lost, and the old folder, now under the staging name, is removed afterwards.
+Where the exchange is not available, the old folder is renamed aside and the new one renamed in
+(two renames: a crash between them leaves no folder, never a mixed one, and the next run puts
+the old one back). Staging folders a crash left behind are removed by the next run. Concurrent
+runs beside each other take turns (an ``flock`` on the parent folder).
+
+Everything that could make the write fail (a directory where an output file goes, a special
+file, a folder too large to restage) is checked before anything is replaced.
+"""
 
 from __future__ import annotations
 
+import ctypes
+import errno
 import os
 import shutil
+import stat
 import tempfile
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+
+try:  # POSIX only; elsewhere runs are not serialised
+    import fcntl
+except ImportError:  # pragma: no cover - Windows
+    fcntl = None  # type: ignore[assignment]
+
+STAGE, OLD = ".hons-stage-", ".hons-old-"
+MAX_ENTRIES = 10_000  # other entries an existing output folder may hold (they are restaged)
 
 
 @dataclass(frozen=True)
@@ -14,42 +41,180 @@ class Rendered:
     files: dict[str, str]  # file name -> text, in a fixed order
 
 
-def write_atomic(rendered: Rendered, out_dir: str | Path) -> list[Path]:
-    """Write every file or none: stage all of them first, then rename into place.
+class OutputError(OSError):
+    """The output folder cannot take the files; raised before anything was replaced."""
 
-    A new folder is built beside the target and renamed in one step. An existing folder keeps
-    any other files it holds; ours are staged in it under hidden names and renamed over the old
-    ones only after all were written.
-    """
-    out = Path(out_dir)
+
+def write_atomic(rendered: Rendered, out_dir: str | Path) -> list[Path]:
+    """Write every file or none, and replace an existing set as a whole (see the module doc)."""
+    if str(out_dir).strip() == "":
+        raise OutputError("the output folder name is empty")
+    given = Path(out_dir)
+    out = Path(os.path.realpath(given))
     if out.exists() and not out.is_dir():
-        raise NotADirectoryError(f"{out} exists and is not a folder")
-    written = [out / fname for fname in rendered.files]
-    if not out.exists():
-        out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-        try:
-            for fname, text in rendered.files.items():
-                (tmp / fname).write_text(text, encoding="utf-8", newline="\n")
-            os.chmod(tmp, 0o755)
-            os.rename(tmp, out)
-        except BaseException:
-            shutil.rmtree(tmp, ignore_errors=True)
-            raise
-        return written
-    staged: list[tuple[Path, Path]] = []
-    try:
-        for fname, text in rendered.files.items():
-            fd, tmp_name = tempfile.mkstemp(prefix=f".{fname}.", dir=out)
-            with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-                fh.write(text)
-            os.chmod(tmp_name, 0o644)
-            staged.append((Path(tmp_name), out / fname))
-        for tmp_path, final in staged:
-            os.replace(tmp_path, final)
-    except BaseException:
-        for tmp_path, _ in staged:
-            tmp_path.unlink(missing_ok=True)
-        raise
+        raise OutputError(f"{given} exists and is not a folder")
+    for fname in rendered.files:
+        if not fname or "/" in fname or fname in (".", ".."):
+            raise OutputError(f"bad output file name {fname!r}")
+    written = [given / fname for fname in rendered.files]
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with _locked(out):
+        _recover(out)
+        if not out.exists():
+            stage = _stage(out, rendered, None)
+            os.rename(stage, out)
+            return written
+        _precheck(out, rendered)
+        cwd = os.path.realpath(os.getcwd())
+        if cwd == str(out) or cwd.startswith(str(out) + os.sep):
+            raise OutputError(f"{given} is (or holds) the current folder; generate replaces the folder as a whole, "
+                              "so give a folder of its own")
+        stage = _stage(out, rendered, out)
+        if _exchange(stage, out):
+            shutil.rmtree(stage, ignore_errors=True)  # now the old folder
+        else:
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}{OLD}", dir=out.parent))
+            os.rmdir(old)
+            os.rename(out, old)
+            os.rename(stage, out)
+            shutil.rmtree(old, ignore_errors=True)
     return written
 
+
+# ---------------------------------------------------------------- steps
+
+def _precheck(out: Path, rendered: Rendered) -> None:
+    """Fail before anything changes if an output name is taken by something other than a file, or the
+    folder holds what cannot be restaged."""
+    for fname in rendered.files:
+        p = out / fname
+        if p.is_symlink() or (p.exists() and not p.is_file()):
+            kind = "a symbolic link" if p.is_symlink() else ("a folder" if p.is_dir() else "not a regular file")
+            raise OutputError(f"{p} is {kind}; an output file goes there (nothing was written)")
+    count = 0
+    for root, dirs, files in os.walk(out):
+        for nm in dirs + files:
+            count += 1
+            if count > MAX_ENTRIES:
+                raise OutputError(f"{out} holds more than {MAX_ENTRIES} other entries; generate replaces the folder "
+                                  "as a whole, so give a folder of its own (nothing was written)")
+            full = os.path.join(root, nm)
+            mode = os.lstat(full).st_mode
+            if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode) or stat.S_ISLNK(mode)):
+                raise OutputError(f"{full} is a special file (device, pipe or socket); generate cannot keep it "
+                                  "(nothing was written)")
+
+
+def _stage(out: Path, rendered: Rendered, keep_from: Path | None) -> Path:
+    """A complete new folder beside ``out``: the rendered files, plus links of ``keep_from``'s other entries."""
+    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}{STAGE}", dir=out.parent))
+    try:
+        if keep_from is not None:
+            _restage(keep_from, stage, set(rendered.files))
+            os.chmod(stage, stat.S_IMODE(os.stat(keep_from).st_mode))
+        else:
+            os.chmod(stage, 0o755)
+        for fname, text in rendered.files.items():
+            path = stage / fname
+            with open(path, "w", encoding="utf-8", newline="\n") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.chmod(path, 0o644)
+        _fsync_dir(stage)
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+    return stage
+
+
+def _restage(src: Path, dst: Path, ours: set[str]) -> None:
+    """Every entry of ``src`` except our output files, as hard links (copies where a link fails)."""
+    for root, dirs, files in os.walk(src):
+        rel = os.path.relpath(root, src)
+        target_root = dst if rel == "." else dst / rel
+        for nm in dirs:
+            s = os.path.join(root, nm)
+            if os.path.islink(s):
+                os.symlink(os.readlink(s), target_root / nm)
+                continue
+            os.mkdir(target_root / nm)
+            shutil.copystat(s, target_root / nm)
+        dirs[:] = [d for d in dirs if not os.path.islink(os.path.join(root, d))]
+        for nm in files:
+            if rel == "." and nm in ours:
+                continue
+            s = os.path.join(root, nm)
+            t = target_root / nm
+            if os.path.islink(s):
+                os.symlink(os.readlink(s), t)
+                continue
+            try:
+                os.link(s, t)
+            except OSError:
+                shutil.copy2(s, t)
+
+
+def _recover(out: Path) -> None:
+    """Undo what a crash left: put an old folder back if the target is missing; remove staging folders."""
+    parent = out.parent
+    olds = sorted(parent.glob(f".{_glob_escape(out.name)}{OLD}*"))
+    if not out.exists() and olds:
+        os.rename(olds[-1], out)  # the crash fell between the two renames of the fallback
+        olds = olds[:-1]
+    for p in olds + sorted(parent.glob(f".{_glob_escape(out.name)}{STAGE}*")):
+        if p.is_dir() and not p.is_symlink():
+            shutil.rmtree(p, ignore_errors=True)
+
+
+def _glob_escape(name: str) -> str:
+    return "".join(f"[{c}]" if c in "*?[]" else c for c in name)
+
+
+@contextmanager
+def _locked(out: Path):
+    """Serialise runs that write beside each other: an flock on the parent folder (no lock file left)."""
+    if fcntl is None:
+        yield
+        return
+    fd = os.open(out.parent, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)
+
+
+def _fsync_dir(path: Path) -> None:
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+_RENAME_EXCHANGE = 2
+_AT_FDCWD = -100
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two directory entries in one atomic step (Linux renameat2); False where unsupported."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        fn = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    fn.restype = ctypes.c_int
+    rc = fn(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE)
+    if rc == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP, errno.EOPNOTSUPP):
+        return False
+    raise OSError(err, f"cannot swap {b} with its new version: {os.strerror(err)}")
