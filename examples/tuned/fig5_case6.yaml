@@ -1,0 +1,57 @@
+# Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/fig5_case6.yaml -o examples/tuned/fig5_case6.yaml --seed 1 --workers 2 --json /tmp/tunes/fig5_case6.json --quiet --cases 60 --budget 100 --validate 500
+# seed 1; searched on 60 cases x 100 trials; checked on 500 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.2298 (t >= 2), max|u| 3.71, saturated 0.0% of samples at dt = 0.001 s
+# Only the design section, the source design's performance expectations (dropped from
+# simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec.
+# examples/fig5_case6.yaml deployed on firmware (see its comments for the setup and any
+# correction to the printed paper): a 1 kHz sampled loop, |u| <= 20, measurement noise 1e-3,
+# x(0) anywhere in plant.x0 +- 0.02 and a +-10% error in the actuator gain k of the last row.
+# The design section holds the paper's gains; `hons-codegen tune` searches one for this
+# deployment: examples/tuned/fig5_case6.yaml.
+name: fig5_case6
+description: "Figs 5-6 (case 6), L_2 lowered by 0.4 so the reference is viable"
+horizon: 20
+reference: "1.5*sin(0.5*t)"
+states:
+  - name: x1
+    p: 3
+    lower: "1.5*sin(0.5*t) - 0.5*2**(-0.5*t) - 0.8"
+    upper: "0.1*2**(-0.3*t) + 1.5*sin(0.5*t) + 1.2"
+    L_bar: 0.1
+    H_under: -0.1
+  - name: x2
+    p: 3
+    lower: "-1.4 - 0.2*sin(t + 5)"
+    upper: "1.5 - 2**(-0.3*t)"
+    L_bar: 0.1
+    H_under: -0.1
+design:
+  lambda1: 0.647476
+  lambda2: 0.371788
+  sigma: 0.116216
+  gamma: 4.23948
+  a: 0.029302
+  epsilon: 0.1
+  delta: 38.6951
+  r2: 3.0
+  g_lower: 1.8
+  theta0: [3.0, 4.0]
+plant:
+  params: {k: 1.0}   # actuator gain of the last row (1 in the paper)
+  f: ["sin(x1)*exp(-0.5*x2)", "x1*x2**2"]
+  g: ["1 + x1**2", "k*(3 - cos(x1)*cos(x2))"]
+  x0: [0.1, -0.1]
+deployment:
+  dt: 0.001          # a 1 kHz firmware loop
+  u_max: 20          # actuator limit
+  noise_std: 1e-3    # measurement noise on every state
+  x0_box: 0.02       # x(0) anywhere in plant.x0 +- 0.02
+  uncertainty: {k: [0.9, 1.1]}
+  cases: 500
+  seed: 1
+  error_after: 2
+simulation:
+  settle_band: 0.12
+  expect:
+    violations: 0
+    error_after: 2
+    viable_after: 0.8
