@@ -151,6 +151,8 @@ def build_parser() -> argparse.ArgumentParser:
                      "the cases (default: deployment.seed)")
     tun.add_argument("--max-saturation", type=float, metavar="F", dest="max_saturation",
                      help="largest fraction of a case's samples at the actuator limit a design may have (default 0.05)")
+    tun.add_argument("--min-margin", type=float, metavar="D", dest="min_margin",
+                     help="worst distance to a bound below which a design is charged (default 0.02)")
     tun.add_argument("--dt-sweep", metavar="A,B,C", help="also the best error at each of these sample periods")
     tun.add_argument("--json", metavar="FILE", help="write the report as JSON ('-': stdout, nothing else printed)")
     tun.add_argument("--plots", metavar="DIR", help="write the trade-off and dt-sweep plots into DIR")

@@ -24,7 +24,7 @@ from hons_codegen.robust.command import read_spec
 from hons_codegen.robust.runner import Runner
 from hons_codegen.spec import yaml_source
 from hons_codegen.spec.loader import load_spec_bytes
-from hons_codegen.tune.search import MAX_SATURATION, SearchResult, Trial, search, summarize
+from hons_codegen.tune.search import MAX_SATURATION, MIN_MARGIN, Limits, SearchResult, Trial, search, summarize
 from hons_codegen.tune.space import PER_STEP, Space
 from hons_codegen.tune.spec_text import replace_sections
 
@@ -98,7 +98,7 @@ def _validate(args, runner: Runner, result: SearchResult, seed: int, cases: int,
     out = []
     for t in picks:
         res = runner.run(seed, list(range(cases)), design=t.design, label="validate")
-        out.append(summarize(t.number, t.values, t.design, res, horizon, args.max_saturation))
+        out.append(summarize(t.number, t.values, t.design, res, horizon, args.limits))
         if out[-1].feasible:
             break
     return sorted(out, key=lambda t: t.score)
@@ -110,8 +110,7 @@ def _tune_once(args, text: str, seed: int, cases: int, budget: int, validate: in
     space = Space.of(spec)
     horizon = spec.simulation.horizon
     with Runner(args.spec, raw, workers=args.workers, scheduler=args.scheduler, progress=False) as runner:
-        result = search(space, runner, seed, cases, budget, horizon, progress=not quiet,
-                        max_saturation=args.max_saturation)
+        result = search(space, runner, seed, cases, budget, horizon, progress=not quiet, limits=args.limits)
         checked = _validate(args, runner, result, seed + 1, validate, horizon) if validate else []
         workers = runner.parallelism
     chosen = next((t for t in checked if t.feasible), None)
@@ -130,6 +129,10 @@ def run(args: argparse.Namespace) -> int:
         args.max_saturation = MAX_SATURATION
     if not 0 <= args.max_saturation <= 1:
         raise _bad(args, "--max-saturation", f"expected a fraction in [0, 1], got {args.max_saturation}")
+    min_margin = MIN_MARGIN if getattr(args, "min_margin", None) is None else args.min_margin
+    if not (math.isfinite(min_margin) and min_margin >= 0):
+        raise _bad(args, "--min-margin", f"expected a distance >= 0, got {min_margin}")
+    args.limits = Limits(args.max_saturation, min_margin)
     if args.workers is not None and not 0 <= args.workers <= 256:
         raise _bad(args, "--workers", f"expected 0 to 256 workers, got {args.workers}")
     sweep = []
@@ -154,7 +157,7 @@ def run(args: argparse.Namespace) -> int:
                                                              else None)
     command = "hons-codegen " + " ".join(shlex.quote(a) for a in (getattr(args, "argv", None) or ["tune", args.spec]))
     doc: dict = {"spec": args.spec, "name": spec.name, "seed": seed, "cases": cases, "budget": budget,
-                 "max_saturation": args.max_saturation,
+                 "max_saturation": args.max_saturation, "min_margin": min_margin,
                  "validate_cases": validate, "workers": run1["workers"], "searched": run1["space"].ranges,
                  "fixed": run1["space"].fixed, "trials": [t.as_dict() for t in run1["result"].trials],
                  "front": [t.as_dict() for t in run1["result"].front()],

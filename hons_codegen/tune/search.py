@@ -5,7 +5,10 @@ no case spends more than ``max_saturation`` of its samples at the actuator limit
 argument does not cover saturated intervals, and a loop that chatters between +-u_max is no
 design for hardware); otherwise a penalty above every feasible score that still orders the
 rest (saturating designs before violating ones; fewer violating cases, runs that last longer).
-The spec's own design is the first trial.
+A feasible design whose worst constraint margin is below ``min_margin`` pays for the shortfall
+(MARGIN_WEIGHT per unit): a design that grazes a bound on the search cases fails on fresh ones,
+since noise and sampling near a bound are where the loop breaks. The spec's own design is the
+first trial.
 """
 
 from __future__ import annotations
@@ -19,6 +22,14 @@ from hons_codegen.tune.space import Space
 
 PENALTY = 1e3
 MAX_SATURATION = 0.05  # default: at most 5% of a case's samples at the actuator limit
+MIN_MARGIN = 0.02  # default: the worst distance to a bound a design is not charged for
+MARGIN_WEIGHT = 10.0
+
+
+@dataclass(frozen=True)
+class Limits:
+    max_saturation: float = MAX_SATURATION
+    min_margin: float = MIN_MARGIN
 
 
 @dataclass
@@ -32,35 +43,40 @@ class Trial:
     error_rms: float
     max_abs_u: float
     saturated_fraction: float
-    max_saturation: float = MAX_SATURATION
+    margin: float
+    limits: Limits = Limits()
 
     @property
     def feasible(self) -> bool:
         return (self.violating == 0 and math.isfinite(self.error_max)
-                and self.saturated_fraction <= self.max_saturation)
+                and self.saturated_fraction <= self.limits.max_saturation)
 
     def as_dict(self) -> dict:
         f = lambda v: v if math.isfinite(v) else "inf"  # noqa: E731
         return {"trial": self.number, "values": self.values, "score": f(self.score), "violating_cases": self.violating,
                 "error_max": f(self.error_max), "error_rms": f(self.error_rms), "max_abs_u": f(self.max_abs_u),
-                "saturated_fraction": self.saturated_fraction}
+                "saturated_fraction": self.saturated_fraction, "worst_margin": f(self.margin)}
 
 
-def score(results: list[CaseResult], horizon: float, max_saturation: float = MAX_SATURATION) -> float:
+def score(results: list[CaseResult], horizon: float, limits: Limits = Limits()) -> float:
     viol = sum(r.violated for r in results)
     worst = max(r.error_max for r in results)
     sat = max(r.saturated_fraction for r in results)
+    margin = min(r.margin for r in results)
     if viol == 0 and math.isfinite(worst):
-        return worst if sat <= max_saturation else 0.5 * PENALTY * (1.0 + sat)
+        if sat > limits.max_saturation:
+            return 0.5 * PENALTY * (1.0 + sat)
+        return worst + MARGIN_WEIGHT * max(0.0, limits.min_margin - margin)
     lasted = sum(min(r.t_end / horizon, 1.0) for r in results) / len(results)
     return PENALTY * (1.0 + viol / len(results) + (1.0 - lasted))
 
 
 def summarize(number: int, values: dict, design: dict, results: list[CaseResult], horizon: float,
-              max_saturation: float = MAX_SATURATION) -> Trial:
-    return Trial(number, values, design, score(results, horizon, max_saturation), sum(r.violated for r in results),
+              limits: Limits = Limits()) -> Trial:
+    return Trial(number, values, design, score(results, horizon, limits), sum(r.violated for r in results),
                  max(r.error_max for r in results), max(r.error_rms for r in results),
-                 max(r.max_abs_u for r in results), max(r.saturated_fraction for r in results), max_saturation)
+                 max(r.max_abs_u for r in results), max(r.saturated_fraction for r in results),
+                 min(r.margin for r in results), limits)
 
 
 @dataclass
@@ -82,7 +98,7 @@ class SearchResult:
 
 
 def search(space: Space, runner: Runner, seed: int, cases: int, budget: int, horizon: float,
-           progress: bool = True, max_saturation: float = MAX_SATURATION) -> SearchResult:
+           progress: bool = True, limits: Limits = Limits()) -> SearchResult:
     import optuna
     from tqdm import tqdm
 
@@ -101,7 +117,7 @@ def search(space: Space, runner: Runner, seed: int, cases: int, budget: int, hor
             values = {k: trial.suggest_float(k, lo, hi, log=True) for k, (lo, hi) in sorted(space.ranges.items())}
             design = space.design(values)
             results = runner.run(seed, indices, design=design, label=f"trial {trial.number}")
-            t = summarize(trial.number, values, design, results, horizon, max_saturation)
+            t = summarize(trial.number, values, design, results, horizon, limits)
             study.tell(trial, t.score)
             out.trials.append(t)
             bar.update(1)
