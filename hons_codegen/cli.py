@@ -115,7 +115,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("spec", metavar="SPEC")
     sim.add_argument("--mode", choices=["continuous", "sampled"], default="continuous")
     sim.add_argument("--dt", type=float, metavar="S", help="sample period of the sampled-data loop")
-    sim.add_argument("--json", metavar="FILE", help="write the report as JSON")
+    sim.add_argument("--json", metavar="FILE", help="write the report as JSON ('-': stdout, nothing else printed)")
     sim.add_argument("--plots", metavar="DIR", help="write PNG plots into DIR")
     sim.add_argument("--find-max-dt", action="store_true", help="search the largest passing sample period")
     sim.add_argument("--engine", choices=["casadi", "c"], help="continuous time: CasADi CVODES (default) or the "

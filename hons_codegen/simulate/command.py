@@ -104,7 +104,7 @@ def _check_buffer(args: argparse.Namespace, spec: Spec, horizon: float, dt: floa
 def run(args: argparse.Namespace) -> int:
     spec = load_spec(args.spec)
     horizon = _check_args(args, spec)
-    quiet = bool(getattr(args, "quiet", False))
+    quiet = bool(getattr(args, "quiet", False)) or args.json == "-"
     progress = _Progress(quiet, horizon)
     engine = getattr(args, "engine", None) or "casadi"
     started = time.perf_counter()
@@ -148,7 +148,8 @@ def run(args: argparse.Namespace) -> int:
     if search is not None:
         doc["find_max_dt"] = search
     written: list[str] = []
-    if args.json:
+    to_stdout = args.json == "-"  # only the JSON on stdout
+    if args.json and not to_stdout:
         _write(args, args.json, "--json", json.dumps(_clean(doc), indent=2, allow_nan=False) + "\n")
     if getattr(args, "csv", None):
         _write(args, args.csv, "--csv", _csv(tr))
@@ -160,9 +161,12 @@ def run(args: argparse.Namespace) -> int:
         except OSError as exc:
             raise _bad(args, "--plots", f"cannot write the plots: {exc}") from None
     try:  # files first, so a closed pipe on stdout (| head) loses nothing
-        print_summary(doc)
-        for path in written:
-            print(f"wrote {path}")
+        if to_stdout:
+            sys.stdout.write(json.dumps(_clean(doc), indent=2, allow_nan=False) + "\n")
+        else:
+            print_summary(doc)
+            for path in written:
+                print(f"wrote {path}")
         sys.stdout.flush()
     except BrokenPipeError:
         sys.stdout = open(os.devnull, "w")  # silence the interpreter's final flush
