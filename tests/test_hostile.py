@@ -371,6 +371,8 @@ BROKEN = [
      "states[1].upper", "beyond"),
     ("reference-derivative-pole", [('reference: "0.5*sin(t)"', 'reference: "0.1*sqrt(t)"')], "reference",
      "derivative y_d^(1)"),
+    ("float-epsilon-squared", [("  epsilon: 0.1", "  epsilon: 1e-30"), ("horizon: 20", "horizon: 20\ncodegen: {real: float}")],
+     "design", "in G_1, 1e-60 is below the smallest normal float"),
     ("huge-spread", [("  theta0: [3, 4]", "  theta0: [3, 4]\n  fuzzy: {rules: 3, center_range: [-1, 1], spread: 1e-200}")],
      "design.fuzzy", "1/spread^2"),
 ]

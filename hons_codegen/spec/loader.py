@@ -172,6 +172,10 @@ def _allowed_keys(loc: tuple) -> list[str]:
     return sorted(model.model_fields)
 
 
+# (sha256 of the spec's bytes, file) -> what the derivation-based checks found: the same bytes derive the same law
+_DERIVED_CACHE: dict[tuple, object] = {}
+
+
 class _Resolver:
     def __init__(self, col: _Collector, raw: RawSpec) -> None:
         self.col = col
@@ -275,8 +279,13 @@ class _Resolver:
         """State and parameter names must not be names the generator itself uses (``derive.names``)."""
         from hons_codegen.derive.names import collisions
 
+        key = (spec.source_sha256, spec.file)
+        if len(_DERIVED_CACHE) > 512:
+            _DERIVED_CACHE.clear()
         try:
-            hits = collisions(spec, [st.name for st in spec.states] + list(spec.plant_params))
+            if key not in _DERIVED_CACHE:
+                _DERIVED_CACHE[key] = collisions(spec, [st.name for st in spec.states] + list(spec.plant_params))
+            hits = _DERIVED_CACHE[key]
         except Exception as exc:  # noqa: BLE001 - the law cannot be derived: say so at the spec, not as a traceback
             self.col.add((), f"cannot derive the control law for this spec: {type(exc).__name__}: {exc}")
             return
@@ -288,6 +297,20 @@ class _Resolver:
             if nm in hits:
                 self.col.add(("plant", "params", nm), f"'{nm}' is a name the generator uses itself (family "
                              f"{hits[nm]}, from the derivation's symbols); choose another parameter name")
+        if hits:
+            return
+        from hons_codegen.derive.literals import constant_problems
+
+        try:
+            if ("constants",) + key not in _DERIVED_CACHE:
+                _DERIVED_CACHE[("constants",) + key] = constant_problems(spec)
+            problems = _DERIVED_CACHE[("constants",) + key]
+        except Exception as exc:  # noqa: BLE001 - as above
+            self.col.add((), f"cannot derive the control law for this spec: {type(exc).__name__}: {exc}")
+            return
+        for name, why in problems[:3]:
+            self.col.add(("design",), f"the law's constants do not fit codegen.real = {spec.real}: in {name}, {why} "
+                         "(from the design constants; choose values nearer 1, or codegen.real: double)")
 
     def plant_params(self, raw: RawSpec, states: list[str]) -> dict[str, sp.Rational]:
         """plant.params: identifiers that name neither a state nor a function or constant."""
