@@ -14,10 +14,26 @@ import yaml
 from hons_codegen.errors import SpecError
 
 Path = tuple[str | int, ...]
+MAX_VALUES = 100_000  # values after expanding YAML aliases (a spec has a few hundred)
+MAX_DEPTH = 32  # nesting of mappings and lists (a spec needs 5)
+MAX_NUMBER_CHARS = 64  # characters of one numeric scalar
 
 
 class _Loader(yaml.SafeLoader):
-    """SafeLoader that also reads 1e-3 as a number (YAML 1.1 wants 1.0e-3; users write 1e-3)."""
+    """SafeLoader that also reads 1e-3 as a number (YAML 1.1 wants 1.0e-3; users write 1e-3), and stops
+    composing at a nesting depth no spec needs (with the line), before Python's recursion limit."""
+
+    _depth = 0
+
+    def compose_node(self, parent, index):  # type: ignore[override]
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH + 1:
+                mark = self.peek_event().start_mark
+                raise yaml.composer.ComposerError(None, None, f"nested deeper than {MAX_DEPTH} levels", mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
 
 
 _Loader.add_implicit_resolver(
@@ -54,9 +70,6 @@ def field_name(path: Path) -> str:
     return out
 
 
-MAX_VALUES = 100_000  # values after expanding YAML aliases (a spec has a few hundred)
-MAX_DEPTH = 32  # nesting of mappings and lists (a spec needs 5)
-MAX_NUMBER_CHARS = 64  # characters of one numeric scalar
 
 
 def load(file: str, text: str) -> Document:
