@@ -1,5 +1,5 @@
-# Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/example2.yaml -o examples/tuned/example2.yaml --cases 30 --budget 60 --validate 500 --seed 1 --workers 2 --json /tmp/tunes/example2.json --quiet
-# seed 1; searched on 30 cases x 60 trials; checked on 500 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.008801 (t >= 5), max|u| 20, saturated 100.0% of samples at dt = 0.001 s
+# Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/example2.yaml -o examples/tuned/example2.yaml --seed 1 --workers 2 --json /tmp/tunes/example2--cases.json --quiet --cases 30 --budget 80 --validate 500
+# seed 1; searched on 30 cases x 80 trials; checked on 500 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.04605 (t >= 5), max|u| 20, saturated 5.0% of samples at dt = 0.001 s
 # Only the design section, the source design's performance expectations (dropped from
 # simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec.
 # examples/example2.yaml deployed on firmware (see its comments for the setup and any
@@ -27,13 +27,13 @@ states:
     L_bar: 0.1
     H_under: -0.1
 design:
-  lambda1: 40.0454
-  lambda2: 0.505223
-  sigma: 0.0829899
-  gamma: 38.6215
-  a: 0.0282432
+  lambda1: 0.401876
+  lambda2: 6.78131
+  sigma: 6.16607
+  gamma: 5.59002
+  a: 0.0715381
   epsilon: 0.1
-  delta: 7.58146
+  delta: 0.563136
   r2: 3.0
   g_lower: 0.9
   theta0: [3.0, 4.0]
@@ -43,12 +43,11 @@ plant:
   g: ["1", "k"]
   x0: [0.75, -0.1]
 deployment:
-  dt: 0.001
-  u_max: 20
-  noise_std: 0.001
-  x0_box: 0.02
-  uncertainty:
-    k: [0.9, 1.1]
+  dt: 0.001          # a 1 kHz firmware loop
+  u_max: 20          # actuator limit
+  noise_std: 1e-3    # measurement noise on every state
+  x0_box: 0.02       # x(0) anywhere in plant.x0 +- 0.02
+  uncertainty: {k: [0.9, 1.1]}
   cases: 500
   seed: 1
   error_after: 5
