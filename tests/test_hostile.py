@@ -388,6 +388,21 @@ def test_refused_before_broken_code(tmp_path, capsys, cid, pairs, field, fragmen
     assert time.perf_counter() - t0 < 60
 
 
+def test_the_loader_has_a_time_budget(tmp_path, capsys, monkeypatch):
+    """A bound whose proof needs millions of cells ends in 'not proven within the time budget', fast."""
+    from hons_codegen.spec import conditions, limits
+
+    monkeypatch.setattr(conditions, "LOAD_BUDGET", 2.0)
+    monkeypatch.setattr(limits, "LOAD_BUDGET", 2.0)
+    spec = tmp_path / "slow.yaml"
+    spec.write_text(patched((X2_UPPER, 'upper: "-0.5 + sin(1000*t)**2*exp(-t/7) + 1e-40*cos(t)"'),
+                            (X2_LOWER, 'lower: "-0.5"'), ("x0: [0.1, -0.1]", "x0: [0.1, -0.4999]")))
+    t0 = time.perf_counter()
+    rc, err = run_cli(capsys, ["generate", str(spec), "-o", str(tmp_path / "out")])
+    assert time.perf_counter() - t0 < 20
+    assert_located(rc, err, str(spec), "states[1]", "time budget")
+
+
 def _subject():
     from hons_codegen.spec.loader import load_spec
 

@@ -15,9 +15,11 @@ from collections.abc import Callable
 
 import sympy as sp
 
+from hons_codegen.budget import BudgetExceeded, deadline
 from hons_codegen.spec.expressions import T
 from hons_codegen.spec.intervals import Unsupported, compile_point, prove_positive
 from hons_codegen.spec.limits import (
+    LOAD_BUDGET,
     check_expression_numbers,
     check_numbers,
     check_powers,
@@ -29,7 +31,14 @@ Add = Callable[[tuple, str], None]
 
 
 def check_conditions(spec: Spec, add: Add) -> None:
-    """Conditions that need the whole spec; ``add(path, message)`` records each failure."""
+    """Conditions that need the whole spec; ``add(path, message)`` records each failure. The proofs
+    over time share one wall-clock budget (``limits.LOAD_BUDGET``): what is left unproven when it
+    runs out is reported as not proven, so a hostile spec cannot keep the loader busy."""
+    with deadline(LOAD_BUDGET):
+        _check_conditions(spec, add)
+
+
+def _check_conditions(spec: Spec, add: Add) -> None:
     p = spec.p
     for i in range(spec.n):
         P = spec.P(i)
@@ -153,6 +162,10 @@ def _positivity(add: Add, path: tuple, f: sp.Expr, w: tuple[float, float], what:
         res = prove_positive(f, w[0], w[1])
     except Unsupported as exc:
         add(path, f"cannot bound {what} over t in [{w[0]:g}, {w[1]:g}]: {exc}")
+        return
+    except BudgetExceeded:
+        add(path, f"could not prove {what} on t in [{w[0]:g}, {w[1]:g}] within the spec loader's time budget "
+                  f"({LOAD_BUDGET:g} s in all; HONS_LOAD_BUDGET); simplify the expression or widen the margin")
         return
     if res.status == "violated":
         if res.undefined:

@@ -127,6 +127,14 @@ def _mul_end(x: float, y: float) -> arb:
 def imul(a: Iv, b: Iv) -> Iv:
     if a.lo == a.hi == 0.0 or b.lo == b.hi == 0.0:
         return Iv(0.0, 0.0)
+    if a.lo >= 0 and b.lo >= 0:  # the common sign cases need two products, not four
+        return Iv(_down(_mul_end(a.lo, b.lo)), _up(_mul_end(a.hi, b.hi)))
+    if a.hi <= 0 and b.hi <= 0:
+        return Iv(_down(_mul_end(a.hi, b.hi)), _up(_mul_end(a.lo, b.lo)))
+    if a.lo >= 0 and b.hi <= 0:
+        return Iv(_down(_mul_end(a.hi, b.lo)), _up(_mul_end(a.lo, b.hi)))
+    if a.hi <= 0 and b.lo >= 0:
+        return Iv(_down(_mul_end(a.lo, b.hi)), _up(_mul_end(a.hi, b.lo)))
     return _iv(*(_mul_end(x, y) for x in (a.lo, a.hi) for y in (b.lo, b.hi)))
 
 

@@ -11,16 +11,20 @@ of ``spec.intervals``, so "finite on the horizon" is proven, not sampled.
 from __future__ import annotations
 
 import math
+import os
 import sys
 from collections.abc import Callable, Iterable
 
 import sympy as sp
 
+from hons_codegen.budget import BudgetExceeded
 from hons_codegen.spec.expressions import MAX_EXACT_BITS, T
 
 # largest finite value and smallest normal value of each real type
 REAL_RANGE = {"double": (sys.float_info.max, sys.float_info.min),
               "float": (3.4028234663852886e38, 1.1754943508222875e-38)}
+# wall-clock seconds the spec loader may spend proving conditions over time, for the whole spec
+LOAD_BUDGET = float(os.environ.get("HONS_LOAD_BUDGET", "60"))
 # |bound| and |y_d^(k)| stay below this: (14) and (33) square them and multiply them by x
 TIME_LIMIT = {"double": 2.0**511, "float": 2.0**63}
 
@@ -113,6 +117,8 @@ def time_function_problem(expr: sp.Expr, w: tuple[float, float], real: str) -> s
                              mean_value=False, max_cells=20_000)
     except Unsupported as exc:
         return f"it cannot be bounded ({exc})"
+    except BudgetExceeded:
+        return f"it could not be proven finite within the spec loader's time budget ({LOAD_BUDGET:g} s in all)"
     if res.status == "proven":
         return None
     if res.status == "violated":
