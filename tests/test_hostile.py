@@ -559,6 +559,15 @@ def test_empty_or_bad_output_name_is_a_located_error(capsys, output):
     assert_located(rc, err, str(EXAMPLE), "-o", "output folder")
 
 
+def test_folders_that_must_not_be_swapped_are_refused(tmp_path, capsys):
+    repo = tmp_path / "repo"
+    (repo / ".git").mkdir(parents=True)
+    for out in ("/", str(repo)):
+        rc, err = run_cli(capsys, ["generate", str(EXAMPLE), "-o", out])
+        assert_located(rc, err, out, "-o", "give a folder of its own")
+    assert sorted(p.name for p in repo.iterdir()) == [".git"]
+
+
 def test_stale_staging_is_cleaned_by_the_next_run(tmp_path):
     out = tmp_path / "out"
     write_atomic(Rendered(_set("old", 10)), out)

@@ -33,7 +33,7 @@ except ImportError:  # pragma: no cover - Windows
     fcntl = None  # type: ignore[assignment]
 
 STAGE, OLD = ".hons-stage-", ".hons-old-"
-MAX_ENTRIES = 10_000  # other entries an existing output folder may hold (they are restaged)
+MAX_ENTRIES = 1_000  # other entries an existing output folder may hold (they are restaged)
 
 
 @dataclass(frozen=True)
@@ -51,6 +51,8 @@ def write_atomic(rendered: Rendered, out_dir: str | Path) -> list[Path]:
         raise OutputError("the output folder name is empty")
     given = Path(out_dir)
     out = Path(os.path.realpath(given))
+    if out.parent == out:
+        raise OutputError(f"{given} is the root folder; give a folder of its own")
     if out.exists() and not out.is_dir():
         raise OutputError(f"{given} exists and is not a folder")
     for fname in rendered.files:
@@ -66,9 +68,11 @@ def write_atomic(rendered: Rendered, out_dir: str | Path) -> list[Path]:
             return written
         _precheck(out, rendered)
         cwd = os.path.realpath(os.getcwd())
-        if cwd == str(out) or cwd.startswith(str(out) + os.sep):
-            raise OutputError(f"{given} is (or holds) the current folder; generate replaces the folder as a whole, "
-                              "so give a folder of its own")
+        home = os.path.realpath(os.path.expanduser("~"))
+        if cwd == str(out) or cwd.startswith(str(out) + os.sep) or str(out) == home or (out / ".git").exists():
+            raise OutputError(f"{given} is the current folder, holds it, is the home folder or a git work tree; "
+                              "generate replaces its output folder as a whole, so give a folder of its own "
+                              "(nothing was written)")
         stage = _stage(out, rendered, out)
         if _exchange(stage, out):
             shutil.rmtree(stage, ignore_errors=True)  # now the old folder
