@@ -305,6 +305,17 @@ def test_located_message(tmp_path, capsys, cid, pairs, field, fragment):
     assert not (tmp_path / "out").exists()
 
 
+def test_large_exact_parts_of_a_moderate_constant_are_fine(tmp_path, capsys):
+    """p = 97/89 makes phi_2's constant (259/356)^(356/259) hold a 335-digit integer inside a root;
+    the literal the printer emits is 0.447..., so the spec is accepted."""
+    spec = tmp_path / "p97.yaml"
+    spec.write_text(patched((X2_P, "  - name: x2\n    p: '97/89'")))
+    rc, err = run_cli(capsys, ["generate", str(spec), "-o", str(tmp_path / "out")])
+    assert rc == 0, err
+    lines = [ln for ln in (tmp_path / "out" / "example1_controller.c").read_text().splitlines() if " phi_2 = " in ln]
+    assert lines and all("inf" not in ln.split("/*")[0] and "nan" not in ln.split("/*")[0] for ln in lines)
+
+
 def test_oddpow_of_a_negative_constant_generates(tmp_path, capsys):
     """Accepted safely: oddpow(0.05 - sin(1), 7/5) is a real constant (it used to be a traceback)."""
     spec = tmp_path / "oddpow.yaml"
@@ -373,6 +384,9 @@ BROKEN = [
      "derivative y_d^(1)"),
     ("float-epsilon-squared", [("  epsilon: 0.1", "  epsilon: 1e-30"), ("horizon: 20", "horizon: 20\ncodegen: {real: float}")],
      "design", "in G_1, 1e-60 is below the smallest normal float"),
+    ("float-constant-underflow", [(X2_UPPER, 'upper: "1.5 + 1e-300*exp(t)"'),
+                                  ("horizon: 20", "horizon: 20\ncodegen: {real: float}")],
+     "states[1].upper", "below the smallest normal float"),
     ("huge-spread", [("  theta0: [3, 4]", "  theta0: [3, 4]\n  fuzzy: {rules: 3, center_range: [-1, 1], spread: 1e-200}")],
      "design.fuzzy", "1/spread^2"),
 ]

@@ -75,12 +75,57 @@ def check_numbers(path: tuple, values: Iterable[sp.Expr], real: str, add: Add, w
 
 
 def check_expression_numbers(path: tuple, expr: sp.Expr, real: str, add: Add) -> None:
-    """Every exact number an expression holds must be a usable literal of the real type."""
-    for atom in sorted(expr.atoms(sp.Rational), key=lambda r: -abs(r)):
-        why = number_problem(atom, real)
-        if why is not None:
-            add(path, f"the constant in this expression: {why}")
-            return
+    """Every constant an expression holds must be a usable literal of the real type."""
+    why = constant_problem(expr, real)
+    if why is not None:
+        add(path, f"the constant in this expression: {why}")
+
+
+def _maximal_constants(e: sp.Expr):
+    """The constants a printer emits as literals: a constant expression; in a sum or product with
+    symbols, the sum (product) of its constant terms (factors); below that, the constant arguments."""
+    if not e.free_symbols:
+        yield e
+        return
+    if e.is_Add or e.is_Mul:
+        consts = [a for a in e.args if not a.free_symbols]
+        if consts:
+            yield sp.Add(*consts) if e.is_Add else sp.Mul(*consts)
+        args = [a for a in e.args if a.free_symbols]
+    else:
+        args = list(e.args)
+    for a in args:
+        if isinstance(a, sp.Expr):
+            yield from _maximal_constants(a)
+
+
+def constant_problem(expr: sp.Expr, real: str) -> str | None:
+    """Why a constant that ``expr`` holds is no usable ``real`` literal (overflow, or nonzero but below
+    the smallest normal number), judged on its rigorous enclosure; None when all are fine."""
+    from hons_codegen.spec.intervals import Undefined, Unsupported, enclose
+
+    big, tiny = REAL_RANGE[real]
+    for c in _maximal_constants(expr):
+        if c.is_Rational:
+            why = number_problem(c, real)
+            if why is not None:
+                return why
+            continue
+        try:
+            iv = enclose(c, 0.0, 0.0)
+        except (Undefined, Unsupported):
+            continue
+        lo, hi = abs(iv.lo), abs(iv.hi)
+        if min(lo, hi) > big and (iv.lo > 0 or iv.hi < 0):
+            return f"{_clip(c)} is about {iv.hi:.3g}, beyond the largest {real} ({big:.3g})"
+        if max(lo, hi) < tiny and (iv.lo > 0 or iv.hi < 0):
+            return f"{_clip(c)} is about {iv.hi:.3g}, below the smallest normal {real} ({tiny:.3g})"
+    return None
+
+
+def _clip(e: sp.Expr, n: int = 60) -> str:
+    text = str(e)
+    return text if len(text) <= n else text[: n - 3] + "..."
 
 
 def check_powers(spec, add: Add) -> None:

@@ -308,9 +308,10 @@ class _Resolver:
         except Exception as exc:  # noqa: BLE001 - as above
             self.col.add((), f"cannot derive the control law for this spec: {type(exc).__name__}: {exc}")
             return
+        hint = "" if spec.real == "double" else ", or codegen.real: double"
         for name, why in problems[:3]:
             self.col.add(("design",), f"the law's constants do not fit codegen.real = {spec.real}: in {name}, {why} "
-                         "(from the design constants; choose values nearer 1, or codegen.real: double)")
+                         f"(from the design constants; choose values nearer 1{hint})")
 
     def plant_params(self, raw: RawSpec, states: list[str]) -> dict[str, sp.Rational]:
         """plant.params: identifiers that name neither a state nor a function or constant."""
