@@ -21,30 +21,19 @@ class BudgetExceeded(Exception):
 
 
 @contextmanager
-def deadline(seconds: float | None) -> Iterator[None]:
-    """Within the block, ``checkpoint()`` raises once ``seconds`` have passed (None: no limit).
-
-    Nested budgets keep the earlier deadline.
-    """
-    old = getattr(_local, "deadline", None)
+def deadline(seconds: float | None, cancel: threading.Event | None = None) -> Iterator[None]:
+    """Within the block, ``checkpoint()`` raises once ``seconds`` have passed (None: no limit) or once
+    ``cancel`` is set (by the thread that gave up waiting). Nested budgets keep the earlier deadline."""
+    old, old_cancel = getattr(_local, "deadline", None), getattr(_local, "cancel", None)
     new = None if seconds is None else time.monotonic() + seconds
     if old is not None and (new is None or old < new):
         new = old
     _local.deadline = new
+    _local.cancel = cancel if cancel is not None else old_cancel
     try:
         yield
     finally:
-        _local.deadline = old
-
-
-def cancel_thread(thread: threading.Thread) -> None:
-    """Ask ``thread`` to stop at its next checkpoint (it cannot be stopped from outside otherwise)."""
-    with _cancel_lock:
-        _cancelled.add(thread.ident)
-
-
-_cancel_lock = threading.Lock()
-_cancelled: set[int | None] = set()
+        _local.deadline, _local.cancel = old, old_cancel
 
 
 def remaining() -> float | None:
@@ -56,5 +45,6 @@ def checkpoint() -> None:
     d = getattr(_local, "deadline", None)
     if d is not None and time.monotonic() > d:
         raise BudgetExceeded("wall-clock budget exceeded")
-    if _cancelled and threading.get_ident() in _cancelled:
+    c = getattr(_local, "cancel", None)
+    if c is not None and c.is_set():
         raise BudgetExceeded("cancelled: wall-clock budget exceeded")

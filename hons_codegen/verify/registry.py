@@ -15,8 +15,9 @@ import traceback
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 
-from hons_codegen.budget import BudgetExceeded, cancel_thread, deadline
+from hons_codegen.budget import BudgetExceeded, deadline
 from hons_codegen.derive.derivation import Derivation, derive
+from hons_codegen.derive.inputs import CallerSignals
 from hons_codegen.derive.mapping import GenericForm, generic
 from hons_codegen.spec.model import Spec
 
@@ -54,6 +55,7 @@ class Subject:
     render: Callable[[Spec], dict[str, str]] = _default_render  # file name -> text
     samples: int = 24  # sample points per numeric cross-check
     seed: int = 20230328
+    caller: CallerSignals | None = None  # generate --caller-signals: what the controller reads from the caller
 
     @staticmethod
     def of(spec: Spec, **kw) -> Subject:
@@ -155,10 +157,11 @@ def run_check(cd: CheckDef, subj: Subject, budget: float | None = None) -> Itera
     budget = DEFAULT_BUDGET if budget is None else budget
     t0 = time.perf_counter()
     box: dict[str, object] = {}
+    cancel = threading.Event()
 
     def work() -> None:
         try:
-            with deadline(budget):
+            with deadline(budget, cancel):
                 box["outcomes"] = list(cd.fn(subj))
         except BudgetExceeded:
             box["budget"] = True
@@ -170,7 +173,7 @@ def run_check(cd: CheckDef, subj: Subject, budget: float | None = None) -> Itera
     worker.join(budget + _GRACE)
     over = False
     if worker.is_alive():
-        cancel_thread(worker)  # it stops at its next checkpoint; its result is ignored
+        cancel.set()  # it stops at its next checkpoint; its result is ignored
         outcomes, over = [_budget_outcome(budget)], True
     elif box.get("budget"):
         outcomes, over = [_budget_outcome(budget)], True
