@@ -185,7 +185,7 @@ def run(args: argparse.Namespace) -> int:
         except OSError as exc:
             raise _bad(args, "-o", f"cannot write {out}: {exc.strerror or exc}") from None
         doc["written"] = str(out)
-        verify_rc = _verify(str(out), quiet)
+        verify_rc, doc["verify_not_passed"] = _verify(str(out), quiet)
     doc["verify_exit"] = verify_rc
     if sweep:
         doc["dt_sweep"] = []
@@ -210,17 +210,19 @@ def run(args: argparse.Namespace) -> int:
     return 0 if chosen is not None and verify_rc == 0 else 1
 
 
-def _verify(path: str, quiet: bool) -> int:
+def _verify(path: str, quiet: bool) -> tuple[int, list[str]]:
+    """verify on the written spec, in process; its exit code and the lines of what did not pass."""
     from hons_codegen.verify.runner import run as verify_run
 
     ns = argparse.Namespace(spec=path, json=None, junit=None, strict=False)
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
         rc = int(verify_run(ns))
+    lines = [ln for ln in buf.getvalue().splitlines() if ln.strip()]
+    bad = [ln.strip() for ln in lines if ln.lstrip().startswith(("FAIL", "SKIP"))][:20]
     if not quiet:
-        tail = [ln for ln in buf.getvalue().splitlines() if ln.strip()][-3:]
-        print("verify on the tuned spec:\n  " + "\n  ".join(tail), file=sys.stderr)
-    return rc
+        print("verify on the tuned spec:\n  " + "\n  ".join(bad + lines[-2:]), file=sys.stderr)
+    return rc, bad
 
 
 def _json_safe(obj):
