@@ -1,4 +1,4 @@
-"""Command line: ``hons-codegen generate|verify|simulate|robust|tune``. Exit 0 ok, 1 a check failed, 2 bad input."""
+"""Command line: ``hons-codegen generate|verify|simulate|robust|tune|mappings|compare``. Exit 0 ok, 1 a check failed, 2 bad input."""
 
 from __future__ import annotations
 
@@ -107,6 +107,8 @@ def build_parser() -> argparse.ArgumentParser:
     ver.add_argument("--json", metavar="FILE", help="write the report as JSON ('-': stdout, nothing else printed)")
     ver.add_argument("--junit", metavar="FILE", help="write the report as JUnit XML")
     ver.add_argument("--strict", action="store_true", help="a result that holds only on a stated set fails")
+    ver.add_argument("--caller-signals", metavar="LIST", help="verify the controller generated with "
+                     "--caller-signals LIST: what the caller must guarantee instead of the checks over time")
     ver.add_argument("--budget", type=_seconds, metavar="S", help="wall-clock seconds per check (default 120); "
                      "a check over it is 'not run: budget exceeded' and verify exits 1")
     ver.add_argument("--quiet", action="store_true", help="no progress line on stderr")
@@ -159,6 +161,22 @@ def build_parser() -> argparse.ArgumentParser:
     tun.add_argument("--quiet", action="store_true", help="no progress bar")
     _scale_out(tun)
     tun.set_defaults(func=_lazy("tune.command"))
+    mp = sub.add_parser("mappings", help="check every mapping of the library (docs/mappings.md) on SPEC's "
+                        "constrained states, and on cases 1-6, unconstrained and switching")
+    mp.add_argument("spec", metavar="SPEC")
+    mp.add_argument("--json", metavar="FILE", help="write the report as JSON")
+    mp.add_argument("--mappings", metavar="A,B", help="only these mappings (default: all)")
+    mp.add_argument("--no-cases", action="store_true", dest="no_cases", help="skip the table of cases")
+    mp.set_defaults(func=_lazy("analysis.mappings_command"))
+    cmp_ = sub.add_parser("compare", help="the same closed loop with each mapping (inside this paper's law)")
+    cmp_.add_argument("spec", metavar="SPEC")
+    cmp_.add_argument("--mappings", metavar="A,B", help="mappings to compare (default: all)")
+    cmp_.add_argument("--engine", choices=["casadi", "c"], default="casadi", help="CasADi CVODES (default) or "
+                      "the generated C simulation")
+    cmp_.add_argument("--json", metavar="FILE", help="write the report as JSON")
+    cmp_.add_argument("--plots", metavar="DIR", help="write overlay plots (Figs 2-3 / 5-6 style) into DIR")
+    cmp_.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    cmp_.set_defaults(func=_lazy("analysis.compare_command"))
     return parser
 
 

@@ -3,6 +3,7 @@ and tracks the double build; a sanitizer build survives hostile inputs with defi
 
 from __future__ import annotations
 
+import re
 import subprocess
 
 import numpy as np
@@ -87,4 +88,6 @@ def test_float_build_is_single_precision_and_tracks_double():
                             real="float", rtol=1e-3, atol=1e-3, min_compared=len(points))
     src = checked.files["example1_controller.c"]
     assert "typedef float example1_real;" in checked.files["example1_controller.h"]
-    assert "powf(" in src and "sqrtf(" in src and " pow(" not in src and " sqrt(" not in src
+    assert "cbrtf(" in src and "exp2f(" in src and "sqrtf(" in src
+    code = re.sub(r"/\*.*?\*/", "", src, flags=re.S)
+    assert not re.search(r"\b(pow|sqrt|cbrt|exp2|exp|sin|cos|fabs)\(", code), "a double math call in the float build"

@@ -62,6 +62,11 @@ int example1_sampled_sim_ncol(void);
 void example1_sampled_sim_plant(const example1_sampled_sim_options *o, double t, const double x[EXAMPLE1_SAMPLED_N], double u, double dx[EXAMPLE1_SAMPLED_N]);
 void example1_sampled_sim_bounds(double t, double lo[EXAMPLE1_SAMPLED_N], double hi[EXAMPLE1_SAMPLED_N]);
 double example1_sampled_sim_reference(double t);
+/* How the run loop calls the controller: example1_sampled_evaluate and example1_sampled_step_signals at (double) t and dt,
+ * and with caller-supplied signals (generate --caller-signals) the spec's y_d and bounds passed as
+ * the example1_sampled_inputs a caller would pass. */
+int example1_sampled_sim_evaluate(const example1_sampled_state *st, double t, const example1_sampled_real x[EXAMPLE1_SAMPLED_N], example1_sampled_signals *sig);
+int example1_sampled_sim_step(example1_sampled_state *st, double t, const example1_sampled_real x[EXAMPLE1_SAMPLED_N], double dt, example1_sampled_signals *sig);
 extern const double example1_sampled_sim_breaks[];
 extern const int example1_sampled_sim_nbreaks;
 extern const char example1_sampled_sim_header[];
@@ -161,16 +166,26 @@ void example1_sampled_sim_plant(const example1_sampled_sim_options *o, double t,
 void example1_sampled_sim_bounds(double t, double lo[EXAMPLE1_SAMPLED_N], double hi[EXAMPLE1_SAMPLED_N])
 {
     (void)t;
-    lo[0] = 0.5*sin(t) - 0.75 - 0.2*pow(2.0, -0.3*t);
-    hi[0] = 0.5*sin(t) + 0.5 + 0.3*pow(2.0, -0.3*t);
+    lo[0] = 0.5*sin(t) - 0.75 - 0.2*exp2(-0.3*t);
+    hi[0] = 0.5*sin(t) + 0.5 + 0.3*exp2(-0.3*t);
     lo[1] = -0.2*sin(t + 5.0) - 1.0;
-    hi[1] = 1.5 - pow(2.0, -0.3*t);
+    hi[1] = 1.5 - exp2(-0.3*t);
 }
 
 double example1_sampled_sim_reference(double t)
 {
     (void)t;
     return 0.5*sin(t);
+}
+
+int example1_sampled_sim_evaluate(const example1_sampled_state *st, double t, const example1_sampled_real x[EXAMPLE1_SAMPLED_N], example1_sampled_signals *sig)
+{
+    return example1_sampled_evaluate(st, (example1_sampled_real)t, x, sig);
+}
+
+int example1_sampled_sim_step(example1_sampled_state *st, double t, const example1_sampled_real x[EXAMPLE1_SAMPLED_N], double dt, example1_sampled_signals *sig)
+{
+    return example1_sampled_step_signals(st, (example1_sampled_real)t, x, (example1_sampled_real)dt, sig);
 }
 
 void example1_sampled_sim_defaults(example1_sampled_sim_options *o)
@@ -438,7 +453,7 @@ static int example1_sampled_sim_closed(void *ctx, double t, const double *y, dou
         xr[i] = (example1_sampled_real)y[i];
         lp->st.theta[i] = (example1_sampled_real)y[EXAMPLE1_SAMPLED_N + i];
     }
-    rc = example1_sampled_evaluate(&lp->st, (example1_sampled_real)t, xr, &sig);
+    rc = example1_sampled_sim_evaluate(&lp->st, t, xr, &sig);
     if (rc != EXAMPLE1_SAMPLED_OK) {
         lp->code = rc;
         lp->fault = sig.fault_state;
@@ -480,7 +495,7 @@ static void example1_sampled_sim_row(example1_sampled_sim_sink sink, void *ctx, 
         for (i = 0; i < EXAMPLE1_SAMPLED_N; ++i) {
             xr[i] = (example1_sampled_real)x[i];
         }
-        (void)example1_sampled_evaluate(st, (example1_sampled_real)t, xr, &sig);
+        (void)example1_sampled_sim_evaluate(st, t, xr, &sig);
     }
     example1_sampled_sim_bounds(t, lo, hi);
     row[0] = t;
@@ -637,7 +652,7 @@ int example1_sampled_sim_run(const example1_sampled_sim_options *o, example1_sam
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * EXAMPLE1_SAMPLED_N + i] : 0.0;
                 xr[i] = (example1_sampled_real)(y[i] + nz);
             }
-            rc = example1_sampled_step_signals(&lp.st, (example1_sampled_real)tk, xr, (example1_sampled_real)(tk1 - tk), &sig);
+            rc = example1_sampled_sim_step(&lp.st, tk, xr, tk1 - tk, &sig);
             ur = sig.u;
             if (rc != EXAMPLE1_SAMPLED_OK) {
                 r->code = rc;

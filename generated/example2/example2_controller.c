@@ -11,55 +11,48 @@
 
 #include <math.h>
 
-/* Fuzzy layout (Lemma 2): centers (one row per rule) and 1/spread^2 per rule, per step. */
-#define EXAMPLE2_MAX_RULES 5
-static const int example2_rules_1 = 5;
-static const example2_real example2_centers_1[5 * 4] = {
-    -2.0, -2.0, -2.0, -2.0,
-    -1.0, -1.0, -1.0, -1.0,
-    0.0, 0.0, 0.0, 0.0,
-    1.0, 1.0, 1.0, 1.0,
-    2.0, 2.0, 2.0, 2.0
-};
-static const example2_real example2_inv_spread2_1[5] = { 0.25, 0.25, 0.25, 0.25, 0.25 };
-static const int example2_rules_2 = 5;
-static const example2_real example2_centers_2[5 * 6] = {
-    -2.0, -2.0, -2.0, -2.0, -2.0, -2.0,
-    -1.0, -1.0, -1.0, -1.0, -1.0, -1.0,
-    0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-    1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
-    2.0, 2.0, 2.0, 2.0, 2.0, 2.0
-};
-static const example2_real example2_inv_spread2_2[5] = { 0.25, 0.25, 0.25, 0.25, 0.25 };
 static const example2_real example2_theta0[EXAMPLE2_N] = { 3.0, 4.0 };
 static const example2_real example2_sigma[EXAMPLE2_N] = { 1.0, 1.0 };
 
-/* ||Omega||^2 = sum w_j^2 / (sum w_j)^2 with w_j = exp(-|z - c_j|^2 / iota_j^2), Lemma 2 (6).
- * Every exponent is shifted by the smallest, so the largest weight is exactly 1: the ratio
- * cannot become 0/0 far from all centers, and it lies in [1/m, 1]. */
-static example2_real example2_fuzzy_norm2(const example2_real *z, int dim, const example2_real *centers,
-                                   const example2_real *inv_spread2, int m)
+
+/* ||Omega||^2 of (6) for the default layout: centers c_j (1,...,1), c_j = c0 + j h (j = 0..m-1), one
+ * spread. With s = sum_k z_k, |z - c_j 1|^2 - |z - c_J 1|^2 = 2 (j - J) h (dim c_J - s) + C' (j - J)^2
+ * (C' = dim h^2) exactly, so around the nearest center J the shifted weights
+ * w_{J+k} = exp(-(b k + curv k^2)) follow w_{J+k+1} = w_{J+k} r q^k, q = exp(-2 curv): one exp instead
+ * of m, and no |z|^2 that would cancel (docs/mathematics.md §8). */
+static example2_real example2_fuzzy_diag(example2_real s, example2_real dim, example2_real inv_dim,
+                                  example2_real c0, example2_real h, example2_real inv_h, int m,
+                                  example2_real inv2, example2_real curv, example2_real q)
 {
-    example2_real d[EXAMPLE2_MAX_RULES];
-    example2_real dmin = 0.0;
-    example2_real sw = 0.0;
-    example2_real sw2 = 0.0;
-    int j, k;
-    for (j = 0; j < m; ++j) {
-        example2_real acc = 0.0;
-        for (k = 0; k < dim; ++k) {
-            const example2_real diff = z[k] - centers[j * dim + k];
-            acc += diff * diff;
-        }
-        d[j] = acc * inv_spread2[j];
-        if (j == 0 || d[j] < dmin) {
-            dmin = d[j];
-        }
+    example2_real jv = (s * inv_dim - c0) * inv_h; /* the real vertex of the parabola in j */
+    example2_real b, fwd, bwd, w;
+    example2_real sw = 1.0;
+    example2_real sw2 = 1.0;
+    int J, j;
+    if (!(jv > 0.0)) { /* also NaN */
+        jv = 0.0;
     }
-    for (j = 0; j < m; ++j) {
-        const example2_real w = exp(dmin - d[j]);
+    if (jv > (example2_real)(m - 1)) {
+        jv = (example2_real)(m - 1);
+    }
+    J = (int)(jv + 0.5);
+    b = 2.0 * h * (dim * (c0 + (example2_real)J * h) - s) * inv2;
+    fwd = J < m - 1 ? exp(-(b + curv)) : 0.0;
+    /* w_{J-1} / w_J = q / fwd exactly; a second exp only where fwd is too small to divide by */
+    bwd = J == 0 ? 0.0 : (fwd > 1e-150 ? q / fwd : exp(b - curv));
+    w = 1.0;
+    for (j = J + 1; j < m; ++j) {
+        w *= fwd;
         sw += w;
         sw2 += w * w;
+        fwd *= q;
+    }
+    w = 1.0;
+    for (j = J - 1; j >= 0; --j) {
+        w *= bwd;
+        sw += w;
+        sw2 += w * w;
+        bwd *= q;
     }
     return sw2 / (sw * sw);
 }
@@ -107,9 +100,13 @@ int example2_evaluate(const example2_state *s, example2_real t, const example2_r
     }
     out->fault_state = 0;
 
-    /* ---- reference y_d and its derivatives up to order n-1 (Assumption 2) ---- */
-    const example2_real yd_0 = 0.2*sin(t) + 0.5; /* A2 y_d */
-    const example2_real yd_1 = 0.2*cos(t); /* A2 y_d^(1) */
+    /* ---- time-only terms, once per call: y_d and derivatives (Assumption 2), single-piece bounds (13) ---- */
+    const example2_real tm_0 = 0.2*sin(t);
+    const example2_real tm_1 = 0.2*cos(t);
+    const example2_real yd_0 = tm_0 + 0.5; /* A2 y_d */
+    const example2_real yd_1 = tm_1; /* A2 y_d^(1) */
+    const example2_real L_2 = -0.28366218546322625*tm_0 + 0.9589242746631385*tm_1 - 1.0; /* (13) lower boundary L_2(t) */
+    const example2_real H_2 = 1.5 - exp2(-0.3*t); /* (13) upper boundary H_2(t) */
 
     /* ---- x1: boundaries (13) and unified mapping (14) ---- */
     example2_real xi_1;
@@ -121,7 +118,7 @@ int example2_evaluate(const example2_state *s, example2_real t, const example2_r
         out->alpha[0] = alpha_0;
     } else { /* t > 5.0: two-sided bounds */
         const example2_real b1_1_0 = 0.2*sin(t);
-        const example2_real b1_1_1 = pow(2.0, -0.3*t);
+        const example2_real b1_1_1 = exp2(-0.3*t);
         const example2_real b1_1_2 = 1.0/(t - 5.0);
         const example2_real L_1 = b1_1_0 - 0.2*b1_1_1 - b1_1_2 + 0.4; /* (13) lower boundary L_1(t) */
         const example2_real H_1 = b1_1_0 + 0.1*b1_1_1 + b1_1_2 + 0.6; /* (13) upper boundary H_1(t) */
@@ -140,32 +137,32 @@ int example2_evaluate(const example2_state *s, example2_real t, const example2_r
     example2_real xi_2;
     example2_real mu_2;
     { /* two-sided bounds */
-        const example2_real L_2 = -0.2*sin(t + 5.0) - 1.0; /* (13) lower boundary L_2(t) */
-        const example2_real H_2 = 1.5 - pow(2.0, -0.3*t); /* (13) upper boundary H_2(t) */
         if (!(x[1] > L_2 && x[1] < H_2)) {
             return example2_fail(out, EXAMPLE2_ERR_CONSTRAINT, 2);
         }
         out->lower[1] = L_2;
         out->upper[1] = H_2;
-        xi_2 = -(L_2*x[1] + 0.1)/(-2.0*L_2 + 2.0*x[1]) + (H_2*x[1] + 0.1)/(2.0*H_2 - 2.0*x[1]); /* (14) unified mapping of x2 */
+        const example2_real inv2_0 = 1.0/(H_2 - x[1]);
+        const example2_real inv2_1 = 1.0/(-L_2 + x[1]);
+        xi_2 = 0.5*inv2_0*(H_2*x[1] + 0.1) - 0.5*inv2_1*(L_2*x[1] + 0.1); /* (14) unified mapping of x2 */
         out->xi[1] = xi_2;
-        mu_2 = 0.5*(L_2*L_2 + 0.1)/((-L_2 + x[1])*(-L_2 + x[1])) + 0.5*(H_2*H_2 + 0.1)/((H_2 - x[1])*(H_2 - x[1])); /* (33) mu_2 = d xi_2 / d x_2 */
+        mu_2 = 0.5*(inv2_0*inv2_0)*(H_2*H_2 + 0.1) + 0.5*(inv2_1*inv2_1)*(L_2*L_2 + 0.1); /* (33) mu_2 = d xi_2 / d x_2 */
         out->mu_n = mu_2;
     }
 
     /* ---- step 1 of 2: virtual control ---- */
     const example2_real e_1 = -alpha_0 + xi_1; /* (36) error e_1 = xi_1 - alpha_0 */
     out->e[0] = e_1;
-    /* Lemma 2 (6): ||Omega||^2 of the fuzzy basis; input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1] */
-    const example2_real z_1[4] = {x[0], xi_1, yd_0, s->theta[0]};
-    const example2_real omega2_1 = example2_fuzzy_norm2(z_1, 4, example2_centers_1, example2_inv_spread2_1, example2_rules_1);
+    const example2_real zsum_1 = s->theta[0] + x[0] + xi_1 + yd_0; /* sum of Z_1, all the recurrence needs (docs/mathematics.md §8) */
+    /* Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1] */
+    const example2_real omega2_1 = example2_fuzzy_diag(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127);
     out->omega2[0] = omega2_1;
     const example2_real c1_0 = 1.0/omega2_1;
     const example2_real Psi_1 = 2.5*c1_0*sqrt(s->theta[0]*s->theta[0] + 1.0) + 0.1; /* (40) Psi_1 */
     const example2_real phi_1 = 0.10546875*(Psi_1*Psi_1*Psi_1*Psi_1); /* (40) phi_1: tight Young constant, sup = delta_1 */
     const example2_real e2k_1 = e_1*e_1*e_1*e_1; /* (44) |e_1|^(2 k_1), k_1 = 2 */
     const example2_real G_1 = 5.0*e2k_1/sqrt(e2k_1 + 0.01) + phi_1 + 15.0; /* (53) G_1 */
-    const example2_real Lambda_1 = pow(G_1, 1.0/3.0); /* (53) Lambda_1 = G_1^(1/p_1) */
+    const example2_real Lambda_1 = cbrt(G_1); /* (53) Lambda_1 = G_1^(1/p_1) */
     const example2_real alpha_1 = -Lambda_1*e_1; /* (52) virtual control alpha_1 */
     out->alpha[1] = alpha_1;
     const example2_real theta_dot_1 = 25.0*c1_0*fabs(e_1) - s->theta[0]; /* (45) adaptive law d theta_1 / dt */
@@ -174,9 +171,11 @@ int example2_evaluate(const example2_state *s, example2_real t, const example2_r
     /* ---- step 2 of 2: actual control ---- */
     const example2_real e_2 = -alpha_1 + xi_2; /* (36) error e_2 = xi_2 - alpha_1 */
     out->e[1] = e_2;
-    /* Lemma 2 (6): ||Omega||^2 of the fuzzy basis; input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2] */
-    const example2_real z_2[6] = {x[0], x[1], xi_2, yd_0, yd_1, s->theta[1]};
-    const example2_real omega2_2 = example2_fuzzy_norm2(z_2, 6, example2_centers_2, example2_inv_spread2_2, example2_rules_2);
+    const example2_real sx_2 = x[0] + x[1];
+    const example2_real sy_2 = yd_0 + yd_1;
+    const example2_real zsum_2 = sx_2 + sy_2 + s->theta[1] + xi_2; /* sum of Z_2, all the recurrence needs (docs/mathematics.md §8) */
+    /* Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2] */
+    const example2_real omega2_2 = example2_fuzzy_diag(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944);
     out->omega2[1] = omega2_2;
     const example2_real c2_0 = 1.0/omega2_2;
     const example2_real Psi_2 = 2.5*c2_0*sqrt(s->theta[1]*s->theta[1] + 1.0) + 0.1; /* (50) Psi_2 */

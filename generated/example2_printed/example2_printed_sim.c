@@ -62,6 +62,11 @@ int example2_printed_sim_ncol(void);
 void example2_printed_sim_plant(const example2_printed_sim_options *o, double t, const double x[EXAMPLE2_PRINTED_N], double u, double dx[EXAMPLE2_PRINTED_N]);
 void example2_printed_sim_bounds(double t, double lo[EXAMPLE2_PRINTED_N], double hi[EXAMPLE2_PRINTED_N]);
 double example2_printed_sim_reference(double t);
+/* How the run loop calls the controller: example2_printed_evaluate and example2_printed_step_signals at (double) t and dt,
+ * and with caller-supplied signals (generate --caller-signals) the spec's y_d and bounds passed as
+ * the example2_printed_inputs a caller would pass. */
+int example2_printed_sim_evaluate(const example2_printed_state *st, double t, const example2_printed_real x[EXAMPLE2_PRINTED_N], example2_printed_signals *sig);
+int example2_printed_sim_step(example2_printed_state *st, double t, const example2_printed_real x[EXAMPLE2_PRINTED_N], double dt, example2_printed_signals *sig);
 extern const double example2_printed_sim_breaks[];
 extern const int example2_printed_sim_nbreaks;
 extern const char example2_printed_sim_header[];
@@ -165,17 +170,27 @@ void example2_printed_sim_bounds(double t, double lo[EXAMPLE2_PRINTED_N], double
         lo[0] = -HUGE_VAL;
         hi[0] = HUGE_VAL;
     } else {
-        lo[0] = 0.2*sin(t) + 0.4 - 1.0/(t - 5.0) - 0.2*pow(2.0, -0.3*t);
-        hi[0] = 0.2*sin(t) + 0.6 + 1.0/(t - 5.0) + 0.1*pow(2.0, -0.3*t);
+        lo[0] = 0.2*sin(t) + 0.4 - 1.0/(t - 5.0) - 0.2*exp2(-0.3*t);
+        hi[0] = 0.2*sin(t) + 0.6 + 1.0/(t - 5.0) + 0.1*exp2(-0.3*t);
     }
     lo[1] = -0.2*sin(t + 5.0) - 1.0;
-    hi[1] = 1.5 - pow(2.0, -0.3*t);
+    hi[1] = 1.5 - exp2(-0.3*t);
 }
 
 double example2_printed_sim_reference(double t)
 {
     (void)t;
     return 0.2*sin(t) + 0.5;
+}
+
+int example2_printed_sim_evaluate(const example2_printed_state *st, double t, const example2_printed_real x[EXAMPLE2_PRINTED_N], example2_printed_signals *sig)
+{
+    return example2_printed_evaluate(st, (example2_printed_real)t, x, sig);
+}
+
+int example2_printed_sim_step(example2_printed_state *st, double t, const example2_printed_real x[EXAMPLE2_PRINTED_N], double dt, example2_printed_signals *sig)
+{
+    return example2_printed_step_signals(st, (example2_printed_real)t, x, (example2_printed_real)dt, sig);
 }
 
 void example2_printed_sim_defaults(example2_printed_sim_options *o)
@@ -443,7 +458,7 @@ static int example2_printed_sim_closed(void *ctx, double t, const double *y, dou
         xr[i] = (example2_printed_real)y[i];
         lp->st.theta[i] = (example2_printed_real)y[EXAMPLE2_PRINTED_N + i];
     }
-    rc = example2_printed_evaluate(&lp->st, (example2_printed_real)t, xr, &sig);
+    rc = example2_printed_sim_evaluate(&lp->st, t, xr, &sig);
     if (rc != EXAMPLE2_PRINTED_OK) {
         lp->code = rc;
         lp->fault = sig.fault_state;
@@ -485,7 +500,7 @@ static void example2_printed_sim_row(example2_printed_sim_sink sink, void *ctx, 
         for (i = 0; i < EXAMPLE2_PRINTED_N; ++i) {
             xr[i] = (example2_printed_real)x[i];
         }
-        (void)example2_printed_evaluate(st, (example2_printed_real)t, xr, &sig);
+        (void)example2_printed_sim_evaluate(st, t, xr, &sig);
     }
     example2_printed_sim_bounds(t, lo, hi);
     row[0] = t;
@@ -642,7 +657,7 @@ int example2_printed_sim_run(const example2_printed_sim_options *o, example2_pri
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * EXAMPLE2_PRINTED_N + i] : 0.0;
                 xr[i] = (example2_printed_real)(y[i] + nz);
             }
-            rc = example2_printed_step_signals(&lp.st, (example2_printed_real)tk, xr, (example2_printed_real)(tk1 - tk), &sig);
+            rc = example2_printed_sim_step(&lp.st, tk, xr, tk1 - tk, &sig);
             ur = sig.u;
             if (rc != EXAMPLE2_PRINTED_OK) {
                 r->code = rc;

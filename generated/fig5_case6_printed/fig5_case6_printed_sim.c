@@ -62,6 +62,11 @@ int fig5_case6_printed_sim_ncol(void);
 void fig5_case6_printed_sim_plant(const fig5_case6_printed_sim_options *o, double t, const double x[FIG5_CASE6_PRINTED_N], double u, double dx[FIG5_CASE6_PRINTED_N]);
 void fig5_case6_printed_sim_bounds(double t, double lo[FIG5_CASE6_PRINTED_N], double hi[FIG5_CASE6_PRINTED_N]);
 double fig5_case6_printed_sim_reference(double t);
+/* How the run loop calls the controller: fig5_case6_printed_evaluate and fig5_case6_printed_step_signals at (double) t and dt,
+ * and with caller-supplied signals (generate --caller-signals) the spec's y_d and bounds passed as
+ * the fig5_case6_printed_inputs a caller would pass. */
+int fig5_case6_printed_sim_evaluate(const fig5_case6_printed_state *st, double t, const fig5_case6_printed_real x[FIG5_CASE6_PRINTED_N], fig5_case6_printed_signals *sig);
+int fig5_case6_printed_sim_step(fig5_case6_printed_state *st, double t, const fig5_case6_printed_real x[FIG5_CASE6_PRINTED_N], double dt, fig5_case6_printed_signals *sig);
 extern const double fig5_case6_printed_sim_breaks[];
 extern const int fig5_case6_printed_sim_nbreaks;
 extern const char fig5_case6_printed_sim_header[];
@@ -161,16 +166,26 @@ void fig5_case6_printed_sim_plant(const fig5_case6_printed_sim_options *o, doubl
 void fig5_case6_printed_sim_bounds(double t, double lo[FIG5_CASE6_PRINTED_N], double hi[FIG5_CASE6_PRINTED_N])
 {
     (void)t;
-    lo[0] = 1.5*sin(0.5*t) - 0.8 - 0.5*pow(2.0, -0.5*t);
-    hi[0] = 1.5*sin(0.5*t) + 1.2 + 0.1*pow(2.0, -0.3*t);
+    lo[0] = 1.5*sin(0.5*t) - 0.8 - 0.5*exp2(-0.5*t);
+    hi[0] = 1.5*sin(0.5*t) + 1.2 + 0.1*exp2(-0.3*t);
     lo[1] = -0.2*sin(t + 5.0) - 1.0;
-    hi[1] = 1.5 - pow(2.0, -0.3*t);
+    hi[1] = 1.5 - exp2(-0.3*t);
 }
 
 double fig5_case6_printed_sim_reference(double t)
 {
     (void)t;
     return 1.5*sin(0.5*t);
+}
+
+int fig5_case6_printed_sim_evaluate(const fig5_case6_printed_state *st, double t, const fig5_case6_printed_real x[FIG5_CASE6_PRINTED_N], fig5_case6_printed_signals *sig)
+{
+    return fig5_case6_printed_evaluate(st, (fig5_case6_printed_real)t, x, sig);
+}
+
+int fig5_case6_printed_sim_step(fig5_case6_printed_state *st, double t, const fig5_case6_printed_real x[FIG5_CASE6_PRINTED_N], double dt, fig5_case6_printed_signals *sig)
+{
+    return fig5_case6_printed_step_signals(st, (fig5_case6_printed_real)t, x, (fig5_case6_printed_real)dt, sig);
 }
 
 void fig5_case6_printed_sim_defaults(fig5_case6_printed_sim_options *o)
@@ -438,7 +453,7 @@ static int fig5_case6_printed_sim_closed(void *ctx, double t, const double *y, d
         xr[i] = (fig5_case6_printed_real)y[i];
         lp->st.theta[i] = (fig5_case6_printed_real)y[FIG5_CASE6_PRINTED_N + i];
     }
-    rc = fig5_case6_printed_evaluate(&lp->st, (fig5_case6_printed_real)t, xr, &sig);
+    rc = fig5_case6_printed_sim_evaluate(&lp->st, t, xr, &sig);
     if (rc != FIG5_CASE6_PRINTED_OK) {
         lp->code = rc;
         lp->fault = sig.fault_state;
@@ -480,7 +495,7 @@ static void fig5_case6_printed_sim_row(fig5_case6_printed_sim_sink sink, void *c
         for (i = 0; i < FIG5_CASE6_PRINTED_N; ++i) {
             xr[i] = (fig5_case6_printed_real)x[i];
         }
-        (void)fig5_case6_printed_evaluate(st, (fig5_case6_printed_real)t, xr, &sig);
+        (void)fig5_case6_printed_sim_evaluate(st, t, xr, &sig);
     }
     fig5_case6_printed_sim_bounds(t, lo, hi);
     row[0] = t;
@@ -637,7 +652,7 @@ int fig5_case6_printed_sim_run(const fig5_case6_printed_sim_options *o, fig5_cas
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * FIG5_CASE6_PRINTED_N + i] : 0.0;
                 xr[i] = (fig5_case6_printed_real)(y[i] + nz);
             }
-            rc = fig5_case6_printed_step_signals(&lp.st, (fig5_case6_printed_real)tk, xr, (fig5_case6_printed_real)(tk1 - tk), &sig);
+            rc = fig5_case6_printed_sim_step(&lp.st, tk, xr, tk1 - tk, &sig);
             ur = sig.u;
             if (rc != FIG5_CASE6_PRINTED_OK) {
                 r->code = rc;

@@ -11,55 +11,48 @@
 
 #include <math.h>
 
-/* Fuzzy layout (Lemma 2): centers (one row per rule) and 1/spread^2 per rule, per step. */
-#define FIG7A_POSITIVE_MAX_RULES 5
-static const int fig7a_positive_rules_1 = 5;
-static const fig7a_positive_real fig7a_positive_centers_1[5 * 4] = {
-    -2.0, -2.0, -2.0, -2.0,
-    -1.0, -1.0, -1.0, -1.0,
-    0.0, 0.0, 0.0, 0.0,
-    1.0, 1.0, 1.0, 1.0,
-    2.0, 2.0, 2.0, 2.0
-};
-static const fig7a_positive_real fig7a_positive_inv_spread2_1[5] = { 0.25, 0.25, 0.25, 0.25, 0.25 };
-static const int fig7a_positive_rules_2 = 5;
-static const fig7a_positive_real fig7a_positive_centers_2[5 * 6] = {
-    -2.0, -2.0, -2.0, -2.0, -2.0, -2.0,
-    -1.0, -1.0, -1.0, -1.0, -1.0, -1.0,
-    0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-    1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
-    2.0, 2.0, 2.0, 2.0, 2.0, 2.0
-};
-static const fig7a_positive_real fig7a_positive_inv_spread2_2[5] = { 0.25, 0.25, 0.25, 0.25, 0.25 };
 static const fig7a_positive_real fig7a_positive_theta0[FIG7A_POSITIVE_N] = { 3.0, 4.0 };
 static const fig7a_positive_real fig7a_positive_sigma[FIG7A_POSITIVE_N] = { 1.0, 1.0 };
 
-/* ||Omega||^2 = sum w_j^2 / (sum w_j)^2 with w_j = exp(-|z - c_j|^2 / iota_j^2), Lemma 2 (6).
- * Every exponent is shifted by the smallest, so the largest weight is exactly 1: the ratio
- * cannot become 0/0 far from all centers, and it lies in [1/m, 1]. */
-static fig7a_positive_real fig7a_positive_fuzzy_norm2(const fig7a_positive_real *z, int dim, const fig7a_positive_real *centers,
-                                   const fig7a_positive_real *inv_spread2, int m)
+
+/* ||Omega||^2 of (6) for the default layout: centers c_j (1,...,1), c_j = c0 + j h (j = 0..m-1), one
+ * spread. With s = sum_k z_k, |z - c_j 1|^2 - |z - c_J 1|^2 = 2 (j - J) h (dim c_J - s) + C' (j - J)^2
+ * (C' = dim h^2) exactly, so around the nearest center J the shifted weights
+ * w_{J+k} = exp(-(b k + curv k^2)) follow w_{J+k+1} = w_{J+k} r q^k, q = exp(-2 curv): one exp instead
+ * of m, and no |z|^2 that would cancel (docs/mathematics.md §8). */
+static fig7a_positive_real fig7a_positive_fuzzy_diag(fig7a_positive_real s, fig7a_positive_real dim, fig7a_positive_real inv_dim,
+                                  fig7a_positive_real c0, fig7a_positive_real h, fig7a_positive_real inv_h, int m,
+                                  fig7a_positive_real inv2, fig7a_positive_real curv, fig7a_positive_real q)
 {
-    fig7a_positive_real d[FIG7A_POSITIVE_MAX_RULES];
-    fig7a_positive_real dmin = 0.0;
-    fig7a_positive_real sw = 0.0;
-    fig7a_positive_real sw2 = 0.0;
-    int j, k;
-    for (j = 0; j < m; ++j) {
-        fig7a_positive_real acc = 0.0;
-        for (k = 0; k < dim; ++k) {
-            const fig7a_positive_real diff = z[k] - centers[j * dim + k];
-            acc += diff * diff;
-        }
-        d[j] = acc * inv_spread2[j];
-        if (j == 0 || d[j] < dmin) {
-            dmin = d[j];
-        }
+    fig7a_positive_real jv = (s * inv_dim - c0) * inv_h; /* the real vertex of the parabola in j */
+    fig7a_positive_real b, fwd, bwd, w;
+    fig7a_positive_real sw = 1.0;
+    fig7a_positive_real sw2 = 1.0;
+    int J, j;
+    if (!(jv > 0.0)) { /* also NaN */
+        jv = 0.0;
     }
-    for (j = 0; j < m; ++j) {
-        const fig7a_positive_real w = exp(dmin - d[j]);
+    if (jv > (fig7a_positive_real)(m - 1)) {
+        jv = (fig7a_positive_real)(m - 1);
+    }
+    J = (int)(jv + 0.5);
+    b = 2.0 * h * (dim * (c0 + (fig7a_positive_real)J * h) - s) * inv2;
+    fwd = J < m - 1 ? exp(-(b + curv)) : 0.0;
+    /* w_{J-1} / w_J = q / fwd exactly; a second exp only where fwd is too small to divide by */
+    bwd = J == 0 ? 0.0 : (fwd > 1e-150 ? q / fwd : exp(b - curv));
+    w = 1.0;
+    for (j = J + 1; j < m; ++j) {
+        w *= fwd;
         sw += w;
         sw2 += w * w;
+        fwd *= q;
+    }
+    w = 1.0;
+    for (j = J - 1; j >= 0; --j) {
+        w *= bwd;
+        sw += w;
+        sw2 += w * w;
+        bwd *= q;
     }
     return sw2 / (sw * sw);
 }
@@ -107,18 +100,23 @@ int fig7a_positive_evaluate(const fig7a_positive_state *s, fig7a_positive_real t
     }
     out->fault_state = 0;
 
-    /* ---- reference y_d and its derivatives up to order n-1 (Assumption 2) ---- */
-    const fig7a_positive_real yd_0 = 0.3*sin(t) + 0.5; /* A2 y_d */
-    const fig7a_positive_real yd_1 = 0.3*cos(t); /* A2 y_d^(1) */
+    /* ---- time-only terms, once per call: y_d and derivatives (Assumption 2), single-piece bounds (13) ---- */
+    const fig7a_positive_real tm_0 = sin(t);
+    const fig7a_positive_real tm_1 = 0.3*tm_0;
+    const fig7a_positive_real tm_2 = cos(t);
+    const fig7a_positive_real tm_3 = 0.2*tm_0;
+    const fig7a_positive_real tm_4 = exp2(-0.3*t);
+    const fig7a_positive_real yd_0 = tm_1 + 0.5; /* A2 y_d */
+    const fig7a_positive_real yd_1 = 0.3*tm_2; /* A2 y_d^(1) */
+    const fig7a_positive_real L_1 = tm_3 - 0.05*tm_4 + 0.3; /* (13) lower boundary L_1(t) */
+    const fig7a_positive_real H_1 = tm_1 + 0.1*tm_4 + 0.8; /* (13) upper boundary H_1(t) */
+    const fig7a_positive_real L_2 = 0.1917848549326277*tm_2 - 0.28366218546322625*tm_3 - 1.0; /* (13) lower boundary L_2(t) */
+    const fig7a_positive_real H_2 = 1.5 - tm_4; /* (13) upper boundary H_2(t) */
 
     /* ---- x1: boundaries (13) and unified mapping (14) ---- */
     fig7a_positive_real xi_1;
     fig7a_positive_real alpha_0;
     { /* two-sided bounds */
-        const fig7a_positive_real b1_0 = sin(t);
-        const fig7a_positive_real b1_1 = pow(2.0, -0.3*t);
-        const fig7a_positive_real L_1 = 0.2*b1_0 - 0.05*b1_1 + 0.3; /* (13) lower boundary L_1(t) */
-        const fig7a_positive_real H_1 = 0.3*b1_0 + 0.1*b1_1 + 0.8; /* (13) upper boundary H_1(t) */
         if (!(x[0] > L_1 && x[0] < H_1)) {
             return fig7a_positive_fail(out, FIG7A_POSITIVE_ERR_CONSTRAINT, 1);
         }
@@ -134,32 +132,32 @@ int fig7a_positive_evaluate(const fig7a_positive_state *s, fig7a_positive_real t
     fig7a_positive_real xi_2;
     fig7a_positive_real mu_2;
     { /* two-sided bounds */
-        const fig7a_positive_real L_2 = -0.2*sin(t + 5.0) - 1.0; /* (13) lower boundary L_2(t) */
-        const fig7a_positive_real H_2 = 1.5 - pow(2.0, -0.3*t); /* (13) upper boundary H_2(t) */
         if (!(x[1] > L_2 && x[1] < H_2)) {
             return fig7a_positive_fail(out, FIG7A_POSITIVE_ERR_CONSTRAINT, 2);
         }
         out->lower[1] = L_2;
         out->upper[1] = H_2;
-        xi_2 = -(L_2*x[1] + 0.1)/(-2.0*L_2 + 2.0*x[1]) + (H_2*x[1] + 0.1)/(2.0*H_2 - 2.0*x[1]); /* (14) unified mapping of x2 */
+        const fig7a_positive_real inv2_0 = 1.0/(H_2 - x[1]);
+        const fig7a_positive_real inv2_1 = 1.0/(-L_2 + x[1]);
+        xi_2 = 0.5*inv2_0*(H_2*x[1] + 0.1) - 0.5*inv2_1*(L_2*x[1] + 0.1); /* (14) unified mapping of x2 */
         out->xi[1] = xi_2;
-        mu_2 = 0.5*(L_2*L_2 + 0.1)/((-L_2 + x[1])*(-L_2 + x[1])) + 0.5*(H_2*H_2 + 0.1)/((H_2 - x[1])*(H_2 - x[1])); /* (33) mu_2 = d xi_2 / d x_2 */
+        mu_2 = 0.5*(inv2_0*inv2_0)*(H_2*H_2 + 0.1) + 0.5*(inv2_1*inv2_1)*(L_2*L_2 + 0.1); /* (33) mu_2 = d xi_2 / d x_2 */
         out->mu_n = mu_2;
     }
 
     /* ---- step 1 of 2: virtual control ---- */
     const fig7a_positive_real e_1 = -alpha_0 + xi_1; /* (36) error e_1 = xi_1 - alpha_0 */
     out->e[0] = e_1;
-    /* Lemma 2 (6): ||Omega||^2 of the fuzzy basis; input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1] */
-    const fig7a_positive_real z_1[4] = {x[0], xi_1, yd_0, s->theta[0]};
-    const fig7a_positive_real omega2_1 = fig7a_positive_fuzzy_norm2(z_1, 4, fig7a_positive_centers_1, fig7a_positive_inv_spread2_1, fig7a_positive_rules_1);
+    const fig7a_positive_real zsum_1 = s->theta[0] + x[0] + xi_1 + yd_0; /* sum of Z_1, all the recurrence needs (docs/mathematics.md §8) */
+    /* Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1] */
+    const fig7a_positive_real omega2_1 = fig7a_positive_fuzzy_diag(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127);
     out->omega2[0] = omega2_1;
     const fig7a_positive_real c1_0 = 1.0/omega2_1;
     const fig7a_positive_real Psi_1 = 2.5*c1_0*sqrt(s->theta[0]*s->theta[0] + 1.0) + 0.1; /* (40) Psi_1 */
     const fig7a_positive_real phi_1 = 0.10546875*(Psi_1*Psi_1*Psi_1*Psi_1); /* (40) phi_1: tight Young constant, sup = delta_1 */
     const fig7a_positive_real e2k_1 = e_1*e_1*e_1*e_1; /* (44) |e_1|^(2 k_1), k_1 = 2 */
     const fig7a_positive_real G_1 = 5.0*e2k_1/sqrt(e2k_1 + 0.01) + phi_1 + 15.0; /* (53) G_1 */
-    const fig7a_positive_real Lambda_1 = pow(G_1, 1.0/3.0); /* (53) Lambda_1 = G_1^(1/p_1) */
+    const fig7a_positive_real Lambda_1 = cbrt(G_1); /* (53) Lambda_1 = G_1^(1/p_1) */
     const fig7a_positive_real alpha_1 = -Lambda_1*e_1; /* (52) virtual control alpha_1 */
     out->alpha[1] = alpha_1;
     const fig7a_positive_real theta_dot_1 = 25.0*c1_0*fabs(e_1) - s->theta[0]; /* (45) adaptive law d theta_1 / dt */
@@ -168,9 +166,11 @@ int fig7a_positive_evaluate(const fig7a_positive_state *s, fig7a_positive_real t
     /* ---- step 2 of 2: actual control ---- */
     const fig7a_positive_real e_2 = -alpha_1 + xi_2; /* (36) error e_2 = xi_2 - alpha_1 */
     out->e[1] = e_2;
-    /* Lemma 2 (6): ||Omega||^2 of the fuzzy basis; input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2] */
-    const fig7a_positive_real z_2[6] = {x[0], x[1], xi_2, yd_0, yd_1, s->theta[1]};
-    const fig7a_positive_real omega2_2 = fig7a_positive_fuzzy_norm2(z_2, 6, fig7a_positive_centers_2, fig7a_positive_inv_spread2_2, fig7a_positive_rules_2);
+    const fig7a_positive_real sx_2 = x[0] + x[1];
+    const fig7a_positive_real sy_2 = yd_0 + yd_1;
+    const fig7a_positive_real zsum_2 = sx_2 + sy_2 + s->theta[1] + xi_2; /* sum of Z_2, all the recurrence needs (docs/mathematics.md §8) */
+    /* Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2] */
+    const fig7a_positive_real omega2_2 = fig7a_positive_fuzzy_diag(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944);
     out->omega2[1] = omega2_2;
     const fig7a_positive_real c2_0 = 1.0/omega2_2;
     const fig7a_positive_real Psi_2 = 2.5*c2_0*sqrt(s->theta[1]*s->theta[1] + 1.0) + 0.1; /* (50) Psi_2 */
@@ -178,7 +178,7 @@ int fig7a_positive_evaluate(const fig7a_positive_state *s, fig7a_positive_real t
     const fig7a_positive_real e2k_2 = e_2*e_2*e_2*e_2; /* (44) |e_2|^(2 k_2), k_2 = 2 */
     const fig7a_positive_real G_2 = 5.0*e2k_2/sqrt(e2k_2 + 0.01) + phi_2 + 15.0; /* (60) G_2 */
     const fig7a_positive_real gain_2 = 0.5*G_2/mu_2; /* (60) G_2 / (mu_2 g_lower) */
-    const fig7a_positive_real Lambda_2 = pow(gain_2, 1.0/3.0); /* (60) Lambda_2 = (G_2 / (mu_2 g_lower))^(1/p_2) */
+    const fig7a_positive_real Lambda_2 = cbrt(gain_2); /* (60) Lambda_2 = (G_2 / (mu_2 g_lower))^(1/p_2) */
     const fig7a_positive_real u = -Lambda_2*e_2; /* (59) control input u */
     out->u = u;
     const fig7a_positive_real theta_dot_2 = 75.0*c2_0*fabs(e_2) - s->theta[1]; /* (61) adaptive law d theta_2 / dt */

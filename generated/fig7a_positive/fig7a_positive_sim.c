@@ -62,6 +62,11 @@ int fig7a_positive_sim_ncol(void);
 void fig7a_positive_sim_plant(const fig7a_positive_sim_options *o, double t, const double x[FIG7A_POSITIVE_N], double u, double dx[FIG7A_POSITIVE_N]);
 void fig7a_positive_sim_bounds(double t, double lo[FIG7A_POSITIVE_N], double hi[FIG7A_POSITIVE_N]);
 double fig7a_positive_sim_reference(double t);
+/* How the run loop calls the controller: fig7a_positive_evaluate and fig7a_positive_step_signals at (double) t and dt,
+ * and with caller-supplied signals (generate --caller-signals) the spec's y_d and bounds passed as
+ * the fig7a_positive_inputs a caller would pass. */
+int fig7a_positive_sim_evaluate(const fig7a_positive_state *st, double t, const fig7a_positive_real x[FIG7A_POSITIVE_N], fig7a_positive_signals *sig);
+int fig7a_positive_sim_step(fig7a_positive_state *st, double t, const fig7a_positive_real x[FIG7A_POSITIVE_N], double dt, fig7a_positive_signals *sig);
 extern const double fig7a_positive_sim_breaks[];
 extern const int fig7a_positive_sim_nbreaks;
 extern const char fig7a_positive_sim_header[];
@@ -161,16 +166,26 @@ void fig7a_positive_sim_plant(const fig7a_positive_sim_options *o, double t, con
 void fig7a_positive_sim_bounds(double t, double lo[FIG7A_POSITIVE_N], double hi[FIG7A_POSITIVE_N])
 {
     (void)t;
-    lo[0] = 0.2*sin(t) + 0.3 - 0.05*pow(2.0, -0.3*t);
-    hi[0] = 0.3*sin(t) + 0.8 + 0.1*pow(2.0, -0.3*t);
+    lo[0] = 0.2*sin(t) + 0.3 - 0.05*exp2(-0.3*t);
+    hi[0] = 0.3*sin(t) + 0.8 + 0.1*exp2(-0.3*t);
     lo[1] = -0.2*sin(t + 5.0) - 1.0;
-    hi[1] = 1.5 - pow(2.0, -0.3*t);
+    hi[1] = 1.5 - exp2(-0.3*t);
 }
 
 double fig7a_positive_sim_reference(double t)
 {
     (void)t;
     return 0.3*sin(t) + 0.5;
+}
+
+int fig7a_positive_sim_evaluate(const fig7a_positive_state *st, double t, const fig7a_positive_real x[FIG7A_POSITIVE_N], fig7a_positive_signals *sig)
+{
+    return fig7a_positive_evaluate(st, (fig7a_positive_real)t, x, sig);
+}
+
+int fig7a_positive_sim_step(fig7a_positive_state *st, double t, const fig7a_positive_real x[FIG7A_POSITIVE_N], double dt, fig7a_positive_signals *sig)
+{
+    return fig7a_positive_step_signals(st, (fig7a_positive_real)t, x, (fig7a_positive_real)dt, sig);
 }
 
 void fig7a_positive_sim_defaults(fig7a_positive_sim_options *o)
@@ -438,7 +453,7 @@ static int fig7a_positive_sim_closed(void *ctx, double t, const double *y, doubl
         xr[i] = (fig7a_positive_real)y[i];
         lp->st.theta[i] = (fig7a_positive_real)y[FIG7A_POSITIVE_N + i];
     }
-    rc = fig7a_positive_evaluate(&lp->st, (fig7a_positive_real)t, xr, &sig);
+    rc = fig7a_positive_sim_evaluate(&lp->st, t, xr, &sig);
     if (rc != FIG7A_POSITIVE_OK) {
         lp->code = rc;
         lp->fault = sig.fault_state;
@@ -480,7 +495,7 @@ static void fig7a_positive_sim_row(fig7a_positive_sim_sink sink, void *ctx, doub
         for (i = 0; i < FIG7A_POSITIVE_N; ++i) {
             xr[i] = (fig7a_positive_real)x[i];
         }
-        (void)fig7a_positive_evaluate(st, (fig7a_positive_real)t, xr, &sig);
+        (void)fig7a_positive_sim_evaluate(st, t, xr, &sig);
     }
     fig7a_positive_sim_bounds(t, lo, hi);
     row[0] = t;
@@ -637,7 +652,7 @@ int fig7a_positive_sim_run(const fig7a_positive_sim_options *o, fig7a_positive_s
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * FIG7A_POSITIVE_N + i] : 0.0;
                 xr[i] = (fig7a_positive_real)(y[i] + nz);
             }
-            rc = fig7a_positive_step_signals(&lp.st, (fig7a_positive_real)tk, xr, (fig7a_positive_real)(tk1 - tk), &sig);
+            rc = fig7a_positive_sim_step(&lp.st, tk, xr, tk1 - tk, &sig);
             ur = sig.u;
             if (rc != FIG7A_POSITIVE_OK) {
                 r->code = rc;

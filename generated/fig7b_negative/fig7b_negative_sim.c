@@ -62,6 +62,11 @@ int fig7b_negative_sim_ncol(void);
 void fig7b_negative_sim_plant(const fig7b_negative_sim_options *o, double t, const double x[FIG7B_NEGATIVE_N], double u, double dx[FIG7B_NEGATIVE_N]);
 void fig7b_negative_sim_bounds(double t, double lo[FIG7B_NEGATIVE_N], double hi[FIG7B_NEGATIVE_N]);
 double fig7b_negative_sim_reference(double t);
+/* How the run loop calls the controller: fig7b_negative_evaluate and fig7b_negative_step_signals at (double) t and dt,
+ * and with caller-supplied signals (generate --caller-signals) the spec's y_d and bounds passed as
+ * the fig7b_negative_inputs a caller would pass. */
+int fig7b_negative_sim_evaluate(const fig7b_negative_state *st, double t, const fig7b_negative_real x[FIG7B_NEGATIVE_N], fig7b_negative_signals *sig);
+int fig7b_negative_sim_step(fig7b_negative_state *st, double t, const fig7b_negative_real x[FIG7B_NEGATIVE_N], double dt, fig7b_negative_signals *sig);
 extern const double fig7b_negative_sim_breaks[];
 extern const int fig7b_negative_sim_nbreaks;
 extern const char fig7b_negative_sim_header[];
@@ -161,16 +166,26 @@ void fig7b_negative_sim_plant(const fig7b_negative_sim_options *o, double t, con
 void fig7b_negative_sim_bounds(double t, double lo[FIG7B_NEGATIVE_N], double hi[FIG7B_NEGATIVE_N])
 {
     (void)t;
-    lo[0] = 0.3*sin(t) - 0.8 - 0.1*pow(2.0, -0.3*t);
-    hi[0] = 0.2*sin(t) - 0.3 + 0.05*pow(2.0, -0.3*t);
+    lo[0] = 0.3*sin(t) - 0.8 - 0.1*exp2(-0.3*t);
+    hi[0] = 0.2*sin(t) - 0.3 + 0.05*exp2(-0.3*t);
     lo[1] = -0.2*sin(t + 5.0) - 1.0;
-    hi[1] = 1.5 - pow(2.0, -0.3*t);
+    hi[1] = 1.5 - exp2(-0.3*t);
 }
 
 double fig7b_negative_sim_reference(double t)
 {
     (void)t;
     return 0.3*sin(t) - 0.5;
+}
+
+int fig7b_negative_sim_evaluate(const fig7b_negative_state *st, double t, const fig7b_negative_real x[FIG7B_NEGATIVE_N], fig7b_negative_signals *sig)
+{
+    return fig7b_negative_evaluate(st, (fig7b_negative_real)t, x, sig);
+}
+
+int fig7b_negative_sim_step(fig7b_negative_state *st, double t, const fig7b_negative_real x[FIG7B_NEGATIVE_N], double dt, fig7b_negative_signals *sig)
+{
+    return fig7b_negative_step_signals(st, (fig7b_negative_real)t, x, (fig7b_negative_real)dt, sig);
 }
 
 void fig7b_negative_sim_defaults(fig7b_negative_sim_options *o)
@@ -438,7 +453,7 @@ static int fig7b_negative_sim_closed(void *ctx, double t, const double *y, doubl
         xr[i] = (fig7b_negative_real)y[i];
         lp->st.theta[i] = (fig7b_negative_real)y[FIG7B_NEGATIVE_N + i];
     }
-    rc = fig7b_negative_evaluate(&lp->st, (fig7b_negative_real)t, xr, &sig);
+    rc = fig7b_negative_sim_evaluate(&lp->st, t, xr, &sig);
     if (rc != FIG7B_NEGATIVE_OK) {
         lp->code = rc;
         lp->fault = sig.fault_state;
@@ -480,7 +495,7 @@ static void fig7b_negative_sim_row(fig7b_negative_sim_sink sink, void *ctx, doub
         for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
             xr[i] = (fig7b_negative_real)x[i];
         }
-        (void)fig7b_negative_evaluate(st, (fig7b_negative_real)t, xr, &sig);
+        (void)fig7b_negative_sim_evaluate(st, t, xr, &sig);
     }
     fig7b_negative_sim_bounds(t, lo, hi);
     row[0] = t;
@@ -637,7 +652,7 @@ int fig7b_negative_sim_run(const fig7b_negative_sim_options *o, fig7b_negative_s
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * FIG7B_NEGATIVE_N + i] : 0.0;
                 xr[i] = (fig7b_negative_real)(y[i] + nz);
             }
-            rc = fig7b_negative_step_signals(&lp.st, (fig7b_negative_real)tk, xr, (fig7b_negative_real)(tk1 - tk), &sig);
+            rc = fig7b_negative_sim_step(&lp.st, tk, xr, tk1 - tk, &sig);
             ur = sig.u;
             if (rc != FIG7B_NEGATIVE_OK) {
                 r->code = rc;

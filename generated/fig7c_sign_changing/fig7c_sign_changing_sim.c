@@ -62,6 +62,11 @@ int fig7c_sign_changing_sim_ncol(void);
 void fig7c_sign_changing_sim_plant(const fig7c_sign_changing_sim_options *o, double t, const double x[FIG7C_SIGN_CHANGING_N], double u, double dx[FIG7C_SIGN_CHANGING_N]);
 void fig7c_sign_changing_sim_bounds(double t, double lo[FIG7C_SIGN_CHANGING_N], double hi[FIG7C_SIGN_CHANGING_N]);
 double fig7c_sign_changing_sim_reference(double t);
+/* How the run loop calls the controller: fig7c_sign_changing_evaluate and fig7c_sign_changing_step_signals at (double) t and dt,
+ * and with caller-supplied signals (generate --caller-signals) the spec's y_d and bounds passed as
+ * the fig7c_sign_changing_inputs a caller would pass. */
+int fig7c_sign_changing_sim_evaluate(const fig7c_sign_changing_state *st, double t, const fig7c_sign_changing_real x[FIG7C_SIGN_CHANGING_N], fig7c_sign_changing_signals *sig);
+int fig7c_sign_changing_sim_step(fig7c_sign_changing_state *st, double t, const fig7c_sign_changing_real x[FIG7C_SIGN_CHANGING_N], double dt, fig7c_sign_changing_signals *sig);
 extern const double fig7c_sign_changing_sim_breaks[];
 extern const int fig7c_sign_changing_sim_nbreaks;
 extern const char fig7c_sign_changing_sim_header[];
@@ -164,13 +169,23 @@ void fig7c_sign_changing_sim_bounds(double t, double lo[FIG7C_SIGN_CHANGING_N], 
     lo[0] = sin(t) - 0.5;
     hi[0] = sin(t) + 0.5;
     lo[1] = -0.2*sin(t + 5.0) - 1.0;
-    hi[1] = 1.5 - pow(2.0, -0.3*t);
+    hi[1] = 1.5 - exp2(-0.3*t);
 }
 
 double fig7c_sign_changing_sim_reference(double t)
 {
     (void)t;
     return sin(t);
+}
+
+int fig7c_sign_changing_sim_evaluate(const fig7c_sign_changing_state *st, double t, const fig7c_sign_changing_real x[FIG7C_SIGN_CHANGING_N], fig7c_sign_changing_signals *sig)
+{
+    return fig7c_sign_changing_evaluate(st, (fig7c_sign_changing_real)t, x, sig);
+}
+
+int fig7c_sign_changing_sim_step(fig7c_sign_changing_state *st, double t, const fig7c_sign_changing_real x[FIG7C_SIGN_CHANGING_N], double dt, fig7c_sign_changing_signals *sig)
+{
+    return fig7c_sign_changing_step_signals(st, (fig7c_sign_changing_real)t, x, (fig7c_sign_changing_real)dt, sig);
 }
 
 void fig7c_sign_changing_sim_defaults(fig7c_sign_changing_sim_options *o)
@@ -438,7 +453,7 @@ static int fig7c_sign_changing_sim_closed(void *ctx, double t, const double *y, 
         xr[i] = (fig7c_sign_changing_real)y[i];
         lp->st.theta[i] = (fig7c_sign_changing_real)y[FIG7C_SIGN_CHANGING_N + i];
     }
-    rc = fig7c_sign_changing_evaluate(&lp->st, (fig7c_sign_changing_real)t, xr, &sig);
+    rc = fig7c_sign_changing_sim_evaluate(&lp->st, t, xr, &sig);
     if (rc != FIG7C_SIGN_CHANGING_OK) {
         lp->code = rc;
         lp->fault = sig.fault_state;
@@ -480,7 +495,7 @@ static void fig7c_sign_changing_sim_row(fig7c_sign_changing_sim_sink sink, void 
         for (i = 0; i < FIG7C_SIGN_CHANGING_N; ++i) {
             xr[i] = (fig7c_sign_changing_real)x[i];
         }
-        (void)fig7c_sign_changing_evaluate(st, (fig7c_sign_changing_real)t, xr, &sig);
+        (void)fig7c_sign_changing_sim_evaluate(st, t, xr, &sig);
     }
     fig7c_sign_changing_sim_bounds(t, lo, hi);
     row[0] = t;
@@ -637,7 +652,7 @@ int fig7c_sign_changing_sim_run(const fig7c_sign_changing_sim_options *o, fig7c_
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * FIG7C_SIGN_CHANGING_N + i] : 0.0;
                 xr[i] = (fig7c_sign_changing_real)(y[i] + nz);
             }
-            rc = fig7c_sign_changing_step_signals(&lp.st, (fig7c_sign_changing_real)tk, xr, (fig7c_sign_changing_real)(tk1 - tk), &sig);
+            rc = fig7c_sign_changing_sim_step(&lp.st, tk, xr, tk1 - tk, &sig);
             ur = sig.u;
             if (rc != FIG7C_SIGN_CHANGING_OK) {
                 r->code = rc;

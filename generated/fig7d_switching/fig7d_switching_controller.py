@@ -27,24 +27,6 @@ ERR_STATE = 2  # an adaptive estimate theta is not finite or not > 0
 ERR_CONSTRAINT = 3  # x is outside L_i(t) < x_i < H_i(t): the law is undefined there
 ERR_NONFINITE = 4  # the law would not be finite (overflow)
 
-# Fuzzy layout (Lemma 2): centers (one row per rule) and 1/spread^2 per rule, per step.
-_CENTERS_1 = (
-    (-2.0, -2.0, -2.0, -2.0),
-    (-1.0, -1.0, -1.0, -1.0),
-    (0.0, 0.0, 0.0, 0.0),
-    (1.0, 1.0, 1.0, 1.0),
-    (2.0, 2.0, 2.0, 2.0),
-)
-_INV_SPREAD2_1 = (0.25, 0.25, 0.25, 0.25, 0.25,)
-_CENTERS_2 = (
-    (-2.0, -2.0, -2.0, -2.0, -2.0, -2.0),
-    (-1.0, -1.0, -1.0, -1.0, -1.0, -1.0),
-    (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-    (1.0, 1.0, 1.0, 1.0, 1.0, 1.0),
-    (2.0, 2.0, 2.0, 2.0, 2.0, 2.0),
-)
-_INV_SPREAD2_2 = (0.25, 0.25, 0.25, 0.25, 0.25,)
-
 
 class ControllerError(ArithmeticError):
     """The C return code as an exception; ``safe_u`` is what the C controller outputs then."""
@@ -76,25 +58,30 @@ class Signals:
         self.code = OK
 
 
-def _fuzzy_norm2(z: tuple, centers: tuple, inv_spread2: tuple) -> float:
-    """||Omega||^2 of Lemma 2 (6), exponents shifted by the smallest (never 0/0)."""
-    d = []
-    for row, inv in zip(centers, inv_spread2):
-        acc = 0.0
-        for zk, ck in zip(z, row):
-            diff = zk - ck
-            acc += diff * diff
-        d.append(acc * inv)
-    dmin = d[0]
-    for dj in d[1:]:
-        if dj < dmin:
-            dmin = dj
-    sw = 0.0
-    sw2 = 0.0
-    for dj in d:
-        w = math.exp(dmin - dj)
+def _fuzzy_diag(s: float, dim: float, inv_dim: float, c0: float, h: float, inv_h: float, m: int, inv2: float,
+                curv: float, q: float) -> float:
+    """||Omega||^2 of (6) for the default layout by the two-exponential recurrence, as the C."""
+    jv = (s * inv_dim - c0) * inv_h
+    if not jv > 0.0:
+        jv = 0.0
+    if jv > m - 1:
+        jv = float(m - 1)
+    J = int(jv + 0.5)
+    b = 2.0 * h * (dim * (c0 + J * h) - s) * inv2
+    fwd = math.exp(-(b + curv)) if J < m - 1 else 0.0
+    bwd = 0.0 if J == 0 else (q / fwd if fwd > 1e-150 else math.exp(b - curv))
+    sw = sw2 = w = 1.0
+    for _ in range(J + 1, m):
+        w *= fwd
         sw += w
         sw2 += w * w
+        fwd *= q
+    w = 1.0
+    for _ in range(J):
+        w *= bwd
+        sw += w
+        sw2 += w * w
+        bwd *= q
     return sw2 / (sw * sw)
 
 
@@ -133,9 +120,13 @@ def evaluate(theta, t: float, x) -> Signals:
 def _law(out: Signals, t: float, x: list, th: list) -> None:
     """The law itself, block by block as in the C; fills ``out``."""
 
-    # ---- reference y_d and its derivatives up to order n-1 (Assumption 2) ----
-    yd_0 = 0.3*math.sin(t) + 0.5  # A2 y_d
-    yd_1 = 0.3*math.cos(t)  # A2 y_d^(1)
+    # ---- time-only terms, once per call: y_d and derivatives (Assumption 2), single-piece bounds (13) ----
+    tm_0 = math.sin(t)
+    tm_1 = math.cos(t)
+    yd_0 = 0.3*tm_0 + 0.5  # A2 y_d
+    yd_1 = 0.3*tm_1  # A2 y_d^(1)
+    L_2 = -0.056732437092645256*tm_0 + 0.1917848549326277*tm_1 - 1.0  # (13) lower boundary L_2(t)
+    H_2 = 1.5 - 2.0**(-0.3*t)  # (13) upper boundary H_2(t)
 
     # ---- x1: boundaries (13) and unified mapping (14) ----
     if t <= 5.0:  # from t = 0, t <= 5.0: unconstrained: xi = x, mu = 1 (Remark 9, limit of (14))
@@ -160,22 +151,23 @@ def _law(out: Signals, t: float, x: list, th: list) -> None:
 
     # ---- x2: boundaries (13) and unified mapping (14) ----
     # two-sided bounds
-    L_2 = -0.2*math.sin(t + 5.0) - 1.0  # (13) lower boundary L_2(t)
-    H_2 = 1.5 - 2.0**(-0.3*t)  # (13) upper boundary H_2(t)
     if not (x[1] > L_2 and x[1] < H_2):
         return _fail(out, ERR_CONSTRAINT, 2)
     out.lower[1] = L_2
     out.upper[1] = H_2
-    xi_2 = -(L_2*x[1] + 0.1)/(-2.0*L_2 + 2.0*x[1]) + (H_2*x[1] + 0.1)/(2.0*H_2 - 2.0*x[1])  # (14) unified mapping of x2
+    inv2_0 = 1.0/(H_2 - x[1])
+    inv2_1 = 1.0/(-L_2 + x[1])
+    xi_2 = 0.5*inv2_0*(H_2*x[1] + 0.1) - 0.5*inv2_1*(L_2*x[1] + 0.1)  # (14) unified mapping of x2
     out.xi[1] = xi_2
-    mu_2 = 0.5*(L_2*L_2 + 0.1)/((-L_2 + x[1])*(-L_2 + x[1])) + 0.5*(H_2*H_2 + 0.1)/((H_2 - x[1])*(H_2 - x[1]))  # (33) mu_2 = d xi_2 / d x_2
+    mu_2 = 0.5*(inv2_0*inv2_0)*(H_2*H_2 + 0.1) + 0.5*(inv2_1*inv2_1)*(L_2*L_2 + 0.1)  # (33) mu_2 = d xi_2 / d x_2
     out.mu_n = mu_2
 
     # ---- step 1 of 2: virtual control ----
     e_1 = -alpha_0 + xi_1  # (36) error e_1 = xi_1 - alpha_0
     out.e[0] = e_1
-    # Lemma 2 (6): ||Omega||^2 of the fuzzy basis; input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1]
-    omega2_1 = _fuzzy_norm2((x[0], xi_1, yd_0, th[0],), _CENTERS_1, _INV_SPREAD2_1)
+    zsum_1 = th[0] + x[0] + xi_1 + yd_0  # sum of Z_1, all the recurrence needs (docs/mathematics.md §8)
+    # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1]
+    omega2_1 = _fuzzy_diag(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127)
     out.omega2[0] = omega2_1
     c1_0 = 1.0/omega2_1
     Psi_1 = 2.5*c1_0*math.sqrt(th[0]*th[0] + 1.0) + 0.1  # (40) Psi_1
@@ -191,8 +183,11 @@ def _law(out: Signals, t: float, x: list, th: list) -> None:
     # ---- step 2 of 2: actual control ----
     e_2 = -alpha_1 + xi_2  # (36) error e_2 = xi_2 - alpha_1
     out.e[1] = e_2
-    # Lemma 2 (6): ||Omega||^2 of the fuzzy basis; input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2]
-    omega2_2 = _fuzzy_norm2((x[0], x[1], xi_2, yd_0, yd_1, th[1],), _CENTERS_2, _INV_SPREAD2_2)
+    sx_2 = x[0] + x[1]
+    sy_2 = yd_0 + yd_1
+    zsum_2 = sx_2 + sy_2 + th[1] + xi_2  # sum of Z_2, all the recurrence needs (docs/mathematics.md §8)
+    # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2]
+    omega2_2 = _fuzzy_diag(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944)
     out.omega2[1] = omega2_2
     c2_0 = 1.0/omega2_2
     Psi_2 = 2.5*c2_0*math.sqrt(th[1]*th[1] + 1.0) + 0.1  # (50) Psi_2

@@ -62,6 +62,11 @@ int fig7d_switching_sim_ncol(void);
 void fig7d_switching_sim_plant(const fig7d_switching_sim_options *o, double t, const double x[FIG7D_SWITCHING_N], double u, double dx[FIG7D_SWITCHING_N]);
 void fig7d_switching_sim_bounds(double t, double lo[FIG7D_SWITCHING_N], double hi[FIG7D_SWITCHING_N]);
 double fig7d_switching_sim_reference(double t);
+/* How the run loop calls the controller: fig7d_switching_evaluate and fig7d_switching_step_signals at (double) t and dt,
+ * and with caller-supplied signals (generate --caller-signals) the spec's y_d and bounds passed as
+ * the fig7d_switching_inputs a caller would pass. */
+int fig7d_switching_sim_evaluate(const fig7d_switching_state *st, double t, const fig7d_switching_real x[FIG7D_SWITCHING_N], fig7d_switching_signals *sig);
+int fig7d_switching_sim_step(fig7d_switching_state *st, double t, const fig7d_switching_real x[FIG7D_SWITCHING_N], double dt, fig7d_switching_signals *sig);
 extern const double fig7d_switching_sim_breaks[];
 extern const int fig7d_switching_sim_nbreaks;
 extern const char fig7d_switching_sim_header[];
@@ -165,17 +170,27 @@ void fig7d_switching_sim_bounds(double t, double lo[FIG7D_SWITCHING_N], double h
         lo[0] = -HUGE_VAL;
         hi[0] = HUGE_VAL;
     } else {
-        lo[0] = 0.3*sin(t) + 0.2 - 1.0/(t - 5.0) - 0.2*pow(2.0, -0.3*t);
-        hi[0] = 0.3*sin(t) + 0.8 + 1.0/(t - 5.0) + 0.3*pow(2.0, -0.3*t);
+        lo[0] = 0.3*sin(t) + 0.2 - 1.0/(t - 5.0) - 0.2*exp2(-0.3*t);
+        hi[0] = 0.3*sin(t) + 0.8 + 1.0/(t - 5.0) + 0.3*exp2(-0.3*t);
     }
     lo[1] = -0.2*sin(t + 5.0) - 1.0;
-    hi[1] = 1.5 - pow(2.0, -0.3*t);
+    hi[1] = 1.5 - exp2(-0.3*t);
 }
 
 double fig7d_switching_sim_reference(double t)
 {
     (void)t;
     return 0.3*sin(t) + 0.5;
+}
+
+int fig7d_switching_sim_evaluate(const fig7d_switching_state *st, double t, const fig7d_switching_real x[FIG7D_SWITCHING_N], fig7d_switching_signals *sig)
+{
+    return fig7d_switching_evaluate(st, (fig7d_switching_real)t, x, sig);
+}
+
+int fig7d_switching_sim_step(fig7d_switching_state *st, double t, const fig7d_switching_real x[FIG7D_SWITCHING_N], double dt, fig7d_switching_signals *sig)
+{
+    return fig7d_switching_step_signals(st, (fig7d_switching_real)t, x, (fig7d_switching_real)dt, sig);
 }
 
 void fig7d_switching_sim_defaults(fig7d_switching_sim_options *o)
@@ -443,7 +458,7 @@ static int fig7d_switching_sim_closed(void *ctx, double t, const double *y, doub
         xr[i] = (fig7d_switching_real)y[i];
         lp->st.theta[i] = (fig7d_switching_real)y[FIG7D_SWITCHING_N + i];
     }
-    rc = fig7d_switching_evaluate(&lp->st, (fig7d_switching_real)t, xr, &sig);
+    rc = fig7d_switching_sim_evaluate(&lp->st, t, xr, &sig);
     if (rc != FIG7D_SWITCHING_OK) {
         lp->code = rc;
         lp->fault = sig.fault_state;
@@ -485,7 +500,7 @@ static void fig7d_switching_sim_row(fig7d_switching_sim_sink sink, void *ctx, do
         for (i = 0; i < FIG7D_SWITCHING_N; ++i) {
             xr[i] = (fig7d_switching_real)x[i];
         }
-        (void)fig7d_switching_evaluate(st, (fig7d_switching_real)t, xr, &sig);
+        (void)fig7d_switching_sim_evaluate(st, t, xr, &sig);
     }
     fig7d_switching_sim_bounds(t, lo, hi);
     row[0] = t;
@@ -642,7 +657,7 @@ int fig7d_switching_sim_run(const fig7d_switching_sim_options *o, fig7d_switchin
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * FIG7D_SWITCHING_N + i] : 0.0;
                 xr[i] = (fig7d_switching_real)(y[i] + nz);
             }
-            rc = fig7d_switching_step_signals(&lp.st, (fig7d_switching_real)tk, xr, (fig7d_switching_real)(tk1 - tk), &sig);
+            rc = fig7d_switching_sim_step(&lp.st, tk, xr, tk1 - tk, &sig);
             ur = sig.u;
             if (rc != FIG7D_SWITCHING_OK) {
                 r->code = rc;

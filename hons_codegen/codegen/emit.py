@@ -19,11 +19,14 @@ from hons_codegen.codegen.backends.c.statements import CLang
 from hons_codegen.codegen.backends.python.statements import PyLang
 from hons_codegen.codegen.escape import c_comment, py_docstring
 from hons_codegen.codegen.files import Rendered, write_atomic
+from hons_codegen.codegen.manifest import manifest_name, manifest_text
+from hons_codegen.codegen.options import Options
 from hons_codegen.codegen.printing import number_text
 from hons_codegen.codegen.sim_context import sim_context
 from hons_codegen.derive.derivation import Derivation, derive
+from hons_codegen.derive.inputs import CallerSignals
 from hons_codegen.derive.params import MEANING, default_values, r2_min
-from hons_codegen.derive.program import Program, build
+from hons_codegen.derive.program import FuzzyCall, Program, build
 from hons_codegen.spec.model import Spec
 
 
@@ -43,9 +46,12 @@ def _header_lines(spec: Spec) -> list[str]:
     ]
 
 
-def _layout_tables(d: Derivation, lit) -> list[dict]:
+def _layout_tables(d: Derivation, lit, generic: set[int]) -> list[dict]:
+    """The centre and spread tables of the steps in ``generic`` (the others use the recurrence)."""
     out = []
     for i, lay in enumerate(d.spec.fuzzy):
+        if i not in generic:
+            continue
         rows = [", ".join(lit(c) for c in row) for row in lay.centers]
         inv = [lit(sp.Integer(1) / (s * s)) for s in lay.spreads]
         out.append({"k": i + 1, "m": len(lay.centers), "dim": len(lay.centers[0]), "rows": rows, "inv": inv})
@@ -78,14 +84,33 @@ def _deploy_context(spec: Spec, c: CLang, py: PyLang) -> dict:
     }
 
 
-def context(spec: Spec, d: Derivation | None = None) -> dict:
+def _caller_context(spec: Spec, caller: CallerSignals | None) -> dict:
+    """Caller-supplied signals (generate --caller-signals): NAME_inputs, an extra argument after x."""
+    on = caller is not None and caller.any
+    names = [spec.states[i].name for i in caller.bounds] if on else []
+    return {
+        "caller_signals": on,
+        "caller_reference": on and caller.reference,
+        "caller_bounds": names,
+        "caller_list": ",".join((["reference"] if on and caller.reference else []) + names),
+        "c_in_param": f", const {spec.name}_inputs *in" if on else "",
+        "c_in_arg": ", in" if on else "",
+        "py_in_param": ", inputs: Inputs" if on else "",
+        "py_in_arg": ", inputs" if on else "",
+    }
+
+
+def context(spec: Spec, d: Derivation | None = None, options: Options | None = None) -> dict:
     d = d or derive(spec, runtime_params=spec.runtime_params)
-    prog: Program = build(d)
+    caller = (options or Options()).caller_signals
+    prog: Program = build(d, caller)
     c = CLang(d)
     py = PyLang(d)
     c_body = [ln for b in prog.blocks for ln in ([""] + c.lines_block(b, 1))]
     py_body = [ln for b in prog.blocks for ln in ([""] + py.lines_block(b, 1))]
     n = spec.n
+    calls = [s for b in prog.blocks for s in b.body if isinstance(s, FuzzyCall)]
+    generic = {f.step for f in calls if f.diag is None}
     return {
         "name": spec.name,
         "NAME": spec.name.upper(),
@@ -98,9 +123,12 @@ def context(spec: Spec, d: Derivation | None = None) -> dict:
         "py_body": py_body,
         "uses_oddpow": "oddpow" in c.p.used_helpers,
         "py_uses_oddpow": "oddpow" in py.p.used_helpers,
-        "max_rules": max(len(lay.centers) for lay in spec.fuzzy),
-        "c_tables": _layout_tables(d, c.p.lit),
-        "py_tables": _layout_tables(d, py.p.lit),
+        "max_rules": max([len(lay.centers) for i, lay in enumerate(spec.fuzzy) if i in generic] or [1]),
+        "c_tables": _layout_tables(d, c.p.lit, generic),
+        "py_tables": _layout_tables(d, py.p.lit, generic),
+        "uses_fuzzy_diag": len(generic) < len(calls),
+        "c_tiny": c.p.lit(sp.Rational(1, 10**15) if spec.real == "float" else sp.Rational(1, 10**150)),
+        "py_tiny": "1e-150",
         "c_theta0": ", ".join(c.p.lit(v) for v in spec.theta0),
         "py_theta0": ", ".join(py.p.lit(v) for v in spec.theta0),
         "c_sigma": ", ".join(c.p.lit(v) for v in spec.sigma),
@@ -114,24 +142,29 @@ def context(spec: Spec, d: Derivation | None = None) -> dict:
         "state_names": [s.name for s in spec.states],
         "powers": [str(s.p) for s in spec.states],
         "number_text": number_text,
-    } | _deploy_context(spec, c, py)
+    } | _deploy_context(spec, c, py) | _caller_context(spec, caller)
 
 
-# the order files are listed (and printed by ``generate``) in
+# the order files are listed (and printed by ``generate``) in; NAME_manifest.json comes last
 _ORDER = ("{name}_controller.h", "{name}_controller.c", "{name}_controller.py", "{name}_sim.c", "{name}_sim.py",
-          "Makefile")
+          "{name}.mk", "{name}.cmake", "Makefile", "CMakeLists.txt")
 
 
-def render(spec: Spec) -> Rendered:
-    ctx = context(spec) | sim_context(spec)
+def render(spec: Spec, options: Options | None = None) -> Rendered:
+    """Every file of ``spec`` (with ``options`` applied), then the manifest that lists them."""
+    options = options or Options()
+    spec_g = options.apply(spec)
+    ctx = context(spec_g, options=options) | sim_context(spec_g)
     made: dict[str, str] = {}
     for backend in (c_backend, py_backend):
         env = _env(backend.TEMPLATE_DIR)
         for out_name, template in backend.TEMPLATES.items():
             bctx = ctx | {"header": ctx["py_header"]} if backend is py_backend else ctx
             made[out_name] = env.get_template(template).render(**bctx)
-    return Rendered({key.format(name=spec.name): made[key] for key in _ORDER})
+    files = {key.format(name=spec.name): made[key] for key in _ORDER}
+    files[manifest_name(spec)] = manifest_text(spec_g, files, options.as_dict(spec))
+    return Rendered(files)
 
 
-def generate(spec: Spec, out_dir: str | Path) -> list[Path]:
-    return write_atomic(render(spec), out_dir)
+def generate(spec: Spec, out_dir: str | Path, options: Options | None = None) -> list[Path]:
+    return write_atomic(render(spec, options), out_dir)

@@ -11,6 +11,7 @@ from __future__ import annotations
 from decimal import Decimal, localcontext
 
 import sympy as sp
+from sympy.core.mul import _keep_coeff
 from sympy.printing.precedence import PRECEDENCE
 
 from hons_codegen.spec.expressions import AbsPow, OddPow
@@ -76,6 +77,9 @@ class SharedPrinter:
     used_helpers: set[str]  # runtime helpers (oddpow, ...) the printed text calls
     literal_suffix = ""
     func_suffix = ""
+    # cbrt for ^(1/3) and exp2 for 2^x: exact-rounding-class library calls several times cheaper
+    # than pow (C99 has both; the Python printer keeps **, which is what Python evaluates anyway)
+    fast_roots = False
 
     def lit(self, value: sp.Expr) -> str:
         text = number_text(value)
@@ -112,6 +116,14 @@ class SharedPrinter:
                 return text
         return super().parenthesize(item, level, strict)  # type: ignore[misc]
 
+    def _print_Mul(self, expr: sp.Mul) -> str:
+        """A negative product parenthesizes its factors at the precedence of a sum, which would leave
+        a denominator power spelled as a product bare (-x/L*L); print it as minus the positive one."""
+        c, rest = expr.as_coeff_Mul()
+        if c < 0 and any(f.is_Pow and f.exp.is_Integer and f.exp < -1 for f in sp.Mul.make_args(rest)):
+            return "-" + self._print_Mul(_keep_coeff(-c, rest))
+        return super()._print_Mul(expr)  # type: ignore[misc]
+
     def _print_Half(self, expr: sp.Expr) -> str:
         return self.lit(expr)
 
@@ -145,6 +157,10 @@ class SharedPrinter:
             return self.call_pow(self._print(base), self.lit(ex), _atomic(base))  # type: ignore[attr-defined]
         if not _base_nonnegative(base):
             raise CodegenError(f"{base} ** {ex}: the base may be negative; use oddpow(x, r) for odd powers")
+        if self.fast_roots and ex == sp.Rational(1, 3):
+            return self.call("cbrt", self._print(base))  # type: ignore[attr-defined]
+        if self.fast_roots and base == 2 and not ex.is_number:
+            return self.call("exp2", self._print(ex))  # type: ignore[attr-defined]
         if ex == sp.Rational(1, 2):
             return self.call("sqrt", self._print(base))  # type: ignore[attr-defined]
         if ex == -sp.Rational(1, 2):
@@ -163,6 +179,8 @@ class SharedPrinter:
     def _print_OddPow(self, expr: OddPow) -> str:
         if not expr.args[1].is_number:
             raise CodegenError(f"{expr}: an odd power needs a numeric exponent")
+        if self.fast_roots and expr.args[1] == sp.Rational(1, 3):
+            return self.call("cbrt", self._print(expr.args[0]))  # type: ignore[attr-defined]  # odd already
         self.used_helpers.add("oddpow")
         return self.call_helper("oddpow", self._print(expr.args[0]), self.lit(expr.args[1]))  # type: ignore[attr-defined]
 

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import sympy as sp
+
 from hons_codegen.codegen import runtime
 from hons_codegen.codegen.backends import c as c_backend
 from hons_codegen.codegen.backends import python as py_backend
@@ -82,6 +84,7 @@ def sim_context(spec: Spec) -> dict:
     c_bounds = _pieces_text(spec, c, "-HUGE_VAL", "HUGE_VAL")
     py_bounds = _pieces_text(spec, py, "-math.inf", "math.inf")
     c_ref, py_ref = c.expr(spec.reference), py.expr(spec.reference)
+    yd = [sp.diff(spec.reference, T, k) for k in range(spec.n)]  # caller-supplied signals: what a caller passes
     sim = spec.simulation
     return runtime_context(name, c.used_helpers, py.used_helpers, len(spec.plant_params)) | {
         "sim_c_rows": c_rows, "sim_py_rows": py_rows, "sim_c_disturbance": c_disturbance,
@@ -89,6 +92,7 @@ def sim_context(spec: Spec) -> dict:
         "sim_param_names": list(spec.plant_params),
         "sim_c_bounds": c_bounds, "sim_py_bounds": py_bounds,
         "sim_c_reference": c_ref, "sim_py_reference": py_ref,
+        "sim_c_yd": [c.expr(e) for e in yd], "sim_py_yd": [py.expr(e) for e in yd],
         "sim_breaks": [repr(b) for b in breakpoints(spec, sim.horizon)],
         "sim_x0": [repr(float(v)) for v in spec.x0],
         "sim_horizon": repr(sim.horizon), "sim_every": repr(sim.output_dt), "sim_rtol": repr(sim.rtol),

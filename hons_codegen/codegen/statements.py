@@ -11,7 +11,7 @@ import sympy as sp
 
 from hons_codegen.codegen.printing import SharedPrinter
 from hons_codegen.derive.derivation import Derivation
-from hons_codegen.derive.program import Assign, Block, BoundCheck, Branch, FuzzyCall, Stmt
+from hons_codegen.derive.program import Assign, Block, BoundCheck, Branch, FuzzyCall, SignalCheck, Stmt
 
 
 class StatementWriter:
@@ -44,6 +44,20 @@ class StatementWriter:
                 stores.append(f"{self.out_ref}{field}[{b.state - 1}] = {self.sym(bound)}{self.end}")
         return conds, stores
 
+    def diag_args(self, f: FuzzyCall) -> str:
+        """Arguments of the recurrence helper: sum of Z, dim, 1/dim, c0, h, 1/h, m, 1/spread^2, C, q
+        (program.Diagonal); the reciprocals are constants, so the helper divides only where it must."""
+        g = f.diag
+        assert g is not None and f.zsum is not None
+        lit = self.p.lit
+        return ", ".join([self.p.expr(f.zsum), lit(sp.Integer(g.dim)), lit(sp.Rational(1, g.dim)), lit(g.c0), lit(g.h),
+                          lit(1 / g.h), str(g.m), lit(g.inv2), lit(g.curv), self.p.expr(g.q)])
+
+    def signal_conds(self, c: SignalCheck) -> list[str]:
+        """The conditions of a caller-signal check: each value finite, each pair ordered."""
+        return ([self.p.call_isfinite(self.p.expr(v)) for v in c.finite]
+                + [f"{self.p.expr(a)} < {self.p.expr(b)}" for a, b in c.less])
+
     def span(self, br: Branch) -> str:
         start = f"t > {self.fmt_time(br.start)}" if br.start is not None else "from t = 0"
         return start + (f", t <= {self.fmt_time(br.end)}" if br.end is not None else "")
@@ -73,5 +87,7 @@ class StatementWriter:
                 out += self.fuzzy(s, depth)
             elif isinstance(s, BoundCheck):
                 out += self.bound_check(s, depth)
+            elif isinstance(s, SignalCheck):
+                out += self.signal_check(s, depth)
         return out
 

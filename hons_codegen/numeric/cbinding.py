@@ -33,7 +33,7 @@ class CController:
     """ctypes view of NAME_init, NAME_control, NAME_step and NAME_evaluate of one compiled controller."""
 
     def __init__(self, lib: ctypes.CDLL | Path, name: str, n: int, real: str = "double", *,
-                 saturation: bool = False, runtime_params: bool = False) -> None:
+                 saturation: bool = False, runtime_params: bool = False, caller=None) -> None:
         self.lib = lib if isinstance(lib, ctypes.CDLL) else ctypes.CDLL(str(lib))
         self.name, self.n, self.real = name, n, ctype_of(real)
         self.signal_fields = signal_fields(saturation)
@@ -47,16 +47,25 @@ class CController:
 
         self.State, self.Signals, self.Arr = State, Signals, self.real * n
         state, real_p = ctypes.POINTER(State), ctypes.POINTER(self.real)
+        # caller-supplied signals (derive.inputs): NAME_inputs, an extra argument after x
+        self.caller = caller if caller is not None and caller.any else None
+        names = ((["yd"] if self.caller.reference else []) + (["lower", "upper"] if self.caller.bounds else [])
+                 if self.caller else [])
+        self.Inputs = type("Inputs", (ctypes.Structure,), {"_fields_": [(f, self.Arr) for f in names]})
+        inp = [ctypes.POINTER(self.Inputs)] if self.caller else []
         self._init = self._bind("init", [state], None)
-        self._control = self._bind("control", [state, self.real, self.Arr, real_p, self.Arr], ctypes.c_int)
-        self._step = self._bind("step", [state, self.real, self.Arr, self.real, real_p], ctypes.c_int)
-        self._evaluate = self._bind("evaluate", [state, self.real, self.Arr, ctypes.POINTER(Signals)], ctypes.c_int)
+        self._control = self._bind("control", [state, self.real, self.Arr, *inp, real_p, self.Arr], ctypes.c_int)
+        self._step = self._bind("step", [state, self.real, self.Arr, *inp, self.real, real_p], ctypes.c_int)
+        self._evaluate = self._bind("evaluate", [state, self.real, self.Arr, *inp, ctypes.POINTER(Signals)],
+                                    ctypes.c_int)
 
     @classmethod
-    def for_spec(cls, lib: ctypes.CDLL | Path, spec) -> CController:
-        """The binding of the controller generated from ``spec`` (its real type and struct layout)."""
+    def for_spec(cls, lib: ctypes.CDLL | Path, spec, caller=None) -> CController:
+        """The binding of the controller generated from ``spec`` (its real type and struct layout;
+        ``caller``: the CallerSignals it was generated with)."""
         saturation = spec.deployment is not None and spec.deployment.u_max is not None
-        return cls(lib, spec.name, spec.n, spec.real, saturation=saturation, runtime_params=spec.runtime_params)
+        return cls(lib, spec.name, spec.n, spec.real, saturation=saturation, runtime_params=spec.runtime_params,
+                   caller=caller)
 
     def _bind(self, what: str, argtypes: list, restype):
         f = getattr(self.lib, f"{self.name}_{what}")
@@ -74,19 +83,32 @@ class CController:
     def initial_theta(self) -> list[float]:
         return list(self.state().theta)
 
-    def control(self, s, t: float, x: list[float]) -> tuple[int, float, list[float]]:
+    def _in(self, inputs) -> list:
+        """The NAME_inputs argument: () without caller signals, NULL for None, else the record of
+        ``inputs`` (anything with the fields yd / lower / upper, or a dict of them)."""
+        if self.caller is None:
+            return []
+        if inputs is None:
+            return [None]
+        rec = self.Inputs()
+        for f, _ in self.Inputs._fields_:
+            vals = inputs[f] if isinstance(inputs, dict) else getattr(inputs, f)
+            setattr(rec, f, self.Arr(*[float(v) for v in vals]))
+        return [ctypes.byref(rec)]
+
+    def control(self, s, t: float, x: list[float], inputs=None) -> tuple[int, float, list[float]]:
         u, td = self.real(), self.Arr()
-        rc = self._control(ctypes.byref(s), t, self.Arr(*x), ctypes.byref(u), td)
+        rc = self._control(ctypes.byref(s), t, self.Arr(*x), *self._in(inputs), ctypes.byref(u), td)
         return int(rc), float(u.value), list(td)
 
-    def step(self, s, t: float, x: list[float], dt: float) -> tuple[int, float]:
+    def step(self, s, t: float, x: list[float], dt: float, inputs=None) -> tuple[int, float]:
         u = self.real()
-        rc = self._step(ctypes.byref(s), t, self.Arr(*x), dt, ctypes.byref(u))
+        rc = self._step(ctypes.byref(s), t, self.Arr(*x), *self._in(inputs), dt, ctypes.byref(u))
         return int(rc), float(u.value)
 
-    def evaluate(self, s, t: float, x: list[float]):
+    def evaluate(self, s, t: float, x: list[float], inputs=None):
         sig = self.Signals()
-        rc = self._evaluate(ctypes.byref(s), t, self.Arr(*x), ctypes.byref(sig))
+        rc = self._evaluate(ctypes.byref(s), t, self.Arr(*x), *self._in(inputs), ctypes.byref(sig))
         return int(rc), sig
 
     def fields(self, sig) -> dict[str, float | int | list[float]]:

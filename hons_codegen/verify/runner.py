@@ -285,6 +285,18 @@ def _json_default(o):
     raise TypeError(type(o).__name__)
 
 
+def _subject(spec: Spec, caller_text: str | None) -> Subject:
+    """The checks' view; with --caller-signals the generated code reads those signals from the caller,
+    and the checks that prove them over time say what the caller must guarantee (caller.signals)."""
+    if caller_text is None:
+        return Subject.of(spec)
+    from hons_codegen.codegen.emit import render
+    from hons_codegen.codegen.options import Options, parse_caller_signals
+
+    opts = Options(caller_signals=parse_caller_signals(caller_text, spec))
+    return Subject.of(spec, caller=opts.caller_signals, render=lambda s: dict(render(s, opts).files))
+
+
 def run(args: argparse.Namespace) -> int:
     json_path, junit_path = getattr(args, "json", None), getattr(args, "junit", None)
     to_stdout = json_path == "-"
@@ -294,10 +306,11 @@ def run(args: argparse.Namespace) -> int:
     except SpecErrors as exc:
         _error_reports(args, exc, json_path, junit_path)
         raise
+    subject = _subject(spec, getattr(args, "caller_signals", None))
     progress = _Progress(not quiet and sys.stderr.isatty())
     try:
-        rep = build_report(spec, strict=bool(getattr(args, "strict", False)), budget=getattr(args, "budget", None),
-                           progress=progress)
+        rep = build_report(spec, strict=bool(getattr(args, "strict", False)), subject=subject,
+                           budget=getattr(args, "budget", None), progress=progress)
     finally:
         progress.done()
     doc = json.dumps(rep.as_dict(), indent=2, default=_json_default) + "\n"

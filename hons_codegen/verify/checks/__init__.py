@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import importlib
 
-MODULES = ("spec", "mapping", "law", "lemmas", "settling", "deployment", "implementation")
+MODULES = ("spec", "mapping", "law", "lemmas", "settling", "deployment", "caller", "implementation")
 
 
 def register_all() -> None:

@@ -17,6 +17,7 @@ from hons_codegen.derive.derivation import Derivation, Fuzzy, Quantity
 from hons_codegen.numeric.casadi_bridge import law_function
 from hons_codegen.numeric.cbinding import CController
 from hons_codegen.numeric.cbuild import BuildError, build_shared, find_cc
+from hons_codegen.numeric.inputs import expression_inputs
 from hons_codegen.verify.checks.common import bounds_at, state_points
 from hons_codegen.verify.checks.proofs import fmt
 from hons_codegen.verify.registry import CONSTRAINTS, FAIL, NOT_RUN, NUMERIC, PASS, Outcome, Subject, check
@@ -203,10 +204,10 @@ def c_law(subj: Subject):
         except BuildError as exc:
             yield Outcome(FAIL, f"the generated C does not compile: {exc}", NUMERIC, method)
             return
-        claw = CController.for_spec(so, spec)
+        claw = CController.for_spec(so, spec, caller=subj.caller)
 
-        def other(t, x, th):
-            rc, u, td = claw.control(claw.state(th), t, x)
+        def other(t, x, th):  # with caller-supplied signals, the spec's own values fed in (numeric.inputs)
+            rc, u, td = claw.control(claw.state(th), t, x, expression_inputs(spec, t) if subj.caller else None)
             return f"return code {rc}" if rc != 0 else (u, td)
 
         tol = 1e-3 if spec.real == "float" else 1e-9
@@ -219,6 +220,15 @@ def c_law(subj: Subject):
             out = Outcome(FAIL, out.detail + f"; {spec.name}_init sets theta = {theta0}, the spec says "
                           f"{[str(v) for v in spec.theta0]}", NUMERIC, method, worst=out.worst)
         yield out
+
+
+def _py_inputs(mod, subj: Subject, t: float) -> list:
+    """The generated Python's Inputs from the spec's own values (caller-supplied signals), else nothing."""
+    if subj.caller is None or not subj.caller.any:
+        return []
+    e = expression_inputs(subj.spec, t)
+    return [mod.Inputs(*(([e["yd"]] if subj.caller.reference else []) + ([e["lower"], e["upper"]]
+                                                                           if subj.caller.bounds else [])))]
 
 
 @check("impl.python-law", "(36)-(61)", "the generated Python controller equals the derivation's law", CONSTRAINTS)
@@ -246,7 +256,7 @@ def python_law(subj: Subject):
     def other(t, x, th):
         ctl.theta = np.array(th, dtype=float)
         try:
-            u, td = ctl.control(t, x)
+            u, td = ctl.control(t, x, *_py_inputs(mod, subj, t))
         except ArithmeticError as exc:
             return f"{type(exc).__name__}: {exc}"
         return float(u), [float(v) for v in td]

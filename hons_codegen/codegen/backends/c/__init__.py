@@ -10,5 +10,9 @@ TEMPLATES = {
     "{name}_controller.h": "controller.h.j2",
     "{name}_controller.c": "controller.c.j2",
     "{name}_sim.c": "sim.c.j2",
+    "{name}.mk": "spec.mk.j2",
+    "{name}.cmake": "spec.cmake.j2",
+    # the same text for every spec: each includes every NAME.mk / NAME.cmake present
     "Makefile": "Makefile.j2",
+    "CMakeLists.txt": "CMakeLists.txt.j2",
 }

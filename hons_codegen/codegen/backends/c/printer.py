@@ -18,9 +18,13 @@ class CPrinter(SharedPrinter, C99CodePrinter):
         self.used_helpers = set()
         self.literal_suffix = "F" if real == "float" else ""
         self.func_suffix = "f" if real == "float" else ""
+        self.fast_roots = True
 
     def call(self, fn: str, *args: str) -> str:
         return f"{fn}{self.func_suffix}({', '.join(args)})"
+
+    def call_isfinite(self, v: str) -> str:
+        return f"isfinite({v})"
 
     def call_pow(self, base: str, ex: str, atomic: bool) -> str:
         return self.call("pow", base, ex)

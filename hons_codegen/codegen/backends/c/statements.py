@@ -7,7 +7,8 @@ import sympy as sp
 from hons_codegen.codegen.backends.c.printer import CPrinter
 from hons_codegen.codegen.statements import StatementWriter
 from hons_codegen.derive.derivation import Derivation
-from hons_codegen.derive.program import Assign, BoundCheck, Branch, FuzzyCall
+from hons_codegen.derive.inputs import input_names
+from hons_codegen.derive.program import Assign, BoundCheck, Branch, FuzzyCall, SignalCheck
 
 
 class CLang(StatementWriter):
@@ -20,6 +21,7 @@ class CLang(StatementWriter):
         for i, s in enumerate(d.theta):
             self.names[s] = f"s->theta[{i}]"
         self.names[d.t] = "t"
+        self.names.update(input_names(d.spec.n, "in->"))  # caller-supplied signals (NAME_inputs)
         for slot in d.params:  # codegen.runtime_params: read from the NAME_params record
             self.names[slot.symbol] = f"prm->{slot.field}" + ("" if slot.index is None else f"[{slot.index}]")
         self.p = CPrinter(name, d.spec.real, self.names)
@@ -48,11 +50,20 @@ class CLang(StatementWriter):
         zs = ", ".join(self.p.expr(z) for z in f.inputs)
         target = self.sym(f.target)
         nm = self.spec.name
-        return [f"{ind}/* {f.comment}; input Z_{k} = [x_1..x_{k}, xi_{k}, y_d..y_d^({k - 1}), theta_{k}] */",
+        head = f"{ind}/* {f.comment}; input Z_{k} = [x_1..x_{k}, xi_{k}, y_d..y_d^({k - 1}), theta_{k}] */"
+        if f.diag is not None:
+            return [head, f"{ind}const {self.real} {target} = {nm}_fuzzy_diag({self.diag_args(f)});",
+                    f"{ind}out->omega2[{f.step}] = {target};"]
+        return [head,
                 f"{ind}const {self.real} z_{k}[{len(f.inputs)}] = {{{zs}}};",
                 f"{ind}const {self.real} {target} = {nm}_fuzzy_norm2(z_{k}, {len(f.inputs)}, "
                 f"{nm}_centers_{k}, {nm}_inv_spread2_{k}, {nm}_rules_{k});",
                 f"{ind}out->omega2[{f.step}] = {target};"]
+
+    def signal_check(self, c: SignalCheck, depth: int) -> list[str]:
+        ind = self.indent * depth
+        return [f"{ind}/* {c.comment} */", f"{ind}if (!({' && '.join(self.signal_conds(c))})) {{",
+                f"{ind}    return {self.spec.name}_fail(out, {self.upper}_ERR_SIGNALS, {c.state});", f"{ind}}}"]
 
     def bound_check(self, b: BoundCheck, depth: int) -> list[str]:
         ind = self.indent * depth

@@ -19,6 +19,9 @@ class PyPrinter(SharedPrinter, PythonCodePrinter):
     def call(self, fn: str, *args: str) -> str:
         return f"{'abs' if fn == 'fabs' else 'math.' + fn}({', '.join(args)})"
 
+    def call_isfinite(self, v: str) -> str:
+        return f"math.isfinite({v})"
+
     def call_pow(self, base: str, ex: str, atomic: bool) -> str:
         return f"{base}**({ex})" if atomic else f"({base})**({ex})"
 

@@ -7,7 +7,8 @@ import sympy as sp
 from hons_codegen.codegen.backends.python.printer import PyPrinter
 from hons_codegen.codegen.statements import StatementWriter
 from hons_codegen.derive.derivation import Derivation
-from hons_codegen.derive.program import Assign, Block, BoundCheck, Branch, FuzzyCall
+from hons_codegen.derive.inputs import input_names
+from hons_codegen.derive.program import Assign, Block, BoundCheck, Branch, FuzzyCall, SignalCheck
 
 
 class PyLang(StatementWriter):
@@ -18,6 +19,7 @@ class PyLang(StatementWriter):
         for i, s in enumerate(d.theta):
             self.names[s] = f"th[{i}]"
         self.names[d.t] = "t"
+        self.names.update(input_names(d.spec.n, "inp."))  # caller-supplied signals (Inputs)
         for slot in d.params:  # codegen.runtime_params: read from the Params record
             self.names[slot.symbol] = f"prm.{slot.field}" + ("" if slot.index is None else f"[{slot.index}]")
         self.p = PyPrinter(self.names)
@@ -48,9 +50,17 @@ class PyLang(StatementWriter):
         k = f.step + 1
         zs = ", ".join(self.p.expr(z) for z in f.inputs)
         target = self.sym(f.target)
-        return [f"{ind}# {f.comment}; input Z_{k} = [x_1..x_{k}, xi_{k}, y_d..y_d^({k - 1}), theta_{k}]",
+        head = f"{ind}# {f.comment}; input Z_{k} = [x_1..x_{k}, xi_{k}, y_d..y_d^({k - 1}), theta_{k}]"
+        if f.diag is not None:
+            return [head, f"{ind}{target} = _fuzzy_diag({self.diag_args(f)})", f"{ind}out.omega2[{f.step}] = {target}"]
+        return [head,
                 f"{ind}{target} = _fuzzy_norm2(({zs},), _CENTERS_{k}, _INV_SPREAD2_{k})",
                 f"{ind}out.omega2[{f.step}] = {target}"]
+
+    def signal_check(self, c: SignalCheck, depth: int) -> list[str]:
+        ind = self.indent * depth
+        return [f"{ind}# {c.comment}", f"{ind}if not ({' and '.join(self.signal_conds(c))}):",
+                f"{ind}    return _fail(out, ERR_SIGNALS, {c.state})"]
 
     def bound_check(self, b: BoundCheck, depth: int) -> list[str]:
         ind = self.indent * depth

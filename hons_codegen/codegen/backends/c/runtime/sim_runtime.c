@@ -76,7 +76,7 @@ static int hons_sim_closed(void *ctx, double t, const double *y, double *dy)
         xr[i] = (hons_real)y[i];
         lp->st.theta[i] = (hons_real)y[HONS_N + i];
     }
-    rc = hons_evaluate(&lp->st, (hons_real)t, xr, &sig);
+    rc = hons_sim_evaluate(&lp->st, t, xr, &sig);
     if (rc != HONS_OK) {
         lp->code = rc;
         lp->fault = sig.fault_state;
@@ -118,7 +118,7 @@ static void hons_sim_row(hons_sim_sink sink, void *ctx, double t, const double *
         for (i = 0; i < HONS_N; ++i) {
             xr[i] = (hons_real)x[i];
         }
-        (void)hons_evaluate(st, (hons_real)t, xr, &sig);
+        (void)hons_sim_evaluate(st, t, xr, &sig);
     }
     hons_sim_bounds(t, lo, hi);
     row[0] = t;
@@ -275,7 +275,7 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * HONS_N + i] : 0.0;
                 xr[i] = (hons_real)(y[i] + nz);
             }
-            rc = hons_step_signals(&lp.st, (hons_real)tk, xr, (hons_real)(tk1 - tk), &sig);
+            rc = hons_sim_step(&lp.st, tk, xr, tk1 - tk, &sig);
             ur = sig.u;
             if (rc != HONS_OK) {
                 r->code = rc;

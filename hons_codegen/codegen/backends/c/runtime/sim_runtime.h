@@ -59,6 +59,11 @@ int hons_sim_ncol(void);
 void hons_sim_plant(const hons_sim_options *o, double t, const double x[HONS_N], double u, double dx[HONS_N]);
 void hons_sim_bounds(double t, double lo[HONS_N], double hi[HONS_N]);
 double hons_sim_reference(double t);
+/* How the run loop calls the controller: hons_evaluate and hons_step_signals at (double) t and dt,
+ * and with caller-supplied signals (generate --caller-signals) the spec's y_d and bounds passed as
+ * the hons_inputs a caller would pass. */
+int hons_sim_evaluate(const hons_state *st, double t, const hons_real x[HONS_N], hons_signals *sig);
+int hons_sim_step(hons_state *st, double t, const hons_real x[HONS_N], double dt, hons_signals *sig);
 extern const double hons_sim_breaks[];
 extern const int hons_sim_nbreaks;
 extern const char hons_sim_header[];

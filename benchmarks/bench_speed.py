@@ -1,0 +1,200 @@
+"""Cost of one law evaluation: the generated C against its two peers, built and timed in one run.
+
+Peers: CasADi's own C code generation of the same derivation (``numeric.casadi_bridge``: u,
+theta_dot and the in-set flag as one SX function), and, for Example 1, the law written by hand
+(``benchmarks/hand_example1.c``). Each sits in its own translation unit (no inlining across),
+all are compiled with gcc -O2 and called through the same wrapper signature on the same
+precomputed inputs, in short interleaved rounds; the figure is the fastest round (on a shared
+machine other load only adds time, so the minimum is the stable statistic), the median is shown too. Before timing, the
+peers must agree with the generated controller (relative 1e-9) at every input, and every call
+must succeed (no error path is timed).
+
+Run: .venv/bin/python benchmarks/bench_speed.py [--calls N] [--rounds R]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from hons_codegen.codegen.emit import generate  # noqa: E402
+from hons_codegen.numeric.cbuild import build, find_cc  # noqa: E402
+from hons_codegen.spec.loader import load_spec  # noqa: E402
+
+FLAGS = ("-std=c99", "-O2")
+SPECS = {"example1": ROOT / "examples" / "example1.yaml", "synth10": ROOT / "benchmarks" / "synthetic_n10.yaml",
+         "synth20": ROOT / "benchmarks" / "synthetic_n20.yaml"}
+HAND = {"example1": ROOT / "benchmarks" / "hand_example1.c"}
+
+DRIVER = r"""
+#define _POSIX_C_SOURCE 199309L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+#include "NAME_controller.h"
+#include "casadi_law.h"
+
+#define N NAME_N
+#define K 4096
+typedef int (*law_fn)(const double th[N], double t, const double x[N], double *u, double td[N]);
+
+static double T[K], X[K][N], TH[K][N];
+
+static int gen(const double th[N], double t, const double x[N], double *u, double td[N])
+{
+    NAME_state s;
+    int i;
+    NAME_init(&s);
+    for (i = 0; i < N; ++i) s.theta[i] = th[i];
+    return NAME_control(&s, t, x, u, td);
+}
+
+static casadi_int iw[1024];
+static double *w;
+
+static int cas(const double th[N], double t, const double x[N], double *u, double td[N])
+{
+    const double *arg[3];
+    double *res[3], inside;
+    arg[0] = &t; arg[1] = x; arg[2] = th;
+    res[0] = u; res[1] = td; res[2] = &inside;
+    law_ut(arg, res, iw, w, 0);
+    return inside > 0.5 ? 0 : 3;
+}
+HAND_DECL
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
+}
+
+int main(int argc, char **argv)
+{
+    const long calls = argc > 1 ? atol(argv[1]) : 1000000;
+    const int rounds = argc > 2 ? atoi(argv[2]) : 7;
+    law_fn f[3] = {gen, cas, HAND_FN};
+    const int nf = HAND_FN ? 3 : 2;
+    double ns[3][256], worst = 0.0;
+    volatile double sink = 0.0;
+    casadi_int sz_arg, sz_res, sz_iw, sz_w;
+    long k, fails = 0;
+    int i, r, j;
+    law_ut_work(&sz_arg, &sz_res, &sz_iw, &sz_w);
+    if (sz_iw > 1024 || rounds > 256) return 2;
+    w = (double *)malloc(sizeof(double) * (size_t)(sz_w + 1));
+    for (k = 0; k < K; ++k) {
+        T[k] = 10.0 * (double)(k * 487 % K) / (double)K;
+        for (i = 0; i < N; ++i) {
+            X[k][i] = 0.05 * sin(0.37 * (double)k + i);
+            TH[k][i] = 1.0 + 0.5 * sin(0.11 * (double)k + 2 * i);
+        }
+        X[k][0] = 0.5 * sin(T[k]) + 0.02 * sin(0.013 * (double)k);
+    }
+    for (k = 0; k < K; ++k) { /* every peer agrees with the generated law, and no call fails */
+        double u0, td0[N];
+        fails += gen(TH[k], T[k], X[k], &u0, td0) != 0;
+        for (j = 1; j < nf; ++j) {
+            double u1, td1[N];
+            fails += f[j](TH[k], T[k], X[k], &u1, td1) != 0;
+            worst = fmax(worst, fabs(u1 - u0) / fmax(1e-300, fabs(u0)));
+            for (i = 0; i < N; ++i) worst = fmax(worst, fabs(td1[i] - td0[i]) / fmax(1.0, fabs(td0[i])));
+        }
+    }
+    for (r = 0; r < rounds; ++r) {
+        for (j = 0; j < nf; ++j) {
+            const int m = (j + r) % nf;
+            double u, td[N];
+            const double a = now();
+            for (k = 0; k < calls; ++k) {
+                const long q = k & (K - 1);
+                f[m](TH[q], T[q], X[q], &u, td);
+                sink += u;
+            }
+            ns[m][r] = (now() - a) / (double)calls;
+        }
+    }
+    printf("%ld %.3g", fails, worst);
+    for (j = 0; j < nf; ++j) {
+        for (r = 0; r < rounds; ++r) printf(" %.2f", ns[j][r]);
+        printf(" |");
+    }
+    printf("\n");
+    return sink == 12345.0;
+}
+"""
+
+
+def casadi_source(spec, out: Path) -> None:
+    """CasADi's C of law_ut(t, x, theta) -> (u, theta_dot, inside), from the derivation."""
+    import casadi as ca
+
+    from hons_codegen.derive.derivation import derive
+    from hons_codegen.numeric.casadi_bridge import law_expressions
+
+    d = derive(spec)
+    t, x, th = ca.SX.sym("t"), ca.SX.sym("x", spec.n), ca.SX.sym("theta", spec.n)
+    ex = law_expressions(d, t, x, th)
+    f = ca.Function("law_ut", [t, x, th], [ex["u"], ex["theta_dot"], ex["inside"]])
+    cg = ca.CodeGenerator("casadi_law.c", {"with_header": True})
+    cg.add(f)
+    cg.generate(str(out) + "/")
+
+
+def run(name: str, calls: int, rounds: int, cc: str) -> dict[str, float]:
+    spec = load_spec(SPECS[name])
+    with tempfile.TemporaryDirectory(prefix="bench-speed-") as tmp:
+        d = Path(tmp)
+        generate(spec, d / "gen")
+        casadi_source(spec, d)
+        hand = HAND.get(name)
+        decl = "int hand_control(const double th[N], double t, const double x[N], double *u, double td[N]);"
+        src = (DRIVER.replace("NAME_N", f"{name.upper()}_N").replace("NAME", name)
+               .replace("HAND_DECL", decl if hand else "").replace("HAND_FN", "hand_control" if hand else "0"))
+        (d / "driver.c").write_text(src)
+        objs = []
+        for k, c in enumerate([d / "driver.c", d / "gen" / f"{name}_controller.c", d / "casadi_law.c"]
+                              + ([hand] if hand else [])):
+            objs.append(build(cc, c, d / f"o{k}.o", kind="object", flags=(*FLAGS, "-I", str(d), "-I",
+                                                                            str(d / "gen"))).path)
+        exe = build(cc, objs, d / "bench", kind="executable", flags=FLAGS).path
+        out = subprocess.run([str(exe), str(calls), str(rounds)], capture_output=True, text=True, check=True).stdout
+    head, *cols = out.strip().split("|")
+    fails, worst = head.split()[:2]
+    if int(fails):
+        raise SystemExit(f"{name}: {fails} calls failed: the benchmark would time an error path")
+    if float(worst) > 1e-9:
+        raise SystemExit(f"{name}: a peer differs from the generated law by {worst} (relative)")
+    first = head.split()[2:]
+    series = [first] + [c.split() for c in cols if c.strip()]
+    labels = ["generated", "CasADi"] + (["hand-written"] if hand else [])
+    return {lab: (min(float(v) for v in s), statistics.median(float(v) for v in s))
+            for lab, s in zip(labels, series, strict=False)}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--calls", type=int, default=200_000, help="calls per round and implementation")
+    ap.add_argument("--rounds", type=int, default=31)
+    ap.add_argument("--specs", default="example1,synth10,synth20")
+    args = ap.parse_args()
+    cc = find_cc() or "cc"
+    for name in args.specs.split(","):
+        ns = run(name, args.calls, args.rounds, cc)
+        parts = [f"{lab} {v:.0f} ns (median {med:.0f})" for lab, (v, med) in ns.items()]
+        gen = ns["generated"][0]
+        ratios = [f"generated/{lab} = {gen / v:.2f}x" for lab, (v, _) in ns.items() if lab != "generated"]
+        print(f"{name:9s} gcc {' '.join(FLAGS)}: " + ", ".join(parts) + "   " + ", ".join(ratios))
+
+
+if __name__ == "__main__":
+    main()

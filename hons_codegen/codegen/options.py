@@ -1,0 +1,64 @@
+"""What one `generate` run adds to the spec: a real-type override and caller-supplied signals.
+
+Both are command-line options (``--real``, ``--caller-signals``) rather than spec keys, so one
+spec serves a double build for the desk and a float build for the target. They are recorded in
+``NAME_manifest.json``, and ``generate --check`` must be given the same ones to find no drift.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from hons_codegen.derive.inputs import CallerSignals
+from hons_codegen.errors import SpecError, SpecErrors
+from hons_codegen.spec.model import Spec
+
+REALS = ("double", "float")
+
+
+@dataclass(frozen=True)
+class Options:
+    real: str | None = None  # None: the spec's codegen.real
+    caller_signals: CallerSignals | None = None
+
+    def apply(self, spec: Spec) -> Spec:
+        """The spec as generated: codegen.real replaced when overridden."""
+        if self.real is None or self.real == spec.real:
+            return spec
+        return dataclasses.replace(spec, real=self.real)
+
+    def as_dict(self, spec: Spec) -> dict:
+        cs = self.caller_signals
+        return {"real": self.real, "caller_signals": {"reference": cs.reference, "bounds": [
+            spec.states[i].name for i in cs.bounds]} if cs is not None and cs.any else None}
+
+    def argv(self, spec: Spec) -> list[str]:
+        """The command-line options that reproduce these (for messages)."""
+        out = ["--real", self.real] if self.real else []
+        cs = self.caller_signals
+        if cs is not None and cs.any:
+            items = (["reference"] if cs.reference else []) + [spec.states[i].name for i in cs.bounds]
+            out += ["--caller-signals", ",".join(items)]
+        return out
+
+
+def parse_caller_signals(text: str, spec: Spec, where: str = "--caller-signals") -> CallerSignals:
+    """``reference`` and/or state names, comma separated (``reference,x1``); SpecErrors otherwise."""
+    names = [s.name for s in spec.states]
+    items = [w.strip() for w in text.split(",") if w.strip()]
+    errors, bounds, ref = [], [], False
+    for w in items:
+        if w == "reference":
+            ref = True
+        elif w in names:
+            if names.index(w) not in bounds:
+                bounds.append(names.index(w))
+        else:
+            errors.append(SpecError(where, "", f"{w!r} is neither 'reference' nor a state of {spec.name} "
+                                    f"({', '.join(names)})"))
+    if not items:
+        errors.append(SpecError(where, "", "expected 'reference' and/or state names, comma separated"))
+    if errors:
+        raise SpecErrors(errors)
+    return CallerSignals(ref, tuple(sorted(bounds)))
