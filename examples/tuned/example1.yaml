@@ -1,5 +1,6 @@
-# Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/example1.yaml -o examples/tuned/example1.yaml --cases 50 --budget 100 --workers 2 --validate 500 --seed 1 --json /tmp/tune1.json --quiet
-# seed 1; searched on 50 cases x 100 trials; checked on 500 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.06419 (t >= 5), max|u| 4.245, saturated 0.0% of samples at dt = 0.001 s
+# Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/example1.yaml -o /tmp/tunes/example1_v3000.yaml --seed 1 --workers 2 --cases 60 --budget 100 --validate 3000 --json /tmp/tunes/example1_v3000.json --quiet
+# seed 1; searched on 60 cases x 100 trials; checked on 3000 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.06544 (t >= 5), max|u| 4.035, saturated 0.0% of samples at dt = 0.001 s
+# (written to the -o path above, then copied to examples/tuned/example1.yaml)
 # Only the design section, the source design's performance expectations (dropped from
 # simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec.
 # The paper's Example 1 as it would be deployed on firmware: the plant, bounds and reference of
@@ -27,13 +28,13 @@ states:
     L_bar: 0.1
     H_under: -0.1
 design:
-  lambda1: 17.4415
-  lambda2: 0.151363
-  sigma: 0.148922
-  gamma: 7.20334
-  a: 0.0213614
+  lambda1: 18.1743
+  lambda2: 0.111057
+  sigma: 0.196035
+  gamma: 7.47002
+  a: 0.0204796
   epsilon: 0.1
-  delta: 60.4845
+  delta: 55.5099
   r2: 3.0
   g_lower: 1.8
   theta0: [3.0, 4.0]
@@ -43,13 +44,12 @@ plant:
   g: ["1 + x1**2", "k*(3 - cos(x1)*cos(x2))"]
   x0: [0.1, -0.1]
 deployment:
-  dt: 0.001
-  u_max: 20
-  noise_std: 0.001
-  x0_box: 0.02
+  dt: 0.001          # a 1 kHz firmware loop
+  u_max: 20          # actuator limit
+  noise_std: 1e-3    # measurement noise on x1 and x2
+  x0_box: 0.02       # x(0) anywhere in plant.x0 +- 0.02
   delay: 0
-  uncertainty:
-    k: [0.9, 1.1]
+  uncertainty: {k: [0.9, 1.1]}
   cases: 500
   seed: 1
   error_after: 5
