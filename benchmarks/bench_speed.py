@@ -4,8 +4,9 @@ Peers: CasADi's own C code generation of the same derivation (``numeric.casadi_b
 theta_dot and the in-set flag as one SX function), and, for Example 1, the law written by hand
 (``benchmarks/hand_example1.c``). Each sits in its own translation unit (no inlining across),
 all are compiled with gcc -O2 and called through the same wrapper signature on the same
-precomputed inputs, in short interleaved rounds; the figure is the fastest round (on a shared
-machine other load only adds time, so the minimum is the stable statistic), the median is shown too. Before timing, the
+precomputed inputs, in short interleaved rounds. Times are the fastest round (on a shared machine
+other load only adds time); a ratio is the median over rounds of the two times of the same round,
+which were measured within a fraction of a second of each other. Before timing, the
 peers must agree with the generated controller (relative 1e-9) at every input, and every call
 must succeed (no error path is timed).
 
@@ -177,8 +178,7 @@ def run(name: str, calls: int, rounds: int, cc: str) -> dict[str, float]:
     first = head.split()[2:]
     series = [first] + [c.split() for c in cols if c.strip()]
     labels = ["generated", "CasADi"] + (["hand-written"] if hand else [])
-    return {lab: (min(float(v) for v in s), statistics.median(float(v) for v in s))
-            for lab, s in zip(labels, series, strict=False)}
+    return {lab: [float(v) for v in s] for lab, s in zip(labels, series, strict=False)}
 
 
 def main() -> None:
@@ -190,9 +190,9 @@ def main() -> None:
     cc = find_cc() or "cc"
     for name in args.specs.split(","):
         ns = run(name, args.calls, args.rounds, cc)
-        parts = [f"{lab} {v:.0f} ns (median {med:.0f})" for lab, (v, med) in ns.items()]
-        gen = ns["generated"][0]
-        ratios = [f"generated/{lab} = {gen / v:.2f}x" for lab, (v, _) in ns.items() if lab != "generated"]
+        parts = [f"{lab} {min(v):.0f} ns" for lab, v in ns.items()]
+        ratios = [f"generated/{lab} = {statistics.median(g / p for g, p in zip(ns['generated'], v, strict=True)):.2f}x"
+                  for lab, v in ns.items() if lab != "generated"]
         print(f"{name:9s} gcc {' '.join(FLAGS)}: " + ", ".join(parts) + "   " + ", ".join(ratios))
 
 

@@ -67,8 +67,9 @@ def test_recurrence_is_within_3e_14_of_50_digits(m, c0, h, iota, dim, tmp_path):
     rng = random.Random(1000 * m + dim)
     worst_fast = worst_vs_generic = 0.0
     for z in _points(dim, rng, 600):
-        got = mod._fuzzy_diag(math.fsum(z), float(dim), 1.0 / dim, c0, h, 1.0 / h, m, float(dg.inv2), float(dg.curv),
-                              math.exp(-2.0 * float(dg.curv)))
+        got, inv = mod._fuzzy_diag(math.fsum(z), float(dim), 1.0 / dim, c0, h, 1.0 / h, m, float(dg.inv2),
+                                   float(dg.curv), math.exp(-2.0 * float(dg.curv)))
+        assert abs(inv * got - 1.0) <= 4e-16
         exact, gen = _exact(z, cs, iota), _generic(z, cs, iota)
         assert 1.0 / m - 1e-15 <= got <= 1.0 + 1e-15
         worst_fast = max(worst_fast, abs(got - exact) / exact)

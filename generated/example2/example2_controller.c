@@ -22,7 +22,7 @@ static const example2_real example2_sigma[EXAMPLE2_N] = { 1.0, 1.0 };
  * of m, and no |z|^2 that would cancel (docs/mathematics.md §8). */
 static example2_real example2_fuzzy_diag(example2_real s, example2_real dim, example2_real inv_dim,
                                   example2_real c0, example2_real h, example2_real inv_h, int m,
-                                  example2_real inv2, example2_real curv, example2_real q)
+                                  example2_real inv2, example2_real curv, example2_real q, example2_real *inverse)
 {
     example2_real jv = (s * inv_dim - c0) * inv_h; /* the real vertex of the parabola in j */
     example2_real b, fwd, bwd, w;
@@ -54,6 +54,7 @@ static example2_real example2_fuzzy_diag(example2_real s, example2_real dim, exa
         sw2 += w * w;
         bwd *= q;
     }
+    *inverse = (sw * sw) / sw2; /* 1/||Omega||^2, which the law divides by: beside, not after, the ratio */
     return sw2 / (sw * sw);
 }
 
@@ -155,17 +156,17 @@ int example2_evaluate(const example2_state *s, example2_real t, const example2_r
     out->e[0] = e_1;
     const example2_real zsum_1 = s->theta[0] + x[0] + xi_1 + yd_0; /* sum of Z_1, all the recurrence needs (docs/mathematics.md §8) */
     /* Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1] */
-    const example2_real omega2_1 = example2_fuzzy_diag(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127);
+    example2_real inv_omega2_1;
+    const example2_real omega2_1 = example2_fuzzy_diag(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127, &inv_omega2_1);
     out->omega2[0] = omega2_1;
-    const example2_real c1_0 = 1.0/omega2_1;
-    const example2_real Psi_1 = 2.5*c1_0*sqrt(s->theta[0]*s->theta[0] + 1.0) + 0.1; /* (40) Psi_1 */
+    const example2_real Psi_1 = 2.5*inv_omega2_1*sqrt(s->theta[0]*s->theta[0] + 1.0) + 0.1; /* (40) Psi_1 */
     const example2_real phi_1 = 0.10546875*(Psi_1*Psi_1*Psi_1*Psi_1); /* (40) phi_1: tight Young constant, sup = delta_1 */
     const example2_real e2k_1 = e_1*e_1*e_1*e_1; /* (44) |e_1|^(2 k_1), k_1 = 2 */
     const example2_real G_1 = 5.0*e2k_1/sqrt(e2k_1 + 0.01) + phi_1 + 15.0; /* (53) G_1 */
     const example2_real Lambda_1 = cbrt(G_1); /* (53) Lambda_1 = G_1^(1/p_1) */
     const example2_real alpha_1 = -Lambda_1*e_1; /* (52) virtual control alpha_1 */
     out->alpha[1] = alpha_1;
-    const example2_real theta_dot_1 = 25.0*c1_0*fabs(e_1) - s->theta[0]; /* (45) adaptive law d theta_1 / dt */
+    const example2_real theta_dot_1 = 25.0*inv_omega2_1*fabs(e_1) - s->theta[0]; /* (45) adaptive law d theta_1 / dt */
     out->theta_dot[0] = theta_dot_1;
 
     /* ---- step 2 of 2: actual control ---- */
@@ -175,10 +176,10 @@ int example2_evaluate(const example2_state *s, example2_real t, const example2_r
     const example2_real sy_2 = yd_0 + yd_1;
     const example2_real zsum_2 = sx_2 + sy_2 + s->theta[1] + xi_2; /* sum of Z_2, all the recurrence needs (docs/mathematics.md §8) */
     /* Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2] */
-    const example2_real omega2_2 = example2_fuzzy_diag(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944);
+    example2_real inv_omega2_2;
+    const example2_real omega2_2 = example2_fuzzy_diag(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944, &inv_omega2_2);
     out->omega2[1] = omega2_2;
-    const example2_real c2_0 = 1.0/omega2_2;
-    const example2_real Psi_2 = 2.5*c2_0*sqrt(s->theta[1]*s->theta[1] + 1.0) + 0.1; /* (50) Psi_2 */
+    const example2_real Psi_2 = 2.5*inv_omega2_2*sqrt(s->theta[1]*s->theta[1] + 1.0) + 0.1; /* (50) Psi_2 */
     const example2_real phi_2 = 0.4724703937105774*pow(Psi_2, 4.0/3.0); /* (50) phi_2: tight Young constant, sup = delta_2 */
     const example2_real e2k_2 = pow(e_2, 16.0); /* (44) |e_2|^(2 k_2), k_2 = 8 */
     const example2_real G_2 = 5.0*e2k_2/sqrt(e2k_2 + 0.01) + phi_2 + 15.0; /* (60) G_2 */
@@ -186,7 +187,7 @@ int example2_evaluate(const example2_state *s, example2_real t, const example2_r
     const example2_real Lambda_2 = gain_2; /* (60) Lambda_2 = (G_2 / (mu_2 g_lower))^(1/p_2) */
     const example2_real u = -Lambda_2*e_2; /* (59) control input u */
     out->u = u;
-    const example2_real theta_dot_2 = 75.0*c2_0*pow(fabs(e_2), 3.0) - s->theta[1]; /* (61) adaptive law d theta_2 / dt */
+    const example2_real theta_dot_2 = 75.0*inv_omega2_2*pow(fabs(e_2), 3.0) - s->theta[1]; /* (61) adaptive law d theta_2 / dt */
     out->theta_dot[1] = theta_dot_2;
 
     /* ---- the result must be finite, else EXAMPLE2_ERR_NONFINITE ---- */

@@ -59,8 +59,8 @@ class Signals:
 
 
 def _fuzzy_diag(s: float, dim: float, inv_dim: float, c0: float, h: float, inv_h: float, m: int, inv2: float,
-                curv: float, q: float) -> float:
-    """||Omega||^2 of (6) for the default layout by the two-exponential recurrence, as the C."""
+                curv: float, q: float) -> tuple[float, float]:
+    """||Omega||^2 of (6) for the default layout by the recurrence, and its inverse, as the C."""
     jv = (s * inv_dim - c0) * inv_h
     if not jv > 0.0:
         jv = 0.0
@@ -82,7 +82,7 @@ def _fuzzy_diag(s: float, dim: float, inv_dim: float, c0: float, h: float, inv_h
         sw += w
         sw2 += w * w
         bwd *= q
-    return sw2 / (sw * sw)
+    return sw2 / (sw * sw), (sw * sw) / sw2
 
 
 def _fail(out: Signals, code: int, state: int = 0) -> Signals:
@@ -162,17 +162,16 @@ def _law(out: Signals, t: float, x: list, th: list) -> None:
     out.e[0] = e_1
     zsum_1 = th[0] + x[0] + xi_1 + yd_0  # sum of Z_1, all the recurrence needs (docs/mathematics.md §8)
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1]
-    omega2_1 = _fuzzy_diag(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127)
+    omega2_1, inv_omega2_1 = _fuzzy_diag(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127)
     out.omega2[0] = omega2_1
-    c1_0 = 1.0/omega2_1
-    Psi_1 = 2.5*c1_0*math.sqrt(th[0]*th[0] + 1.0) + 0.1  # (40) Psi_1
+    Psi_1 = 2.5*inv_omega2_1*math.sqrt(th[0]*th[0] + 1.0) + 0.1  # (40) Psi_1
     phi_1 = 0.10546875*(Psi_1*Psi_1*Psi_1*Psi_1)  # (40) phi_1: tight Young constant, sup = delta_1
     e2k_1 = e_1*e_1*e_1*e_1  # (44) |e_1|^(2 k_1), k_1 = 2
     G_1 = 5.0*e2k_1/math.sqrt(e2k_1 + 0.01) + phi_1 + 15.0  # (53) G_1
     Lambda_1 = G_1**(1.0/3.0)  # (53) Lambda_1 = G_1^(1/p_1)
     alpha_1 = -Lambda_1*e_1  # (52) virtual control alpha_1
     out.alpha[1] = alpha_1
-    theta_dot_1 = 25.0*c1_0*abs(e_1) - th[0]  # (45) adaptive law d theta_1 / dt
+    theta_dot_1 = 25.0*inv_omega2_1*abs(e_1) - th[0]  # (45) adaptive law d theta_1 / dt
     out.theta_dot[0] = theta_dot_1
 
     # ---- step 2 of 2: actual control ----
@@ -182,10 +181,9 @@ def _law(out: Signals, t: float, x: list, th: list) -> None:
     sy_2 = yd_0 + yd_1
     zsum_2 = sx_2 + sy_2 + th[1] + xi_2  # sum of Z_2, all the recurrence needs (docs/mathematics.md §8)
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2]
-    omega2_2 = _fuzzy_diag(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944)
+    omega2_2, inv_omega2_2 = _fuzzy_diag(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944)
     out.omega2[1] = omega2_2
-    c2_0 = 1.0/omega2_2
-    Psi_2 = 2.5*c2_0*math.sqrt(th[1]*th[1] + 1.0) + 0.1  # (50) Psi_2
+    Psi_2 = 2.5*inv_omega2_2*math.sqrt(th[1]*th[1] + 1.0) + 0.1  # (50) Psi_2
     phi_2 = 0.10546875*(Psi_2*Psi_2*Psi_2*Psi_2)  # (50) phi_2: tight Young constant, sup = delta_2
     e2k_2 = e_2*e_2*e_2*e_2  # (44) |e_2|^(2 k_2), k_2 = 2
     G_2 = 5.0*e2k_2/math.sqrt(e2k_2 + 0.01) + phi_2 + 15.0  # (60) G_2
@@ -193,7 +191,7 @@ def _law(out: Signals, t: float, x: list, th: list) -> None:
     Lambda_2 = gain_2**(1.0/3.0)  # (60) Lambda_2 = (G_2 / (mu_2 g_lower))^(1/p_2)
     u = -Lambda_2*e_2  # (59) control input u
     out.u = u
-    theta_dot_2 = 75.0*c2_0*abs(e_2) - th[1]  # (61) adaptive law d theta_2 / dt
+    theta_dot_2 = 75.0*inv_omega2_2*abs(e_2) - th[1]  # (61) adaptive law d theta_2 / dt
     out.theta_dot[1] = theta_dot_2
 
 

@@ -23,10 +23,18 @@ class Options:
     caller_signals: CallerSignals | None = None
 
     def apply(self, spec: Spec) -> Spec:
-        """The spec as generated: codegen.real replaced when overridden."""
+        """The spec as generated: codegen.real replaced when overridden, after the check the loader
+        makes for codegen.real (every constant of the law a normal number of that type)."""
         if self.real is None or self.real == spec.real:
             return spec
-        return dataclasses.replace(spec, real=self.real)
+        from hons_codegen.derive.literals import constant_problems
+
+        out = dataclasses.replace(spec, real=self.real)
+        problems = constant_problems(out)
+        if problems:
+            raise SpecErrors([SpecError(spec.file, "--real", f"the law's constants do not fit {self.real}: in {name}, "
+                                        f"{why}") for name, why in problems[:3]])
+        return out
 
     def as_dict(self, spec: Spec) -> dict:
         cs = self.caller_signals

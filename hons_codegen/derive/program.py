@@ -52,6 +52,7 @@ class FuzzyCall:
     comment: str
     diag: Diagonal | None = None  # the recurrence applies; then ``zsum`` is the sum of the inputs
     zsum: sp.Expr | None = None
+    inverse: sp.Symbol | None = None  # with the recurrence: 1/||Omega||^2 too, a division beside the other
 
 
 @dataclass(frozen=True)
@@ -228,7 +229,8 @@ def _fuzzy(item: Fuzzy, d: Derivation, sums: dict[str, sp.Expr], stmts: list[Stm
     zsum = sp.Symbol(f"zsum_{k}", real=True)
     stmts.append(Assign(zsum, sums["x"] + d.xi[item.step] + sums["y"] + d.theta[item.step],
                         f"sum of Z_{k}, all the recurrence needs (docs/mathematics.md §8)"))
-    return FuzzyCall(item.symbol, item.step, item.inputs, comment + " (default layout: recurrence)", diag, zsum)
+    return FuzzyCall(item.symbol, item.step, item.inputs, comment + " (default layout: recurrence)", diag, zsum,
+                     sp.Symbol(f"inv_omega2_{k}", positive=True))
 
 
 def build(d: Derivation, caller: CallerSignals | None = None) -> Program:
@@ -244,10 +246,7 @@ def build(d: Derivation, caller: CallerSignals | None = None) -> Program:
             outputs[d.alpha[0]] = "alpha[0]"
         if i == n - 1:
             outputs[d.mu_n] = "mu_n"
-        bound = sb.pieces[0].pmap.bound
-        eq = "(14)" if bound is None else bound.mapping.eq
-        title = (f"{sb.name}: boundaries (13) and unified mapping (14)" if bound is None or bound.name == "umf"
-                 else f"{sb.name}: boundaries (13) and mapping {eq} ({bound.mapping.title})")
+        title = f"{sb.name}: boundaries (13) and unified mapping (14)"
         single = len(sb.pieces) == 1
         branches = []
         for k, pb in enumerate(sb.pieces):
@@ -263,9 +262,9 @@ def build(d: Derivation, caller: CallerSignals | None = None) -> Program:
             stmts += recips + [Assign(q.symbol, e, f"{q.eq} {q.doc}", False, outputs.get(q.symbol, ""))
                                for q, e in zip(pb.values, values, strict=True)]
             kind = pb.piece.kind
-            desc = {"two-sided": "two-sided bounds", "lower": f"lower bound only (limit H -> +oo of {eq})",
-                    "upper": f"upper bound only (limit L -> -oo of {eq})",
-                    "none": f"unconstrained: xi = x, mu = 1 (Remark 9, limit of {eq})"}[kind]
+            desc = {"two-sided": "two-sided bounds", "lower": "lower bound only (limit H -> +oo of (14))",
+                    "upper": "upper bound only (limit L -> -oo of (14))",
+                    "none": "unconstrained: xi = x, mu = 1 (Remark 9, limit of (14))"}[kind]
             branches.append(Branch(pb.piece.start, pb.piece.end, desc, tuple(stmts)))
         prog.blocks.append(Block(title, declares=sb.outputs, branches=tuple(branches)))
     sums: dict[str, sp.Expr] = {}  # running sums of x_1..x_i and y_d..y_d^(i-1) (the recurrence's input sums)
@@ -278,13 +277,16 @@ def build(d: Derivation, caller: CallerSignals | None = None) -> Program:
             outputs[d.alpha[i + 1]] = f"alpha[{i + 1}]"
         else:
             outputs[d.u] = "u"
+        inverse: dict[sp.Expr, sp.Symbol] = {}  # 1/omega2_i, where the fuzzy call returns it
         for item in sb.items:
             if isinstance(item, Fuzzy):
                 stmts += _cse(plain, f"c{i + 1}_{len(stmts)}_", outputs=outputs) if plain else []
                 plain = []
                 stmts.append(_fuzzy(item, d, sums, stmts))
+                if stmts[-1].inverse is not None:
+                    inverse[1 / item.symbol] = stmts[-1].inverse
             else:
-                plain.append(item)
+                plain.append(dataclasses.replace(item, expr=item.expr.xreplace(inverse)) if inverse else item)
         stmts += _cse(plain, f"c{i + 1}_", outputs=outputs)
         prog.blocks.append(Block(sb.title, tuple(stmts)))
     return prog

@@ -52,7 +52,9 @@ class CLang(StatementWriter):
         nm = self.spec.name
         head = f"{ind}/* {f.comment}; input Z_{k} = [x_1..x_{k}, xi_{k}, y_d..y_d^({k - 1}), theta_{k}] */"
         if f.diag is not None:
-            return [head, f"{ind}const {self.real} {target} = {nm}_fuzzy_diag({self.diag_args(f)});",
+            inv = self.sym(f.inverse)
+            return [head, f"{ind}{self.real} {inv};",
+                    f"{ind}const {self.real} {target} = {nm}_fuzzy_diag({self.diag_args(f)}, &{inv});",
                     f"{ind}out->omega2[{f.step}] = {target};"]
         return [head,
                 f"{ind}const {self.real} z_{k}[{len(f.inputs)}] = {{{zs}}};",

@@ -52,7 +52,8 @@ class PyLang(StatementWriter):
         target = self.sym(f.target)
         head = f"{ind}# {f.comment}; input Z_{k} = [x_1..x_{k}, xi_{k}, y_d..y_d^({k - 1}), theta_{k}]"
         if f.diag is not None:
-            return [head, f"{ind}{target} = _fuzzy_diag({self.diag_args(f)})", f"{ind}out.omega2[{f.step}] = {target}"]
+            return [head, f"{ind}{target}, {self.sym(f.inverse)} = _fuzzy_diag({self.diag_args(f)})",
+                    f"{ind}out.omega2[{f.step}] = {target}"]
         return [head,
                 f"{ind}{target} = _fuzzy_norm2(({zs},), _CENTERS_{k}, _INV_SPREAD2_{k})",
                 f"{ind}out.omega2[{f.step}] = {target}"]
