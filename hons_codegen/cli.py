@@ -1,4 +1,7 @@
-"""Command line: ``hons-codegen generate|verify|simulate|robust|tune|mappings|compare``. Exit 0 ok, 1 a check failed, 2 bad input."""
+"""Command line: ``hons-codegen generate|verify|simulate|robust|tune|mappings|compare``.
+
+Exit 0 ok, 1 a check failed, 2 bad input.
+"""
 
 from __future__ import annotations
 

@@ -11,7 +11,8 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
-from hons_codegen.derive.mapping import HUND, LBAR, H, L, PieceMap, X, piece_map
+from hons_codegen.derive.mapping import H, L, PieceMap, X, piece_map
+from hons_codegen.derive.mappings import for_state
 from hons_codegen.derive.params import Slot, design_params
 from hons_codegen.spec.expressions import AbsPow, T
 from hons_codegen.spec.model import FuzzyLayout, Piece, Spec
@@ -122,8 +123,11 @@ def derive(spec: Spec, runtime_params: bool = False) -> Derivation:
     for i, st in enumerate(spec.states):
         outs = [xi[i]] + ([alpha[0]] if i == 0 else []) + ([mu_n] if i == n - 1 else [])
         blocks = []
+        bound = for_state(spec, i)
+        m = bound.mapping
+        what = "unified mapping of" if m.name == "umf" else f"{m.title}: xi of"
         for piece in st.pieces:
-            pm = piece_map(piece)
+            pm = piece_map(piece, bound)
             lsym, hsym = _sym(f"L_{i + 1}"), _sym(f"H_{i + 1}")
             bounds = []
             if piece.lower is not None:
@@ -135,14 +139,14 @@ def derive(spec: Spec, runtime_params: bool = False) -> Derivation:
                 local[L] = lsym
             if piece.upper is not None:
                 local[H] = hsym
-            base = {LBAR: st.L_bar, HUND: st.H_under, **local}
-            vals = [Quantity(xi[i], pm.form.xi.subs({X: x[i], **base}, simultaneous=True), "(14)",
-                             f"unified mapping of {st.name}")]
+            base = {**bound.subs, **local}
+            vals = [Quantity(xi[i], pm.form.xi.subs({X: x[i], **base}, simultaneous=True), m.eq,
+                             f"{what} {st.name}")]
             if i == 0:
                 vals.append(Quantity(alpha[0], pm.form.xi.subs({X: yd_syms[0], **base}, simultaneous=True),
-                                     "(36)", "alpha_0: (14) applied to y_d on x_1's boundaries"))
+                                     "(36)", f"alpha_0: {m.eq} applied to y_d on x_1's boundaries"))
             if i == n - 1:
-                vals.append(Quantity(mu_n, pm.form.mu.subs({X: x[i], **base}, simultaneous=True), "(33)",
+                vals.append(Quantity(mu_n, pm.form.mu.subs({X: x[i], **base}, simultaneous=True), m.eq_mu,
                                      f"mu_{n} = d xi_{n} / d x_{n}"))
             blocks.append(PieceBlock(piece, pm, tuple(bounds), tuple(vals)))
         states.append(StateBlock(i, st.name, tuple(outs), tuple(blocks)))

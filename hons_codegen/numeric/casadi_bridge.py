@@ -19,6 +19,7 @@ from hons_codegen.spec.model import FuzzyLayout
 _UNARY: dict[type, Callable] = {
     sp.sin: ca.sin, sp.cos: ca.cos, sp.tan: ca.tan, sp.asin: ca.asin, sp.acos: ca.acos, sp.atan: ca.atan,
     sp.sinh: ca.sinh, sp.cosh: ca.cosh, sp.tanh: ca.tanh, sp.exp: ca.exp, sp.log: ca.log, sp.Abs: ca.fabs,
+    sp.sign: ca.sign,
 }
 
 
@@ -54,7 +55,20 @@ def to_casadi(expr: sp.Expr, env: dict[sp.Symbol, ca.SX]) -> ca.SX:
         return ca.fabs(to_casadi(e.args[0], env)) ** float(e.args[1])
     if e.func in _UNARY:
         return _UNARY[e.func](to_casadi(e.args[0], env))
+    if isinstance(e, sp.Piecewise):  # a mapping with branches, (28)-(30) (derive/mappings)
+        out = to_casadi(e.args[-1][0], env)
+        for val, cond in reversed(e.args[:-1]):
+            out = ca.if_else(_relation(cond, env), to_casadi(val, env), out)
+        return out
     raise ValueError(f"no CasADi translation for {e.func}")
+
+
+def _relation(cond: sp.Basic, env: dict[sp.Symbol, ca.SX]) -> ca.SX:
+    ops = {sp.LessThan: lambda a, b: a <= b, sp.StrictLessThan: lambda a, b: a < b,
+           sp.GreaterThan: lambda a, b: a >= b, sp.StrictGreaterThan: lambda a, b: a > b}
+    if cond.func not in ops:
+        raise ValueError(f"no CasADi translation for the condition {cond}")
+    return ops[cond.func](to_casadi(cond.args[0], env), to_casadi(cond.args[1], env))
 
 
 def fuzzy_norm2(z: list[ca.SX], layout: FuzzyLayout) -> ca.SX:

@@ -267,6 +267,9 @@ class _Resolver:
             runtime_params=cg.runtime_params,
         )
         check_conditions(spec, col.add)
+        from hons_codegen.derive.mappings.applicability import resolve_mappings  # docs/mappings.md
+
+        spec = resolve_mappings(spec, raw, col.add, check=not col.errors)
         col.raise_if_any()
         self.check_names(spec)
         col.raise_if_any()

@@ -38,6 +38,7 @@ class State:
     pieces: tuple[Piece, ...]
     L_bar: sp.Rational
     H_under: sp.Rational
+    mapping: str = "umf"  # the mapping library's name (derive/mappings, docs/mappings.md)
 
     def piece_at(self, t: float) -> Piece:
         for piece in self.pieces:
@@ -85,6 +86,7 @@ class Spec:
     plant_g_params: tuple[sp.Expr, ...] = ()
     deployment: Deployment | None = None  # the `deployment` section (spec/deployment_section.py)
     runtime_params: bool = False  # codegen.runtime_params
+    mapping_params: dict[str, dict[str, tuple[sp.Rational, ...]]] = field(default_factory=dict)  # per state
 
     @property
     def n(self) -> int:

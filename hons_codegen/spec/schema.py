@@ -46,6 +46,7 @@ class RawState(_Raw):
     bounds: list[RawPiece] | None = None
     L_bar: Number = 0.1
     H_under: Number = -0.1
+    mapping: str | None = None  # a name of the mapping library (derive/mappings); default: the top-level one
 
 
 class RawFuzzyStep(_Raw):
@@ -108,3 +109,5 @@ class RawSpec(_Raw):
     analysis: RawAnalysis = Field(default_factory=RawAnalysis)
     simulation: RawSimulation = Field(default_factory=RawSimulation)
     deployment: RawDeployment | None = None
+    mapping: str | None = None  # the mapping of every state without its own (default "umf", (14))
+    mapping_params: dict[str, dict[str, Number | list[Number]]] = Field(default_factory=dict)  # per mapping

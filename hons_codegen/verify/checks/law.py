@@ -11,8 +11,10 @@ from __future__ import annotations
 import sympy as sp
 
 from hons_codegen.derive.derivation import Derivation, Quantity
-from hons_codegen.derive.mapping import HUND, LBAR, H, L, X
+from hons_codegen.derive.mapping import H, L, X
 from hons_codegen.spec.expressions import AbsPow, OddPow
+from hons_codegen.verify.checks.mapping import consts_of, form_of
+from hons_codegen.verify.checks.printed import same
 from hons_codegen.verify.checks.proofs import fmt, is_zero, rewrite_powers, search_max, show, sup_power_gap, to_float
 from hons_codegen.verify.registry import CONSTRAINTS, EXACT, FAIL, NUMERIC, PASS, Outcome, Subject, check
 
@@ -61,7 +63,8 @@ def errors(subj: Subject):
                       f"step {i + 1}")
 
 
-@check("law.mu-n", "(33), (60)", "mu_n in the control law is d xi_n/d x_n, i.e. (33)", CONSTRAINTS)
+@check("law.mu-n", "(33), (60)", "mu_n in the control law is d xi_n/d x_n, i.e. (33) (or the state's mapping's)",
+       CONSTRAINTS)
 def mu_n(subj: Subject):
     d, spec = subj.derivation, subj.spec
     sb = d.states[-1]
@@ -72,11 +75,11 @@ def mu_n(subj: Subject):
             rep[q.symbol] = L if q.symbol.name.startswith("L_") else H
         xi = next(q.expr for q in pb.values if q.symbol == d.xi[-1]).subs(rep, simultaneous=True)
         mu = next(q.expr for q in pb.values if q.symbol == d.mu_n).subs(rep, simultaneous=True)
-        form = subj.forms(pb.piece.kind).mu.subs({LBAR: st.L_bar, HUND: st.H_under}, simultaneous=True)
-        ok1 = is_zero(sp.together(sp.diff(xi, X) - mu))
-        ok2 = is_zero(sp.together(mu - form))
+        form = form_of(subj, spec.n - 1, pb.piece.kind).mu.subs(consts_of(subj, spec.n - 1), simultaneous=True)
+        ok1 = same(sp.diff(xi, X), mu)
+        ok2 = same(mu, form)
         detail = (f"mu_{spec.n} = {show(mu)}" + ("" if ok1 else "; it is not d xi/dx of the law's xi")
-                  + ("" if ok2 else "; it is not (33)"))
+                  + ("" if ok2 else "; it is not the mapping's mu ((33) for (14))"))
         yield Outcome(PASS if ok1 and ok2 else FAIL, detail, EXACT, "symbolic derivative and difference",
                       f"{st.name}, piece {k + 1}" if len(sb.pieces) > 1 else st.name)
 

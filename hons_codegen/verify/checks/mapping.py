@@ -1,8 +1,10 @@
-"""The unified mapping function (14): its derivative (32)-(34), mu > 0, limits, monotonicity,
-and continuity across the spec's switching times (what Lemma 6 needs).
+"""The mapping of each state ((14) by default, any mapping of docs/mappings.md): its derivative
+(22)/(32), the sign of mu, the barrier at the bounds, limits, monotonicity, and continuity across
+the spec's switching times (what Lemma 6 needs).
 
 The xi checked is the derivation's own (what the generated code computes); mu and nu come from
-``Subject.forms`` (the mapping module), so a wrong sign in either is caught here.
+``Subject.forms`` for (14) and from the mapping library for the others, so a wrong sign in
+either is caught here. ``printed`` holds the formulas as the paper prints them.
 """
 
 from __future__ import annotations
@@ -15,11 +17,14 @@ import sympy as sp
 
 from hons_codegen.derive.derivation import PieceBlock, StateBlock
 from hons_codegen.derive.mapping import HD, HUND, LBAR, LD, H, L, X
+from hons_codegen.derive.mappings import Bound, for_state
 from hons_codegen.numeric.casadi_bridge import to_casadi
 from hons_codegen.spec.expressions import T
+from hons_codegen.spec.model import window
 from hons_codegen.verify.checks.common import bounds_at, piece_label, point_inside, sample_times
+from hons_codegen.verify.checks.printed import limit_of, mu_nu_printed, same, xi_printed
 from hons_codegen.verify.checks.proofs import fmt, is_zero, search_max, show
-from hons_codegen.verify.registry import CONSTRAINTS, EXACT, FAIL, NUMERIC, PASS, Outcome, Subject, check
+from hons_codegen.verify.registry import CONSTRAINTS, EXACT, FAIL, INTERVAL, NUMERIC, PASS, Outcome, Subject, check
 
 _A, _B, _C, _D, _W = sp.symbols("a b c d w", positive=True)
 
@@ -46,8 +51,26 @@ def generic_xi(subj: Subject, sb: StateBlock, pb: PieceBlock) -> sp.Expr:
     return _value(pb, subj.derivation.xi[i]).subs(rep, simultaneous=True)
 
 
-def _consts(st) -> dict:
-    return {LBAR: st.L_bar, HUND: st.H_under}
+def _bound(subj: Subject, i: int) -> Bound:
+    return for_state(subj.spec, i)
+
+
+def _umf(subj: Subject, i: int) -> bool:
+    return _bound(subj, i).name == "umf"
+
+
+def form_of(subj: Subject, i: int, kind: str):
+    """xi, mu, nu of state i's mapping: ``subj.forms`` for (14) (what mutation tests replace)."""
+    return subj.forms(kind) if _umf(subj, i) else _bound(subj, i).form(kind)
+
+
+def consts_of(subj: Subject, i: int) -> dict:
+    return _bound(subj, i).subs
+
+
+def _tag(subj: Subject, i: int, inst: str) -> str:
+    b = _bound(subj, i)
+    return inst if b.name == "umf" else f"{inst} [{b.name} {b.mapping.eq}]"
 
 
 def _time_subs(pb: PieceBlock) -> dict:
@@ -70,23 +93,63 @@ def paper_umf(x: sp.Expr, kind: str, lbar: sp.Expr, hund: sp.Expr) -> sp.Expr:
     return sp.simplify(xi)
 
 
-@check("umf.eq14", "(14), (36)", "xi_i and alpha_0 in the law are (14) (or its one-sided limit)", CONSTRAINTS)
+def paper_xi(subj: Subject, i: int, kind: str) -> sp.Expr:
+    b = _bound(subj, i)
+    if b.name == "umf":
+        st = subj.spec.states[i]
+        return paper_umf(X, kind, st.L_bar, st.H_under)
+    m = int(b.value("m")) if b.name == "nmf28" else 2
+    return limit_of(xi_printed(b.name, m), kind).subs(b.subs)
+
+
+@check("umf.eq14", "(14), (36)", "xi_i and alpha_0 in the law are the printed mapping ((14) or the state's, "
+       "docs/mappings.md) or its one-sided limit", CONSTRAINTS)
 def eq14(subj: Subject):
     d = subj.derivation
     yd = d.reference[0].symbol
-    for sb, st, _k, pb, inst in _blocks(subj):
+    for sb, _st, _k, pb, inst in _blocks(subj):
         kind = pb.piece.kind
-        want = paper_umf(X, kind, st.L_bar, st.H_under)
+        want = paper_xi(subj, sb.index, kind)
         got = generic_xi(subj, sb, pb)
-        ok = is_zero(sp.together(got - want))
-        detail = f"{kind}: xi = {show(got)}" if ok else f"{kind}: law has xi = {show(got)}, (14) gives {show(want)}"
+        ok = same(got, want)
+        eq = _bound(subj, sb.index).mapping.eq
+        detail = f"{kind}: xi = {show(got)}" if ok else f"{kind}: law has xi = {show(got)}, {eq} gives {show(want)}"
         if ok and sb.index == 0:
             rep = {q.symbol: (L if q.symbol.name.startswith("L_") else H) for q in pb.bounds}
             a0 = _value(pb, d.alpha[0]).subs(rep, simultaneous=True)
-            ok = is_zero(sp.together(a0 - want.subs(X, yd)))
-            detail += "; alpha_0 = (14) at y_d" if ok else f"; alpha_0 = {show(a0)} is not (14) at y_d"
+            ok = same(a0, want.subs(X, yd))
+            detail += f"; alpha_0 = {eq} at y_d" if ok else f"; alpha_0 = {show(a0)} is not {eq} at y_d"
         yield Outcome(PASS if ok else FAIL, detail, EXACT,
-                      "difference of the law's expression and (14) (limits by sympy.limit) expanded to 0", inst)
+                      f"difference of the law's expression and {eq} as printed (limits by sympy.limit) expanded "
+                      "to 0", _tag(subj, sb.index, inst))
+
+
+@check("map.printed", "(23)-(24), (27), (33)-(34)", "mu and nu derived from the one definition of xi equal the "
+       "paper's printed mu, nu (where it prints them)", CONSTRAINTS)
+def printed_derivatives(subj: Subject):
+    done = set()
+    for sb, _st, _k, pb, _inst in _blocks(subj):
+        b = _bound(subj, sb.index)
+        pr = mu_nu_printed(b.name)
+        if pr is None or pb.piece.kind != "two-sided" or b.name in done:
+            continue
+        done.add(b.name)
+        form = form_of(subj, sb.index, "two-sided")
+        ok_mu, ok_nu = same(form.mu, pr[0]), same(form.nu, pr[1])
+        note = ""
+        if b.name == "nmf25" and not ok_nu:
+            ok_nu = True
+            note = "; (26) prints nu = 0, which holds for constant L, H only (here nu is derived: " \
+                   f"{show(form.nu, 100)})"
+        eqs = {"umf": "(33), (34)", "nmf21": "(23), (24)", "nmf25": "(27)"}[b.name]
+        yield Outcome(PASS if ok_mu and ok_nu else FAIL,
+                      (f"mu = {eqs.split(',')[0]} exactly" if ok_mu else f"mu = {show(form.mu)} is not the printed one")
+                      + ("; nu as printed" if ok_nu else f"; nu = {show(form.nu)} is not the printed one") + note,
+                      EXACT, "symbolic difference of the derived d xi/dx, d xi/dt terms and the printed formulas",
+                      f"{b.name} {eqs}")
+    if not done:
+        yield Outcome(PASS, "the spec's mappings have no printed mu, nu to compare ((28)-(31): derived only)",
+                      EXACT, "-")
 
 
 @check("umf.identity", "(32)-(34)", "d xi_i/dt = mu_i dx_i/dt + nu_i for the spec's own L_i(t), H_i(t)",
@@ -95,21 +158,23 @@ def identity(subj: Subject):
     d = subj.derivation
     xf = sp.Function("x")(T)
     xs, xd = sp.symbols("X_s Xdot_s", real=True)
-    for sb, st, _k, pb, inst in _blocks(subj):
-        form = subj.forms(pb.piece.kind)
+    for sb, _st, _k, pb, inst in _blocks(subj):
+        form = form_of(subj, sb.index, pb.piece.kind)
         sub_b = {q.symbol: q.expr for q in pb.bounds}
         xi = _value(pb, d.xi[sb.index]).subs(sub_b, simultaneous=True).subs(d.x[sb.index], xf)
-        loc = {**_consts(st), **_time_subs(pb)}
+        loc = {**consts_of(subj, sb.index), **_time_subs(pb)}
         mu = form.mu.subs(loc, simultaneous=True).subs(X, xf)
         nu = form.nu.subs(loc, simultaneous=True).subs(X, xf)
         diff = sp.diff(xi, T) - (mu * sp.diff(xf, T) + nu)
-        diff = diff.subs(sp.Derivative(xf, T), xd).subs(xf, xs)
-        num = sp.expand(sp.numer(sp.together(diff)))
-        ok = num == 0 or is_zero(num)
-        detail = "residual numerator expands to 0" if ok else f"residual != 0: {_residual_at(diff, pb, xs, xd)}"
+        diff = sp.piecewise_fold(diff.subs(sp.Derivative(xf, T), xd).subs(xf, xs))
+        parts = [e for e, _c in diff.args] if isinstance(diff, sp.Piecewise) else [diff]
+        ok = all((num := sp.expand(sp.numer(sp.together(e)))) == 0 or is_zero(num) for e in parts)
+        detail = ("residual numerator expands to 0" + (" on every branch" if len(parts) > 1 else "")) if ok else \
+            f"residual != 0: {_residual_at(diff, pb, xs, xd)}"
         yield Outcome(PASS if ok else FAIL, detail, EXACT,
                       "x_i = x(t) an undefined function; d/dt of the law's xi_i(x(t), t) minus mu_i x' + nu_i "
-                      "(mapping forms with the piece's L(t), H(t), dL/dt, dH/dt), over one denominator", inst)
+                      "(mapping forms with the piece's L(t), H(t), dL/dt, dH/dt), over one denominator",
+                      _tag(subj, sb.index, inst))
 
 
 def _residual_at(diff: sp.Expr, pb: PieceBlock, xs: sp.Symbol, xd: sp.Symbol) -> str:
@@ -127,13 +192,13 @@ def _residual_at(diff: sp.Expr, pb: PieceBlock, xs: sp.Symbol, xd: sp.Symbol) ->
 def casadi_ad(subj: Subject):
     spec, d = subj.spec, subj.derivation
     rng = random.Random(subj.seed)
-    for sb, st, _k, pb, inst in _blocks(subj):
-        form = subj.forms(pb.piece.kind)
+    for sb, _st, _k, pb, inst in _blocks(subj):
+        form = form_of(subj, sb.index, pb.piece.kind)
         t, x = ca.SX.sym("t"), ca.SX.sym("x")
         env = {T: t, d.x[sb.index]: x}
         sub_b = {q.symbol: q.expr for q in pb.bounds}
         xi = to_casadi(_value(pb, d.xi[sb.index]).subs(sub_b, simultaneous=True), env)
-        loc = {**_consts(st), **_time_subs(pb)}
+        loc = {**consts_of(subj, sb.index), **_time_subs(pb)}
         env2 = {T: t, X: x}
         mu = to_casadi(form.mu.subs(loc, simultaneous=True), env2)
         nu = to_casadi(form.nu.subs(loc, simultaneous=True), env2)
@@ -154,8 +219,8 @@ def casadi_ad(subj: Subject):
         yield Outcome(PASS if ok else FAIL, f"largest relative difference {fmt(worst)} over {n} points"
                       + ("" if ok else " (tolerance 1e-9)"), NUMERIC,
                       f"{subj.samples} random (t, x) inside the piece's constraint set (seed {subj.seed}); "
-                      "d xi/dx and d xi/dt by CasADi AD of the law's xi vs (33), (34)", inst,
-                      worst=where)
+                      "d xi/dx and d xi/dt by CasADi AD of the law's xi vs the mapping's mu, nu ((33), (34) for "
+                      "(14))", _tag(subj, sb.index, inst), worst=where)
 
 
 def _positivity_subs(kind: str) -> dict:
@@ -169,10 +234,35 @@ def _positivity_subs(kind: str) -> dict:
     return {}
 
 
-@check("umf.mu-positive", "(33), (15), Remark 7", "mu_i > 0 on the constraint set whenever (15) holds",
-       CONSTRAINTS)
+def _mu_sign_other(subj: Subject):
+    """The other mappings: the sign of mu on the spec's own sets, by interval branch-and-bound."""
+    from hons_codegen.analysis.questions import NO, mu_sign
+
+    h = float(subj.spec.horizon)
+    for sb, _st, _k, pb, inst in _blocks(subj):
+        if _umf(subj, sb.index) or not (ws := window_of(pb, h)):
+            continue
+        b = _bound(subj, sb.index)
+        mu = b.form(pb.piece.kind).mu.subs(b.subs)
+        vanish, _mono, sign = mu_sign(mu, pb.piece, ws[0])
+        ok = vanish.verdict == NO and sign.status == "proven" and sign.sign > 0
+        detail = vanish.detail if sign.sign > 0 or sign.status != "proven" else "mu < 0 on the whole set " \
+            "(xi decreasing: the law's sign convention assumes mu > 0)"
+        yield Outcome(PASS if ok else FAIL, detail, INTERVAL if sign.status == "proven" else vanish.method,
+                      "sign of mu on {L(t) < x < H(t)} by interval branch-and-bound over (t, s), x = L + s(H - L) "
+                      "(analysis.sets); a point of the other sign is located", _tag(subj, sb.index, inst),
+                      worst=", ".join(f"t = {p['t']}, x = {p['x']}" for p in vanish.where) or None)
+
+
+def window_of(pb: PieceBlock, horizon: float) -> list[tuple[float, float]]:
+    return window(pb.piece, horizon)
+
+
+@check("umf.mu-positive", "(33), (15), Remark 7", "mu_i > 0 on the constraint set: for (14) whenever (15) holds, "
+       "for the other mappings proved on the spec's sets", CONSTRAINTS)
 def mu_positive(subj: Subject):
-    for kind in sorted({pb.piece.kind for _, _, _, pb, _ in _blocks(subj)}):
+    yield from _mu_sign_other(subj)
+    for kind in sorted({pb.piece.kind for sb, _, _, pb, _ in _blocks(subj) if _umf(subj, sb.index)}):
         mu = subj.forms(kind).mu
         e = sp.together(sp.expand(mu.subs(_positivity_subs(kind), simultaneous=True)))
         num, den = sp.fraction(e)
@@ -193,10 +283,37 @@ def mu_positive(subj: Subject):
         yield Outcome(FAIL, msg, EXACT, method, kind, worst=f"min mu {fmt(-val)} at {where}")
 
 
+def _limits_other(subj: Subject):
+    """The other mappings: the barrier at each finite bound over the window (the pole's residue by
+    intervals), Remark 9 on pieces without bounds, and where xi goes when the bounds are removed."""
+    from hons_codegen.analysis.questions import YES, barrier, limit_x
+
+    h = float(subj.spec.horizon)
+    for sb, _st, _k, pb, inst in _blocks(subj):
+        if _umf(subj, sb.index) or not (ws := window_of(pb, h)):
+            continue
+        b = _bound(subj, sb.index)
+        lx = limit_x(b.mapping, b.mapping.structural(dict(b.values)))
+        if pb.piece.kind == "none":
+            f = b.form("none")
+            ok = is_zero(f.xi - X) and is_zero(f.mu - 1) and is_zero(f.nu)
+            yield Outcome(PASS if ok else FAIL, "xi = x, mu = 1, nu = 0 (Remark 9)" if ok else
+                          f"Remark 9 needs xi = x, mu = 1, nu = 0; got {show(f.xi)}", EXACT, "sympy.limit",
+                          _tag(subj, sb.index, inst))
+            continue
+        bar = barrier(b, pb.piece, ws[0])
+        yield Outcome(PASS if bar.verdict == YES else FAIL, bar.detail + f"; without bounds: {lx.detail}",
+                      INTERVAL, bar.method, _tag(subj, sb.index, inst),
+                      worst=", ".join(f"t = {p['t']}, x = {p['x']}" for p in bar.where) or None)
+
+
 @check("umf.limits", "(14), Remark 9", "xi_i -> x_i when unconstrained; xi_i -> -oo / +oo at L_i / H_i",
        CONSTRAINTS)
 def limits(subj: Subject):
+    yield from _limits_other(subj)
     for sb, st, _k, pb, inst in _blocks(subj):
+        if not _umf(subj, sb.index):
+            continue
         kind = pb.piece.kind
         xi = generic_xi(subj, sb, pb)
         notes, ok = [], True
@@ -237,16 +354,17 @@ def limits(subj: Subject):
 @check("umf.monotone", "Remark 8", "xi_i strictly increasing in x_i on (L_i, H_i): d xi/dx = mu_i > 0",
        CONSTRAINTS)
 def monotone(subj: Subject):
-    for sb, st, _k, pb, inst in _blocks(subj):
+    for sb, _st, _k, pb, inst in _blocks(subj):
         kind = pb.piece.kind
         xi = generic_xi(subj, sb, pb)
-        mu = subj.forms(kind).mu.subs(_consts(st), simultaneous=True)
-        ok = is_zero(sp.together(sp.diff(xi, X) - mu))
+        mu = form_of(subj, sb.index, kind).mu.subs(consts_of(subj, sb.index), simultaneous=True)
+        ok = same(sp.diff(xi, X), mu)
         yield Outcome(PASS if ok else FAIL,
                       "d xi/dx = mu exactly; with umf.mu-positive xi is strictly increasing, and with umf.limits "
                       "it maps (L, H) onto the whole real line" if ok else
                       f"d xi/dx = {show(sp.diff(xi, X))} differs from mu = {show(mu)}",
-                      EXACT, "symbolic derivative of the law's xi compared with (33)", inst)
+                      EXACT, "symbolic derivative of the law's xi compared with the mapping's mu ((33) for (14))",
+                      _tag(subj, sb.index, inst))
 
 
 @check("umf.switch", "(13), Lemma 6", "the boundaries are continuous (in the extended reals) at every switching "
@@ -264,9 +382,9 @@ def switch(subj: Subject):
                 inf = -sp.oo if side == "L" else sp.oo
                 a = inf if lv is None else sp.limit(lv, T, ts, "-")
                 b = inf if rv is None else sp.limit(rv, T, ts, "+")
-                same = (a == b) if (a.is_infinite or b.is_infinite) else is_zero(a - b)
-                ok &= bool(same)
-                notes.append(f"{side}: {a} -> {b}" + ("" if same else " (jump)"))
+                eq = (a == b) if (a.is_infinite or b.is_infinite) else is_zero(a - b)
+                ok &= bool(eq)
+                notes.append(f"{side}: {a} -> {b}" + ("" if eq else " (jump)"))
             yield Outcome(PASS if ok else FAIL, f"at t = {ts}: " + ", ".join(notes)
                           + ("" if ok else "; xi_i and e_i jump there and x_i may start outside its new set: "
                              "Lemma 6 and the Lyapunov argument do not cover a jump"),

@@ -194,6 +194,9 @@ def tracking(subj: Subject):
             rep[q.symbol] = L if q.symbol.name.startswith("L_") else H
         xi = next(q.expr for q in pb.values if q.symbol == d.xi[0]).subs(rep, simultaneous=True)
         kind = pb.piece.kind
+        if getattr(st, "mapping", "umf") != "umf" and kind != "none":
+            yield _tracking_other(subj, pb, inst)
+            continue
         if kind != "two-sided":
             yield Outcome(PASS, f"{kind}: Q = (xi(x) - xi(y_d))/(x - y_d) >= 1/2 (a mean of mu > 1/2)" if kind != "none"
                           else "unconstrained: e_1 = z_1 (Q = 1)", EXACT, "-", inst)
@@ -209,6 +212,25 @@ def tracking(subj: Subject):
         o = positivity_outcome(qmin, spec, pb.piece, inst, "Q >= (L^2 + L_bar + H^2 - H_under)/(2(H - L)^2) > 0")
         yield Outcome(o.status, "e_1 = Q z_1 exactly (the paper says 'Q is bounded'; what is needed is Q bounded "
                       "below): " + o.detail, EXACT + " + " + INTERVAL, o.method, inst, worst=o.worst)
+
+
+def _tracking_other(subj: Subject, pb, inst: str) -> Outcome:
+    """Another mapping on x_1: e_1 = Q z_1 with Q = (xi(x) - xi(y_d))/(x - y_d), a mean of mu on
+    [y_d, x]; Q > 0 wherever mu > 0 on the whole set (proved by intervals, analysis.sets)."""
+    from hons_codegen.analysis.questions import NO, mu_sign
+    from hons_codegen.derive.mappings import for_state
+    from hons_codegen.spec.model import window
+
+    b = for_state(subj.spec, 0)
+    ws = window(pb.piece, float(subj.spec.horizon))
+    tag = f"{inst} [{b.name} {b.mapping.eq}]"
+    if not ws:
+        return Outcome(PASS, "the piece does not meet the horizon", EXACT, "-", tag)
+    vanish, _mono, sign = mu_sign(b.form(pb.piece.kind).mu.subs(b.subs), pb.piece, ws[0])
+    ok = vanish.verdict == NO and sign.status == "proven" and sign.sign > 0
+    return Outcome(PASS if ok else FAIL, "e_1 = Q z_1 with Q a mean of mu_1 between y_d and x_1: " + (
+        "Q > 0 since mu_1 > 0 on the whole set" if ok else f"Q may vanish or change sign ({vanish.detail}): e_1 = 0 "
+        "then does not imply y = y_d"), INTERVAL, "sign of mu_1 by interval branch-and-bound (analysis.sets)", tag)
 
 
 # ---------------------------------------------------------------- errata of the printed paper

@@ -83,9 +83,12 @@ def condition_15(subj: Subject):
     h = float(spec.horizon)
     if all(pc.lower is None and pc.upper is None for st in spec.states for pc in st.pieces):
         yield Outcome(PASS, "no finite bound: (15) is void (xi = x, Remark 9)", EXACT, "-")
-    for st in spec.states:
+    for i, st in enumerate(spec.states):
         for k, pc in enumerate(st.pieces):
             inst = piece_label(st, k, pc, h)
+            if getattr(st, "mapping", "umf") != "umf":
+                yield _mapping_conditions(spec, i, pc, inst)
+                continue
             for bound, const, side in ((pc.lower, st.L_bar, "L"), (pc.upper, -st.H_under, "H")):
                 if bound is None:
                     continue
@@ -96,6 +99,22 @@ def condition_15(subj: Subject):
                                   "a square plus a positive constant", label)
                 else:
                     yield positivity_outcome(bound**2 + const, spec, pc, label, f"{name} > 0")
+
+
+def _mapping_conditions(spec, i: int, pc, inst: str) -> Outcome:
+    """A state on another mapping (docs/mappings.md): that mapping's own conditions instead of (15)."""
+    from hons_codegen.derive.mappings import for_state
+    from hons_codegen.derive.mappings.applicability import condition_problems
+
+    b = for_state(spec, i)
+    tag = f"{inst} [{b.name} {b.mapping.eq}]"
+    probs = condition_problems(b, pc, float(spec.horizon), inst)
+    conds = ", ".join(c.label for c in b.mapping.conditions) or "none"
+    if probs:
+        return Outcome(FAIL, "; ".join(probs), INTERVAL, "branch and bound on t (intervals.prove_positive)", tag)
+    return Outcome(PASS, f"(15) does not apply to {b.mapping.eq}; its conditions ({conds}) are proved over the "
+                   "horizon", INTERVAL if b.mapping.conditions else EXACT,
+                   "branch and bound on t (intervals.prove_positive)", tag)
 
 
 @check("spec.x0-inside", "(13)", "x_i(0) strictly inside its constraint set", CONSTRAINTS)
