@@ -246,7 +246,10 @@ def build(d: Derivation, caller: CallerSignals | None = None) -> Program:
             outputs[d.alpha[0]] = "alpha[0]"
         if i == n - 1:
             outputs[d.mu_n] = "mu_n"
-        title = f"{sb.name}: boundaries (13) and unified mapping (14)"
+        bound = sb.pieces[0].pmap.bound
+        eq = "(14)" if bound is None else bound.mapping.eq
+        title = (f"{sb.name}: boundaries (13) and unified mapping (14)" if bound is None or bound.name == "umf"
+                 else f"{sb.name}: boundaries (13) and mapping {eq} ({bound.mapping.title})")
         single = len(sb.pieces) == 1
         branches = []
         for k, pb in enumerate(sb.pieces):
@@ -262,9 +265,9 @@ def build(d: Derivation, caller: CallerSignals | None = None) -> Program:
             stmts += recips + [Assign(q.symbol, e, f"{q.eq} {q.doc}", False, outputs.get(q.symbol, ""))
                                for q, e in zip(pb.values, values, strict=True)]
             kind = pb.piece.kind
-            desc = {"two-sided": "two-sided bounds", "lower": "lower bound only (limit H -> +oo of (14))",
-                    "upper": "upper bound only (limit L -> -oo of (14))",
-                    "none": "unconstrained: xi = x, mu = 1 (Remark 9, limit of (14))"}[kind]
+            desc = {"two-sided": "two-sided bounds", "lower": f"lower bound only (limit H -> +oo of {eq})",
+                    "upper": f"upper bound only (limit L -> -oo of {eq})",
+                    "none": f"unconstrained: xi = x, mu = 1 (Remark 9, limit of {eq})"}[kind]
             branches.append(Branch(pb.piece.start, pb.piece.end, desc, tuple(stmts)))
         prog.blocks.append(Block(title, declares=sb.outputs, branches=tuple(branches)))
     sums: dict[str, sp.Expr] = {}  # running sums of x_1..x_i and y_d..y_d^(i-1) (the recurrence's input sums)
