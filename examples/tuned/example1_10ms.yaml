@@ -1,0 +1,56 @@
+# Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/example1.yaml -o examples/tuned/example1_10ms.yaml --dt 0.01 --seed 1 --workers 2 --cases 60 --budget 100 --validate 3000 --json /tmp/tunes/example1_10ms.json --quiet
+# seed 1; searched on 60 cases x 100 trials; checked on 3000 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.1708 (t >= 5), max|u| 1.766, saturated 0.0% of samples at dt = 0.01 s
+# Only the design section, the source design's performance expectations (dropped from
+# simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec.
+# The paper's Example 1 as it would be deployed on firmware: the plant, bounds and reference of
+# examples/example1.yaml (see its comments for the correction to the printed L_1), run as a
+# sampled loop at 1 kHz with an actuator limit, measurement noise, an initial condition anywhere
+# in a box and a +-10% error in the actuator gain of x2' (the plant parameter k).
+# The design section holds the paper's gains; with them the sampled loop leaves the constraint
+# set within microseconds (hons-codegen robust exits 1). `hons-codegen tune` searches a design
+# for this deployment: examples/tuned/example1.yaml.
+name: example1
+description: "Paper Example 1 (79) deployed: 1 kHz loop, |u| <= 20, noise, +-10% actuator gain"
+horizon: 20
+reference: "0.5*sin(t)"
+states:
+  - name: x1
+    p: 3
+    lower: "-0.2*2**(-0.3*t) + 0.5*sin(t) - 0.75"
+    upper: "0.3*2**(-0.3*t) + 0.5*sin(t) + 0.5"
+    L_bar: 0.1
+    H_under: -0.1
+  - name: x2
+    p: 3
+    lower: "-1 - 0.2*sin(t + 5)"
+    upper: "1.5 - 2**(-0.3*t)"
+    L_bar: 0.1
+    H_under: -0.1
+design:
+  lambda1: 25.4826
+  lambda2: 0.784486
+  sigma: 0.168415
+  gamma: 2.80791
+  a: 0.0279819
+  epsilon: 0.1
+  delta: 78.9735
+  r2: 3.0
+  g_lower: 1.8
+  theta0: [3.0, 4.0]
+plant:
+  params: {k: 1.0}   # actuator gain of x2' (1 in the paper)
+  f: ["sin(x1)*exp(-0.5*x2)", "x1*x2**2"]
+  g: ["1 + x1**2", "k*(3 - cos(x1)*cos(x2))"]
+  x0: [0.1, -0.1]
+deployment:
+  dt: 0.01
+  u_max: 20
+  noise_std: 0.001
+  x0_box: 0.02
+  delay: 0
+  uncertainty:
+    k: [0.9, 1.1]
+  cases: 500
+  seed: 1
+  error_after: 5
+  error_max: 0.15
