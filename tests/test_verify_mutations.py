@@ -207,6 +207,12 @@ def test_mu_formula_wrong(subj):
     assert fails(m, "law.mu-n")
 
 
+def test_derived_nu_not_the_printed_34(subj):
+    m = dc.replace(subj, forms=forms_with(nu=lambda g: 2 * g.nu if g.kind == "two-sided" else g.nu))
+    rs = [r for r in run_all(m, only=["map.printed"]) if r.status == FAIL]
+    assert rs and "nu" in rs[0].detail and "printed" in rs[0].detail
+
+
 def test_xi_wrong_constant(subj, spec):
     st = spec.states[0]
 
