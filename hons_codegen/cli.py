@@ -39,7 +39,7 @@ def _options(args: argparse.Namespace, spec):
                    caller_signals=parse_caller_signals(cs, spec) if cs is not None else None)
 
 
-def _check(args: argparse.Namespace, spec, rendered) -> int:
+def _check(args: argparse.Namespace, spec, rendered, options) -> int:
     """generate --check: write nothing; 0 when DIR holds exactly these files, else 1 naming each."""
     from pathlib import Path
 
@@ -57,8 +57,9 @@ def _check(args: argparse.Namespace, spec, rendered) -> int:
     if args.verbose:
         for diff in drift.diffs:
             sys.stdout.write(diff if diff.endswith("\n") else diff + "\n")
+    again = " ".join(["hons-codegen", "generate", args.spec, "-o", args.output, *options.argv(spec)])
     print(f"{folder}: {len(drift.lines)} of the files of {spec.name} differ from what the spec generates; "
-          "regenerate with `hons-codegen generate` (same options)", file=sys.stderr)
+          f"regenerate with `{again}`", file=sys.stderr)
     return EXIT_FAIL
 
 
@@ -83,7 +84,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
     except CodegenError as exc:
         raise SpecErrors([SpecError(args.spec, "", f"cannot generate code: {exc}")]) from None
     if args.check:
-        return _check(args, spec, rendered)
+        return _check(args, spec, rendered, options)
     try:
         written = write_atomic(rendered, args.output)
     except (OSError, ValueError) as exc:

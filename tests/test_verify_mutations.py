@@ -499,3 +499,27 @@ def test_every_check_has_a_mutation():
 def test_derive_untouched_by_mutations(spec, subj):
     """The helpers copy: the module's derivation is still the real one."""
     assert str(derive(spec).steps[0].items) == str(subj.derivation.steps[0].items)
+
+
+# ---------------------------------------------------------------- caller-supplied signals
+
+def test_caller_signals_fail_when_the_controller_does_not_check_them(spec):
+    """caller.signals probes the generated C with inconsistent caller signals; a controller whose
+    check of L_2 < H_2 was taken out (L_2 = H_2 is then not refused as such) fails it."""
+    import re
+
+    from hons_codegen.verify.runner import _subject
+
+    subj = _subject(spec, "reference,x2")
+    assert FAIL not in statuses(subj, "caller.signals") and HOLDS_ON in statuses(subj, "caller.signals")
+    render = subj.render
+
+    def broken(s):
+        files = dict(render(s))
+        key = f"{s.name}_controller.c"
+        files[key], k = re.subn(r"isfinite\(L_2\) && isfinite\(H_2\) && L_2 < H_2", "isfinite(L_2) && isfinite(H_2)",
+                                files[key])
+        assert k == 1
+        return files
+
+    assert fails(dc.replace(subj, render=broken), "caller.signals")

@@ -10,9 +10,97 @@ is what the caller must guarantee. This check says which is which.
 
 from __future__ import annotations
 
-from hons_codegen.verify.registry import CONSTRAINTS, EXACT, HOLDS_ON, PASS, Outcome, Subject, check
+import math
+import tempfile
+from pathlib import Path
+
+from hons_codegen.numeric.cbinding import CController
+from hons_codegen.numeric.cbuild import BuildError, build_shared, find_cc
+from hons_codegen.numeric.inputs import expression_inputs
+from hons_codegen.verify.registry import (
+    CONSTRAINTS,
+    EXACT,
+    FAIL,
+    HOLDS_ON,
+    NOT_RUN,
+    NUMERIC,
+    PASS,
+    Outcome,
+    Subject,
+    check,
+)
 
 _METHOD = "scope of the proofs: the checks over time read the spec's expressions, not the caller's signals"
+ERR_SIGNALS = 6
+
+
+def _probes(subj: Subject) -> dict[str, dict]:
+    """Inputs the generated controller must refuse with NAME_ERR_SIGNALS: each value it reads made
+    non-finite, each pair of bounds crossed, y_d put outside x_1's bounds (at mid-horizon)."""
+    spec, cs = subj.spec, subj.caller
+    t = float(spec.horizon) / 2
+    good = expression_inputs(spec, t)
+    out: dict[str, dict] = {}
+
+    def bad(what: str, field: str, i: int, v: float) -> None:
+        e = {k: list(vals) for k, vals in good.items()}
+        e[field][i] = v
+        out[what] = e
+
+    if cs.reference:
+        for k in range(spec.n):
+            bad(f"y_d^({k}) = NaN", "yd", k, math.nan)
+        if math.isfinite(good["upper"][0]):
+            bad("y_d above H_1", "yd", 0, good["upper"][0] + 1.0)
+        if math.isfinite(good["lower"][0]):
+            bad("y_d below L_1", "yd", 0, good["lower"][0] - 1.0)
+    for i in cs.bounds:
+        lo, hi = good["lower"][i], good["upper"][i]
+        if math.isfinite(lo):
+            bad(f"L_{i + 1} = inf", "lower", i, math.inf)
+        if math.isfinite(hi):
+            bad(f"H_{i + 1} = NaN", "upper", i, math.nan)
+        if math.isfinite(lo) and math.isfinite(hi):
+            bad(f"L_{i + 1} = H_{i + 1}", "lower", i, hi)
+    return out
+
+
+def _refusals(subj: Subject) -> Outcome:
+    """Compile the generated C and feed it the probes: each must give NAME_ERR_SIGNALS."""
+    spec = subj.spec
+    method = ("the generated C compiled and called at t = horizon/2 with the spec's values, then with each "
+              "value made non-finite, each pair of bounds crossed and y_d outside x_1's bounds")
+    cc = find_cc()
+    if cc is None:
+        return Outcome(NOT_RUN, "no C compiler found: the per-call checks of the generated C were not probed",
+                       NUMERIC, method, "per-call checks")
+    t = float(spec.horizon) / 2
+    good = expression_inputs(spec, t)
+    x = [(lo + hi) / 2 if math.isfinite(lo) and math.isfinite(hi) else lo + 0.5 if math.isfinite(lo)
+         else hi - 0.5 if math.isfinite(hi) else 0.0 for lo, hi in zip(good["lower"], good["upper"], strict=True)]
+    with tempfile.TemporaryDirectory(prefix="hons-verify-") as tmp:
+        d = Path(tmp)
+        for fname, text in subj.render(spec).items():
+            (d / fname).write_text(text, encoding="utf-8")
+        try:
+            so = build_shared(cc, d / f"{spec.name}_controller.c", d / f"lib{spec.name}.so")
+        except BuildError as exc:
+            return Outcome(FAIL, f"the generated C does not compile: {exc}", NUMERIC, method, "per-call checks")
+        c = CController.for_spec(so, spec, caller=subj.caller)
+        wrong = []
+        rc0 = c.evaluate(c.state(), t, x, good)[0]
+        if rc0 == ERR_SIGNALS:
+            wrong.append(f"the spec's own values refused (code {rc0})")
+        probes = _probes(subj)
+        for what, inp in {**probes, "no inputs (NULL)": None}.items():
+            rc, sig = c.evaluate(c.state(), t, x, inp)
+            if rc != ERR_SIGNALS or sig.u != float(spec.safe_u) or any(v != 0.0 for v in sig.theta_dot):
+                wrong.append(f"{what}: code {rc}, u = {sig.u:g}")
+    if wrong:
+        return Outcome(FAIL, "the generated controller does not refuse inconsistent caller signals with "
+                       "NAME_ERR_SIGNALS: " + "; ".join(wrong), NUMERIC, method, "per-call checks")
+    return Outcome(PASS, f"all {len(probes) + 1} inconsistent inputs refused with NAME_ERR_SIGNALS and the safe "
+                   "output; the spec's own values accepted", NUMERIC, method, "per-call checks")
 
 
 @check("caller.signals", "(13), (15), (36), A2",
@@ -50,3 +138,4 @@ def caller_signals(subj: Subject):
             f"L_{k}, H_{k} continuously differentiable with bounded derivatives (the drift nu_{k} (34) the fuzzy "
             f"system approximates must stay bounded); which sides are bounded follows the spec's pieces",
             EXACT, _METHOD, st.name, holds_on=f"times at which the caller's bounds of {st.name} equal the spec's")
+    yield _refusals(subj)
