@@ -85,6 +85,63 @@ def _fuzzy_diag(s: float, dim: float, inv_dim: float, c0: float, h: float, inv_h
     return sw2 / (sw * sw), (sw * sw) / sw2
 
 
+def _real(v, what: str) -> float:
+    """A real number as the C receives it: an int beyond double range is +-inf (as the conversion
+    in C would give); text, bytes and bool are refused (the C takes no such thing)."""
+    if isinstance(v, (str, bytes, bool)) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{what}: expected a real number, got {type(v).__name__}")
+    try:
+        return float(v)
+    except OverflowError:
+        return math.inf if v > 0 else -math.inf
+
+
+def _reals(seq, what: str) -> list:
+    if isinstance(seq, (str, bytes)) or not hasattr(seq, "__len__"):
+        raise TypeError(f"{what}: expected a sequence of {N} real numbers, got {type(seq).__name__}")
+    if len(seq) != N:
+        raise ValueError(f"{what}: expected {N} values, got {len(seq)}")
+    return [_real(v, f"{what}[{i}]") for i, v in enumerate(seq)]
+
+
+class _IEEEMath:
+    """The math functions the law calls, with C's IEEE results (inf, NaN) instead of exceptions."""
+
+    exp, log, sqrt, sin, cos, tan = np.exp, np.log, np.sqrt, np.sin, np.cos, np.tan
+    asin, acos, atan, sinh, cosh, tanh = np.arcsin, np.arccos, np.arctan, np.sinh, np.cosh, np.tanh
+    copysign, pow, cbrt, exp2, expm1, isfinite, fabs = (np.copysign, np.power, np.cbrt, np.exp2, np.expm1,
+                                                        np.isfinite, np.fabs)
+    pi, e, inf = math.pi, math.e, math.inf
+
+
+_IEEE_FUNCTIONS: dict = {}
+
+
+def _ieee_law(out: Signals, t: float, *args) -> None:
+    """_law with numpy float64 arithmetic: the same statements, IEEE results where Python raises."""
+    import types
+
+    if not _IEEE_FUNCTIONS:
+        g = dict(globals())
+        g["math"] = _IEEEMath
+        for fname in ("_oddpow", "_fuzzy_norm2", "_fuzzy_diag", "_law"):
+            if fname in g:
+                g[fname] = types.FunctionType(g[fname].__code__, g, fname)
+        _IEEE_FUNCTIONS["_law"] = g["_law"]
+    conv = [np.float64(t)] + [[np.float64(v) for v in a] if isinstance(a, list) else a for a in args]
+    with np.errstate(all="ignore"):
+        try:
+            _IEEE_FUNCTIONS["_law"](out, *conv)
+        except (OverflowError, ZeroDivisionError, ValueError):
+            _fail(out, ERR_NONFINITE)
+            return
+    for key, v in vars(out).items():  # back to plain floats, like every other evaluation
+        if isinstance(v, np.floating):
+            setattr(out, key, float(v))
+        elif isinstance(v, list):
+            setattr(out, key, [float(w) if isinstance(w, np.floating) else w for w in v])
+
+
 def _fail(out: Signals, code: int, state: int = 0) -> Signals:
     """Reset ``out`` to the safe values of an error, as the C does."""
     out.__init__()
@@ -96,19 +153,21 @@ def _fail(out: Signals, code: int, state: int = 0) -> Signals:
 def evaluate(theta, t: float, x) -> Signals:
     """All signals at time t, state x, estimates theta; ``code`` tells success (OK)."""
     out = Signals()
-    t = float(t)
-    x = [float(v) for v in x]
-    th = [float(v) for v in theta]
-    if len(x) != N or len(th) != N:
-        raise ValueError(f"expected {N} states and {N} estimates")
-    if not math.isfinite(t) or not all(math.isfinite(v) for v in x):
+    t, x, th = _real(t, "t"), _reals(x, "x"), _reals(theta, "theta")
+    if not math.isfinite(t):  # the checks of the C, in its order
         return _fail(out, ERR_INPUT)
-    if not all(v > 0.0 and math.isfinite(v) for v in th):
-        return _fail(out, ERR_STATE)
+    for xi, thi in zip(x, th, strict=True):
+        if not math.isfinite(xi):
+            return _fail(out, ERR_INPUT)
+        if not (thi > 0.0 and math.isfinite(thi)):
+            return _fail(out, ERR_STATE)
     try:
         _law(out, t, x, th)
-    except (OverflowError, ZeroDivisionError, ValueError):  # where C would produce inf or NaN
-        return _fail(out, ERR_NONFINITE)
+    except (OverflowError, ZeroDivisionError, ValueError):
+        # Python raises where C's IEEE arithmetic carries inf or NaN on (and may still end in a
+        # bound check): evaluate again with IEEE semantics, so the code is the one the C returns
+        out.__init__()
+        _ieee_law(out, t, x, th)
     if out.code != OK:
         return out
     # ---- the result must be finite, else ERR_NONFINITE ----
@@ -212,7 +271,7 @@ class Controller:
 
     def step(self, t: float, x, dt: float) -> float:
         """u at time t, then advance theta over dt exactly with the drive held (theta stays > 0)."""
-        dt = float(dt)
+        dt = _real(dt, "dt")
         if not (dt > 0.0 and math.isfinite(dt)):
             raise ControllerError(ERR_INPUT)
         u, theta_dot = self.control(t, x)
