@@ -306,6 +306,10 @@ def print_summary(doc: dict) -> None:
           f"settling time {_fmt(doc['settling_time'])} s (band {doc['settle_band']:g}); "
           f"fixed-time bound T = {doc['bound_T']:.4g} s")
     print(f"  max |u| = {_fmt(doc['max_abs_u'])}; theta final = {[round(x, 4) for x in doc['theta_final']]}")
+    if doc.get("saturation"):
+        sat = doc["saturation"]
+        print(f"  saturated (|u| = u_max = {sat['u_max']:g}): {sat['time_s']:.4g} s, "
+              f"{100 * sat['fraction']:.1f}% of the run (Theorem 1's bound does not cover these intervals)")
     if doc.get("find_max_dt"):
         fm = doc["find_max_dt"]
         print(f"  largest passing sample period: {_fmt(fm['max_dt'])} s"

@@ -57,7 +57,16 @@ def metrics(spec: Spec, tr: Trajectory) -> dict:
     bound = settling_bound(spec)
     ts = settling_time(t, err, sim.settle_band) if t.size else None
     completed = tr.status == "completed"
+    dep = spec.deployment
+    saturation = None
+    if dep is not None and dep.u_max is not None and t.size > 1:
+        # |u| at the limit over each sample interval (the last row repeats the u held over the last one)
+        at = np.abs(u[:-1]) >= dep.u_max * (1 - 1e-12)
+        spans = np.diff(t)
+        saturation = {"u_max": dep.u_max, "time_s": float(np.sum(spans[at])),
+                      "fraction": float(np.sum(spans[at]) / max(t[-1] - t[0], 1e-300))}
     return {
+        "saturation": saturation,
         "status": tr.status,
         "stop": tr.stop,
         "t_end": float(t[-1]) if t.size else 0.0,
