@@ -35,6 +35,8 @@ def _options(args: argparse.Namespace, spec):
     from hons_codegen.codegen.options import Options, parse_caller_signals
 
     cs = getattr(args, "caller_signals", None)
+    if cs is None and spec.caller_signals:  # the spec's codegen.caller_signals; the option overrides it
+        cs = ",".join(spec.caller_signals)
     return Options(real=getattr(args, "real", None),
                    caller_signals=parse_caller_signals(cs, spec) if cs is not None else None)
 

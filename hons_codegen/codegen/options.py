@@ -1,7 +1,8 @@
 """What one `generate` run adds to the spec: a real-type override and caller-supplied signals.
 
-Both are command-line options (``--real``, ``--caller-signals``) rather than spec keys, so one
-spec serves a double build for the desk and a float build for the target. They are recorded in
+Both are command-line options (``--real``, ``--caller-signals``), so one spec serves a double build
+for the desk and a float build for the target; a spec may also name its caller signals
+(``codegen.caller_signals``), which the option then overrides. They are recorded in
 ``NAME_manifest.json``, and ``generate --check`` must be given the same ones to find no drift.
 """
 

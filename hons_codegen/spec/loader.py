@@ -258,6 +258,7 @@ class _Resolver(FieldReader):
                 raw.deployment, n, tuple(float(v) for v in x0), {k: float(v) for k, v in params.items()},
                 float(horizon), simulation.expect.error_after, lambda path, v: self.expr(path, v, t_only), col.add),
             runtime_params=cg.runtime_params,
+            caller_signals=self.caller_signals(cg.caller_signals, names),
         )
         check_conditions(spec, col.add)
         from hons_codegen.derive.mappings.applicability import resolve_mappings  # docs/mappings.md
@@ -305,6 +306,18 @@ class _Resolver(FieldReader):
         for name, why in problems[:3]:
             self.col.add(("design",), f"the law's constants do not fit codegen.real = {spec.real}: in {name}, {why} "
                          f"(from the design constants; choose values nearer 1{hint})")
+
+    def caller_signals(self, items: list[str] | None, states: list[str]) -> tuple[str, ...]:
+        """codegen.caller_signals: 'reference' and/or state names (the same as generate --caller-signals)."""
+        if items is None:
+            return ()
+        if not items:
+            self.col.add(("codegen", "caller_signals"), "expected 'reference' and/or state names")
+        for k, w in enumerate(items):
+            if w != "reference" and w not in states:
+                self.col.add(("codegen", "caller_signals", k),
+                             f"'{w}' is neither 'reference' nor a state name ({', '.join(states)})")
+        return tuple(dict.fromkeys(items))
 
     def plant_params(self, raw: RawSpec, states: list[str]) -> dict[str, sp.Rational]:
         """plant.params: identifiers that name neither a state nor a function or constant."""

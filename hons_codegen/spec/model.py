@@ -86,6 +86,7 @@ class Spec:
     plant_g_params: tuple[sp.Expr, ...] = ()
     deployment: Deployment | None = None  # the `deployment` section (spec/deployment_section.py)
     runtime_params: bool = False  # codegen.runtime_params
+    caller_signals: tuple[str, ...] = ()  # codegen.caller_signals: "reference" and/or state names
     mapping_params: dict[str, dict[str, tuple[sp.Rational, ...]]] = field(default_factory=dict)  # per state
 
     @property

@@ -87,6 +87,7 @@ class RawCodegen(_Raw):
     safe_u: Number = 0.0
     theta_min: Number = 1e-9
     runtime_params: bool = False  # design parameters as a NAME_params struct instead of folded constants
+    caller_signals: list[str] | None = None  # "reference" and/or state names: inputs of NAME_control (--caller-signals)
 
 
 class RawAnalysis(_Raw):

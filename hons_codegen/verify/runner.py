@@ -288,6 +288,8 @@ def _json_default(o):
 def _subject(spec: Spec, caller_text: str | None) -> Subject:
     """The checks' view; with --caller-signals the generated code reads those signals from the caller,
     and the checks that prove them over time say what the caller must guarantee (caller.signals)."""
+    if caller_text is None and spec.caller_signals:  # the spec's codegen.caller_signals
+        caller_text = ",".join(spec.caller_signals)
     if caller_text is None:
         return Subject.of(spec)
     from hons_codegen.codegen.emit import render
