@@ -180,42 +180,52 @@ def yd_smooth(subj: Subject):
         d = sp.diff(d, T)
 
 
-@check("plant.g-lower", "A1, (60)", "0 < g_lower <= g_n(x) on the constraint set, for the nominal plant",
-       CONSTRAINTS)
+@check("plant.g-lower", "A1, (60)", "0 < g_lower <= g_n(x) on the constraint set, for the nominal plant and "
+       "every plant parameter in the deployment's uncertainty range", CONSTRAINTS)
 def g_lower(subj: Subject):
-    """Numeric: the true g_n is unknown; this checks the spec's nominal model only."""
+    """Numeric: the true g_n is unknown; this checks the spec's model (over its uncertainty range)."""
     spec = subj.spec
-    g = spec.plant_g[-1]
+    psyms = spec.param_symbols()
+    unc = spec.deployment.uncertainty if spec.deployment is not None else {}
+    g = spec.plant_g_params[-1] if spec.plant_g_params else spec.plant_g[-1]
+    g = g.subs({psyms[k]: v for k, v in spec.plant_params.items() if k not in unc})
+    drawn = sorted(k for k in unc if psyms[k] in g.free_symbols)  # parameters g_n depends on
+    g = g.subs({psyms[k]: spec.plant_params[k] for k in unc if k not in drawn})
     syms = [s.symbol for s in spec.states]
     n = spec.n
     h = float(spec.horizon)
-    f_num = sp.lambdify([T, *syms], rewrite_powers(g), modules="math")
+    f_num = sp.lambdify([T, *syms, *[psyms[k] for k in drawn]], rewrite_powers(g), modules="math")
 
-    def at(v: np.ndarray) -> tuple[float, list[float]]:
+    def at(v: np.ndarray) -> tuple[float, list[float], list[float]]:
         t = float(np.clip(v[0], 0.0, h))
         xs = []
-        for st, u in zip(spec.states, v[1:], strict=True):
+        for st, u in zip(spec.states, v[1:1 + n], strict=True):
             pc = st.piece_at(t)
             if pc.start is not None and t <= float(pc.start) + 1e-3:
                 t = min(h, float(pc.start) + 1e-3)
                 pc = st.piece_at(t)
             xs.append(_closure_point(*bounds_at(pc, t), float(np.clip(u, 0.0, 1.0))))
-        return t, xs
+        ps = [unc[k][0] + (unc[k][1] - unc[k][0]) * float(np.clip(w, 0.0, 1.0))
+              for k, w in zip(drawn, v[1 + n:], strict=True)]
+        return t, xs, ps
 
     def neg_g(v: np.ndarray) -> float:
-        t, xs = at(v)
-        return -float(f_num(t, *xs))
+        t, xs, ps = at(v)
+        return -float(f_num(t, *xs, *ps))
 
-    rng_bounds = [(0.0, h)] + [(0.0, 1.0)] * n
-    worst_neg, v = search_max(neg_g, rng_bounds, n=600 + 60 * n, seed=subj.seed, log=False)
+    rng_bounds = [(0.0, h)] + [(0.0, 1.0)] * (n + len(drawn))
+    worst_neg, v = search_max(neg_g, rng_bounds, n=600 + 60 * (n + len(drawn)), seed=subj.seed, log=False)
     gmin = -worst_neg
-    t, xs = at(v)
-    where = f"min g_n found {fmt(gmin)} at t = {t:.6g}, x = [{', '.join(fmt(x) for x in xs)}]"
+    t, xs, ps = at(v)
+    where = (f"min g_n found {fmt(gmin)} at t = {t:.6g}, x = [{', '.join(fmt(x) for x in xs)}]"
+             + (", " + ", ".join(f"{k} = {fmt(p)}" for k, p in zip(drawn, ps, strict=True)) if drawn else ""))
     tol = 1e-12 * max(1.0, abs(float(spec.g_lower)))
     ok = spec.g_lower > 0 and gmin >= float(spec.g_lower) - tol
-    method = (f"{600 + 60 * n} uniform samples of (t, x) over the closure of the constraint set on [0, {h:g}] "
-              "(one-sided and unbounded states over a 10-unit band inside their bound / [-10, 10]), then "
-              "Nelder-Mead from the 3 best; evidence, not a proof, and only for the spec's nominal g_n")
+    over = (f" and the parameters {', '.join(drawn)} over their deployment ranges" if drawn else "")
+    method = (f"{600 + 60 * (n + len(drawn))} uniform samples of (t, x{', parameters' if drawn else ''}) over the "
+              f"closure of the constraint set on [0, {h:g}]{over} (one-sided and unbounded states over a 10-unit "
+              "band inside their bound / [-10, 10]), then Nelder-Mead from the 3 best; evidence, not a proof, and "
+              "only for the spec's model of g_n")
     detail = (f"g_lower = {spec.g_lower} <= min g_n = {fmt(gmin)}" if ok else
               f"g_n = {fmt(gmin)} < g_lower = {spec.g_lower}: (60) then does not dominate mu_n g_n u^p_n")
     yield Outcome(PASS if ok else FAIL, detail, NUMERIC, method, worst=where)
