@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 from hons_codegen.errors import SpecError, SpecErrors
+from hons_codegen.reports import write_report
 from hons_codegen.robust.cases import draw_cases
 from hons_codegen.robust.report import aggregate, judge
 from hons_codegen.robust.runner import Runner
@@ -65,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json == "-":
         sys.stdout.write(text)
     elif args.json:
-        _write(args, args.json, text)
+        write_report(args.spec, "--json", args.json, text)
     if args.plots:
         from hons_codegen.robust.plots import write_robust_plots
 
@@ -77,15 +78,6 @@ def run(args: argparse.Namespace) -> int:
         for p in written:
             print(f"wrote {p}")
     return 0 if report["passed"] else 1
-
-
-def _write(args: argparse.Namespace, path: str, text: str) -> None:
-    try:
-        p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        p.write_text(text, encoding="utf-8")
-    except OSError as exc:
-        raise SpecErrors([SpecError(args.spec, "--json", f"cannot write {path}: {exc.strerror or exc}")]) from None
 
 
 def _f(v) -> str:

@@ -14,11 +14,9 @@ import math
 import os
 import sys
 import time
-from pathlib import Path
-
-import numpy as np
 
 from hons_codegen.errors import SpecError, SpecErrors
+from hons_codegen.reports import json_safe, write_report
 from hons_codegen.simulate.engines.c_engine import CompileError, CSim
 from hons_codegen.simulate.engines.casadi_engine import run_casadi
 from hons_codegen.simulate.metrics import judge, metrics
@@ -150,7 +148,7 @@ def run(args: argparse.Namespace) -> int:
     written: list[str] = []
     to_stdout = args.json == "-"  # only the JSON on stdout
     if args.json and not to_stdout:
-        _write(args, args.json, "--json", json.dumps(_clean(doc), indent=2, allow_nan=False) + "\n")
+        _write(args, args.json, "--json", json.dumps(json_safe(doc), indent=2, allow_nan=False) + "\n")
     if getattr(args, "csv", None):
         _write(args, args.csv, "--csv", _csv(tr))
     if args.plots:
@@ -162,7 +160,7 @@ def run(args: argparse.Namespace) -> int:
             raise _bad(args, "--plots", f"cannot write the plots: {exc}") from None
     try:  # files first, so a closed pipe on stdout (| head) loses nothing
         if to_stdout:
-            sys.stdout.write(json.dumps(_clean(doc), indent=2, allow_nan=False) + "\n")
+            sys.stdout.write(json.dumps(json_safe(doc), indent=2, allow_nan=False) + "\n")
         else:
             print_summary(doc)
             for path in written:
@@ -325,22 +323,6 @@ def print_summary(doc: dict) -> None:
         print(f"    {mark} {e['name']}: {_fmt(e['measured'])} (expected {e['expected']})")
 
 
-def _clean(obj):
-    """JSON-safe: numpy to Python, non-finite floats to strings."""
-    if isinstance(obj, dict):
-        return {str(k): _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _clean(obj.tolist())
-    if isinstance(obj, (np.floating, float)):
-        f = float(obj)
-        return f if math.isfinite(f) else ("nan" if f != f else ("inf" if f > 0 else "-inf"))
-    if isinstance(obj, np.integer):
-        return int(obj)
-    return obj
-
-
 def _csv(tr: Trajectory) -> str:
     lines = [",".join(tr.columns)]
     lines += [",".join(repr(float(v)) for v in row) for row in tr.data]
@@ -348,9 +330,4 @@ def _csv(tr: Trajectory) -> str:
 
 
 def _write(args: argparse.Namespace, path: str, option: str, text: str) -> None:
-    try:
-        p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        p.write_text(text, encoding="utf-8")
-    except OSError as exc:
-        raise _bad(args, option, f"cannot write {path}: {exc.strerror or exc}") from None
+    write_report(args.spec, option, path, text)

@@ -20,6 +20,7 @@ from pathlib import Path
 
 from hons_codegen import __version__
 from hons_codegen.errors import SpecError, SpecErrors
+from hons_codegen.reports import json_safe, write_report
 from hons_codegen.robust.command import read_spec
 from hons_codegen.robust.runner import Runner
 from hons_codegen.spec import yaml_source
@@ -200,11 +201,11 @@ def run(args: argparse.Namespace) -> int:
         from hons_codegen.tune.plots import write_tune_plots
 
         doc["plots"] = [str(p) for p in write_tune_plots(doc, args.plots)]
-    text_out = json.dumps(_json_safe(doc), indent=2, allow_nan=False) + "\n"
+    text_out = json.dumps(json_safe(doc), indent=2, allow_nan=False) + "\n"
     if args.json == "-":
         sys.stdout.write(text_out)
     elif args.json:
-        Path(args.json).write_text(text_out, encoding="utf-8")
+        write_report(args.spec, "--json", args.json, text_out)
     if args.json != "-":
         print_summary(doc)
     return 0 if chosen is not None and verify_rc == 0 else 1
@@ -223,16 +224,6 @@ def _verify(path: str, quiet: bool) -> tuple[int, list[str]]:
     if not quiet:
         print("verify on the tuned spec:\n  " + "\n  ".join(bad + lines[-2:]), file=sys.stderr)
     return rc, bad
-
-
-def _json_safe(obj):
-    if isinstance(obj, dict):
-        return {str(k): _json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_json_safe(v) for v in obj]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return "inf" if obj > 0 else ("-inf" if obj < 0 else "nan")
-    return obj
 
 
 def _f(v) -> str:
