@@ -369,8 +369,11 @@ def test_replay_of_a_passing_case(tuned20, work):
     assert src == 0
     m = doc["case"]["robust_measures"]
     assert doc["case"]["x0"] == w["x0"] and doc["case"]["params"] == w["params"]
-    for key in ("margin", "error_max", "error_rms", "max_abs_u", "saturated_fraction", "t_end", "status"):
+    # robust measures in its C run loop, the replay from the rows it writes: the same samples, so the
+    # same figures (the rms sums in another order: to rounding)
+    for key in ("margin", "error_max", "max_abs_u", "saturated_fraction", "t_end", "status"):
         assert m[key] == w[key], key
+    assert m["error_rms"] == pytest.approx(w["error_rms"], rel=1e-12)
     assert m["error_max"] == rep["error_max"]
 
 

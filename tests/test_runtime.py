@@ -26,7 +26,7 @@ EX1 = EXAMPLES / "example1.yaml"
 GENERAL = ROOT / "tests" / "specs" / "general.yaml"  # its plant calls oddpow
 SPECS = [EX1, GENERAL]
 IDS = ["example1", "general"]
-RUNTIME_SOURCES = ("dopri5.c", "sim_runtime.c")
+RUNTIME_SOURCES = ("dopri5.c", "rk4.c", "sim_runtime.c")
 # what the clang test of the controller (tests/test_codegen.py) disables, and nothing more
 CLANG_FLAGS = ["-Weverything", "-Wno-declaration-after-statement", "-Wno-padded", "-Wno-unsafe-buffer-usage",
                "-Wno-unknown-warning-option"]
@@ -57,6 +57,7 @@ def test_prefix_is_replaced_only_where_it_starts_a_word():
 
 @pytest.mark.parametrize("path, keys", [(c_backend.RUNTIME_DIR / "sim_runtime.h", {"head"}),
                                         (c_backend.RUNTIME_DIR / "dopri5.c", {"integrator"}),
+                                        (c_backend.RUNTIME_DIR / "rk4.c", {"fixed"}),
                                         (c_backend.RUNTIME_DIR / "sim_runtime.c", {"oddpow", "body"}),
                                         (PY_RUNTIME, {"head", "standalone", "oddpow", "body"})])
 def test_runtime_files_have_their_sections(path, keys):

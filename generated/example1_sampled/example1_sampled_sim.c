@@ -13,7 +13,8 @@
  *
  * Continuous time integrates [x, theta] with the controller inside the ODE by an adaptive
  * Dormand-Prince 5(4) method with error control. Sampled data integrates the plant between
- * samples by the same method with u held, and checks every accepted step against the bounds.
+ * samples by the same method with u held, and checks every accepted step against the bounds
+ * (or, with options.method = EXAMPLE1_SAMPLED_SIM_RK4, by fixed RK4 steps checked at every sample).
  * Output: a header row, then one row per sample: t, x1, x2, theta_1, theta_2, u, y_d, e_1, e_2, alpha_0, alpha_1, lower_x1, lower_x2, upper_x1, upper_x2.
  * Exit status 0: horizon reached; 1: the run stopped early (a line on stderr says when, which
  * state and which bound: boundary exit, divergence, stall, step or wall-clock cap); 2: bad arguments.
@@ -40,6 +41,11 @@
 #define EXAMPLE1_SAMPLED_SIM_WALL_CAP 5
 #define EXAMPLE1_SAMPLED_SIM_NONFINITE 6  /* the controller or the plant returned a non-finite value */
 #define EXAMPLE1_SAMPLED_SIM_PLANT_NONFINITE 10 /* right-hand side code: plant value not finite */
+
+/* sampled data: how the plant is integrated between samples (options.method) */
+#define EXAMPLE1_SAMPLED_SIM_DOPRI5 0 /* adaptive Dormand-Prince 5(4), every accepted step checked against the bounds */
+#define EXAMPLE1_SAMPLED_SIM_RK4 1    /* options.substeps classical RK4 steps, the bounds checked at the samples */
+#define EXAMPLE1_SAMPLED_SIM_MAX_DELAY 8 /* largest computation delay, in samples */
 
 /* Called about once a second of wall time during a run (may be NULL). */
 typedef void (*example1_sampled_sim_progress)(void *ctx, double t, long steps);
@@ -90,6 +96,8 @@ typedef struct {
 
 /* Advance y from ta to tb exactly (tb > ta), adapting *h; returns a EXAMPLE1_SAMPLED_SIM_* status. */
 int example1_sampled_sim_advance(example1_sampled_sim_int *in, double ta, double tb, double *y, double *h, int right_start);
+/* Advance the plant state from ta to tb in m fixed RK4 steps (rk4.c); returns a EXAMPLE1_SAMPLED_SIM_* status. */
+int example1_sampled_sim_rk4(example1_sampled_sim_int *in, double ta, double tb, double *y, int m);
 /* The weighted RMS norm of err with the scale atol + rtol max(|ya|, |yb|). */
 double example1_sampled_sim_wrms(const double *err, const double *ya, const double *yb, int n, double rtol, double atol);
 
@@ -111,9 +119,14 @@ struct example1_sampled_sim_options {
     double plant_params[EXAMPLE1_SAMPLED_SIM_NP]; /* plant.params in declaration order (the nominal values by default) */
     const double *noise;                          /* sampled data: noise_rows x EXAMPLE1_SAMPLED_N added to the measured x (NULL: none) */
     long noise_rows;                              /* rows of noise; samples beyond it are measured exactly */
-    int delay;                                    /* sampled data: 0, or 1 to apply u one sample after it was computed */
+    int delay;                                    /* sampled data: apply u this many samples (0 to EXAMPLE1_SAMPLED_SIM_MAX_DELAY) after it was computed */
+    double noise_gain[EXAMPLE1_SAMPLED_N];        /* factor on each state's noise column (1: as given) */
     double disturbance;                           /* scale of deployment.disturbance added to dx_n/dt (0: the nominal plant) */
     const void *design;                           /* runtime parameters: a example1_sampled_params record (NULL: the defaults) */
+    int method;                                   /* sampled data: EXAMPLE1_SAMPLED_SIM_DOPRI5 (adaptive) or EXAMPLE1_SAMPLED_SIM_RK4 (fixed steps) */
+    int substeps;                                 /* EXAMPLE1_SAMPLED_SIM_RK4: classical Runge-Kutta steps per sample (>= 1) */
+    double error_after;                           /* sampled data: |x_1 - y_d| is measured at samples t >= this */
+    double u_limit;                               /* sampled data: |u| >= u_limit (1 - 1e-12) counts as saturated (0: no limit) */
 };
 
 /* How a run ended. */
@@ -137,6 +150,16 @@ struct example1_sampled_sim_result {
     double theta[EXAMPLE1_SAMPLED_N]; /* adaptive estimates at t */
     double u;                         /* the last control value */
     double t_row;                     /* time of the last row written */
+    double t_measured;                /* time of the last point measured */
+    long m_points;                    /* sampled data: points measured (every sample, the end or the stop) */
+    long m_outside;                   /* points with some x_i not strictly inside (L_i, H_i) */
+    double m_margin;                  /* smallest min(x_i - L_i, H_i - x_i) over points and finite bounds */
+    double m_err_max;                 /* largest |x_1 - y_d| at points t >= error_after */
+    double m_err_sq;                  /* sum of (x_1 - y_d)^2 at those points */
+    long m_err_n;                     /* how many such points */
+    double m_u_max;                   /* largest |u| applied */
+    long m_sat;                       /* samples with |u| at u_limit */
+    long m_samples;                   /* samples (the points less the end or stop point) */
 };
 
 /* Rows stored into caller memory by example1_sampled_sim_buffer_sink (for ctypes). */
@@ -206,8 +229,14 @@ void example1_sampled_sim_defaults(example1_sampled_sim_options *o)
     o->noise = NULL;
     o->noise_rows = 0;
     o->delay = 0;
+    o->noise_gain[0] = 1.0;
+    o->noise_gain[1] = 1.0;
     o->disturbance = 0.0;
     o->design = NULL;
+    o->method = EXAMPLE1_SAMPLED_SIM_DOPRI5;
+    o->substeps = 1;
+    o->error_after = 0.0;
+    o->u_limit = 0.0;
 }
 
 /* ---------------------------------------------------------------- the integrator */
@@ -401,6 +430,51 @@ int example1_sampled_sim_advance(example1_sampled_sim_int *in, double ta, double
     return EXAMPLE1_SAMPLED_SIM_COMPLETED;
 }
 
+/* Advance the plant state y (length EXAMPLE1_SAMPLED_N) from ta to tb in m equal RK4 steps. Returns a status:
+ * EXAMPLE1_SAMPLED_SIM_NONFINITE when the plant is not finite, EXAMPLE1_SAMPLED_SIM_DIVERGENCE beyond the limit; the bounds
+ * are not checked here (the run loop checks them at the sample). */
+int example1_sampled_sim_rk4(example1_sampled_sim_int *in, double ta, double tb, double *y, int m)
+{
+    double k1[EXAMPLE1_SAMPLED_N], k2[EXAMPLE1_SAMPLED_N], k3[EXAMPLE1_SAMPLED_N], k4[EXAMPLE1_SAMPLED_N], yt[EXAMPLE1_SAMPLED_N];
+    example1_sampled_sim_result *r = in->r;
+    const double h = (tb - ta) / (double)m;
+    int s, i;
+    for (s = 0; s < m; ++s) {
+        const double t = s + 1 == m ? tb - h : ta + (double)s * h;
+        int rc = in->f(in->ctx, t, y, k1);
+        for (i = 0; i < EXAMPLE1_SAMPLED_N && rc == 0; ++i) {
+            yt[i] = y[i] + 0.5 * h * k1[i];
+        }
+        rc = rc != 0 ? rc : in->f(in->ctx, t + 0.5 * h, yt, k2);
+        for (i = 0; i < EXAMPLE1_SAMPLED_N && rc == 0; ++i) {
+            yt[i] = y[i] + 0.5 * h * k2[i];
+        }
+        rc = rc != 0 ? rc : in->f(in->ctx, t + 0.5 * h, yt, k3);
+        for (i = 0; i < EXAMPLE1_SAMPLED_N && rc == 0; ++i) {
+            yt[i] = y[i] + h * k3[i];
+        }
+        rc = rc != 0 ? rc : in->f(in->ctx, s + 1 == m ? tb : t + h, yt, k4);
+        r->rhs_evals += 4;
+        if (rc != 0) {
+            r->t = t;
+            r->h = h;
+            return EXAMPLE1_SAMPLED_SIM_NONFINITE;
+        }
+        for (i = 0; i < EXAMPLE1_SAMPLED_N; ++i) {
+            y[i] += h * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) / 6.0;
+            if (!(fabs(y[i]) <= in->divergence)) {
+                r->state = i + 1;
+                r->t = s + 1 == m ? tb : t + h;
+                return isfinite(y[i]) ? EXAMPLE1_SAMPLED_SIM_DIVERGENCE : EXAMPLE1_SAMPLED_SIM_NONFINITE;
+            }
+        }
+        r->steps += 1;
+    }
+    r->hmin = r->hmax = h;
+    r->t = tb;
+    return EXAMPLE1_SAMPLED_SIM_COMPLETED;
+}
+
 /* ---------------------------------------------------------------- the run loop */
 
 int example1_sampled_sim_ncol(void)
@@ -561,6 +635,43 @@ static double example1_sampled_sim_next_break(double t)
     return HUGE_VAL;
 }
 
+/* The sampled loop's own measurements at one point (a sample, or the end or stop point), as
+ * robust judges a run: the smallest distance to a finite bound, the points not strictly inside,
+ * |x_1 - y_d| from error_after on, the largest |u| and, at samples, the time at the actuator limit. */
+static void example1_sampled_sim_measure(const example1_sampled_sim_options *o, example1_sampled_sim_result *r, double t, const double *x,
+                             const double *lo, const double *hi, double u, int sample)
+{
+    int i, outside = 0;
+    for (i = 0; i < EXAMPLE1_SAMPLED_N; ++i) {
+        const double below = x[i] - lo[i], above = hi[i] - x[i];
+        const double m = below < above ? below : above; /* NaN when x is: then not inside */
+        if (!(m > 0.0)) {
+            outside = 1;
+        }
+        if (isfinite(m) && m < r->m_margin) {
+            r->m_margin = m;
+        }
+    }
+    r->m_outside += outside;
+    if (t >= o->error_after - 1e-12) {
+        const double e = fabs(x[0] - example1_sampled_sim_reference(t));
+        r->m_err_max = e > r->m_err_max ? e : r->m_err_max;
+        r->m_err_sq += e * e;
+        r->m_err_n += 1;
+    }
+    if (fabs(u) > r->m_u_max) {
+        r->m_u_max = fabs(u);
+    }
+    if (sample) {
+        r->m_samples += 1;
+        if (o->u_limit > 0.0 && fabs(u) >= o->u_limit * (1.0 - 1e-12)) {
+            r->m_sat += 1;
+        }
+    }
+    r->m_points += 1;
+    r->t_measured = t;
+}
+
 int example1_sampled_sim_run(const example1_sampled_sim_options *o, example1_sampled_sim_sink sink, void *ctx, example1_sampled_sim_result *r)
 {
     example1_sampled_sim_loop lp;
@@ -570,6 +681,7 @@ int example1_sampled_sim_run(const example1_sampled_sim_options *o, example1_sam
     int i, status = EXAMPLE1_SAMPLED_SIM_COMPLETED;
     memset(r, 0, sizeof(*r));
     memset(&lp, 0, sizeof(lp));
+    r->m_margin = HUGE_VAL;
     lp.o = o;
     example1_sampled_init(&lp.st);
 #ifdef EXAMPLE1_SAMPLED_ERR_PARAMS
@@ -595,7 +707,9 @@ int example1_sampled_sim_run(const example1_sampled_sim_options *o, example1_sam
     in.progress_ctx = o->progress_ctx;
     in.r = r;
     in.sampled = o->dt > 0.0;
-    if (!(o->horizon > 0.0) || !(o->every > 0.0) || !(o->rtol > 0.0) || !(o->atol > 0.0) || o->dt < 0.0) {
+    if (!(o->horizon > 0.0) || !(o->every > 0.0) || !(o->rtol > 0.0) || !(o->atol > 0.0) || o->dt < 0.0
+        || o->delay < 0 || o->delay > EXAMPLE1_SAMPLED_SIM_MAX_DELAY || (o->method == EXAMPLE1_SAMPLED_SIM_RK4 && o->substeps < 1)
+        || (o->method != EXAMPLE1_SAMPLED_SIM_RK4 && o->method != EXAMPLE1_SAMPLED_SIM_DOPRI5)) {
         return -1;
     }
     if (!in.sampled) {
@@ -633,7 +747,13 @@ int example1_sampled_sim_run(const example1_sampled_sim_options *o, example1_sam
         /* sampled data: u and theta updated every dt by example1_sampled_step, plant integrated between */
         long k = 0;
         long row_k = 0; /* the next row is at row_k * every (a product: no drift from summing) */
-        double u_next = (double)EXAMPLE1_SAMPLED_SAFE_U; /* delay 1: the u computed at the previous sample */
+        double pending[EXAMPLE1_SAMPLED_SIM_MAX_DELAY]; /* the u of the last `delay` samples, oldest first */
+        double lo[EXAMPLE1_SAMPLED_N], hi[EXAMPLE1_SAMPLED_N];
+        int have_bounds = 0; /* lo, hi already hold the bounds at this sample (computed at the last step's end) */
+        const int fixed = o->method == EXAMPLE1_SAMPLED_SIM_RK4;
+        for (i = 0; i < EXAMPLE1_SAMPLED_SIM_MAX_DELAY; ++i) {
+            pending[i] = (double)EXAMPLE1_SAMPLED_SAFE_U; /* before the first u arrives the actuator holds the safe u */
+        }
         h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == EXAMPLE1_SAMPLED_SIM_COMPLETED) {
             example1_sampled_real xr[EXAMPLE1_SAMPLED_N], ur = (example1_sampled_real)0;
@@ -650,7 +770,7 @@ int example1_sampled_sim_run(const example1_sampled_sim_options *o, example1_sam
             }
             for (i = 0; i < EXAMPLE1_SAMPLED_N; ++i) { /* the measured state: x plus this sample's noise */
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * EXAMPLE1_SAMPLED_N + i] : 0.0;
-                xr[i] = (example1_sampled_real)(y[i] + nz);
+                xr[i] = (example1_sampled_real)(y[i] + o->noise_gain[i] * nz);
             }
             rc = example1_sampled_sim_step(&lp.st, tk, xr, tk1 - tk, &sig);
             ur = sig.u;
@@ -661,12 +781,19 @@ int example1_sampled_sim_run(const example1_sampled_sim_options *o, example1_sam
                 status = rc == EXAMPLE1_SAMPLED_ERR_CONSTRAINT ? EXAMPLE1_SAMPLED_SIM_BOUNDARY : EXAMPLE1_SAMPLED_SIM_NONFINITE;
                 break;
             }
-            if (o->delay > 0) { /* a computation delay of one sample: apply the previous u */
+            if (o->delay > 0) { /* a computation delay: apply the u computed `delay` samples ago */
                 const double later = (double)ur;
-                ur = (example1_sampled_real)u_next;
-                u_next = later;
+                ur = (example1_sampled_real)pending[0];
+                for (i = 0; i + 1 < o->delay; ++i) {
+                    pending[i] = pending[i + 1];
+                }
+                pending[o->delay - 1] = later;
             }
-            if (tk >= (double)row_k * o->every - 1e-9 * o->dt) {
+            if (!have_bounds) {
+                example1_sampled_sim_bounds(tk, lo, hi);
+            }
+            example1_sampled_sim_measure(o, r, tk, y, lo, hi, (double)ur, 1);
+            if (sink != NULL && tk >= (double)row_k * o->every - 1e-9 * o->dt) {
                 /* the row shows theta before this sample's update and the u held over it */
                 example1_sampled_state before = lp.st;
                 for (i = 0; i < EXAMPLE1_SAMPLED_N; ++i) {
@@ -678,7 +805,23 @@ int example1_sampled_sim_run(const example1_sampled_sim_options *o, example1_sam
                 }
             }
             lp.u = (double)ur;
-            status = example1_sampled_sim_advance(&in, tk, tk1, y, &h, 0);
+            if (fixed) {
+                /* fixed steps, then the bounds once at the sample's end (they serve the next sample too) */
+                status = example1_sampled_sim_rk4(&in, tk, tk1, y, o->substeps);
+                have_bounds = 0;
+                if (status == EXAMPLE1_SAMPLED_SIM_COMPLETED) {
+                    example1_sampled_sim_bounds(tk1, lo, hi);
+                    have_bounds = 1;
+                    for (i = 0; i < EXAMPLE1_SAMPLED_N && status == EXAMPLE1_SAMPLED_SIM_COMPLETED; ++i) {
+                        if (!(y[i] > lo[i] && y[i] < hi[i])) {
+                            r->state = i + 1;
+                            status = EXAMPLE1_SAMPLED_SIM_BOUNDARY;
+                        }
+                    }
+                }
+            } else {
+                status = example1_sampled_sim_advance(&in, tk, tk1, y, &h, 0);
+            }
             t = r->t;
             for (i = 0; i < EXAMPLE1_SAMPLED_N; ++i) {
                 y[EXAMPLE1_SAMPLED_N + i] = (double)lp.st.theta[i];
@@ -687,7 +830,17 @@ int example1_sampled_sim_run(const example1_sampled_sim_options *o, example1_sam
         }
         if (status == EXAMPLE1_SAMPLED_SIM_COMPLETED) {
             /* the final row at the horizon */
-            example1_sampled_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
+            if (!have_bounds) {
+                example1_sampled_sim_bounds(t, lo, hi);
+            }
+            example1_sampled_sim_measure(o, r, t, y, lo, hi, lp.u, 0);
+            if (sink != NULL) {
+                example1_sampled_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
+            }
+        } else if (r->m_points == 0 || r->t > r->t_measured) {
+            /* the point where the run stopped (its state may be outside) */
+            example1_sampled_sim_bounds(r->t, lo, hi);
+            example1_sampled_sim_measure(o, r, r->t, y, lo, hi, lp.u, 0);
         }
     }
     r->t = status == EXAMPLE1_SAMPLED_SIM_COMPLETED ? o->horizon : r->t;

@@ -39,6 +39,7 @@ def _pieces_text(spec: Spec, pr: CPrinter | PyPrinter, neg_inf: str, pos_inf: st
 C_HEAD = c_backend.RUNTIME_DIR / "sim_runtime.h"
 C_BODY = c_backend.RUNTIME_DIR / "sim_runtime.c"
 C_INTEGRATOR = c_backend.RUNTIME_DIR / "dopri5.c"
+C_FIXED = c_backend.RUNTIME_DIR / "rk4.c"
 PY_RUNTIME = py_backend.RUNTIME_DIR / "sim_runtime.py"
 
 
@@ -51,7 +52,8 @@ def c_standalone_files(name: str) -> dict[str, str]:
     """The pieces NAME_sim.c pastes, as files (prefix substituted) that compile on their own beside
     NAME_controller.h, so the runtime is checked apart from any spec part."""
     return {"sim_runtime.h": runtime.whole(C_HEAD, name), "sim_structs.h": c_declarations(name),
-            "dopri5.c": runtime.whole(C_INTEGRATOR, name), "sim_runtime.c": runtime.whole(C_BODY, name)}
+            "dopri5.c": runtime.whole(C_INTEGRATOR, name), "rk4.c": runtime.whole(C_FIXED, name),
+            "sim_runtime.c": runtime.whole(C_BODY, name)}
 
 
 def runtime_context(name: str, c_helpers: set[str], py_helpers: set[str], n_params: int = 0) -> dict:
@@ -60,7 +62,8 @@ def runtime_context(name: str, c_helpers: set[str], py_helpers: set[str], n_para
         "sim_c_head": runtime.section(C_HEAD, "head", name),
         "sim_c_structs": c_declarations(name, n_params).rstrip("\n"),
         "sim_c_helpers": _helpers(C_BODY, c_helpers, name),
-        "sim_c_integrator": runtime.section(C_INTEGRATOR, "integrator", name),
+        "sim_c_integrator": runtime.section(C_INTEGRATOR, "integrator", name) + "\n\n"
+        + runtime.section(C_FIXED, "fixed", name),
         "sim_c_body": runtime.section(C_BODY, "body", name),
         "sim_py_head": runtime.section(PY_RUNTIME, "head", name),
         "sim_py_helpers": _helpers(PY_RUNTIME, py_helpers, name),

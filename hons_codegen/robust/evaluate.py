@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hons_codegen.numeric.plant import bounds_on_grid, reference_on_grid
-from hons_codegen.robust.cases import Case, draw_case, noise_for
+from hons_codegen.robust.cases import Case, Scale, draw_case, noise_for, scaled_case
 from hons_codegen.simulate.engines.c_engine import CSim
 from hons_codegen.simulate.trajectory import Trajectory
 from hons_codegen.spec.model import Spec
@@ -70,10 +70,38 @@ def measure(spec: Spec, tr: Trajectory, error_after: float, u_max: float | None,
     }
 
 
-class Evaluator:
-    """Build the C once; run any case (and, with runtime parameters, any design) through it."""
+def from_measures(tr: Trajectory, u_max: float | None) -> dict:
+    """The figures of ``measure`` from what the C run loop measured itself (no table written)."""
+    m = tr.measures
+    assert m is not None, "a sampled C run"
+    completed = tr.status == "completed"
+    ok_err = completed and m["error_points"] > 0
+    return {
+        "status": tr.status, "violated": bool(m["outside"] > 0 or not completed),
+        "margin": float(m["margin"]),
+        "error_max": float(m["error_max"]) if ok_err else math.inf,
+        "error_rms": float(m["error_rms"]) if ok_err else math.inf,
+        "max_abs_u": float(m["max_abs_u"]),
+        "saturated_fraction": m["saturated_samples"] / m["samples"] if (u_max is not None and m["samples"]) else 0.0,
+        "t_end": float(m["t_end"]), "stop": tr.stop,
+    }
 
-    def __init__(self, spec: Spec) -> None:
+
+# RK4 serves a spec when it gives these figures to within this of the adaptive DOPRI5 on the
+# calibration cases (absolute for margin and errors, relative for max |u|), with the same verdicts
+TOLERANCE = 1e-6
+CALIBRATION_CASES = 4
+
+
+class Evaluator:
+    """Build the C once; run any case (and, with runtime parameters, any design) through it.
+
+    ``integrator="auto"`` runs the first calibration cases with the adaptive DOPRI5 and with fixed
+    RK4 steps (1, 2, then 4 per sample) and keeps the first RK4 that agrees to ``TOLERANCE``;
+    where none does, the adaptive method (error control) stays. ``self.integrator`` says which.
+    """
+
+    def __init__(self, spec: Spec, integrator: str = "auto") -> None:
         if spec.deployment is None:
             raise ValueError("the spec has no deployment section")
         self.spec = spec
@@ -84,22 +112,74 @@ class Evaluator:
         t = np.arange(self.samples) * self.dep.dt
         lo, hi = bounds_on_grid(spec, t)
         self.grid = (t, lo, hi, reference_on_grid(spec, t))
+        self._noise: tuple[tuple[int, int], np.ndarray | None] | None = None
+        self.method, self.substeps = "dopri5", 1
+        self.integrator: dict = {"method": "dopri5", "reason": "chosen"}
+        if integrator == "rk4":
+            self.method, self.integrator = "rk4", {"method": "rk4", "substeps": 1, "reason": "chosen"}
+        elif integrator == "auto":
+            self.integrator = self.calibrate()
+            self.method, self.substeps = self.integrator["method"], self.integrator.get("substeps", 1)
 
     def close(self) -> None:
         self.sim.close()
 
-    def trajectory(self, case: Case, seed: int, design: dict | None = None) -> Trajectory:
-        dep = self.dep
-        return self.sim.run(dt=dep.dt, horizon=self.horizon, every=dep.dt, x0=list(case.x0),
-                            plant_params=[case.params[k] for k in self.spec.plant_params],
-                            noise=noise_for(dep, seed, case.index, self.samples + 1), delay=dep.delay,
-                            disturbance=True, design=design)
+    def calibrate(self, seed: int | None = None, design: dict | None = None) -> dict:
+        """Which integrator gives the adaptive answers on the first cases of the stated set."""
+        seed = self.dep.seed if seed is None else seed
+        nominal = {k: float(v) for k, v in self.spec.plant_params.items()}
+        cases = [draw_case(self.dep, nominal, seed, k) for k in range(CALIBRATION_CASES)]
+        ref = [self._measure(c, seed, design, Scale(), "dopri5", 1) for c in cases]
+        worst = math.inf
+        for m in (1, 2, 4):
+            got = [self._measure(c, seed, design, Scale(), "rk4", m) for c in cases]
+            worst = max(_difference(a, b) for a, b in zip(ref, got, strict=True))
+            if worst <= TOLERANCE:
+                return {"method": "rk4", "substeps": m, "reason": f"agrees with adaptive DOPRI5 to {worst:.2g} "
+                        f"(tolerance {TOLERANCE:g}) on {len(cases)} cases of seed {seed}"}
+        return {"method": "dopri5", "reason": f"fixed RK4 steps differ from adaptive DOPRI5 by {worst:.2g} "
+                f"(tolerance {TOLERANCE:g}) on the calibration cases: error control kept"}
 
-    def run(self, case: Case, seed: int, design: dict | None = None) -> CaseResult:
-        tr = self.trajectory(case, seed, design)
-        m = measure(self.spec, tr, self.dep.error_after, self.dep.u_max, self.grid)
+    def _noise_of(self, case: Case, seed: int) -> np.ndarray | None:
+        """The stated noise of a case, kept for the next run of the same case (margin searches)."""
+        key = (seed, case.index)
+        if self._noise is None or self._noise[0] != key:
+            self._noise = (key, noise_for(self.dep, seed, case.index, self.samples + 1, scaled=False))
+        return self._noise[1]
+
+    def trajectory(self, case: Case, seed: int, design: dict | None = None, scale: Scale = Scale(), *,
+                   rows: bool = True, method: str = "dopri5", substeps: int = 1) -> Trajectory:
+        dep = self.dep
+        c = scaled_case(case, dep, scale)
+        dt = dep.dt * scale.dt
+        return self.sim.run(dt=dt, horizon=self.horizon, every=dt, x0=list(c.x0),
+                            plant_params=[c.params[k] for k in self.spec.plant_params],
+                            noise=self._noise_of(case, seed), noise_gain=[scale.noise * s for s in dep.noise_std],
+                            delay=dep.delay if scale.delay is None else scale.delay,
+                            disturbance=scale.disturbance, design=design, rows=rows, method=method,
+                            substeps=substeps, error_after=dep.error_after, u_limit=dep.u_max)
+
+    def _measure(self, case: Case, seed: int, design: dict | None, scale: Scale, method: str,
+                 substeps: int) -> dict:
+        tr = self.trajectory(case, seed, design, scale, rows=False, method=method, substeps=substeps)
+        return from_measures(tr, self.dep.u_max)
+
+    def run(self, case: Case, seed: int, design: dict | None = None, scale: Scale = Scale()) -> CaseResult:
+        m = self._measure(case, seed, design, scale, self.method, self.substeps)
         return CaseResult(index=case.index, **m)
 
-    def run_index(self, index: int, seed: int, design: dict | None = None) -> CaseResult:
+    def run_index(self, index: int, seed: int, design: dict | None = None, scale: Scale = Scale()) -> CaseResult:
         nominal = {k: float(v) for k, v in self.spec.plant_params.items()}
-        return self.run(draw_case(self.dep, nominal, seed, index), seed, design)
+        return self.run(draw_case(self.dep, nominal, seed, index), seed, design, scale)
+
+
+def _difference(a: dict, b: dict) -> float:
+    """How far two measured runs are apart (inf when their verdicts differ)."""
+    if a["violated"] != b["violated"] or a["status"] != b["status"]:
+        return math.inf
+    out = 0.0
+    for key in ("margin", "error_max", "error_rms"):
+        x, y = a[key], b[key]
+        if math.isfinite(x) or math.isfinite(y):
+            out = max(out, abs(x - y))
+    return max(out, abs(a["max_abs_u"] - b["max_abs_u"]) / max(1.0, abs(a["max_abs_u"])))

@@ -15,7 +15,12 @@ from collections.abc import Sequence
 from contextlib import contextmanager
 from typing import Any
 
+from hons_codegen.robust.cases import Scale
 from hons_codegen.robust.evaluate import CaseResult, Evaluator
+
+# serial in process below this many runs, or on a machine of two cores or fewer: starting a
+# cluster and building the C on every worker costs more than it saves there (bench_robust.py)
+SERIAL_BELOW = 2000
 
 _EVALUATORS: dict[str, Evaluator] = {}  # per process: spec sha256 -> built evaluator
 
@@ -32,10 +37,16 @@ def _evaluator(file: str, spec_bytes: bytes) -> Evaluator:
 
 
 def run_chunk(file: str, spec_bytes: bytes, seed: int, indices: Sequence[int],
-              design: dict | None = None) -> list[CaseResult]:
-    """The task body: evaluate these cases of this spec (and design, when tuning)."""
+              design: dict | None = None, scale: Scale = Scale()) -> list[CaseResult]:
+    """The task body: evaluate these cases of this spec (and design, when tuning; scaled set, margins)."""
     ev = _evaluator(file, spec_bytes)
-    return [ev.run_index(k, seed, design) for k in indices]
+    return [ev.run_index(k, seed, design, scale) for k in indices]
+
+
+def serial_by_default(runs: int, cores: int | None = None) -> bool:
+    """No cluster unless asked for, when the work is small or the machine has two cores or fewer."""
+    cores = (os.cpu_count() or 1) if cores is None else cores
+    return cores <= 2 or runs < SERIAL_BELOW
 
 
 def chunks(indices: Sequence[int], parts: int) -> list[list[int]]:
@@ -67,11 +78,16 @@ def dask_client(workers: int | None, scheduler: str | None):
 
 
 class Runner:
-    """Evaluate case indices of one spec, serially (workers = 0) or as Dask tasks."""
+    """Evaluate case indices of one spec, serially (workers = 0) or as Dask tasks.
+
+    ``workers=None`` (the default) is serial when ``serial_by_default(runs)``, else one worker per core;
+    ``runs`` is how many closed-loop runs the command expects to make."""
 
     def __init__(self, file: str, spec_bytes: bytes, *, workers: int | None = None, scheduler: str | None = None,
-                 progress: bool = True) -> None:
+                 progress: bool = True, runs: int = 0) -> None:
         self.file, self.spec_bytes = file, spec_bytes
+        if workers is None and scheduler is None and serial_by_default(runs):
+            workers = 0
         self.workers, self.scheduler, self.progress = workers, scheduler, progress
         self._client_cm: Any = None
         self.client: Any = None
@@ -93,7 +109,7 @@ class Runner:
         return max(1, sum(w.get("nthreads", 1) for w in self.client.scheduler_info()["workers"].values()))
 
     def run(self, seed: int, indices: Sequence[int], design: dict | None = None,
-            label: str = "cases") -> list[CaseResult]:
+            label: str = "cases", scale: Scale = Scale()) -> list[CaseResult]:
         from tqdm import tqdm
 
         bar = tqdm(total=len(indices), desc=label, unit="case", file=sys.stderr, disable=not self.progress,
@@ -102,13 +118,14 @@ class Runner:
         try:
             if self.client is None:
                 for part in chunks(indices, max(1, len(indices) // 8)):
-                    for r in run_chunk(self.file, self.spec_bytes, seed, part, design):
+                    for r in run_chunk(self.file, self.spec_bytes, seed, part, design, scale):
                         out[r.index] = r
                         bar.update(1)
             else:
                 from dask.distributed import as_completed
 
-                futures = [self.client.submit(run_chunk, self.file, self.spec_bytes, seed, part, design, pure=False)
+                futures = [self.client.submit(run_chunk, self.file, self.spec_bytes, seed, part, design, scale,
+                                              pure=False)
                            for part in chunks(indices, 4 * self.parallelism)]
                 for fut in as_completed(futures):
                     for r in fut.result():

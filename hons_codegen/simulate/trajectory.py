@@ -21,6 +21,7 @@ class Trajectory:
     stop: dict | None = None  # where a run that did not complete stopped: t, state, value, lower, upper
     stats: dict = field(default_factory=dict)
     wall_s: float = 0.0
+    measures: dict | None = None  # sampled C runs: what the run loop measured itself (robust's figures)
 
     def col(self, name: str) -> np.ndarray:
         return self.data[:, self.columns.index(name)]

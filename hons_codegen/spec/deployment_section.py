@@ -43,7 +43,7 @@ class RawDeployment(_Raw):
     u_max: Number | None = None  # actuator limit: |u| <= u_max (clamped by the controller)
     noise_std: Number | list[Number] = 0  # measurement noise std, one per state (a number: every state)
     x0_box: list[list[Number] | Number] | Number | None = None  # per state [lo, hi], or +-d around plant.x0
-    delay: Literal[0, 1] = 0  # computation delay in samples: u computed from x(t_k) is applied at t_{k+1}
+    delay: Literal[0, 1, 2] = 0  # computation delay in samples: u computed from x(t_k) is applied at t_{k+delay}
     disturbance: int | float | str = 0  # additive on dx_n/dt, an expression of t
     uncertainty: dict[str, list[Number]] = Field(default_factory=dict)  # plant parameter -> [lo, hi]
     cases: int = 200  # Monte Carlo cases of `robust` when --cases is not given

@@ -8,6 +8,7 @@ controller, not about a model of it.
 from __future__ import annotations
 
 import ctypes
+import math
 import tempfile
 import time
 from collections.abc import Callable
@@ -73,12 +74,14 @@ class CSim:
     def run(self, dt: float | None = None, horizon: float | None = None, every: float | None = None,
             x0: list[float] | None = None, progress: Callable[[float, float], None] | None = None, *,
             plant_params: list[float] | None = None, noise: np.ndarray | None = None, delay: int = 0,
-            disturbance: bool = False, design: dict | None = None) -> Trajectory:
+            disturbance: bool | float = False, design: dict | None = None, rows: bool = True,
+            method: str = "dopri5", substeps: int = 1, noise_gain: list[float] | None = None, error_after: float = 0.0,
+            u_limit: float | None = None) -> Trajectory:
         """dt None or 0: continuous time; else sampled data with period dt. ``progress(t, wall)``
         is called about once a second of a long run.
 
         The deployment inputs (``robust``): plant parameters, a (samples, n) noise array added to
-        the measured x, a delay of one sample, the spec's disturbance on dx_n/dt, and, for a
+        the measured x (each column times ``noise_gain``), a delay of one sample, the spec's disturbance on dx_n/dt, and, for a
         spec built with codegen.runtime_params, a design dict (derive.params field names)."""
         spec, sim = self.spec, self.spec.simulation
         o = self.Options()
@@ -101,7 +104,14 @@ class CSim:
             o.noise = arr.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
             o.noise_rows = arr.shape[0]
         o.delay = int(delay)
-        o.disturbance = 1.0 if disturbance else 0.0
+        if noise_gain is not None:
+            for i, v in enumerate(noise_gain):
+                o.noise_gain[i] = float(v)
+        o.disturbance = float(disturbance)
+        o.method = {"dopri5": 0, "rk4": 1}[method]
+        o.substeps = int(substeps)
+        o.error_after = float(error_after)
+        o.u_limit = 0.0 if u_limit is None else float(u_limit)
         if design is not None:
             if not spec.runtime_params:
                 raise ValueError("a design at run time needs a spec built with codegen.runtime_params")
@@ -109,16 +119,17 @@ class CSim:
             keep.append(rec)
             o.design = ctypes.cast(ctypes.byref(rec), ctypes.c_void_p)
         step = min(o.every, o.dt) if o.dt > 0 else o.every
-        cap = int(o.horizon / step) + 16 + 2 * len(spec.states) * 64
+        cap = int(o.horizon / step) + 16 + 2 * len(spec.states) * 64 if rows or o.dt <= 0 else 0
         data = np.zeros((cap, self.ncol))
         buf = self.Buffer(data.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), cap, 0)
+        sink = self._sink if rows or o.dt <= 0 else None
         res = self.Result()
         started = time.perf_counter()
         callback = None
         if progress is not None:
             callback = _PROGRESS(lambda _ctx, t, _steps: progress(t, time.perf_counter() - started))
             o.progress = ctypes.cast(callback, ctypes.c_void_p)
-        rc = self._run(ctypes.byref(o), self._sink, ctypes.byref(buf), ctypes.byref(res))
+        rc = self._run(ctypes.byref(o), sink, ctypes.byref(buf), ctypes.byref(res))
         wall = time.perf_counter() - started
         del keep
         if rc < 0:
@@ -136,8 +147,15 @@ class CSim:
         stats = {"steps": res.steps, "rejected": res.rejected, "rhs_evals": res.rhs_evals,
                  "hmin": res.hmin, "hmax": res.hmax, "rows": res.rows, "stiff_steps": res.stiff}
         mode = "sampled" if o.dt > 0 else "continuous"
-        return Trajectory("c-dopri5", mode, o.dt if o.dt > 0 else None, columns(spec), data[: buf.rows].copy(),
-                          status, stop, stats, wall)
+        measures = None
+        if o.dt > 0:
+            measures = {"points": res.m_points, "outside": res.m_outside, "margin": res.m_margin,
+                        "error_max": res.m_err_max, "error_rms": math.sqrt(res.m_err_sq / res.m_err_n)
+                        if res.m_err_n else math.nan, "error_points": res.m_err_n, "max_abs_u": res.m_u_max,
+                        "saturated_samples": res.m_sat, "samples": res.m_samples, "t_end": res.t}
+        engine = "c-rk4" if o.dt > 0 and method == "rk4" else "c-dopri5"
+        return Trajectory(engine, mode, o.dt if o.dt > 0 else None, columns(spec), data[: buf.rows].copy(),
+                          status, stop, stats, wall, measures)
 
 
 def _detail(status: str, code: int, h: float, value: float, lower: float, upper: float) -> str:

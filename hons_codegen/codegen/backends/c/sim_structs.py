@@ -59,9 +59,14 @@ OPTIONS = Struct("sim_options", "What to run; hons_sim_defaults fills it from th
     Field("plant_params", D, "SIM_NP", "plant.params in declaration order (the nominal values by default)"),
     Field("noise", "const double *", comment="sampled data: noise_rows x HONS_N added to the measured x (NULL: none)"),
     Field("noise_rows", L, comment="rows of noise; samples beyond it are measured exactly"),
-    Field("delay", I_, comment="sampled data: 0, or 1 to apply u one sample after it was computed"),
+    Field("delay", I_, comment="sampled data: apply u this many samples (0 to HONS_SIM_MAX_DELAY) after it was computed"),
+    Field("noise_gain", D, "N", "factor on each state's noise column (1: as given)"),
     Field("disturbance", D, comment="scale of deployment.disturbance added to dx_n/dt (0: the nominal plant)"),
     Field("design", "const void *", comment="runtime parameters: a hons_params record (NULL: the defaults)"),
+    Field("method", I_, comment="sampled data: HONS_SIM_DOPRI5 (adaptive) or HONS_SIM_RK4 (fixed steps)"),
+    Field("substeps", I_, comment="HONS_SIM_RK4: classical Runge-Kutta steps per sample (>= 1)"),
+    Field("error_after", D, comment="sampled data: |x_1 - y_d| is measured at samples t >= this"),
+    Field("u_limit", D, comment="sampled data: |u| >= u_limit (1 - 1e-12) counts as saturated (0: no limit)"),
 ))
 
 RESULT = Struct("sim_result", "How a run ended.", (
@@ -84,6 +89,16 @@ RESULT = Struct("sim_result", "How a run ended.", (
     Field("theta", D, "N", "adaptive estimates at t"),
     Field("u", D, comment="the last control value"),
     Field("t_row", D, comment="time of the last row written"),
+    Field("t_measured", D, comment="time of the last point measured"),
+    Field("m_points", L, comment="sampled data: points measured (every sample, the end or the stop)"),
+    Field("m_outside", L, comment="points with some x_i not strictly inside (L_i, H_i)"),
+    Field("m_margin", D, comment="smallest min(x_i - L_i, H_i - x_i) over points and finite bounds"),
+    Field("m_err_max", D, comment="largest |x_1 - y_d| at points t >= error_after"),
+    Field("m_err_sq", D, comment="sum of (x_1 - y_d)^2 at those points"),
+    Field("m_err_n", L, comment="how many such points"),
+    Field("m_u_max", D, comment="largest |u| applied"),
+    Field("m_sat", L, comment="samples with |u| at u_limit"),
+    Field("m_samples", L, comment="samples (the points less the end or stop point)"),
 ))
 
 BUFFER = Struct("sim_buffer", "Rows stored into caller memory by hons_sim_buffer_sink (for ctypes).", (

@@ -184,6 +184,43 @@ static double hons_sim_next_break(double t)
     return HUGE_VAL;
 }
 
+/* The sampled loop's own measurements at one point (a sample, or the end or stop point), as
+ * robust judges a run: the smallest distance to a finite bound, the points not strictly inside,
+ * |x_1 - y_d| from error_after on, the largest |u| and, at samples, the time at the actuator limit. */
+static void hons_sim_measure(const hons_sim_options *o, hons_sim_result *r, double t, const double *x,
+                             const double *lo, const double *hi, double u, int sample)
+{
+    int i, outside = 0;
+    for (i = 0; i < HONS_N; ++i) {
+        const double below = x[i] - lo[i], above = hi[i] - x[i];
+        const double m = below < above ? below : above; /* NaN when x is: then not inside */
+        if (!(m > 0.0)) {
+            outside = 1;
+        }
+        if (isfinite(m) && m < r->m_margin) {
+            r->m_margin = m;
+        }
+    }
+    r->m_outside += outside;
+    if (t >= o->error_after - 1e-12) {
+        const double e = fabs(x[0] - hons_sim_reference(t));
+        r->m_err_max = e > r->m_err_max ? e : r->m_err_max;
+        r->m_err_sq += e * e;
+        r->m_err_n += 1;
+    }
+    if (fabs(u) > r->m_u_max) {
+        r->m_u_max = fabs(u);
+    }
+    if (sample) {
+        r->m_samples += 1;
+        if (o->u_limit > 0.0 && fabs(u) >= o->u_limit * (1.0 - 1e-12)) {
+            r->m_sat += 1;
+        }
+    }
+    r->m_points += 1;
+    r->t_measured = t;
+}
+
 int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_sim_result *r)
 {
     hons_sim_loop lp;
@@ -193,6 +230,7 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
     int i, status = HONS_SIM_COMPLETED;
     memset(r, 0, sizeof(*r));
     memset(&lp, 0, sizeof(lp));
+    r->m_margin = HUGE_VAL;
     lp.o = o;
     hons_init(&lp.st);
 #ifdef HONS_ERR_PARAMS
@@ -218,7 +256,9 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
     in.progress_ctx = o->progress_ctx;
     in.r = r;
     in.sampled = o->dt > 0.0;
-    if (!(o->horizon > 0.0) || !(o->every > 0.0) || !(o->rtol > 0.0) || !(o->atol > 0.0) || o->dt < 0.0) {
+    if (!(o->horizon > 0.0) || !(o->every > 0.0) || !(o->rtol > 0.0) || !(o->atol > 0.0) || o->dt < 0.0
+        || o->delay < 0 || o->delay > HONS_SIM_MAX_DELAY || (o->method == HONS_SIM_RK4 && o->substeps < 1)
+        || (o->method != HONS_SIM_RK4 && o->method != HONS_SIM_DOPRI5)) {
         return -1;
     }
     if (!in.sampled) {
@@ -256,7 +296,13 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
         /* sampled data: u and theta updated every dt by hons_step, plant integrated between */
         long k = 0;
         long row_k = 0; /* the next row is at row_k * every (a product: no drift from summing) */
-        double u_next = (double)HONS_SAFE_U; /* delay 1: the u computed at the previous sample */
+        double pending[HONS_SIM_MAX_DELAY]; /* the u of the last `delay` samples, oldest first */
+        double lo[HONS_N], hi[HONS_N];
+        int have_bounds = 0; /* lo, hi already hold the bounds at this sample (computed at the last step's end) */
+        const int fixed = o->method == HONS_SIM_RK4;
+        for (i = 0; i < HONS_SIM_MAX_DELAY; ++i) {
+            pending[i] = (double)HONS_SAFE_U; /* before the first u arrives the actuator holds the safe u */
+        }
         h = o->dt; /* not tied to the row spacing, so rows never change the trajectory */
         while (status == HONS_SIM_COMPLETED) {
             hons_real xr[HONS_N], ur = (hons_real)0;
@@ -273,7 +319,7 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
             }
             for (i = 0; i < HONS_N; ++i) { /* the measured state: x plus this sample's noise */
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * HONS_N + i] : 0.0;
-                xr[i] = (hons_real)(y[i] + nz);
+                xr[i] = (hons_real)(y[i] + o->noise_gain[i] * nz);
             }
             rc = hons_sim_step(&lp.st, tk, xr, tk1 - tk, &sig);
             ur = sig.u;
@@ -284,12 +330,19 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
                 status = rc == HONS_ERR_CONSTRAINT ? HONS_SIM_BOUNDARY : HONS_SIM_NONFINITE;
                 break;
             }
-            if (o->delay > 0) { /* a computation delay of one sample: apply the previous u */
+            if (o->delay > 0) { /* a computation delay: apply the u computed `delay` samples ago */
                 const double later = (double)ur;
-                ur = (hons_real)u_next;
-                u_next = later;
+                ur = (hons_real)pending[0];
+                for (i = 0; i + 1 < o->delay; ++i) {
+                    pending[i] = pending[i + 1];
+                }
+                pending[o->delay - 1] = later;
             }
-            if (tk >= (double)row_k * o->every - 1e-9 * o->dt) {
+            if (!have_bounds) {
+                hons_sim_bounds(tk, lo, hi);
+            }
+            hons_sim_measure(o, r, tk, y, lo, hi, (double)ur, 1);
+            if (sink != NULL && tk >= (double)row_k * o->every - 1e-9 * o->dt) {
                 /* the row shows theta before this sample's update and the u held over it */
                 hons_state before = lp.st;
                 for (i = 0; i < HONS_N; ++i) {
@@ -301,7 +354,23 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
                 }
             }
             lp.u = (double)ur;
-            status = hons_sim_advance(&in, tk, tk1, y, &h, 0);
+            if (fixed) {
+                /* fixed steps, then the bounds once at the sample's end (they serve the next sample too) */
+                status = hons_sim_rk4(&in, tk, tk1, y, o->substeps);
+                have_bounds = 0;
+                if (status == HONS_SIM_COMPLETED) {
+                    hons_sim_bounds(tk1, lo, hi);
+                    have_bounds = 1;
+                    for (i = 0; i < HONS_N && status == HONS_SIM_COMPLETED; ++i) {
+                        if (!(y[i] > lo[i] && y[i] < hi[i])) {
+                            r->state = i + 1;
+                            status = HONS_SIM_BOUNDARY;
+                        }
+                    }
+                }
+            } else {
+                status = hons_sim_advance(&in, tk, tk1, y, &h, 0);
+            }
             t = r->t;
             for (i = 0; i < HONS_N; ++i) {
                 y[HONS_N + i] = (double)lp.st.theta[i];
@@ -310,7 +379,17 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
         }
         if (status == HONS_SIM_COMPLETED) {
             /* the final row at the horizon */
-            hons_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
+            if (!have_bounds) {
+                hons_sim_bounds(t, lo, hi);
+            }
+            hons_sim_measure(o, r, t, y, lo, hi, lp.u, 0);
+            if (sink != NULL) {
+                hons_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
+            }
+        } else if (r->m_points == 0 || r->t > r->t_measured) {
+            /* the point where the run stopped (its state may be outside) */
+            hons_sim_bounds(r->t, lo, hi);
+            hons_sim_measure(o, r, r->t, y, lo, hi, lp.u, 0);
         }
     }
     r->t = status == HONS_SIM_COMPLETED ? o->horizon : r->t;

@@ -38,6 +38,11 @@
 #define HONS_SIM_NONFINITE 6  /* the controller or the plant returned a non-finite value */
 #define HONS_SIM_PLANT_NONFINITE 10 /* right-hand side code: plant value not finite */
 
+/* sampled data: how the plant is integrated between samples (options.method) */
+#define HONS_SIM_DOPRI5 0 /* adaptive Dormand-Prince 5(4), every accepted step checked against the bounds */
+#define HONS_SIM_RK4 1    /* options.substeps classical RK4 steps, the bounds checked at the samples */
+#define HONS_SIM_MAX_DELAY 8 /* largest computation delay, in samples */
+
 /* Called about once a second of wall time during a run (may be NULL). */
 typedef void (*hons_sim_progress)(void *ctx, double t, long steps);
 
@@ -87,5 +92,7 @@ typedef struct {
 
 /* Advance y from ta to tb exactly (tb > ta), adapting *h; returns a HONS_SIM_* status. */
 int hons_sim_advance(hons_sim_int *in, double ta, double tb, double *y, double *h, int right_start);
+/* Advance the plant state from ta to tb in m fixed RK4 steps (rk4.c); returns a HONS_SIM_* status. */
+int hons_sim_rk4(hons_sim_int *in, double ta, double tb, double *y, int m);
 /* The weighted RMS norm of err with the scale atol + rtol max(|ya|, |yb|). */
 double hons_sim_wrms(const double *err, const double *ya, const double *yb, int n, double rtol, double atol);
