@@ -134,6 +134,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--case", type=int, metavar="K", help="replay Monte Carlo case K of the deployment set "
                      "(sampled loop at deployment.dt, as robust runs it)")
     sim.add_argument("--seed", type=int, metavar="S", help="the seed of --case (default: deployment.seed)")
+    sim.add_argument("--scale", metavar="KIND=F,...", help="with --case: the case of the scaled deployment set "
+                     "(as robust --scale and --margins run it)")
     sim.set_defaults(func=_lazy("simulate.command"))
     rob = sub.add_parser("robust", help="Monte Carlo of the sampled loop over the spec's deployment set")
     rob.add_argument("spec", metavar="SPEC")
@@ -142,6 +144,13 @@ def build_parser() -> argparse.ArgumentParser:
     rob.add_argument("--json", metavar="FILE", help="write the report as JSON ('-': stdout, nothing else printed)")
     rob.add_argument("--plots", metavar="DIR", help="write histograms into DIR")
     rob.add_argument("--quiet", action="store_true", help="no progress bar")
+    rob.add_argument("--margins", action="store_true", help="also the largest factor on each perturbation (noise, "
+                     "uncertainty, x0_box, disturbance, delay, dt, joint) with no violating case")
+    rob.add_argument("--factor-range", metavar="LO,HI", dest="factor_range", help="--margins: the factors searched "
+                     "(default 1,8)")
+    rob.add_argument("--resolution", type=float, metavar="R", help="--margins: relative resolution (default 0.05)")
+    rob.add_argument("--scale", metavar="KIND=F,...", help="run the deployment set scaled, e.g. noise=1.5,delay=2 "
+                           "or joint=1.5 (noise, uncertainty, x0_box and disturbance together)")
     _scale_out(rob)
     rob.set_defaults(func=_lazy("robust.command"))
     tun = sub.add_parser("tune", help="search a design for the deployment (worst-case error, no violation), "

@@ -50,7 +50,11 @@ class Scale:
 
     def option(self) -> str:
         """The text of ``--scale`` that selects this set ("" for the stated one)."""
-        return ",".join(f"{k}={v:.6g}" for k, v in self.as_dict().items())
+        d = self.as_dict()
+        together = {getattr(self, k) for k in JOINT}
+        if len(together) == 1 and together != {1.0}:
+            d = {"joint": together.pop(), **{k: v for k, v in d.items() if k not in JOINT}}
+        return ",".join(f"{k}={v:.6g}" for k, v in d.items())
 
     @staticmethod
     def parse(text: str) -> Scale:

@@ -10,13 +10,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from pathlib import Path
 
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.reports import write_report
-from hons_codegen.robust.cases import draw_cases
+from hons_codegen.robust.cases import Scale, draw_cases
+from hons_codegen.robust.margins import FACTORS, RESOLUTION, Level, margins, replay
 from hons_codegen.robust.report import aggregate, judge
 from hons_codegen.robust.runner import Runner
 from hons_codegen.spec.loader import load_spec_bytes
@@ -40,9 +42,44 @@ def check_scale_out(args: argparse.Namespace) -> None:
         raise SpecErrors([SpecError(args.spec, "--workers", f"expected 0 to 256 workers, got {args.workers}")])
 
 
+def parse_scale(args: argparse.Namespace) -> Scale:
+    try:
+        return Scale.parse(getattr(args, "scale", None) or "")
+    except ValueError as exc:
+        raise SpecErrors([SpecError(args.spec, "--scale", str(exc))]) from None
+
+
+def margin_options(args: argparse.Namespace) -> tuple[tuple[float, float], float]:
+    """--factor-range LO,HI and --resolution R, checked."""
+    lo, hi = FACTORS
+    if getattr(args, "factor_range", None):
+        try:
+            lo, hi = (float(v) for v in args.factor_range.split(","))
+        except ValueError:
+            raise SpecErrors([SpecError(args.spec, "--factor-range", f"expected LO,HI, got {args.factor_range!r}")]) \
+                from None
+        if not (0 < lo < hi <= 1000 and math.isfinite(hi)):
+            raise SpecErrors([SpecError(args.spec, "--factor-range", f"expected 0 < LO < HI <= 1000 (a range "
+                                        f"that is not empty), got {args.factor_range}")])
+    res = RESOLUTION if getattr(args, "resolution", None) is None else args.resolution
+    if not (math.isfinite(res) and 0.001 <= res <= 0.5):
+        raise SpecErrors([SpecError(args.spec, "--resolution", f"expected a relative resolution in [0.001, 0.5], "
+                                    f"got {res}")])
+    return (lo, hi), res
+
+
+def level(results: list, factor: float) -> Level:
+    bad = [r.index for r in results if r.violated]
+    return Level(factor, len(bad), len(results), bad[0] if bad else None)
+
+
 def run(args: argparse.Namespace) -> int:
     raw, spec = read_spec(args.spec)
     check_scale_out(args)
+    scale = parse_scale(args)
+    factor_range, resolution = margin_options(args)
+    if args.margins and not scale.is_stated():
+        raise SpecErrors([SpecError(args.spec, "--scale", "--margins searches from the stated set: leave --scale out")])
     dep = spec.deployment
     assert dep is not None
     count = dep.cases if args.cases is None else args.cases
@@ -55,11 +92,23 @@ def run(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     nominal = {k: float(v) for k, v in spec.plant_params.items()}
     cases = draw_cases(dep, nominal, seed, count)
-    with Runner(args.spec, raw, workers=args.workers, scheduler=args.scheduler, progress=not quiet) as runner:
-        results = runner.run(seed, list(range(count)), label="robust")
+    margin_doc = None
+    runs = count * (50 if args.margins else 1)
+    with Runner(args.spec, raw, workers=args.workers, scheduler=args.scheduler, progress=not quiet,
+                runs=runs) as runner:
+        indices = list(range(count))
+        results = runner.run(seed, indices, label="robust", scale=scale)
+        if args.margins:
+            margin_doc = margins(dep, lambda sc, label: level(runner.run(seed, indices, label=label, scale=sc), 0.0),
+                                 level(results, 1.0), factor_range=factor_range, resolution=resolution)
+            for kind, m in margin_doc.items():
+                m["replay"] = replay(args.spec, seed, kind, m["first_failing"], m["failing_case"])
         workers = runner.parallelism
     report = aggregate(spec, seed, cases, results, time.perf_counter() - started)
     report["workers"] = workers
+    report["scale"] = scale.as_dict()
+    if margin_doc is not None:
+        report["margins"] = margin_doc
     report["expectations"] = judge(spec, report)
     report["passed"] = all(e["passed"] for e in report["expectations"])
     text = json.dumps(report, indent=2, allow_nan=False) + "\n"
@@ -68,13 +117,17 @@ def run(args: argparse.Namespace) -> int:
     elif args.json:
         write_report(args.spec, "--json", args.json, text)
     if args.plots:
-        from hons_codegen.robust.plots import write_robust_plots
+        from hons_codegen.robust.plots import write_margin_plot, write_robust_plots
 
         written = write_robust_plots(spec, seed, results, args.plots)
+        if margin_doc is not None:
+            written.append(write_margin_plot(spec, seed, margin_doc, args.plots))
     else:
         written = []
     if args.json != "-":
         print_summary(report)
+        if margin_doc is not None:
+            print_margins(margin_doc)
         for p in written:
             print(f"wrote {p}")
     return 0 if report["passed"] else 1
@@ -86,7 +139,8 @@ def _f(v) -> str:
 
 def print_summary(r: dict) -> None:
     d = r["deployment"]
-    print(f"{r['name']}: {r['cases']} cases (seed {r['seed']}, {r['workers']} worker(s), {r['wall_s']:.3g} s); "
+    scaled = f" (scaled: {', '.join(f'{k} x{v:g}' for k, v in r['scale'].items())})" if r.get("scale") else ""
+    print(f"{r['name']}: {r['cases']} cases{scaled} (seed {r['seed']}, {r['workers']} worker(s), {r['wall_s']:.3g} s); "
           f"dt = {d['dt']:g} s, u_max = {d['u_max']}, delay {d['delay']}, noise std {d['noise_std']}")
     print(f"  violating cases: {r['violating_cases']} of {r['cases']}; worst margin {_f(r['worst_margin'])}")
     print(f"  worst case: max |y - y_d| = {_f(r['error_max'])} (t >= {d['error_after']:g}), rms {_f(r['error_rms'])}; "
@@ -96,3 +150,17 @@ def print_summary(r: dict) -> None:
           f"status {w['status']}; replay: {w['replay']}")
     for e in r["expectations"]:
         print(f"    {'PASS' if e['passed'] else 'FAIL'} {e['name']}: {_f(e['measured'])} (expected {e['expected']})")
+
+
+def print_margins(doc: dict) -> None:
+    """The margins as a table: one row per perturbation."""
+    print("  margins (largest factor with no violating case; the same seeded cases at every factor):")
+    print(f"    {'perturbation':<13} {'margin':>8} {'first fails':>12} {'tried':>6}  verdict")
+    for kind, m in doc.items():
+        unit = " smp" if m.get("unit") == "samples" else "x"
+        f = "-" if m["factor"] is None else f"{m['factor']:.3g}{unit}"
+        ff = "-" if m["first_failing"] is None else f"{m['first_failing']:.3g}{unit}"
+        print(f"    {kind:<13} {f:>8} {ff:>12} {len(m['levels']):>6}  {m['verdict']}")
+    for kind, m in doc.items():
+        if m.get("replay"):
+            print(f"    replay the first failing case of {kind}: {m['replay']}")

@@ -87,23 +87,29 @@ def from_measures(tr: Trajectory, u_max: float | None) -> dict:
     }
 
 
-# RK4 serves a spec when it gives these figures to within this of the adaptive DOPRI5 on the
-# calibration cases (absolute for margin and errors, relative for max |u|), with the same verdicts
+# RK4 serves a run when it gives these figures to within this of the adaptive DOPRI5 on the
+# calibration cases of the same set and design (absolute for margin and errors, relative for
+# max |u|), with the same verdicts
 TOLERANCE = 1e-6
-CALIBRATION_CASES = 4
+CALIBRATION_CASES = 3
 
 
 class Evaluator:
     """Build the C once; run any case (and, with runtime parameters, any design) through it.
 
-    ``integrator="auto"`` runs the first calibration cases with the adaptive DOPRI5 and with fixed
-    RK4 steps (1, 2, then 4 per sample) and keeps the first RK4 that agrees to ``TOLERANCE``;
-    where none does, the adaptive method (error control) stays. ``self.integrator`` says which.
+    ``integrator="auto"`` decides per deployment set (stated or scaled) and design: it runs the
+    first calibration cases with the adaptive DOPRI5 and with fixed RK4 steps (1, 2, then 4 per
+    sample) and keeps the first RK4 that agrees to ``TOLERANCE``; where none does, the adaptive
+    method (error control) stays. A large perturbation (a wide x(0) box, a long period) is where
+    RK4 stops agreeing. The decision depends on the set, the design and the seed alone, so every
+    worker of a cluster makes the same one. ``integrators`` records each decision.
     """
 
     def __init__(self, spec: Spec, integrator: str = "auto") -> None:
         if spec.deployment is None:
             raise ValueError("the spec has no deployment section")
+        if integrator not in ("auto", "rk4", "dopri5"):
+            raise ValueError(f"integrator: expected auto, rk4 or dopri5, got {integrator!r}")
         self.spec = spec
         self.dep = spec.deployment
         self.sim = CSim(spec)
@@ -113,32 +119,47 @@ class Evaluator:
         lo, hi = bounds_on_grid(spec, t)
         self.grid = (t, lo, hi, reference_on_grid(spec, t))
         self._noise: tuple[tuple[int, int], np.ndarray | None] | None = None
-        self.method, self.substeps = "dopri5", 1
-        self.integrator: dict = {"method": "dopri5", "reason": "chosen"}
-        if integrator == "rk4":
-            self.method, self.integrator = "rk4", {"method": "rk4", "substeps": 1, "reason": "chosen"}
-        elif integrator == "auto":
-            self.integrator = self.calibrate()
-            self.method, self.substeps = self.integrator["method"], self.integrator.get("substeps", 1)
+        self.mode = integrator
+        self.integrators: dict[tuple, dict] = {}
 
     def close(self) -> None:
         self.sim.close()
 
-    def calibrate(self, seed: int | None = None, design: dict | None = None) -> dict:
-        """Which integrator gives the adaptive answers on the first cases of the stated set."""
-        seed = self.dep.seed if seed is None else seed
+    def choice(self, seed: int, design: dict | None = None, scale: Scale = Scale()) -> dict:
+        """The integrator of runs of this set and design: {"method", "substeps", "reason"}."""
+        if self.mode != "auto":
+            return {"method": self.mode, "substeps": 1, "reason": "chosen"}
+        key = (seed, scale, None if design is None else tuple(sorted((k, repr(v)) for k, v in design.items())))
+        if key not in self.integrators:
+            self.integrators[key] = self.calibrate(seed, design, scale)
+        return self.integrators[key]
+
+    @property
+    def method(self) -> str:
+        return self.choice(self.dep.seed)["method"]
+
+    @property
+    def substeps(self) -> int:
+        return self.choice(self.dep.seed)["substeps"]
+
+    @property
+    def integrator(self) -> dict:
+        return self.choice(self.dep.seed)
+
+    def calibrate(self, seed: int, design: dict | None = None, scale: Scale = Scale()) -> dict:
+        """Which integrator gives the adaptive answers on the first cases of this set."""
         nominal = {k: float(v) for k, v in self.spec.plant_params.items()}
         cases = [draw_case(self.dep, nominal, seed, k) for k in range(CALIBRATION_CASES)]
-        ref = [self._measure(c, seed, design, Scale(), "dopri5", 1) for c in cases]
+        ref = [self._measure(c, seed, design, scale, "dopri5", 1) for c in cases]
         worst = math.inf
         for m in (1, 2, 4):
-            got = [self._measure(c, seed, design, Scale(), "rk4", m) for c in cases]
+            got = [self._measure(c, seed, design, scale, "rk4", m) for c in cases]
             worst = max(_difference(a, b) for a, b in zip(ref, got, strict=True))
             if worst <= TOLERANCE:
                 return {"method": "rk4", "substeps": m, "reason": f"agrees with adaptive DOPRI5 to {worst:.2g} "
                         f"(tolerance {TOLERANCE:g}) on {len(cases)} cases of seed {seed}"}
-        return {"method": "dopri5", "reason": f"fixed RK4 steps differ from adaptive DOPRI5 by {worst:.2g} "
-                f"(tolerance {TOLERANCE:g}) on the calibration cases: error control kept"}
+        return {"method": "dopri5", "substeps": 1, "reason": f"fixed RK4 steps differ from adaptive DOPRI5 by "
+                f"{worst:.2g} (tolerance {TOLERANCE:g}) on the calibration cases: error control kept"}
 
     def _noise_of(self, case: Case, seed: int) -> np.ndarray | None:
         """The stated noise of a case, kept for the next run of the same case (margin searches)."""
@@ -165,7 +186,8 @@ class Evaluator:
         return from_measures(tr, self.dep.u_max)
 
     def run(self, case: Case, seed: int, design: dict | None = None, scale: Scale = Scale()) -> CaseResult:
-        m = self._measure(case, seed, design, scale, self.method, self.substeps)
+        how = self.choice(seed, design, scale)
+        m = self._measure(case, seed, design, scale, how["method"], how["substeps"])
         return CaseResult(index=case.index, **m)
 
     def run_index(self, index: int, seed: int, design: dict | None = None, scale: Scale = Scale()) -> CaseResult:

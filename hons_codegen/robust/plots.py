@@ -38,3 +38,39 @@ def write_robust_plots(spec: Spec, seed: int, results: list[CaseResult], out_dir
         plt.close(fig)
         written.append(path)
     return written
+
+
+def write_margin_plot(spec: Spec, seed: int, margins: dict, out_dir: str | Path) -> Path:
+    """The violating fraction of the seeded cases against each perturbation's factor."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    fig, (ax, axd) = plt.subplots(1, 2, figsize=(9.6, 3.6), dpi=110, gridspec_kw={"width_ratios": [3, 1]})
+    for kind, m in margins.items():
+        if not m["levels"]:
+            continue
+        xs = [lv["factor"] for lv in m["levels"]]
+        ys = [lv["fraction"] for lv in m["levels"]]
+        target = axd if kind == "delay" else ax
+        target.plot(xs, ys, "o-" if kind != "delay" else "s-", ms=4, label=kind)
+    ax.set_xscale("log")
+    ax.set_xlabel("factor on the stated perturbation")
+    ax.set_ylabel("violating fraction of the cases")
+    ax.axvline(1.0, color="0.5", lw=0.8, ls=":")
+    ax.set_ylim(-0.03, 1.03)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    axd.set_xlabel("delay (samples)")
+    axd.set_xticks([0, 1, 2])
+    axd.set_ylim(-0.03, 1.03)
+    axd.grid(True, alpha=0.3)
+    fig.suptitle(f"{spec.name}: margins of the deployment set (seed {seed})", fontsize=9)
+    path = out / "robust_margins.png"
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path

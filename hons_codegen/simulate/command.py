@@ -65,6 +65,8 @@ def _check_args(args: argparse.Namespace, spec: Spec) -> float:
             raise _bad(args, "--dt", "a sample period needs --mode sampled")
     if args.find_max_dt and args.mode != "sampled":
         raise _bad(args, "--find-max-dt", "needs --mode sampled")
+    if getattr(args, "scale", None) and getattr(args, "case", None) is None:
+        raise _bad(args, "--scale", "scales the deployment set of a replayed case: give --case K too")
     if args.find_max_dt and args.dt is not None:
         raise _bad(args, "--find-max-dt", "give either --dt or --find-max-dt")
     if args.mode == "sampled" and getattr(args, "engine", None) == "casadi":
@@ -173,7 +175,7 @@ def run(args: argparse.Namespace) -> int:
 
 def replay_case(args: argparse.Namespace, spec: Spec, horizon: float) -> tuple[Trajectory, dict]:
     """Monte Carlo case K of ``robust``, exactly: the same draws, the same C, rows every sample."""
-    from hons_codegen.robust.cases import draw_case
+    from hons_codegen.robust.cases import Scale, draw_case
     from hons_codegen.robust.evaluate import Evaluator, measure
 
     dep = spec.deployment
@@ -185,16 +187,22 @@ def replay_case(args: argparse.Namespace, spec: Spec, horizon: float) -> tuple[T
     if args.find_max_dt or args.dt is not None or horizon != spec.simulation.horizon:
         raise _bad(args, "--case", "a replayed case runs as robust does: at deployment.dt over the whole horizon")
     try:
+        scale = Scale.parse(getattr(args, "scale", None) or "")
+    except ValueError as exc:
+        raise _bad(args, "--scale", str(exc)) from None
+    try:
         ev = Evaluator(spec)
     except CompileError as exc:
         raise _bad(args, "--case", f"cannot build the generated C simulation: {exc}") from None
     try:
         case = draw_case(dep, {k: float(v) for k, v in spec.plant_params.items()}, seed, args.case)
-        tr = ev.trajectory(case, seed)
+        how = ev.choice(seed, None, scale)
+        tr = ev.trajectory(case, seed, scale=scale, method=how["method"], substeps=how["substeps"])  # as robust ran it
         robust = measure(spec, tr, dep.error_after, dep.u_max, ev.grid)
     finally:
         ev.close()
-    return tr, {**case.as_dict(), "seed": seed, "robust_measures": robust}
+    return tr, {**case.as_dict(), "seed": seed, "scale": scale.as_dict(), "integrator": how,
+                "robust_measures": robust}
 
 
 def find_max_dt(spec: Spec, csim: CSim, horizon: float, viability: dict, progress: _Progress):
