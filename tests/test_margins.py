@@ -25,7 +25,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from hons_codegen.codegen.emit import generate
-from hons_codegen.robust.cases import Scale, draw_case, noise_for
+from hons_codegen.robust.cases import Scale, draw_case
 from hons_codegen.robust.evaluate import Evaluator
 from hons_codegen.robust.margins import Level, search_factor
 from hons_codegen.spec.loader import load_spec

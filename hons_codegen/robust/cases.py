@@ -80,6 +80,7 @@ class Scale:
         return out
 
 
+STATED = Scale()  # the deployment set as the spec states it
 MAX_DELAY = 8  # the run loop's HONS_SIM_MAX_DELAY
 JOINT = ("noise", "uncertainty", "x0_box", "disturbance")  # what "all of them scaled together" scales
 
@@ -92,7 +93,8 @@ def scaled_case(case: Case, dep: Deployment, scale: Scale) -> Case:
     """The case with x(0) and the uncertain parameters moved ``scale`` times as far from the centres."""
     if scale.x0_box == 1.0 and scale.uncertainty == 1.0:
         return case
-    x0 = tuple((lo + hi) / 2 + scale.x0_box * (v - (lo + hi) / 2) for v, (lo, hi) in zip(case.x0, dep.x0_box))
+    x0 = tuple((lo + hi) / 2 + scale.x0_box * (v - (lo + hi) / 2)
+               for v, (lo, hi) in zip(case.x0, dep.x0_box, strict=True))
     params = dict(case.params)
     for name, (lo, hi) in dep.uncertainty.items():
         params[name] = (lo + hi) / 2 + scale.uncertainty * (params[name] - (lo + hi) / 2)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hons_codegen.numeric.plant import bounds_on_grid, reference_on_grid
-from hons_codegen.robust.cases import Case, Scale, draw_case, noise_for, scaled_case
+from hons_codegen.robust.cases import STATED, Case, Scale, draw_case, noise_for, scaled_case
 from hons_codegen.simulate.engines.c_engine import CSim
 from hons_codegen.simulate.trajectory import Trajectory
 from hons_codegen.spec.model import Spec
@@ -125,7 +125,7 @@ class Evaluator:
     def close(self) -> None:
         self.sim.close()
 
-    def choice(self, seed: int, design: dict | None = None, scale: Scale = Scale()) -> dict:
+    def choice(self, seed: int, design: dict | None = None, scale: Scale = STATED) -> dict:
         """The integrator of runs of this set and design: {"method", "substeps", "reason"}."""
         if self.mode != "auto":
             return {"method": self.mode, "substeps": 1, "reason": "chosen"}
@@ -146,7 +146,7 @@ class Evaluator:
     def integrator(self) -> dict:
         return self.choice(self.dep.seed)
 
-    def calibrate(self, seed: int, design: dict | None = None, scale: Scale = Scale()) -> dict:
+    def calibrate(self, seed: int, design: dict | None = None, scale: Scale = STATED) -> dict:
         """Which integrator gives the adaptive answers on the first cases of this set."""
         nominal = {k: float(v) for k, v in self.spec.plant_params.items()}
         cases = [draw_case(self.dep, nominal, seed, k) for k in range(CALIBRATION_CASES)]
@@ -168,7 +168,7 @@ class Evaluator:
             self._noise = (key, noise_for(self.dep, seed, case.index, self.samples + 1, scaled=False))
         return self._noise[1]
 
-    def trajectory(self, case: Case, seed: int, design: dict | None = None, scale: Scale = Scale(), *,
+    def trajectory(self, case: Case, seed: int, design: dict | None = None, scale: Scale = STATED, *,
                    rows: bool = True, method: str = "dopri5", substeps: int = 1) -> Trajectory:
         dep = self.dep
         c = scaled_case(case, dep, scale)
@@ -185,12 +185,12 @@ class Evaluator:
         tr = self.trajectory(case, seed, design, scale, rows=False, method=method, substeps=substeps)
         return from_measures(tr, self.dep.u_max)
 
-    def run(self, case: Case, seed: int, design: dict | None = None, scale: Scale = Scale()) -> CaseResult:
+    def run(self, case: Case, seed: int, design: dict | None = None, scale: Scale = STATED) -> CaseResult:
         how = self.choice(seed, design, scale)
         m = self._measure(case, seed, design, scale, how["method"], how["substeps"])
         return CaseResult(index=case.index, **m)
 
-    def run_index(self, index: int, seed: int, design: dict | None = None, scale: Scale = Scale()) -> CaseResult:
+    def run_index(self, index: int, seed: int, design: dict | None = None, scale: Scale = STATED) -> CaseResult:
         nominal = {k: float(v) for k, v in self.spec.plant_params.items()}
         return self.run(draw_case(self.dep, nominal, seed, index), seed, design, scale)
 

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from contextlib import contextmanager
 from typing import Any
 
-from hons_codegen.robust.cases import Scale
+from hons_codegen.robust.cases import STATED, Scale
 from hons_codegen.robust.evaluate import CaseResult, Evaluator
 
 # serial in process below this many runs, or on a machine of two cores or fewer: starting a
@@ -37,7 +37,7 @@ def _evaluator(file: str, spec_bytes: bytes) -> Evaluator:
 
 
 def run_chunk(file: str, spec_bytes: bytes, seed: int, indices: Sequence[int],
-              design: dict | None = None, scale: Scale = Scale()) -> list[CaseResult]:
+              design: dict | None = None, scale: Scale = STATED) -> list[CaseResult]:
     """The task body: evaluate these cases of this spec (and design, when tuning; scaled set, margins)."""
     ev = _evaluator(file, spec_bytes)
     return [ev.run_index(k, seed, design, scale) for k in indices]
@@ -109,7 +109,7 @@ class Runner:
         return max(1, sum(w.get("nthreads", 1) for w in self.client.scheduler_info()["workers"].values()))
 
     def run(self, seed: int, indices: Sequence[int], design: dict | None = None,
-            label: str = "cases", scale: Scale = Scale()) -> list[CaseResult]:
+            label: str = "cases", scale: Scale = STATED) -> list[CaseResult]:
         from tqdm import tqdm
 
         bar = tqdm(total=len(indices), desc=label, unit="case", file=sys.stderr, disable=not self.progress,

@@ -81,8 +81,14 @@ class CSim:
         is called about once a second of a long run.
 
         The deployment inputs (``robust``): plant parameters, a (samples, n) noise array added to
-        the measured x (each column times ``noise_gain``), a delay of one sample, the spec's disturbance on dx_n/dt, and, for a
-        spec built with codegen.runtime_params, a design dict (derive.params field names)."""
+        the measured x (each column times ``noise_gain``), a delay in samples, the spec's
+        disturbance on dx_n/dt (True, or its scale), and, for a spec built with
+        codegen.runtime_params, a design dict (derive.params field names).
+
+        ``rows=False`` writes no table: the run loop's own measurements (``Trajectory.measures``:
+        margin, points outside, error from ``error_after`` on, max |u|, time at ``u_limit``) are
+        then all there is, which is what a Monte Carlo case needs. ``method="rk4"`` integrates the
+        plant by ``substeps`` fixed RK4 steps per sample instead of the adaptive DOPRI5."""
         spec, sim = self.spec, self.spec.simulation
         o = self.Options()
         self._defaults(ctypes.byref(o))
