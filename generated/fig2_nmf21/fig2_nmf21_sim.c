@@ -119,7 +119,7 @@ struct fig2_nmf21_sim_options {
     double plant_params[FIG2_NMF21_SIM_NP]; /* plant.params in declaration order (the nominal values by default) */
     const double *noise;                    /* sampled data: noise_rows x FIG2_NMF21_N added to the measured x (NULL: none) */
     long noise_rows;                        /* rows of noise; samples beyond it are measured exactly */
-    int delay;                              /* sampled data: apply u this many samples (0 to FIG2_NMF21_SIM_MAX_DELAY) after it was computed */
+    int delay;                              /* sampled data: apply u this many samples (0 to FIG2_NMF21_SIM_MAX_DELAY) after it is computed */
     double noise_gain[FIG2_NMF21_N];        /* factor on each state's noise column (1: as given) */
     double disturbance;                     /* scale of deployment.disturbance added to dx_n/dt (0: the nominal plant) */
     const void *design;                     /* runtime parameters: a fig2_nmf21_params record (NULL: the defaults) */
