@@ -169,13 +169,13 @@ def test_python_sim_cli(tmp_path, capsys):
 # ---------------------------------------------------------------- sampled data, independently
 
 
-def scipy_sampled(py, spec, dt: float, horizon: float) -> tuple[np.ndarray, float | None]:
+def scipy_sampled(py, spec, dt: float, horizon: float, x0=None) -> tuple[np.ndarray, float | None]:
     """The sampled loop without any of the tool's loop code: Controller.step + DOP853 per sample."""
     f = [lambda x, t: math.sin(x[0]) * math.exp(-0.5 * x[1]),
          lambda x, t: x[0] * x[1] ** 2]
     g = [lambda x: 1 + x[0] ** 2, lambda x: 3 - math.cos(x[0]) * math.cos(x[1])]
     ctrl = py.Controller()
-    x = np.array([float(v) for v in spec.x0])
+    x = np.array([float(v) for v in (spec.x0 if x0 is None else x0)])
     out = [x.copy()]
     k = 0
     while k * dt < horizon - 1e-12:
@@ -216,7 +216,12 @@ def test_sampled_c_loop_against_scipy(tmp_path):
     np.testing.assert_allclose(tc.data[:, 1:3], ref, rtol=0, atol=1e-7)
 
 
-def test_find_max_dt_brackets_the_independent_answer(tmp_path):
+def test_find_max_dt_has_a_margin_and_brackets_the_independent_answer(tmp_path):
+    """The answer is not the chaotic edge: every grid period up to it passes nominally, it and every
+    grid period down to half of it pass for 20 runs with x(0) moved by <= 1e-6, and the loop written
+    here (Controller.step + DOP853, no loop code of the tool) passes at it from x(0) and from five
+    x(0) of its own moved by 1e-6; above it, in the band where pass and fail alternate, that loop
+    fails for some of those six starts at some of five periods (a fraction, not one knife-edge run)."""
     from tests.ctools import build_controller
 
     # judged by the constraints alone (the error expectations of the example are about t >= 2 of 20 s)
@@ -234,14 +239,27 @@ def test_find_max_dt_brackets_the_independent_answer(tmp_path):
     assert rc == 0 and fm["max_dt"] is not None and fm["first_failing"] > fm["max_dt"]
     assert fm["first_failing"] / fm["max_dt"] <= 1.0201
     assert all(r["passed"] for r in fm["tried"] if r["dt"] <= fm["max_dt"])
+    grid = [1e-4 * 1.02 ** k for k in range(400)]
+    near = [g for g in grid if fm["max_dt"] / 2 - 1e-15 <= g <= fm["max_dt"] * (1 + 1e-12)]
+    checks = {round(c["dt"], 15): c for c in fm["ensemble"]["checks"]}
+    assert fm["ensemble"]["runs"] == 20 and fm["ensemble"]["x0_jitter"] == 1e-6
+    assert all(checks[round(g, 15)]["passed"] and checks[round(g, 15)]["runs"] == 20 for g in near), checks
     assert doc["integrator"]["dt"] == pytest.approx(fm["max_dt"])
     spec, _c, py = build_controller(EXAMPLES / "example1_sampled.yaml", tmp_path)
-    _, stop_ok = scipy_sampled(py, spec, fm["max_dt"], 2.5)
-    # just above max_dt the loop is marginal: pass and fail alternate with dt, in the C loop (its
-    # report says "erratic above the answer") and in this independent one alike, at rounding-level
-    # differences of the law; so the independent loop must fail at first_failing or within 5% above it
-    stops = [scipy_sampled(py, spec, fm["first_failing"] * 1.0201**k, 2.5)[1] for k in range(3)]
-    assert stop_ok is None and any(s is not None for s in stops), stops
+    rng = np.random.default_rng(2024)  # x(0) of this test's own, not the tool's ensemble
+    starts = [None] + [list(np.array([0.0, 0.0]) + rng.uniform(-1e-6, 1e-6, 2)) for _ in range(5)]
+    for x0 in starts:
+        _, stop = scipy_sampled(py, spec, fm["max_dt"], 2.5, x0)
+        assert stop is None, (x0, stop)
+    tried = []
+    for k in range(5):
+        for x0 in starts:
+            tried.append((k, scipy_sampled(py, spec, fm["first_failing"] * 1.0201 ** k, 2.5, x0)[1]))
+            if tried[-1][1] is not None:
+                break
+        if tried[-1][1] is not None:
+            break
+    assert tried[-1][1] is not None, tried
 
 
 def test_find_max_dt_reports_when_no_period_works(tmp_path):

@@ -19,6 +19,7 @@ from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.reports import json_safe, write_report
 from hons_codegen.simulate.engines.c_engine import CompileError, CSim
 from hons_codegen.simulate.engines.casadi_engine import run_casadi
+from hons_codegen.simulate.max_dt import find_max_dt
 from hons_codegen.simulate.metrics import judge, metrics
 from hons_codegen.simulate.trajectory import Trajectory
 from hons_codegen.simulate.viability import check_viability
@@ -125,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
             expectations = judge(spec, report, viability, horizon)
         elif args.find_max_dt:
             assert csim is not None
-            search, tr, report, expectations = find_max_dt(spec, csim, horizon, viability, progress)
+            search, tr, report, expectations = find_max_dt(spec, csim, horizon, viability, progress.note)
         else:
             if args.mode == "sampled":
                 assert csim is not None
@@ -205,67 +206,6 @@ def replay_case(args: argparse.Namespace, spec: Spec, horizon: float) -> tuple[T
                 "robust_measures": robust}
 
 
-def find_max_dt(spec: Spec, csim: CSim, horizon: float, viability: dict, progress: _Progress):
-    """The largest sample period at which the sampled loop meets the expectations.
-
-    Pass/fail need not be monotone in dt (near the edge a loop can pass at one period and fail
-    at a slightly shorter one), so this does not bisect: it doubles dt from dt_min while the
-    loop passes, then walks up from the last pass in steps of (1 + dt_rtol) to the first
-    failure. The answer is the last period of that walk that passed: every period tried below
-    it passed. A few periods above the first failure are tried too, and a pass among them is
-    reported as erratic behaviour (a marginal loop).
-    """
-    s = spec.simulation.sampled
-    tried: list[dict] = []
-    runs: dict[float, tuple] = {}
-
-    def attempt(dt: float) -> bool:
-        tr = csim.run(dt=dt, horizon=horizon)
-        rep = metrics(spec, tr)
-        ex = judge(spec, rep, viability, horizon)
-        ok = all(e["passed"] is not False for e in ex)
-        tried.append({"dt": dt, "passed": ok, "status": tr.status,
-                      "stop_t": tr.stop["t"] if tr.stop else None, "wall_s": tr.wall_s})
-        progress.note(f"dt = {dt:.6g} s: {'pass' if ok else 'fail'} ({tr.status})")
-        runs[dt] = (tr, rep, ex)
-        return ok
-
-    result: dict = {"dt_min": s.dt_min, "dt_max": s.dt_max, "rtol": s.dt_rtol, "tried": tried,
-                    "method": "doubling from dt_min, then steps of (1 + dt_rtol) up to the first failure"}
-    if not attempt(s.dt_min):
-        result.update(max_dt=None, first_failing=s.dt_min,
-                      note=f"the sampled loop fails already at dt_min = {s.dt_min:g} s")
-        return (result, *runs[s.dt_min])
-    lo, hi = s.dt_min, None
-    while hi is None:
-        nxt = min(2 * lo, s.dt_max)
-        if attempt(nxt):
-            lo = nxt
-            if lo >= s.dt_max:
-                result.update(max_dt=lo, first_failing=None, note=f"passes at dt_max = {s.dt_max:g} s "
-                              "(the answer is at least this)")
-                return (result, *runs[lo])
-        else:
-            hi = nxt
-    while True:
-        nxt = lo * (1 + s.dt_rtol)
-        if nxt >= hi:
-            first = hi
-            break
-        if attempt(nxt):
-            lo = nxt
-        else:
-            first = nxt
-            break
-    above = [first * (1 + s.dt_rtol) ** k for k in (1, 2, 3)]
-    erratic = [dt for dt in above if dt < hi and attempt(dt)]
-    result.update(max_dt=lo, first_failing=first)
-    if erratic:
-        result["note"] = (f"erratic above the answer: fails at {first:.4g} s but passes at "
-                          f"{', '.join(f'{d:.4g}' for d in erratic)} s (a marginal loop)")
-    return (result, *runs[lo])
-
-
 def _fmt(v, spec: str = ".4g") -> str:
     if v is None:
         return "-"
@@ -318,8 +258,11 @@ def print_summary(doc: dict) -> None:
               f"{100 * sat['fraction']:.1f}% of the run (Theorem 1's bound does not cover these intervals)")
     if doc.get("find_max_dt"):
         fm = doc["find_max_dt"]
+        en = fm["ensemble"]
         print(f"  largest passing sample period: {_fmt(fm['max_dt'])} s"
               + (f" (first failing {fm['first_failing']:.4g} s)" if fm.get("first_failing") else "")
+              + f"; grid steps of {100 * fm['rtol']:g}% from {fm['dt_min']:g} s, the nominal run passing at each "
+              f"up to it and {en['runs']} runs with x(0) moved by <= {en['x0_jitter']:g} at each down to half of it"
               + (f"; {fm['note']}" if fm.get("note") else ""))
     exs = doc["expectations"]
     nfail = sum(1 for e in exs if e["passed"] is False)

@@ -26,6 +26,19 @@ def settling_time(t: np.ndarray, err: np.ndarray, band: float) -> float | None:
     return None if k + 1 >= t.size else float(t[k + 1])
 
 
+_BOUNDS: dict[int, tuple[Spec, object]] = {}  # id(spec) -> (spec, its bound): one spec, many runs
+
+
+def _settling_bound(spec: Spec):
+    """T (76) of a spec, derived once per spec object (find-max-dt and robust judge many runs of one)."""
+    hit = _BOUNDS.get(id(spec))
+    if hit is None or hit[0] is not spec:
+        if len(_BOUNDS) > 64:
+            _BOUNDS.clear()
+        hit = _BOUNDS[id(spec)] = (spec, settling_bound(spec))
+    return hit[1]
+
+
 def metrics(spec: Spec, tr: Trajectory) -> dict:
     sim = spec.simulation
     ex = sim.expect
@@ -54,7 +67,7 @@ def metrics(spec: Spec, tr: Trajectory) -> dict:
                 "final": float(err[-1]) if err.size else None}
     u = tr.col("u") if t.size else np.zeros(0)
     theta = [float(v) for v in tr.data[-1, 1 + n: 1 + 2 * n]] if t.size else []
-    bound = settling_bound(spec)
+    bound = _settling_bound(spec)
     ts = settling_time(t, err, sim.settle_band) if t.size else None
     completed = tr.status == "completed"
     dep = spec.deployment

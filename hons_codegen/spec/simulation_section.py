@@ -45,6 +45,9 @@ class RawSampled(_Raw):
     dt_min: Number = 1e-5  # search range of --find-max-dt
     dt_max: Number = 0.1
     dt_rtol: Number = 0.02  # resolution of the search (relative step)
+    ensemble: int = 20  # --find-max-dt: runs with x(0) perturbed that must pass too, near the answer
+    x0_jitter: Number = 1e-6  # their x(0): plant.x0 moved by at most this in each state
+    seed: int = 1  # of those perturbations
 
 
 class RawSimulation(_Raw):
@@ -82,6 +85,9 @@ class SampledSettings:
     dt_min: float
     dt_max: float
     dt_rtol: float
+    ensemble: int = 20
+    x0_jitter: float = 1e-6
+    seed: int = 1
 
 
 @dataclass(frozen=True)
@@ -169,7 +175,14 @@ def resolve_simulation(raw: RawSimulation, spec_horizon: float,
     spth = ("sampled",)
     sampled = SampledSettings(dt=pos(spth + ("dt",), sm.dt, 0.001), dt_min=pos(spth + ("dt_min",), sm.dt_min, 1e-5),
                               dt_max=pos(spth + ("dt_max",), sm.dt_max, 0.1),
-                              dt_rtol=pos(spth + ("dt_rtol",), sm.dt_rtol, 0.02))
+                              dt_rtol=pos(spth + ("dt_rtol",), sm.dt_rtol, 0.02),
+                              ensemble=min(max(sm.ensemble, 0), 1000), x0_jitter=float(sm.x0_jitter), seed=sm.seed)
+    if not 0 <= sm.ensemble <= 1000:
+        add(base + spth + ("ensemble",), f"expected 0 to 1000 runs, got {sm.ensemble}")
+    if not (math.isfinite(sm.x0_jitter) and 0 <= sm.x0_jitter <= 1):
+        add(base + spth + ("x0_jitter",), f"expected a distance in [0, 1], got {sm.x0_jitter}")
+    if sm.seed < 0:
+        add(base + spth + ("seed",), f"expected a seed >= 0, got {sm.seed}")
     if not sampled.dt_min < sampled.dt_max:
         add(base + spth + ("dt_max",), f"expected dt_min < dt_max, got {sampled.dt_min:g} and {sampled.dt_max:g}")
     if sampled.dt > horizon:
