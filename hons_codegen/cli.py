@@ -170,6 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="largest fraction of a case's samples at the actuator limit a design may have (default 0.05)")
     tun.add_argument("--min-margin", type=float, metavar="D", dest="min_margin",
                      help="worst distance to a bound below which a design is charged (default 0.02)")
+    tun.add_argument("--margin", type=float, metavar="M", help="a design must also pass with noise, uncertainty, "
+                     "x(0) box and disturbance all M times the stated ones, and g_lower hold over the widened "
+                     "ranges (default 1.5; 1: the stated set only)")
     tun.add_argument("--dt-sweep", metavar="A,B,C", help="also the best error at each of these sample periods")
     tun.add_argument("--json", metavar="FILE", help="write the report as JSON ('-': stdout, nothing else printed)")
     tun.add_argument("--plots", metavar="DIR", help="write the trade-off and dt-sweep plots into DIR")

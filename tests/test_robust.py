@@ -541,7 +541,9 @@ def top_level_blocks(text: str) -> tuple[list[str], dict[str, list[str]]]:
 TUNE_TEXT = SPEC_TEXT.replace("u_max: 1           # active in the transient", "u_max: 2           # room to spare")
 assert TUNE_TEXT != SPEC_TEXT
 
-TUNE_ARGS = ("--budget", "6", "--cases", "3", "--validate", "6", "--workers", "0", "--seed", "3", "--quiet")
+# the stated set only (--margin 1): tests/test_tune_margin.py judges the margin
+TUNE_ARGS = ("--budget", "6", "--cases", "3", "--validate", "6", "--workers", "0", "--seed", "3", "--quiet",
+             "--margin", "1")
 
 
 def _tune_process(spec: Path, cwd: Path) -> subprocess.Popen:

@@ -25,7 +25,7 @@ from hons_codegen.robust.command import read_spec
 from hons_codegen.robust.runner import Runner
 from hons_codegen.spec import yaml_source
 from hons_codegen.spec.loader import load_spec_bytes
-from hons_codegen.tune.search import MAX_SATURATION, MIN_MARGIN, Limits, SearchResult, Trial, search, summarize
+from hons_codegen.tune.search import MARGIN, MAX_SATURATION, MIN_MARGIN, Limits, SearchResult, Trial, evaluate, search
 from hons_codegen.tune.space import PER_STEP, Space
 from hons_codegen.tune.spec_text import replace_sections
 
@@ -98,25 +98,56 @@ def _validate(args, runner: Runner, result: SearchResult, seed: int, cases: int,
     picks = [t for t in sorted(result.trials, key=lambda t: t.score) if t.feasible][:top]
     out = []
     for t in picks:
-        res = runner.run(seed, list(range(cases)), design=t.design, label="validate")
-        out.append(summarize(t.number, t.values, t.design, res, horizon, args.limits))
+        out.append(evaluate(runner, seed, list(range(cases)), t.design, args.limits, t.number, t.values, horizon,
+                            "validate"))
         if out[-1].feasible:
             break
     return sorted(out, key=lambda t: t.score)
 
 
-def _tune_once(args, text: str, seed: int, cases: int, budget: int, validate: int, quiet: bool) -> dict:
+def joint_margin(runner: Runner, seed: int, cases: int, design: dict, resolution: float = 0.05,
+                 top: float = 8.0) -> dict:
+    """The joint margin of a design on ``cases`` cases (robust --margins' search, joint kind only)."""
+    from hons_codegen.robust.command import level
+    from hons_codegen.robust.margins import search_factor
+
+    idx = list(range(cases))
+    return search_factor("joint", lambda sc, label: level(runner.run(seed, idx, design=design, label=label,
+                                                                    scale=sc), 0.0), 1.0, top, resolution)
+
+
+def widened(dep, factor: float) -> dict[str, tuple[float, float]]:
+    """The uncertainty ranges with their half-widths times ``factor`` about their centres."""
+    return {k: ((lo + hi) / 2 - factor * (hi - lo) / 2, (lo + hi) / 2 + factor * (hi - lo) / 2)
+            for k, (lo, hi) in dep.uncertainty.items()}
+
+
+def _tune_once(args, text: str, seed: int, cases: int, budget: int, validate: int, quiet: bool,
+               measure_margins: bool = True) -> dict:
     raw = for_evaluation(text).encode()
     spec = load_spec_bytes(args.spec, raw)
     space = Space.of(spec)
     horizon = spec.simulation.horizon
-    with Runner(args.spec, raw, workers=args.workers, scheduler=args.scheduler, progress=False) as runner:
+    runs = cases * budget * (2 if args.limits.margin > 1 else 1) + 2 * validate
+    with Runner(args.spec, raw, workers=args.workers, scheduler=args.scheduler, progress=False, runs=runs) as runner:
         result = search(space, runner, seed, cases, budget, horizon, progress=not quiet, limits=args.limits)
         checked = _validate(args, runner, result, seed + 1, validate, horizon) if validate else []
+        chosen = next((t for t in checked if t.feasible), None) if validate else (
+            result.best if result.best.feasible else None)
+        margins = {}
+        if measure_margins and args.limits.margin > 1 and margin_kinds(spec):
+            for t in ([chosen] if chosen else []) + [t for t in result.front() if t is not chosen][:7]:
+                margins[t.number] = joint_margin(runner, seed, cases, t.design)
         workers = runner.parallelism
-    chosen = next((t for t in checked if t.feasible), None)
     return {"spec": spec, "space": space, "result": result, "validated": checked, "chosen": chosen,
-            "workers": workers}
+            "workers": workers, "joint_margins": margins}
+
+
+def margin_kinds(spec) -> bool:
+    """Whether the deployment set has an amplitude to scale (noise, ranges, x(0) box, disturbance)."""
+    from hons_codegen.robust.margins import present
+
+    return present(spec.deployment)["joint"]
 
 
 def run(args: argparse.Namespace) -> int:
@@ -133,7 +164,25 @@ def run(args: argparse.Namespace) -> int:
     min_margin = MIN_MARGIN if getattr(args, "min_margin", None) is None else args.min_margin
     if not (math.isfinite(min_margin) and min_margin >= 0):
         raise _bad(args, "--min-margin", f"expected a distance >= 0, got {min_margin}")
-    args.limits = Limits(args.max_saturation, min_margin)
+    margin = MARGIN if getattr(args, "margin", None) is None else args.margin
+    if not (math.isfinite(margin) and 0 < margin <= 8):
+        raise _bad(args, "--margin", f"expected a factor in (0, 8] (1: the stated set only), got {margin}")
+    if margin < 1:
+        raise _bad(args, "--margin", f"a margin below 1 would judge a smaller set than the stated one, got {margin}")
+    g_floor = math.inf
+    if margin > 1 and spec.deployment.uncertainty:  # type: ignore[union-attr]
+        from hons_codegen.verify.checks.spec import g_n_minimum
+
+        g_floor = g_n_minimum(spec, widened(spec.deployment, margin), 20230328)[0]
+        if not g_floor > 0:
+            raise _bad(args, "--margin", f"over the uncertainty range widened {margin:g}x, g_n reaches "
+                       f"{g_floor:.4g} <= 0: Assumption 1 fails for every design (take a smaller margin)")
+        if "g_lower" not in Space.of(spec).ranges and float(spec.g_lower) > g_floor:
+            raise _bad(args, "--margin", f"g_lower = {float(spec.g_lower):g} is above the least g_n found over the "
+                       f"uncertainty range widened {margin:g}x ({g_floor:.4g}): Assumption 1 would not hold for any "
+                       "design; lower design.g_lower, search it (deployment.tune.search.g_lower) or take a smaller "
+                       "--margin")
+    args.limits = Limits(args.max_saturation, min_margin, margin, g_floor)
     if args.workers is not None and not 0 <= args.workers <= 256:
         raise _bad(args, "--workers", f"expected 0 to 256 workers, got {args.workers}")
     sweep = []
@@ -154,11 +203,16 @@ def run(args: argparse.Namespace) -> int:
     load_spec_bytes(args.spec, text.encode())  # the overrides must leave a valid spec (exit 2 otherwise)
     started = time.perf_counter()
     run1 = _tune_once(args, text, seed, cases, budget, validate, quiet)
-    chosen: Trial | None = run1["chosen"] if validate else (run1["result"].best if run1["result"].best.feasible
-                                                             else None)
+    chosen: Trial | None = run1["chosen"]
+    reached = run1["joint_margins"].get(chosen.number) if chosen is not None else None
     command = "hons-codegen " + " ".join(shlex.quote(a) for a in (getattr(args, "argv", None) or ["tune", args.spec]))
     doc: dict = {"spec": args.spec, "name": spec.name, "seed": seed, "cases": cases, "budget": budget,
                  "max_saturation": args.max_saturation, "min_margin": min_margin,
+                 "margin": margin, "g_floor_widened": args.limits.g_floor if math.isfinite(args.limits.g_floor)
+                 else None,
+                 "joint_margins": {str(k): {kk: v[kk] for kk in ("factor", "first_failing", "resolution", "cases",
+                                                                 "verdict")}
+                                   for k, v in run1["joint_margins"].items()},
                  "validate_cases": validate, "workers": run1["workers"], "searched": run1["space"].ranges,
                  "fixed": run1["space"].fixed, "trials": [t.as_dict() for t in run1["result"].trials],
                  "front": [t.as_dict() for t in run1["result"].front()],
@@ -173,6 +227,10 @@ def run(args: argparse.Namespace) -> int:
                   f"(seed {seed + 1}): {chosen.violating} violating, worst max|y - y_d| {chosen.error_max:.4g} "
                   f"(t >= {dep.error_after:g}), max|u| {chosen.max_abs_u:.4g}, saturated "
                   f"{100 * chosen.saturated_fraction:.1f}% of samples at dt = {dep.dt:g} s",
+                  (f"margin: no violating case of the {validate or cases} with noise, uncertainty, x(0) box and "
+                   f"disturbance all {margin:g}x; joint margin on the {cases} search cases "
+                   + (f"{reached['factor']:.3g}x ({reached['verdict']})" if reached else "not measured")
+                   if margin > 1 else "margin: none asked (--margin 1)"),
                   "Only the design section, the source design's performance expectations (dropped from",
                   "simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec."]
         tuned = retarget_expectations(replace_sections(text, {"design": design_block(text, chosen.design)}, header))
@@ -191,7 +249,7 @@ def run(args: argparse.Namespace) -> int:
     if sweep:
         doc["dt_sweep"] = []
         for dt in sweep:
-            r = _tune_once(args, with_deployment(text, dt=dt), seed, cases, budget, 0, quiet)
+            r = _tune_once(args, with_deployment(text, dt=dt), seed, cases, budget, 0, quiet, measure_margins=False)
             best = r["result"].best
             doc["dt_sweep"].append({"dt": dt, "feasible": best.feasible,
                                     "error_max": best.error_max if best.feasible else None,
@@ -241,10 +299,15 @@ def print_summary(doc: dict) -> None:
               f"{t['violating_cases']} violating, "
               f"worst error {_f(t['error_max'])}, max |u| {_f(t['max_abs_u'])}")
     if doc["chosen"] is None:
+        widened = f", and with the set scaled {doc['margin']:g}x too" if doc["margin"] > 1 else ""
         print("  no design met the constraints on every case (with at most "
-              f"{100 * doc['max_saturation']:g}% of samples saturated): nothing written")
+              f"{100 * doc['max_saturation']:g}% of samples saturated{widened}): nothing written")
     else:
         print(f"  wrote {doc['written']}; verify exit {doc['verify_exit']}")
+        jm = doc["joint_margins"].get(str(doc["chosen"]["trial"]))
+        if doc["margin"] > 1:
+            print(f"  margin: 0 violating with the set scaled {doc['margin']:g}x on the checked cases; joint margin "
+                  f"on the search cases: " + (f"{jm['factor']:.3g}x ({jm['verdict']})" if jm else "not measured"))
         print("  design: " + ", ".join(f"{k} {v:.4g}" for k, v in sorted(doc["chosen"]["values"].items())))
     if doc["front"]:
         print("  trade-off front (worst error vs max |u|): "

@@ -9,6 +9,12 @@ A feasible design whose worst constraint margin is below ``min_margin`` pays for
 (MARGIN_WEIGHT per unit): a design that grazes a bound on the search cases fails on fresh ones,
 since noise and sampling near a bound are where the loop breaks. The spec's own design is the
 first trial.
+
+With a margin M > 1 (``tune --margin``, default 1.5) a design must also have no violating case
+with the noise, the uncertainty half-widths, the x(0) box and the disturbance all M times the
+stated ones (the same cases, ``robust.cases.Scale``), and its g_lower must hold over the widened
+uncertainty range (Assumption 1); the error it is scored by is the stated set's. A design that
+passes the stated set but not the scaled one ranks between the feasible and the saturating ones.
 """
 
 from __future__ import annotations
@@ -16,6 +22,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from hons_codegen.robust.cases import joint
 from hons_codegen.robust.evaluate import CaseResult
 from hons_codegen.robust.runner import Runner
 from hons_codegen.tune.space import Space
@@ -24,12 +31,15 @@ PENALTY = 1e3
 MAX_SATURATION = 0.05  # default: at most 5% of a case's samples at the actuator limit
 MIN_MARGIN = 0.02  # default: the worst distance to a bound a design is not charged for
 MARGIN_WEIGHT = 10.0
+MARGIN = 1.5  # default tune --margin: every amplitude of the set 1.5 times the stated one
 
 
 @dataclass(frozen=True)
 class Limits:
     max_saturation: float = MAX_SATURATION
     min_margin: float = MIN_MARGIN
+    margin: float = 1.0  # joint factor the design must also survive (1: the stated set only)
+    g_floor: float = math.inf  # the least g_n over the widened uncertainty range: g_lower must not exceed it
 
 
 @dataclass
@@ -45,17 +55,30 @@ class Trial:
     saturated_fraction: float
     margin: float
     limits: Limits = Limits()
+    margin_violating: int | None = None  # cases violating with the set scaled by limits.margin (None: not run)
+
+    @property
+    def stated_feasible(self) -> bool:
+        return (self.violating == 0 and math.isfinite(self.error_max)
+                and self.saturated_fraction <= self.limits.max_saturation)
+
+    @property
+    def g_ok(self) -> bool:
+        return float(self.design.get("g_lower", 0.0)) <= self.limits.g_floor * (1 + 1e-12)
 
     @property
     def feasible(self) -> bool:
-        return (self.violating == 0 and math.isfinite(self.error_max)
-                and self.saturated_fraction <= self.limits.max_saturation)
+        if not self.stated_feasible or not self.g_ok:
+            return False
+        return self.limits.margin <= 1.0 or self.margin_violating == 0
 
     def as_dict(self) -> dict:
         f = lambda v: v if math.isfinite(v) else "inf"  # noqa: E731
         return {"trial": self.number, "values": self.values, "score": f(self.score), "violating_cases": self.violating,
                 "error_max": f(self.error_max), "error_rms": f(self.error_rms), "max_abs_u": f(self.max_abs_u),
-                "saturated_fraction": self.saturated_fraction, "worst_margin": f(self.margin)}
+                "saturated_fraction": self.saturated_fraction, "worst_margin": f(self.margin),
+                "margin_violating_cases": self.margin_violating, "g_lower_covered": self.g_ok,
+                "feasible": self.feasible}
 
 
 def score(results: list[CaseResult], horizon: float, limits: Limits = Limits()) -> float:
@@ -72,11 +95,27 @@ def score(results: list[CaseResult], horizon: float, limits: Limits = Limits()) 
 
 
 def summarize(number: int, values: dict, design: dict, results: list[CaseResult], horizon: float,
-              limits: Limits = Limits()) -> Trial:
-    return Trial(number, values, design, score(results, horizon, limits), sum(r.violated for r in results),
-                 max(r.error_max for r in results), max(r.error_rms for r in results),
-                 max(r.max_abs_u for r in results), max(r.saturated_fraction for r in results),
-                 min(r.margin for r in results), limits)
+              limits: Limits = Limits(), scaled: list[CaseResult] | None = None) -> Trial:
+    t = Trial(number, values, design, score(results, horizon, limits), sum(r.violated for r in results),
+              max(r.error_max for r in results), max(r.error_rms for r in results),
+              max(r.max_abs_u for r in results), max(r.saturated_fraction for r in results),
+              min(r.margin for r in results), limits,
+              None if scaled is None else sum(r.violated for r in scaled))
+    if t.stated_feasible and not t.feasible:  # the stated set passes, the widened one does not
+        t.score = 0.25 * PENALTY * (1.0 + (t.margin_violating or 0) / len(results) + (0.0 if t.g_ok else 1.0))
+    return t
+
+
+def evaluate(runner: Runner, seed: int, indices: list[int], design: dict, limits: Limits, number: int,
+             values: dict, horizon: float, label: str) -> Trial:
+    """A design on the stated cases and, when it passes them, on the same cases scaled by the margin."""
+    results = runner.run(seed, indices, design=design, label=label)
+    t = summarize(number, values, design, results, horizon, limits)
+    if limits.margin > 1.0 and t.stated_feasible:
+        scaled = runner.run(seed, indices, design=design, label=f"{label} x{limits.margin:g}",
+                            scale=joint(limits.margin))
+        t = summarize(number, values, design, results, horizon, limits, scaled)
+    return t
 
 
 @dataclass
@@ -116,8 +155,7 @@ def search(space: Space, runner: Runner, seed: int, cases: int, budget: int, hor
             trial = study.ask()
             values = {k: trial.suggest_float(k, lo, hi, log=True) for k, (lo, hi) in sorted(space.ranges.items())}
             design = space.design(values)
-            results = runner.run(seed, indices, design=design, label=f"trial {trial.number}")
-            t = summarize(trial.number, values, design, results, horizon, limits)
+            t = evaluate(runner, seed, indices, design, limits, trial.number, values, horizon, f"trial {trial.number}")
             study.tell(trial, t.score)
             out.trials.append(t)
             bar.update(1)

@@ -185,8 +185,20 @@ def yd_smooth(subj: Subject):
 def g_lower(subj: Subject):
     """Numeric: the true g_n is unknown; this checks the spec's model (over its uncertainty range)."""
     spec = subj.spec
-    psyms = spec.param_symbols()
     unc = spec.deployment.uncertainty if spec.deployment is not None else {}
+    gmin, where, method = g_n_minimum(spec, unc, subj.seed)
+    tol = 1e-12 * max(1.0, abs(float(spec.g_lower)))
+    ok = spec.g_lower > 0 and gmin >= float(spec.g_lower) - tol
+    detail = (f"g_lower = {spec.g_lower} <= min g_n = {fmt(gmin)}" if ok else
+              f"g_n = {fmt(gmin)} < g_lower = {spec.g_lower}: (60) then does not dominate mu_n g_n u^p_n")
+    yield Outcome(PASS if ok else FAIL, detail, NUMERIC, method, worst=where)
+
+
+def g_n_minimum(spec, uncertainty: dict[str, tuple[float, float]], seed: int) -> tuple[float, str, str]:
+    """The least g_n found over the closure of the constraint set and the parameter ranges
+    ``uncertainty`` (tune widens them by its margin): (minimum, where, method). Numeric evidence."""
+    psyms = spec.param_symbols()
+    unc = uncertainty
     g = spec.plant_g_params[-1] if spec.plant_g_params else spec.plant_g[-1]
     g = g.subs({psyms[k]: v for k, v in spec.plant_params.items() if k not in unc})
     drawn = sorted(k for k in unc if psyms[k] in g.free_symbols)  # parameters g_n depends on
@@ -214,21 +226,17 @@ def g_lower(subj: Subject):
         return -float(f_num(t, *xs, *ps))
 
     rng_bounds = [(0.0, h)] + [(0.0, 1.0)] * (n + len(drawn))
-    worst_neg, v = search_max(neg_g, rng_bounds, n=600 + 60 * (n + len(drawn)), seed=subj.seed, log=False)
+    worst_neg, v = search_max(neg_g, rng_bounds, n=600 + 60 * (n + len(drawn)), seed=seed, log=False)
     gmin = -worst_neg
     t, xs, ps = at(v)
     where = (f"min g_n found {fmt(gmin)} at t = {t:.6g}, x = [{', '.join(fmt(x) for x in xs)}]"
              + (", " + ", ".join(f"{k} = {fmt(p)}" for k, p in zip(drawn, ps, strict=True)) if drawn else ""))
-    tol = 1e-12 * max(1.0, abs(float(spec.g_lower)))
-    ok = spec.g_lower > 0 and gmin >= float(spec.g_lower) - tol
-    over = (f" and the parameters {', '.join(drawn)} over their deployment ranges" if drawn else "")
+    over = (f" and the parameters {', '.join(drawn)} over their ranges" if drawn else "")
     method = (f"{600 + 60 * (n + len(drawn))} uniform samples of (t, x{', parameters' if drawn else ''}) over the "
               f"closure of the constraint set on [0, {h:g}]{over} (one-sided and unbounded states over a 10-unit "
               "band inside their bound / [-10, 10]), then Nelder-Mead from the 3 best; evidence, not a proof, and "
               "only for the spec's model of g_n")
-    detail = (f"g_lower = {spec.g_lower} <= min g_n = {fmt(gmin)}" if ok else
-              f"g_n = {fmt(gmin)} < g_lower = {spec.g_lower}: (60) then does not dominate mu_n g_n u^p_n")
-    yield Outcome(PASS if ok else FAIL, detail, NUMERIC, method, worst=where)
+    return gmin, where, method
 
 
 def _closure_point(lo: float, hi: float, u: float) -> float:
