@@ -4,17 +4,21 @@ Run: .venv/bin/python benchmarks/bench_robust.py [--tune]   (prints figures; ass
 
   1. Closed-loop runs per second on one core: Example 1 tuned for 1 kHz
      (examples/tuned/example1.yaml), 20 s at dt = 1 ms through the generated C, each run a drawn
-     case (x(0), actuator gain, noise), measured as robust measures it (aim >= 60 runs/s).
-  2. Dask efficiency on this machine: the same 400 cases on a LocalCluster of 1 worker and of 2
-     workers (aim >= 1.7x); the serial in-process run is the reference both must equal.
-  3. With --tune: the wall time of `tune --budget 100 --cases 50` on Example 1
-     (examples/deploy/example1.yaml) with 2 workers, no fresh-case validation.
-The machine is shared: figures are medians, and the two Dask runs are measured in the same run.
+     case (x(0), actuator gain, noise), measured as robust measures it: the integrator robust
+     chooses (fixed RK4 after its calibration) against the adaptive DOPRI5 with the table written
+     and measured in Python (how every run was made before), interleaved, as a ratio; and how far
+     the two are apart on the same cases (aim: >= 100 runs/s, within the 1e-6 tolerance).
+  2. Dask: 1000 cases on a LocalCluster of 1 worker and of 2 workers (aim >= 1.8x), and the
+     serial in-process run both must equal.
+  3. With --tune: the wall time of `tune --budget 100 --cases 20` on Example 1
+     (examples/deploy/example1.yaml), serial, no fresh-case validation, --margin 1 (trials/s).
+The machine is shared: figures are medians, and peers are measured in the same run.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
@@ -32,20 +36,36 @@ TUNED = ROOT / "examples" / "tuned" / "example1.yaml"
 DEPLOY = ROOT / "examples" / "deploy" / "example1.yaml"
 
 
-def runs_per_second(count: int = 60) -> tuple[float, float]:
-    ev = Evaluator(load_spec(TUNED))
+def runs_per_second(count: int = 60) -> dict:
+    from hons_codegen.robust.cases import draw_case
+    from hons_codegen.robust.evaluate import from_measures, measure
+
+    spec = load_spec(TUNED)
+    ev = Evaluator(spec)
+    how = ev.choice(1)
+    nominal = {k: float(v) for k, v in spec.plant_params.items()}
     ev.run_index(0, 1)  # warm up
-    times = []
+    fast, old, diff = [], [], 0.0
     for k in range(count):
         t0 = time.perf_counter()
-        ev.run_index(k, 1)
-        times.append(time.perf_counter() - t0)
+        a = ev.run_index(k, 1)
+        fast.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        case = draw_case(ev.dep, nominal, 1, k)
+        tr = ev.trajectory(case, 1, rows=True, method="dopri5")
+        b = measure(spec, tr, ev.dep.error_after, ev.dep.u_max, ev.grid)
+        old.append(time.perf_counter() - t0)
+        assert from_measures(tr, ev.dep.u_max)["violated"] == b["violated"]
+        diff = max(diff, abs(a.error_max - b["error_max"]), abs(a.margin - b["margin"]),
+                   abs(a.max_abs_u - b["max_abs_u"]) / max(1.0, b["max_abs_u"]))
+        if a.violated != b["violated"]:
+            diff = float("inf")
     ev.close()
-    med = statistics.median(times)
-    return 1.0 / med, med
+    return {"fast": 1.0 / statistics.median(fast), "old": 1.0 / statistics.median(old),
+            "ratio": statistics.median(o / f for o, f in zip(old, fast, strict=True)), "diff": diff, "how": how}
 
 
-def dask_scaling(cases: int = 400) -> dict:
+def dask_scaling(cases: int = 1000) -> dict:
     raw = TUNED.read_bytes()
     out = {}
     reference = None
@@ -64,23 +84,27 @@ def dask_scaling(cases: int = 400) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--tune", action="store_true", help="also time tune --budget 100 --cases 50 (minutes)")
+    ap.add_argument("--tune", action="store_true", help="also time tune --budget 100 --cases 20 (a minute)")
+    ap.add_argument("--cases", type=int, default=1000, help="cases of the Dask comparison")
     args = ap.parse_args()
-    rate, med = runs_per_second()
-    print(f"1. closed-loop runs on one core (Example 1 tuned, 20 s at 1 ms, generated C): "
-          f"{rate:.1f} runs/s (median {1e3 * med:.1f} ms per run)")
-    d = dask_scaling()
-    print(f"2. 400 cases: serial in process {d[0]:.2f} s; LocalCluster 1 worker {d[1]:.2f} s, "
+    print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    r = runs_per_second()
+    print(f"1. closed-loop runs on one core (Example 1 tuned, 20 s at 1 ms, generated C): {r['fast']:.1f} runs/s "
+          f"({r['how']['method']} x{r['how']['substeps']}, measured in C); adaptive DOPRI5 with the table measured "
+          f"in Python {r['old']:.1f} runs/s; same-run ratio {r['ratio']:.2f}x; largest difference of error, "
+          f"margin, max|u| between the two on the same 60 cases {r['diff']:.2g}")
+    d = dask_scaling(args.cases)
+    print(f"2. {args.cases} cases: serial in process {d[0]:.2f} s; LocalCluster 1 worker {d[1]:.2f} s, "
           f"2 workers {d[2]:.2f} s: 2 vs 1 workers {d[1] / d[2]:.2f}x; results equal to serial: "
           f"{d['equal_1'] and d['equal_2']}")
     if args.tune:
         t0 = time.perf_counter()
         proc = subprocess.run([sys.executable, "-m", "hons_codegen", "tune", str(DEPLOY), "-o", "/tmp/bench_tuned.yaml",
-                               "--budget", "100", "--cases", "50", "--validate", "0", "--workers", "2", "--quiet"],
-                              capture_output=True, text=True)
+                               "--budget", "100", "--cases", "20", "--validate", "0", "--workers", "0", "--quiet",
+                               "--margin", "1"], capture_output=True, text=True)
         wall = time.perf_counter() - t0
-        print(f"3. tune --budget 100 --cases 50 (Example 1, 2 workers, verify included): {wall:.1f} s, exit "
-              f"{proc.returncode}")
+        print(f"3. tune --budget 100 --cases 20 (Example 1, serial, verify included): {wall:.1f} s, "
+              f"{100 / wall:.2f} trials/s overall, exit {proc.returncode}")
         print("   " + "\n   ".join(proc.stdout.strip().splitlines()[:3]))
 
 
