@@ -42,7 +42,8 @@ simulation:
     dt_min: 0.0001
     dt_max: 0.01
   # measured: continuous max |y - y_d| 0.048, rms 0.034 for t >= 2, settles at 1.35 s, max |u|
-  # 2.29; sampled at 1 ms the same to 3 digits; --find-max-dt: largest passing period 1.65 ms
+  # 2.29; sampled at 1 ms the same to 3 digits; --find-max-dt: largest period with a margin 1.568 ms
+  # (20 runs with x(0) moved by <= 1e-6 pass at it; 6 of them fail at 1.60 ms)
   # (at 1.69 ms x_2 leaves its set at t ~ 1.5 s)
   expect:
     violations: 0

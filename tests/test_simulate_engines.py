@@ -262,6 +262,30 @@ def test_find_max_dt_has_a_margin_and_brackets_the_independent_answer(tmp_path):
     assert tried[-1][1] is not None, tried
 
 
+def test_find_max_dt_of_example1_sampled_holds_on_any_cpu(tmp_path):
+    """The acceptance: on the full example, the answer is the period the docs report, measured with
+    glibc's FMA/AVX2 libm paths on; CI runs this again with them off (another x86 CPU's rounding),
+    where the chaotic edge moves but the answer must not. At it, 20 runs from x(0) moved by at
+    most 1e-6 (this test's own draws, not the tool's ensemble) complete inside the set."""
+    import json
+
+    out = tmp_path / "r.json"
+    rc = main(["simulate", str(EXAMPLES / "example1_sampled.yaml"), "--mode", "sampled", "--find-max-dt",
+               "--quiet", "--json", str(out)])
+    fm = json.loads(out.read_text())["find_max_dt"]
+    assert rc == 0
+    assert fm["max_dt"] == pytest.approx(1e-4 * 1.02 ** 139, rel=1e-12)  # 1.568 ms (docs/simulation.md)
+    spec = load_spec(EXAMPLES / "example1_sampled.yaml")
+    sim = CSim(spec)
+    try:
+        rng = np.random.default_rng(7)
+        for _ in range(20):
+            tr = sim.run(dt=fm["max_dt"], x0=list(rng.uniform(-1e-6, 1e-6, 2)))
+            assert tr.status == "completed", tr.stop
+    finally:
+        sim.close()
+
+
 def test_find_max_dt_reports_when_no_period_works(tmp_path):
     out = tmp_path / "r.json"
     rc = main(["simulate", "examples/example1.yaml", "--mode", "sampled", "--find-max-dt", "--quiet",
