@@ -25,7 +25,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from hons_codegen.codegen.emit import generate
-from hons_codegen.robust.cases import Scale, draw_case
+from hons_codegen.robust.cases import Scale, draw_case, noise_for
 from hons_codegen.robust.evaluate import Evaluator
 from hons_codegen.robust.margins import Level, search_factor
 from hons_codegen.spec.loader import load_spec
@@ -250,3 +250,37 @@ def test_margins_without_a_deployment_is_located(tmp_path):
     p.write_text(text)
     rc, out, err = cli("robust", p, "--margins")
     assert rc == 2 and "deployment" in err and "Traceback" not in err
+
+
+def test_acceptance_tuned_example1_has_its_margin(tmp_path):
+    """examples/tuned/example1.yaml (tuned with --margin 1.5): 0 violating of 200 cases with the noise
+    std, the half-width of k's range and the x(0) box all 1.5 times the stated ones, and robust
+    --margins (on 40 cases) finds a joint factor >= 1.5. The worst scaled case is re-run by the
+    independent loop of tests/test_robust.py (scipy, the tuned spec's Python controller) with the
+    perturbation scaled here, and must stay inside too."""
+    from tests.test_robust import TUNED, scipy_loop
+
+    out = tmp_path / "s.json"
+    rc, _, err = cli("robust", TUNED, "--cases", "200", "--scale", "joint=1.5", "--workers", "0", "--json", out,
+                     "--quiet")
+    rep = json.loads(out.read_text())
+    assert rep["violating_cases"] == 0 and rep["cases"] == 200, rep["violating_indices"]
+    spec = load_spec(TUNED)
+    dep = spec.deployment
+    generate(spec, tmp_path / "gen")
+    tmod = import_module(tmp_path / "gen" / "example1_controller.py")
+    w = rep["worst_case"]
+    case = draw_case(dep, {"k": 1.0}, dep.seed, w["index"])
+    x0 = [c + 1.5 * (v - c) for v, c in zip(case.x0, (0.1, -0.1), strict=True)]
+    k = 1.0 + 1.5 * (case.params["k"] - 1.0)
+    n = round(spec.horizon / dep.dt)
+    noise = 1.5 * noise_for(dep, dep.seed, w["index"], n + 2)
+    refused: list = []
+    xs, _, _ = scipy_loop(tmod, x0, k=k, noise=noise, u_max=dep.u_max, dt=dep.dt, samples=n, refusals=refused)
+    t = np.arange(xs.shape[0]) * dep.dt
+    lo, hi = bounds(t)
+    assert not refused and float(np.min(np.minimum(xs.T - lo, hi - xs.T))) > 0
+    out = tmp_path / "m.json"
+    rc, _, err = cli("robust", TUNED, "--cases", "40", "--margins", "--workers", "0", "--json", out, "--quiet")
+    m = json.loads(out.read_text())["margins"]
+    assert m["joint"]["factor"] >= 1.5, m["joint"]
