@@ -1,5 +1,6 @@
-# Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/example1.yaml -o /tmp/tunes/example1_v3000.yaml --seed 1 --workers 2 --cases 60 --budget 100 --validate 3000 --json /tmp/tunes/example1_v3000.json --quiet
-# seed 1; searched on 60 cases x 100 trials; checked on 3000 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.06544 (t >= 5), max|u| 4.035, saturated 0.0% of samples at dt = 0.001 s
+# Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/example1.yaml -o /tmp/tunes/example1_m15.yaml --seed 1 --workers 0 --cases 60 --budget 120 --validate 1000 --margin 1.5 --json /tmp/tunes/example1_m15.json --plots /tmp/tunes/plots --quiet
+# seed 1; searched on 60 cases x 120 trials; checked on 1000 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.1338 (t >= 5), max|u| 2.154, saturated 0.0% of samples at dt = 0.001 s
+# margin: no violating case of the 1000 with noise, uncertainty, x(0) box and disturbance all 1.5x; joint margin on the 60 search cases 2.59x (passes at 2.59x, fails at 2.71x)
 # (written to the -o path above, then copied to examples/tuned/example1.yaml)
 # Only the design section, the source design's performance expectations (dropped from
 # simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec.
@@ -28,15 +29,15 @@ states:
     L_bar: 0.1
     H_under: -0.1
 design:
-  lambda1: 18.1743
-  lambda2: 0.111057
-  sigma: 0.196035
-  gamma: 7.47002
-  a: 0.0204796
+  lambda1: 1.94755
+  lambda2: 0.771425
+  sigma: 0.101195
+  gamma: 3.35039
+  a: 0.0440916
   epsilon: 0.1
-  delta: 55.5099
+  delta: 25.5685
   r2: 3.0
-  g_lower: 1.8
+  g_lower: 1.6
   theta0: [3.0, 4.0]
 plant:
   params: {k: 1.0}   # actuator gain of x2' (1 in the paper)
