@@ -153,6 +153,15 @@ def _degenerate(f: GenericForm) -> str:
 
 @cache
 def derive_forms(m: Mapping, kind: str, structural: tuple[tuple[str, int], ...] = ()) -> Support:
+    """The forms of ``m`` for ``kind``: read from the committed table (``mappings.table``) when it
+    was derived from the library as it is now, else derived here (``fresh_forms``)."""
+    from hons_codegen.derive.mappings.table import lookup
+
+    hit = lookup(m.name, kind, structural)
+    return hit if hit is not None else fresh_forms(m, kind, structural)
+
+
+def fresh_forms(m: Mapping, kind: str, structural: tuple[tuple[str, int], ...] = ()) -> Support:
     """xi from the definition, mu and nu derived, the one-sided kinds as limits."""
     if kind not in m.kinds:
         return Support(kind, None, m.kinds_why)
