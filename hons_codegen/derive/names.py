@@ -7,7 +7,10 @@ plant input ``u_plant``. Two symbols with one name and the same assumptions are 
 to sympy, so a state named ``L_1`` would be substituted as the bound L_1 and the law would be a
 different one. The reserved names are not a hand-written list: the law is derived for the spec
 with its states and parameters renamed to placeholders, every symbol of the derivation and of the
-ordered program is collected, and each name becomes a family with its digits generalised
+ordered program is collected (the program with and without caller-supplied signals, with folded
+and with runtime parameters, plus every input symbol ``in_yd_<k>``, ``in_lower_<k>``,
+``in_upper_<k>``: what a later ``--caller-signals`` or ``runtime_params`` could add; saturation is
+a template-level clamp of ``u`` and adds no symbol), and each name becomes a family with its digits generalised
 (``L_1`` -> ``L_<k>``), since the same spec with more states or pieces would use ``L_2``, ``b1_3``.
 """
 
@@ -43,6 +46,7 @@ def generator_symbols(spec: Spec) -> set[str]:
     """Names of every symbol the derivation and the program of ``spec`` create (placeholders for the
     spec's own states and parameters left out)."""
     from hons_codegen.derive.derivation import derive
+    from hons_codegen.derive.inputs import CallerSignals, input_names
     from hons_codegen.derive.mapping import generic
     from hons_codegen.derive.plant import U
     from hons_codegen.derive.program import build
@@ -51,12 +55,14 @@ def generator_symbols(spec: Spec) -> set[str]:
                    for i, st in enumerate(spec.states))
     probe = dc.replace(spec, states=states, plant_f=(), plant_g=(), plant_f_params=(), plant_g_params=(),
                        plant_params={})
-    syms: set[sp.Symbol] = {U}
+    syms: set[sp.Symbol] = {U} | set(input_names(spec.n, ""))
+    every = CallerSignals(reference=True, bounds=tuple(range(spec.n)))
     for runtime in (False, True):
         d = derive(probe, runtime_params=runtime)
         syms |= _symbols_of([d.reference, d.states, d.steps, d.u, d.theta_dot, d.xi, d.e, d.alpha, d.omega2,
                              d.mu_n, d.theta, d.params])
-        syms |= _symbols_of(build(d).blocks)
+        for caller in (None, every):  # the programs the backends print, with and without caller signals
+            syms |= _symbols_of(build(d, caller).blocks)
     for kind in ("two-sided", "lower", "upper", "none"):
         f = generic(kind)
         syms |= _symbols_of([f.xi, f.mu, f.nu])
