@@ -12,7 +12,9 @@ the old one back). Staging folders a crash left behind are removed by the next r
 runs beside each other take turns (an ``flock`` on the parent folder).
 
 Everything that could make the write fail (a directory where an output file goes, a special
-file, a folder too large to restage) is checked before anything is replaced.
+file, a folder too large to restage) is checked before anything is replaced, and so is what
+could not be kept as it is: a mount point in the folder (removing the old folder would empty
+that filesystem) or a kept folder whose owner this user cannot give its rebuilt copy.
 """
 
 from __future__ import annotations
@@ -74,8 +76,13 @@ def write_atomic(rendered: Rendered, out_dir: str | Path) -> list[Path]:
                               "generate replaces its output folder as a whole, so give a folder of its own "
                               "(nothing was written)")
         stage = _stage(out, rendered, out)
-        if _exchange(stage, out):
-            shutil.rmtree(stage, ignore_errors=True)  # now the old folder
+        try:
+            swapped = _exchange(stage, out)
+        except OSError:
+            shutil.rmtree(stage, ignore_errors=True)  # still the new folder: nothing moved
+            raise
+        if swapped:
+            _remove(stage)  # now the old folder
         else:
             old = Path(tempfile.mkdtemp(prefix=f".{out.name}{OLD}", dir=out.parent))
             os.rmdir(old)
@@ -95,6 +102,10 @@ def _precheck(out: Path, rendered: Rendered) -> None:
         if p.is_symlink() or (p.exists() and not p.is_file()):
             kind = "a symbolic link" if p.is_symlink() else ("a folder" if p.is_dir() else "not a regular file")
             raise OutputError(f"{p} is {kind}; an output file goes there (nothing was written)")
+    top = os.lstat(out)
+    if os.path.ismount(out):
+        raise OutputError(f"{out} is a mount point (another filesystem); generate replaces its output folder as a "
+                          "whole, so give a folder of its own (nothing was written)")
     count = 0
     for root, dirs, files in os.walk(out):
         for nm in dirs + files:
@@ -103,10 +114,19 @@ def _precheck(out: Path, rendered: Rendered) -> None:
                 raise OutputError(f"{out} holds more than {MAX_ENTRIES} other entries; generate replaces the folder "
                                   "as a whole, so give a folder of its own (nothing was written)")
             full = os.path.join(root, nm)
-            mode = os.lstat(full).st_mode
+            st = os.lstat(full)
+            mode = st.st_mode
             if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode) or stat.S_ISLNK(mode)):
                 raise OutputError(f"{full} is a special file (device, pipe or socket); generate cannot keep it "
                                   "(nothing was written)")
+            if st.st_dev != top.st_dev or (stat.S_ISDIR(mode) and os.path.ismount(full)):
+                raise OutputError(f"{full} is a mount point (another filesystem inside the output folder); generate "
+                                  "replaces the folder as a whole and cannot keep a filesystem, so unmount it or give "
+                                  "a folder of its own (nothing was written)")
+            if stat.S_ISDIR(mode) and not _can_own(st):
+                raise OutputError(f"{full} belongs to uid {st.st_uid}, gid {st.st_gid}; generate rebuilds kept "
+                                  "folders and cannot give them that owner as this user, so move it out or run as "
+                                  "its owner (nothing was written)")
 
 
 def _stage(out: Path, rendered: Rendered, keep_from: Path | None) -> Path:
@@ -143,6 +163,7 @@ def _restage(src: Path, dst: Path, ours: set[str]) -> None:
                 os.symlink(os.readlink(s), target_root / nm)
                 continue
             os.mkdir(target_root / nm)
+            _keep_owner(s, target_root / nm)
             shutil.copystat(s, target_root / nm)
         dirs[:] = [d for d in dirs if not os.path.islink(os.path.join(root, d))]
         for nm in files:
@@ -157,6 +178,48 @@ def _restage(src: Path, dst: Path, ours: set[str]) -> None:
                 os.link(s, t)
             except OSError:
                 shutil.copy2(s, t)
+                _keep_owner(s, t)
+
+
+def _can_own(st: os.stat_result) -> bool:
+    """Whether a copy of an entry with ``st`` can be given its owner: ours already, or we are root."""
+    return os.geteuid() == 0 or (st.st_uid == os.geteuid() and st.st_gid in (os.getegid(), *os.getgroups()))
+
+
+def _keep_owner(src: str, dst: Path) -> None:
+    """Give a rebuilt folder or a copied file the owner of the original, or fail (before the swap)."""
+    st = os.lstat(src)
+    mine = os.lstat(dst)
+    if (st.st_uid, st.st_gid) == (mine.st_uid, mine.st_gid):
+        return
+    try:
+        os.lchown(dst, st.st_uid, st.st_gid)
+    except OSError as exc:
+        raise OutputError(f"{src} belongs to uid {st.st_uid}, gid {st.st_gid} and its copy cannot keep that owner "
+                          f"({exc.strerror}); nothing was written") from exc
+
+
+def _holds_mount(p: Path) -> str | None:
+    """The first mount point at or below ``p`` (another device), or None: never remove into one."""
+    try:
+        dev = os.lstat(p).st_dev
+    except OSError:
+        return None
+    for root, dirs, _files in os.walk(p):
+        for nm in dirs:
+            full = os.path.join(root, nm)
+            if os.lstat(full).st_dev != dev or os.path.ismount(full):
+                return full
+    return None
+
+
+def _remove(p: Path) -> None:
+    """Remove a staging or old folder, refusing to descend into another filesystem."""
+    hit = _holds_mount(p)
+    if hit is not None:
+        raise OutputError(f"{hit} is a mount point inside a leftover folder of an earlier run; unmount it, then "
+                          "run again (nothing was removed from it)")
+    shutil.rmtree(p, ignore_errors=True)
 
 
 def _recover(out: Path) -> None:
@@ -168,7 +231,7 @@ def _recover(out: Path) -> None:
         olds = olds[:-1]
     for p in olds + sorted(parent.glob(f".{_glob_escape(out.name)}{STAGE}*")):
         if p.is_dir() and not p.is_symlink():
-            shutil.rmtree(p, ignore_errors=True)
+            _remove(p)
 
 
 def _glob_escape(name: str) -> str:
