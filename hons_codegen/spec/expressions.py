@@ -167,8 +167,12 @@ def parse(text: str, variables: dict[str, sp.Symbol], allow_inf: bool = False) -
     if count > MAX_NODES:
         raise ExpressionError(f"expression too large ({count} nodes, at most {MAX_NODES})")
     try:
-        expr = _Builder(variables).build(tree.body, 0)
+        builder = _Builder(variables)
+        expr = builder.build(tree.body, 0)
         check_real_form(expr)
+        from hons_codegen.spec.source_check import compare  # the text as written vs sympy's reading
+
+        compare(stripped, tree.body, builder.built, expr, variables)
     except ExpressionError:
         raise
     except Exception as exc:  # noqa: BLE001 - sympy on untrusted input: any failure is a refusal, not a crash
@@ -199,12 +203,15 @@ def check_real_form(expr: sp.Expr) -> None:
 class _Builder:
     def __init__(self, variables: dict[str, sp.Symbol]) -> None:
         self.variables = variables
+        self.built: dict[int, sp.Expr] = {}  # id(node) -> its sympy form, for calls and operations
 
     def fail(self, node: ast.AST, message: str) -> ExpressionError:
         return ExpressionError(message, getattr(node, "col_offset", None))
 
     def build(self, node: ast.AST, depth: int) -> sp.Expr:
         out = self._build(node, depth)
+        if isinstance(node, (ast.Call, ast.BinOp)):
+            self.built[id(node)] = out
         if isinstance(node, (ast.Call, ast.BinOp)) and out.has(sp.I, sp.zoo, sp.nan, sp.AccumBounds):
             # stop at once: sympy's further simplification of complex or undefined parts can recurse deeply
             raise self.fail(node, "this part is not real or is undefined (a complex value, a division by zero, a log "
