@@ -24,10 +24,10 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(EXIT_BAD_INPUT)
 
 
-def _load(path: str):
+def _load(path: str, real: str | None = None):
     from hons_codegen.spec.loader import load_spec
 
-    return load_spec(path)
+    return load_spec(path, real)
 
 
 def _options(args: argparse.Namespace, spec):
@@ -79,7 +79,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
 
     if not args.output.strip() or "\0" in args.output:
         raise SpecErrors([SpecError(args.spec, "-o", f"expected an output folder name, got {args.output!r}")])
-    spec = _load(args.spec)
+    spec = _load(args.spec, getattr(args, "real", None))  # every condition proven in the type generated
     options = _options(args, spec)
     try:
         rendered = render(spec, options)

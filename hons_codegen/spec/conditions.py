@@ -59,8 +59,8 @@ def _check_conditions(spec: Spec, add: Add) -> None:
                       for side in ("lower", "upper") if getattr(piece, side) is not None}
                 lo_ok, hi_ok = ok.get("lower", False), ok.get("upper", False)
                 if lo_ok and hi_ok:
-                    _positivity(add, path, piece.upper - piece.lower, w, "upper > lower",
-                                f"the boundaries of {st.name} cross (lower >= upper)")
+                    _gap(spec, add, path, piece.upper, piece.lower, w, "upper > lower",
+                         f"the boundaries of {st.name} cross (lower >= upper)", f"upper - lower of {st.name}")
                 if lo_ok and not st.L_bar > 0:
                     _positivity(add, path + ("L_bar",), piece.lower**2 + st.L_bar, w, "(15)",
                                 f"(15) fails: L^2 + L_bar must stay > 0 for {st.name}")
@@ -68,11 +68,11 @@ def _check_conditions(spec: Spec, add: Add) -> None:
                     _positivity(add, path + ("H_under",), piece.upper**2 - st.H_under, w, "(15)",
                                 f"(15) fails: H^2 - H_under must stay > 0 for {st.name}")
                 if i == 0 and hi_ok and ref_ok:
-                    _positivity(add, ("reference",), piece.upper - spec.reference, w, "H_1 > y_d",
-                                f"the reference y_d reaches the upper bound of {st.name}")
+                    _gap(spec, add, ("reference",), piece.upper, spec.reference, w, "H_1 > y_d",
+                         f"the reference y_d reaches the upper bound of {st.name}", f"upper of {st.name} - y_d")
                 if i == 0 and lo_ok and ref_ok:
-                    _positivity(add, ("reference",), spec.reference - piece.lower, w, "y_d > L_1",
-                                f"the reference y_d reaches the lower bound of {st.name}")
+                    _gap(spec, add, ("reference",), spec.reference, piece.lower, w, "y_d > L_1",
+                         f"the reference y_d reaches the lower bound of {st.name}", f"y_d - lower of {st.name}")
         piece = st.piece_at(0.0)
         x0 = spec.x0[i]
         for bound, sign, word in ((piece.lower, 1, "lower"), (piece.upper, -1, "upper")):
@@ -102,6 +102,9 @@ def _check_constants(spec: Spec, add: Add) -> None:
     check_numbers(("design", "g_lower"), [spec.g_lower], real, add)
     check_numbers(("codegen", "safe_u"), [spec.safe_u], real, add)
     check_numbers(("codegen", "theta_min"), [spec.theta_min], real, add)
+    if spec.deployment is not None and spec.deployment.u_max is not None:  # the clamp's literal NAME_U_MAX
+        check_numbers(("deployment", "u_max"), [sp.Rational(repr(spec.deployment.u_max))], real, add,
+                      f"u_max in codegen.real = {real}: ")
     check_numbers(("plant", "x0"), spec.x0, real, add)
     for i, lay in enumerate(spec.fuzzy):
         path = ("design", "fuzzy")
@@ -157,16 +160,48 @@ def _check_bound(spec: Spec, name: str, piece: Piece, side: str, path: tuple, w:
     return False
 
 
-def _positivity(add: Add, path: tuple, f: sp.Expr, w: tuple[float, float], what: str, message: str) -> None:
+# the least gap a - b the generated code can work with, relative to |a| + |b| and absolute: 2^10 units
+# in the last place of the real type, and far enough from 0 that (14)'s 1/(H - x)^2 and (33)'s
+# powers of it stay finite (double: 2^-42 and 2^-200; float: 2^-13 and 2^-30)
+GAP = {"double": (sp.Rational(1, 2**42), sp.Rational(1, 2**200)),
+       "float": (sp.Rational(1, 2**13), sp.Rational(1, 2**30))}
+
+
+def _gap(spec: Spec, add: Add, path: tuple, a: sp.Expr, b: sp.Expr, w: tuple[float, float], what: str,
+         message: str, name: str) -> None:
+    """a > b over the window, and by a gap the real type holds (else the code sees a = b, or a
+    division by the gap overflows): the real-type condition first (it implies the other)."""
+    rel, floor = GAP[spec.real]
+    held = a - b - rel * (sp.Abs(a) + sp.Abs(b)) - floor
+    try:
+        res = prove_positive(held, w[0], w[1])
+    except (Unsupported, BudgetExceeded):
+        res = None
+    if res is not None and res.status == "proven":
+        return
+    if not _positivity(add, path, a - b, w, what, message) or res is None:
+        return
+    if res.status == "violated" and not res.undefined:
+        gap = compile_point(a - b)(res.worst_t)
+        add(path, f"{name} is {gap:.3g} at t = {res.worst_t:.6g}, which {spec.real} cannot hold as a gap: it "
+                  f"must exceed {float(rel):.3g}*(|a| + |b|) + {float(floor):.3g} (1024 units in the last place of "
+                  f"{spec.real}, and far from 0), or the code sees both sides equal or overflows dividing by it")
+    elif res.status == "inconclusive":
+        add(path, f"could not prove that {spec.real} holds the gap {name} on t in [{w[0]:g}, {w[1]:g}] (smallest "
+                  f"margin {res.worst_value:.3g} at t = {res.worst_t:.6g}); widen it")
+
+
+def _positivity(add: Add, path: tuple, f: sp.Expr, w: tuple[float, float], what: str, message: str) -> bool:
+    """Prove f > 0 over the window; record why not and return False otherwise."""
     try:
         res = prove_positive(f, w[0], w[1])
     except Unsupported as exc:
         add(path, f"cannot bound {what} over t in [{w[0]:g}, {w[1]:g}]: {exc}")
-        return
+        return False
     except BudgetExceeded:
         add(path, f"could not prove {what} on t in [{w[0]:g}, {w[1]:g}] within the spec loader's time budget "
                   f"({LOAD_BUDGET:g} s in all; HONS_LOAD_BUDGET); simplify the expression or widen the margin")
-        return
+        return False
     if res.status == "violated":
         if res.undefined:
             add(path, f"cannot check {what}: it is undefined at t = {res.worst_t:.6g} ({res.undefined})")
@@ -175,3 +210,4 @@ def _positivity(add: Add, path: tuple, f: sp.Expr, w: tuple[float, float], what:
     elif res.status == "inconclusive":
         add(path, f"could not prove {what} on t in [{w[0]:g}, {w[1]:g}] (smallest value seen "
                      f"{res.worst_value:.3g} at t = {res.worst_t:.6g}); widen the margin")
+    return res.status == "proven"

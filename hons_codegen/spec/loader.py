@@ -83,8 +83,10 @@ def _clean_loc(loc: tuple) -> tuple:
     return tuple(out)
 
 
-def load_spec(path: str | Path) -> Spec:
-    """Read, validate and resolve a spec file; raise SpecErrors (exit code 2) on any problem."""
+def load_spec(path: str | Path, real: str | None = None) -> Spec:
+    """Read, validate and resolve a spec file; raise SpecErrors (exit code 2) on any problem.
+    ``real`` (``generate --real``) replaces codegen.real before the checks, so every condition is
+    proven in the type the code will use."""
     path = Path(path)
     file = str(path)
     if not file:
@@ -94,13 +96,13 @@ def load_spec(path: str | Path) -> Spec:
             raw_bytes = fh.read(MAX_SPEC_BYTES + 1)
     except OSError as exc:
         raise SpecErrors([SpecError(file, "", f"cannot read the spec file: {exc.strerror or exc}")]) from None
-    return load_spec_bytes(file, raw_bytes)
+    return load_spec_bytes(file, raw_bytes, real)
 
 
 MAX_SPEC_BYTES = 1_000_000
 
 
-def load_spec_bytes(file: str, raw_bytes: bytes) -> Spec:
+def load_spec_bytes(file: str, raw_bytes: bytes, real: str | None = None) -> Spec:
     """The same as ``load_spec`` for a spec's bytes already in memory (a Dask worker gets them so)."""
     if len(raw_bytes) > MAX_SPEC_BYTES:
         raise SpecErrors([SpecError(file, "", "the spec file is larger than 1 MB")])
@@ -114,10 +116,10 @@ def load_spec_bytes(file: str, raw_bytes: bytes) -> Spec:
         doc = yamlsource.load(file, text)
     except SpecError as exc:
         raise SpecErrors([exc]) from None
-    return resolve(doc, hashlib.sha256(raw_bytes).hexdigest())
+    return resolve(doc, hashlib.sha256(raw_bytes).hexdigest(), real)
 
 
-def resolve(doc: yamlsource.Document, sha: str) -> Spec:
+def resolve(doc: yamlsource.Document, sha: str, real: str | None = None) -> Spec:
     col = _Collector(doc)
     if not isinstance(doc.data, dict):
         col.add((), "expected a mapping of spec fields at the top level")
@@ -143,6 +145,8 @@ def resolve(doc: yamlsource.Document, sha: str) -> Spec:
                 msg = f"{err['msg'].lower()}"
             col.add(loc, msg)
         col.raise_if_any()
+    if real is not None and real != raw.codegen.real:
+        raw = raw.model_copy(update={"codegen": raw.codegen.model_copy(update={"real": real})})
     return _Resolver(col, raw).run(doc.file, sha)
 
 
@@ -273,7 +277,7 @@ class _Resolver(FieldReader):
         """State and parameter names must not be names the generator itself uses (``derive.names``)."""
         from hons_codegen.derive.names import collisions
 
-        key = (spec.source_sha256, spec.file)
+        key = (spec.source_sha256, spec.file, spec.real)
         if len(_DERIVED_CACHE) > 512:
             _DERIVED_CACHE.clear()
         try:
