@@ -213,6 +213,7 @@ int example1_step_signals(example1_state *s, example1_real t, const example1_rea
                             example1_real dt, example1_signals *out)
 {
     int i, rc;
+    example1_real next[EXAMPLE1_N];
     if (!(dt > 0.0) || !isfinite(dt)) {
         return example1_fail(out, EXAMPLE1_ERR_INPUT, 0);
     }
@@ -221,12 +222,23 @@ int example1_step_signals(example1_state *s, example1_real t, const example1_rea
         return rc;
     }
     /* d theta/dt = c - sigma theta with the drive c held over dt: exactly
-     * theta(t + dt) = theta e^{-sigma dt} + (c / sigma)(1 - e^{-sigma dt}), and c >= 0. */
+     * theta(t + dt) = theta e^{-sigma dt} + c (1 - e^{-sigma dt}) / sigma, and c >= 0.
+     * (1 - e^{-sigma dt}) / sigma is written dt (1 - e^{-z}) / z with z = sigma dt and
+     * (1 - e^{-z}) / z in (0, 1], so a small sigma cannot overflow it; a result that is not
+     * finite all the same is an error, and theta advances only when every component is finite. */
     for (i = 0; i < EXAMPLE1_N; ++i) {
         const example1_real drive = out->theta_dot[i] + example1_sigma[i] * s->theta[i];
-        const example1_real decay = exp(-example1_sigma[i] * dt);
-        const example1_real next = s->theta[i] * decay - (drive / example1_sigma[i]) * expm1(-example1_sigma[i] * dt);
-        s->theta[i] = next > 1e-09 ? next : 1e-09;
+        const example1_real z = example1_sigma[i] * dt;
+        const example1_real decay = exp(-z);
+        const example1_real held = !isfinite(z) ? 1.0 / example1_sigma[i]
+                                   : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
+        next[i] = s->theta[i] * decay + drive * held;
+        if (!isfinite(next[i])) {
+            return example1_fail(out, EXAMPLE1_ERR_NONFINITE, 0);
+        }
+    }
+    for (i = 0; i < EXAMPLE1_N; ++i) {
+        s->theta[i] = next[i] > 1e-09 ? next[i] : 1e-09;
     }
     return EXAMPLE1_OK;
 }

@@ -219,6 +219,7 @@ int example2_printed_step_signals(example2_printed_state *s, example2_printed_re
                             example2_printed_real dt, example2_printed_signals *out)
 {
     int i, rc;
+    example2_printed_real next[EXAMPLE2_PRINTED_N];
     if (!(dt > 0.0) || !isfinite(dt)) {
         return example2_printed_fail(out, EXAMPLE2_PRINTED_ERR_INPUT, 0);
     }
@@ -227,12 +228,23 @@ int example2_printed_step_signals(example2_printed_state *s, example2_printed_re
         return rc;
     }
     /* d theta/dt = c - sigma theta with the drive c held over dt: exactly
-     * theta(t + dt) = theta e^{-sigma dt} + (c / sigma)(1 - e^{-sigma dt}), and c >= 0. */
+     * theta(t + dt) = theta e^{-sigma dt} + c (1 - e^{-sigma dt}) / sigma, and c >= 0.
+     * (1 - e^{-sigma dt}) / sigma is written dt (1 - e^{-z}) / z with z = sigma dt and
+     * (1 - e^{-z}) / z in (0, 1], so a small sigma cannot overflow it; a result that is not
+     * finite all the same is an error, and theta advances only when every component is finite. */
     for (i = 0; i < EXAMPLE2_PRINTED_N; ++i) {
         const example2_printed_real drive = out->theta_dot[i] + example2_printed_sigma[i] * s->theta[i];
-        const example2_printed_real decay = exp(-example2_printed_sigma[i] * dt);
-        const example2_printed_real next = s->theta[i] * decay - (drive / example2_printed_sigma[i]) * expm1(-example2_printed_sigma[i] * dt);
-        s->theta[i] = next > 1e-09 ? next : 1e-09;
+        const example2_printed_real z = example2_printed_sigma[i] * dt;
+        const example2_printed_real decay = exp(-z);
+        const example2_printed_real held = !isfinite(z) ? 1.0 / example2_printed_sigma[i]
+                                   : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
+        next[i] = s->theta[i] * decay + drive * held;
+        if (!isfinite(next[i])) {
+            return example2_printed_fail(out, EXAMPLE2_PRINTED_ERR_NONFINITE, 0);
+        }
+    }
+    for (i = 0; i < EXAMPLE2_PRINTED_N; ++i) {
+        s->theta[i] = next[i] > 1e-09 ? next[i] : 1e-09;
     }
     return EXAMPLE2_PRINTED_OK;
 }

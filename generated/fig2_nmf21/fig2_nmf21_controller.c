@@ -214,6 +214,7 @@ int fig2_nmf21_step_signals(fig2_nmf21_state *s, fig2_nmf21_real t, const fig2_n
                             fig2_nmf21_real dt, fig2_nmf21_signals *out)
 {
     int i, rc;
+    fig2_nmf21_real next[FIG2_NMF21_N];
     if (!(dt > 0.0) || !isfinite(dt)) {
         return fig2_nmf21_fail(out, FIG2_NMF21_ERR_INPUT, 0);
     }
@@ -222,12 +223,23 @@ int fig2_nmf21_step_signals(fig2_nmf21_state *s, fig2_nmf21_real t, const fig2_n
         return rc;
     }
     /* d theta/dt = c - sigma theta with the drive c held over dt: exactly
-     * theta(t + dt) = theta e^{-sigma dt} + (c / sigma)(1 - e^{-sigma dt}), and c >= 0. */
+     * theta(t + dt) = theta e^{-sigma dt} + c (1 - e^{-sigma dt}) / sigma, and c >= 0.
+     * (1 - e^{-sigma dt}) / sigma is written dt (1 - e^{-z}) / z with z = sigma dt and
+     * (1 - e^{-z}) / z in (0, 1], so a small sigma cannot overflow it; a result that is not
+     * finite all the same is an error, and theta advances only when every component is finite. */
     for (i = 0; i < FIG2_NMF21_N; ++i) {
         const fig2_nmf21_real drive = out->theta_dot[i] + fig2_nmf21_sigma[i] * s->theta[i];
-        const fig2_nmf21_real decay = exp(-fig2_nmf21_sigma[i] * dt);
-        const fig2_nmf21_real next = s->theta[i] * decay - (drive / fig2_nmf21_sigma[i]) * expm1(-fig2_nmf21_sigma[i] * dt);
-        s->theta[i] = next > 1e-09 ? next : 1e-09;
+        const fig2_nmf21_real z = fig2_nmf21_sigma[i] * dt;
+        const fig2_nmf21_real decay = exp(-z);
+        const fig2_nmf21_real held = !isfinite(z) ? 1.0 / fig2_nmf21_sigma[i]
+                                   : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
+        next[i] = s->theta[i] * decay + drive * held;
+        if (!isfinite(next[i])) {
+            return fig2_nmf21_fail(out, FIG2_NMF21_ERR_NONFINITE, 0);
+        }
+    }
+    for (i = 0; i < FIG2_NMF21_N; ++i) {
+        s->theta[i] = next[i] > 1e-09 ? next[i] : 1e-09;
     }
     return FIG2_NMF21_OK;
 }

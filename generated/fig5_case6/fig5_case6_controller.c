@@ -213,6 +213,7 @@ int fig5_case6_step_signals(fig5_case6_state *s, fig5_case6_real t, const fig5_c
                             fig5_case6_real dt, fig5_case6_signals *out)
 {
     int i, rc;
+    fig5_case6_real next[FIG5_CASE6_N];
     if (!(dt > 0.0) || !isfinite(dt)) {
         return fig5_case6_fail(out, FIG5_CASE6_ERR_INPUT, 0);
     }
@@ -221,12 +222,23 @@ int fig5_case6_step_signals(fig5_case6_state *s, fig5_case6_real t, const fig5_c
         return rc;
     }
     /* d theta/dt = c - sigma theta with the drive c held over dt: exactly
-     * theta(t + dt) = theta e^{-sigma dt} + (c / sigma)(1 - e^{-sigma dt}), and c >= 0. */
+     * theta(t + dt) = theta e^{-sigma dt} + c (1 - e^{-sigma dt}) / sigma, and c >= 0.
+     * (1 - e^{-sigma dt}) / sigma is written dt (1 - e^{-z}) / z with z = sigma dt and
+     * (1 - e^{-z}) / z in (0, 1], so a small sigma cannot overflow it; a result that is not
+     * finite all the same is an error, and theta advances only when every component is finite. */
     for (i = 0; i < FIG5_CASE6_N; ++i) {
         const fig5_case6_real drive = out->theta_dot[i] + fig5_case6_sigma[i] * s->theta[i];
-        const fig5_case6_real decay = exp(-fig5_case6_sigma[i] * dt);
-        const fig5_case6_real next = s->theta[i] * decay - (drive / fig5_case6_sigma[i]) * expm1(-fig5_case6_sigma[i] * dt);
-        s->theta[i] = next > 1e-09 ? next : 1e-09;
+        const fig5_case6_real z = fig5_case6_sigma[i] * dt;
+        const fig5_case6_real decay = exp(-z);
+        const fig5_case6_real held = !isfinite(z) ? 1.0 / fig5_case6_sigma[i]
+                                   : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
+        next[i] = s->theta[i] * decay + drive * held;
+        if (!isfinite(next[i])) {
+            return fig5_case6_fail(out, FIG5_CASE6_ERR_NONFINITE, 0);
+        }
+    }
+    for (i = 0; i < FIG5_CASE6_N; ++i) {
+        s->theta[i] = next[i] > 1e-09 ? next[i] : 1e-09;
     }
     return FIG5_CASE6_OK;
 }

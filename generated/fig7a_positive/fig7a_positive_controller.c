@@ -214,6 +214,7 @@ int fig7a_positive_step_signals(fig7a_positive_state *s, fig7a_positive_real t, 
                             fig7a_positive_real dt, fig7a_positive_signals *out)
 {
     int i, rc;
+    fig7a_positive_real next[FIG7A_POSITIVE_N];
     if (!(dt > 0.0) || !isfinite(dt)) {
         return fig7a_positive_fail(out, FIG7A_POSITIVE_ERR_INPUT, 0);
     }
@@ -222,12 +223,23 @@ int fig7a_positive_step_signals(fig7a_positive_state *s, fig7a_positive_real t, 
         return rc;
     }
     /* d theta/dt = c - sigma theta with the drive c held over dt: exactly
-     * theta(t + dt) = theta e^{-sigma dt} + (c / sigma)(1 - e^{-sigma dt}), and c >= 0. */
+     * theta(t + dt) = theta e^{-sigma dt} + c (1 - e^{-sigma dt}) / sigma, and c >= 0.
+     * (1 - e^{-sigma dt}) / sigma is written dt (1 - e^{-z}) / z with z = sigma dt and
+     * (1 - e^{-z}) / z in (0, 1], so a small sigma cannot overflow it; a result that is not
+     * finite all the same is an error, and theta advances only when every component is finite. */
     for (i = 0; i < FIG7A_POSITIVE_N; ++i) {
         const fig7a_positive_real drive = out->theta_dot[i] + fig7a_positive_sigma[i] * s->theta[i];
-        const fig7a_positive_real decay = exp(-fig7a_positive_sigma[i] * dt);
-        const fig7a_positive_real next = s->theta[i] * decay - (drive / fig7a_positive_sigma[i]) * expm1(-fig7a_positive_sigma[i] * dt);
-        s->theta[i] = next > 1e-09 ? next : 1e-09;
+        const fig7a_positive_real z = fig7a_positive_sigma[i] * dt;
+        const fig7a_positive_real decay = exp(-z);
+        const fig7a_positive_real held = !isfinite(z) ? 1.0 / fig7a_positive_sigma[i]
+                                   : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
+        next[i] = s->theta[i] * decay + drive * held;
+        if (!isfinite(next[i])) {
+            return fig7a_positive_fail(out, FIG7A_POSITIVE_ERR_NONFINITE, 0);
+        }
+    }
+    for (i = 0; i < FIG7A_POSITIVE_N; ++i) {
+        s->theta[i] = next[i] > 1e-09 ? next[i] : 1e-09;
     }
     return FIG7A_POSITIVE_OK;
 }

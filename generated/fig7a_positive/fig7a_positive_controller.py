@@ -277,11 +277,15 @@ class Controller:
             raise ControllerError(ERR_INPUT)
         u, theta_dot = self.control(t, x)
         nxt = []
-        for i in range(N):
+        for i in range(N):  # as the C: (1 - e^{-sigma dt}) / sigma = dt (1 - e^{-z}) / z, never overflowing
             th = float(self.theta[i])
             drive = float(theta_dot[i]) + SIGMA[i] * th
-            decay = math.exp(-SIGMA[i] * dt)
-            value = th * decay - (drive / SIGMA[i]) * math.expm1(-SIGMA[i] * dt)
+            z = SIGMA[i] * dt
+            decay = math.exp(-z)
+            held = 1.0 / SIGMA[i] if not math.isfinite(z) else (-math.expm1(-z) / z if z > 0.0 else 1.0) * dt
+            value = th * decay + drive * held
+            if not math.isfinite(value):
+                raise ControllerError(ERR_NONFINITE)
             nxt.append(value if value > THETA_MIN else THETA_MIN)
         self.theta = np.array(nxt)
         return u

@@ -211,6 +211,7 @@ int fig7c_sign_changing_step_signals(fig7c_sign_changing_state *s, fig7c_sign_ch
                             fig7c_sign_changing_real dt, fig7c_sign_changing_signals *out)
 {
     int i, rc;
+    fig7c_sign_changing_real next[FIG7C_SIGN_CHANGING_N];
     if (!(dt > 0.0) || !isfinite(dt)) {
         return fig7c_sign_changing_fail(out, FIG7C_SIGN_CHANGING_ERR_INPUT, 0);
     }
@@ -219,12 +220,23 @@ int fig7c_sign_changing_step_signals(fig7c_sign_changing_state *s, fig7c_sign_ch
         return rc;
     }
     /* d theta/dt = c - sigma theta with the drive c held over dt: exactly
-     * theta(t + dt) = theta e^{-sigma dt} + (c / sigma)(1 - e^{-sigma dt}), and c >= 0. */
+     * theta(t + dt) = theta e^{-sigma dt} + c (1 - e^{-sigma dt}) / sigma, and c >= 0.
+     * (1 - e^{-sigma dt}) / sigma is written dt (1 - e^{-z}) / z with z = sigma dt and
+     * (1 - e^{-z}) / z in (0, 1], so a small sigma cannot overflow it; a result that is not
+     * finite all the same is an error, and theta advances only when every component is finite. */
     for (i = 0; i < FIG7C_SIGN_CHANGING_N; ++i) {
         const fig7c_sign_changing_real drive = out->theta_dot[i] + fig7c_sign_changing_sigma[i] * s->theta[i];
-        const fig7c_sign_changing_real decay = exp(-fig7c_sign_changing_sigma[i] * dt);
-        const fig7c_sign_changing_real next = s->theta[i] * decay - (drive / fig7c_sign_changing_sigma[i]) * expm1(-fig7c_sign_changing_sigma[i] * dt);
-        s->theta[i] = next > 1e-09 ? next : 1e-09;
+        const fig7c_sign_changing_real z = fig7c_sign_changing_sigma[i] * dt;
+        const fig7c_sign_changing_real decay = exp(-z);
+        const fig7c_sign_changing_real held = !isfinite(z) ? 1.0 / fig7c_sign_changing_sigma[i]
+                                   : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
+        next[i] = s->theta[i] * decay + drive * held;
+        if (!isfinite(next[i])) {
+            return fig7c_sign_changing_fail(out, FIG7C_SIGN_CHANGING_ERR_NONFINITE, 0);
+        }
+    }
+    for (i = 0; i < FIG7C_SIGN_CHANGING_N; ++i) {
+        s->theta[i] = next[i] > 1e-09 ? next[i] : 1e-09;
     }
     return FIG7C_SIGN_CHANGING_OK;
 }

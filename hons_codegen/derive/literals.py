@@ -11,7 +11,7 @@ type's normal range.
 from __future__ import annotations
 
 from hons_codegen.derive.derivation import Derivation, Quantity, derive
-from hons_codegen.spec.limits import constant_problem
+from hons_codegen.spec.limits import law_constant_problem
 from hons_codegen.spec.model import Spec
 
 
@@ -28,7 +28,7 @@ def constant_problems(spec: Spec) -> list[tuple[str, str]]:
     d = derive(spec)
     out: list[tuple[str, str]] = []
     for q in _quantities(d):
-        why = constant_problem(q.expr, spec.real)
+        why = law_constant_problem(q.expr, spec.real)
         if why is not None:
             out.append((q.name, why))
     return out

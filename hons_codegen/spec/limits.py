@@ -123,6 +123,22 @@ def constant_problem(expr: sp.Expr, real: str) -> str | None:
     return None
 
 
+def law_constant_problem(expr: sp.Expr, real: str) -> str | None:
+    """``constant_problem``, and for the law's own constants also a magnitude at most TIME_LIMIT:
+    the law multiplies them by squares and powers of state-dependent terms, so a constant like
+    1/(4 a) = 2.5e299 (a = 1e-300) is a literal but overflows at every x. (A tiny constant is only
+    ever added or multiplied, never divided by: it stays allowed, like sigma = 1e-300.)"""
+    why = constant_problem(expr, real)
+    if why is not None:
+        return why
+    limit = sp.Integer(2) ** int(math.log2(TIME_LIMIT[real]))
+    for c in _maximal_constants(expr):
+        if c.is_Rational and abs(c) > limit:
+            return (f"{_show(c)} is beyond 2^{int(math.log2(limit))}, so the law overflows {real} when it "
+                    "multiplies it by the state's terms")
+    return None
+
+
 def _clip(e: sp.Expr, n: int = 60) -> str:
     text = str(e)
     return text if len(text) <= n else text[: n - 3] + "..."
