@@ -148,6 +148,8 @@ def build_parser() -> argparse.ArgumentParser:
                          "write it as a spec and verify it")
     tun.add_argument("spec", metavar="SPEC")
     tun.add_argument("-o", "--output", metavar="TUNED.yaml", required=True)
+    tun.add_argument("--in-place", action="store_true", dest="in_place", help="allow -o to be SPEC itself "
+                     "(it is replaced by the tuned spec)")
     tun.add_argument("--dt", type=float, metavar="DT", help="sample period (default: deployment.dt)")
     tun.add_argument("--u-max", type=float, metavar="U", dest="u_max", help="actuator limit "
                      "(default: deployment.u_max)")

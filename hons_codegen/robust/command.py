@@ -36,8 +36,14 @@ def read_spec(path: str) -> tuple[bytes, Spec]:
 
 
 def check_scale_out(args: argparse.Namespace) -> None:
+    """The options checked before any case runs: workers, the scheduler (answers now), the outputs."""
+    from hons_codegen.arg_checks import check_output_dir, check_output_file, check_scheduler
+
     if args.workers is not None and not 0 <= args.workers <= 256:
         raise SpecErrors([SpecError(args.spec, "--workers", f"expected 0 to 256 workers, got {args.workers}")])
+    check_output_file(args.spec, "--json", getattr(args, "json", None))
+    check_output_dir(args.spec, "--plots", getattr(args, "plots", None))
+    check_scheduler(args.spec, getattr(args, "scheduler", None))
 
 
 def run(args: argparse.Namespace) -> int:

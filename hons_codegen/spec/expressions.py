@@ -18,6 +18,7 @@ MAX_NODES = 400
 MAX_DEPTH = 40
 MAX_EXPONENT = 64
 MAX_INT_DIGITS = 15
+MAX_ROOT = 10**6  # the largest denominator of a fractional exponent (a root of that degree)
 MAX_EXACT_BITS = 4096  # an exact constant power a**k may have at most this many bits (about 1233 digits)
 
 
@@ -289,6 +290,9 @@ class _Builder:
                 raise self.fail(node, f"exponent {exponent} too large (|exponent| at most {MAX_EXPONENT})")
             if base.is_Number and float(base) < 0 and not exponent.is_Integer:
                 raise self.fail(node, "a negative number to a fractional power is not real; use oddpow")
+        if exponent.is_Rational and not exponent.is_Integer and int(sp.Rational(exponent).q) > MAX_ROOT:
+            raise self.fail(node, f"the exponent {exponent} is a root of degree {sp.Rational(exponent).q}; write "
+                            f"exponents as ratios whose denominator is at most {MAX_ROOT} (like 1/3 or 0.25)")
         if base.is_Number and abs(float(base)) > 1e6 and not exponent.is_Number:
             raise self.fail(node, "base too large for a variable exponent")
         if base == 0 and exponent.is_Number and exponent <= 0:

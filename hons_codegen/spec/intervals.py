@@ -103,9 +103,12 @@ def prove_positive(expr: sp.Expr, a: float, b: float, var: sp.Symbol = T,
         if mean_value:
             try:
                 slope = compile_raising(sp.diff(expr, var), var)
-            except (Unsupported, TypeError, ValueError):
+            except (Unsupported, TypeError, ValueError, OverflowError):
                 slope = None
-        return _bnb(natural, slope, float(a), float(b), max_cells, min_width)
+        try:
+            return _bnb(natural, slope, float(a), float(b), max_cells, min_width)
+        except (OverflowError, ZeroDivisionError) as exc:  # flint on extreme operands (arb.root of degree 1e20)
+            raise Unsupported(f"an interval operation overflowed ({exc})") from None
 
 
 def _bnb(natural: IvFn, slope: IvFn | None, a: float, b: float, max_cells: int, min_width: float) -> Positivity:

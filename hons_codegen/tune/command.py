@@ -119,6 +119,20 @@ def _tune_once(args, text: str, seed: int, cases: int, budget: int, validate: in
             "workers": workers}
 
 
+def _check_paths(args: argparse.Namespace) -> None:
+    """-o, --json, --plots and --scheduler usable before the search starts; -o never the source
+    spec unless --in-place."""
+    from hons_codegen.arg_checks import check_output_dir, check_output_file, check_scheduler, same_file
+
+    check_output_file(args.spec, "-o", args.output, allow_stdout=False)
+    if same_file(args.output, args.spec) and not getattr(args, "in_place", False):
+        raise _bad(args, "-o", f"{args.output} is the source spec; tune writes a new spec, so give another "
+                   "file (or --in-place to replace the source)")
+    check_output_file(args.spec, "--json", args.json)
+    check_output_dir(args.spec, "--plots", args.plots)
+    check_scheduler(args.spec, args.scheduler)
+
+
 def run(args: argparse.Namespace) -> int:
     raw, spec = read_spec(args.spec)
     _positive(args, "--dt", args.dt)
@@ -136,6 +150,7 @@ def run(args: argparse.Namespace) -> int:
     args.limits = Limits(args.max_saturation, min_margin)
     if args.workers is not None and not 0 <= args.workers <= 256:
         raise _bad(args, "--workers", f"expected 0 to 256 workers, got {args.workers}")
+    _check_paths(args)
     sweep = []
     if args.dt_sweep:
         try:
@@ -181,8 +196,11 @@ def run(args: argparse.Namespace) -> int:
         try:
             out.parent.mkdir(parents=True, exist_ok=True)
             tmp = out.with_name(f".{out.name}.tmp")
-            tmp.write_text(tuned, encoding="utf-8")
-            tmp.replace(out)
+            try:
+                tmp.write_text(tuned, encoding="utf-8")
+                tmp.replace(out)
+            finally:
+                tmp.unlink(missing_ok=True)  # nothing left behind, whatever failed
         except OSError as exc:
             raise _bad(args, "-o", f"cannot write {out}: {exc.strerror or exc}") from None
         doc["written"] = str(out)
