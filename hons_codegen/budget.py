@@ -48,3 +48,30 @@ def checkpoint() -> None:
     c = getattr(_local, "cancel", None)
     if c is not None and c.is_set():
         raise BudgetExceeded("cancelled: wall-clock budget exceeded")
+
+
+@contextmanager
+def hard_deadline(seconds: float | None) -> Iterator[None]:
+    """Within the block, raise ``BudgetExceeded`` once ``seconds`` have passed, *anywhere* (a SIGALRM
+    timer): for work that never calls ``checkpoint``, like one large ``sympy.diff``. Only in the
+    main thread of a POSIX process and when no other timer is set; elsewhere the block runs
+    unbounded (callers there have their own timeouts, as ``verify.registry``)."""
+    import signal
+
+    usable = (seconds is not None and hasattr(signal, "setitimer")
+              and threading.current_thread() is threading.main_thread()
+              and signal.getitimer(signal.ITIMER_REAL)[0] == 0)
+    if not usable:
+        yield
+        return
+
+    def ring(signum, frame):  # noqa: ARG001 - the signal handler's signature
+        raise BudgetExceeded("wall-clock budget exceeded")
+
+    old = signal.signal(signal.SIGALRM, ring)
+    signal.setitimer(signal.ITIMER_REAL, max(float(seconds), 1e-3))
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)

@@ -342,13 +342,13 @@ def test_alias_bomb_fails_fast(tmp_path, capsys):
     assert_located(rc, err, str(spec), None, "more than 100000 values")
 
 
-def test_dev_zero_is_read_only_up_to_the_limit(tmp_path, capsys):
+def test_dev_zero_is_refused_without_reading(tmp_path, capsys):
     if not Path("/dev/zero").exists():
         pytest.skip("no /dev/zero")
     t0 = time.perf_counter()
     rc, err = run_cli(capsys, ["generate", "/dev/zero", "-o", str(tmp_path / "out")])
     assert time.perf_counter() - t0 < 10
-    assert_located(rc, err, "/dev/zero", None, "larger than 1 MB")
+    assert_located(rc, err, "/dev/zero", None, "a device")
 
 
 def test_simulate_dt_1e_12_is_refused_before_any_allocation(capsys):
@@ -403,7 +403,8 @@ def test_refused_before_broken_code(tmp_path, capsys, cid, pairs, field, fragmen
 
 
 def test_the_loader_has_a_time_budget(tmp_path, capsys, monkeypatch):
-    """A bound whose proof needs millions of cells ends in 'not proven within the time budget', fast."""
+    """A bound whose proof needs millions of cells ends in 'the time budget ran out', fast, saying
+    what was being proven and blaming no field."""
     from hons_codegen.spec import conditions, limits
 
     monkeypatch.setattr(conditions, "LOAD_BUDGET", 2.0)
@@ -414,7 +415,8 @@ def test_the_loader_has_a_time_budget(tmp_path, capsys, monkeypatch):
     t0 = time.perf_counter()
     rc, err = run_cli(capsys, ["generate", str(spec), "-o", str(tmp_path / "out")])
     assert time.perf_counter() - t0 < 20
-    assert_located(rc, err, str(spec), "states[1]", "time budget")
+    assert_located(rc, err, str(spec), None, "time budget ran out (2 s")
+    assert "states[1]" in err and "no field was found wrong" in err
 
 
 def _subject():

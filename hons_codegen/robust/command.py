@@ -12,22 +12,18 @@ import argparse
 import json
 import sys
 import time
-from pathlib import Path
 
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.reports import write_report
 from hons_codegen.robust.cases import draw_cases
 from hons_codegen.robust.report import aggregate, judge
 from hons_codegen.robust.runner import Runner
-from hons_codegen.spec.loader import load_spec_bytes
+from hons_codegen.spec.loader import load_spec_bytes, read_spec_file
 from hons_codegen.spec.model import Spec
 
 
 def read_spec(path: str) -> tuple[bytes, Spec]:
-    try:
-        raw = Path(path).read_bytes()[:1_000_001]
-    except OSError as exc:
-        raise SpecErrors([SpecError(path, "", f"cannot read the spec file: {exc.strerror}")]) from None
+    raw = read_spec_file(path)  # a FIFO or a device is refused at once, never waited on
     spec = load_spec_bytes(path, raw)
     if spec.deployment is None:
         raise SpecErrors([SpecError(path, "deployment", "the spec has no deployment section (dt, u_max, noise, "

@@ -175,8 +175,10 @@ def _gap(spec: Spec, add: Add, path: tuple, a: sp.Expr, b: sp.Expr, w: tuple[flo
     held = a - b - rel * (sp.Abs(a) + sp.Abs(b)) - floor
     try:
         res = prove_positive(held, w[0], w[1])
-    except (Unsupported, BudgetExceeded):
+    except Unsupported:
         res = None
+    except BudgetExceeded:
+        raise BudgetExceeded(f"proving that {spec.real} holds the gap {name} ({_where(path)})") from None
     if res is not None and res.status == "proven":
         return
     if not _positivity(add, path, a - b, w, what, message) or res is None:
@@ -191,6 +193,12 @@ def _gap(spec: Spec, add: Add, path: tuple, a: sp.Expr, b: sp.Expr, w: tuple[flo
                   f"margin {res.worst_value:.3g} at t = {res.worst_t:.6g}); widen it")
 
 
+def _where(path: tuple) -> str:
+    from hons_codegen.spec.yaml_source import field_name
+
+    return field_name(path) or "the spec"
+
+
 def _positivity(add: Add, path: tuple, f: sp.Expr, w: tuple[float, float], what: str, message: str) -> bool:
     """Prove f > 0 over the window; record why not and return False otherwise."""
     try:
@@ -198,10 +206,8 @@ def _positivity(add: Add, path: tuple, f: sp.Expr, w: tuple[float, float], what:
     except Unsupported as exc:
         add(path, f"cannot bound {what} over t in [{w[0]:g}, {w[1]:g}]: {exc}")
         return False
-    except BudgetExceeded:
-        add(path, f"could not prove {what} on t in [{w[0]:g}, {w[1]:g}] within the spec loader's time budget "
-                  f"({LOAD_BUDGET:g} s in all; HONS_LOAD_BUDGET); simplify the expression or widen the margin")
-        return False
+    except BudgetExceeded:  # the loader says the budget ran out, and where; no field is blamed
+        raise BudgetExceeded(f"proving {what} on t in [{w[0]:g}, {w[1]:g}] ({_where(path)})") from None
     if res.status == "violated":
         if res.undefined:
             add(path, f"cannot check {what}: it is undefined at t = {res.worst_t:.6g} ({res.undefined})")

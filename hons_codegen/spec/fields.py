@@ -19,6 +19,7 @@ from hons_codegen.spec.expressions import ExpressionError, parse, parse_number_l
 from hons_codegen.spec.model import FuzzyLayout, Piece
 from hons_codegen.spec.schema import ExprText, Number, PerStep, RawFuzzy, RawPiece, RawState
 
+MAX_PIECES = 32  # time pieces of one state's bounds
 
 class Collects(Protocol):
     """Where problems go: ``add(path, message)`` (the loader's collector)."""
@@ -83,6 +84,9 @@ class FieldReader:
         else:
             if not st.bounds:
                 self.col.add(base + ("bounds",), "expected at least one piece")
+            if len(st.bounds) > MAX_PIECES:  # each piece is proven and printed as a branch: bounded work
+                self.col.add(base + ("bounds",), f"{len(st.bounds)} pieces; at most {MAX_PIECES} per state")
+                return (Piece(None, None, None, None),)
             raws = [(base + ("bounds", k), piece) for k, piece in enumerate(st.bounds)]
         out: list[Piece] = []
         prev: sp.Rational | None = None

@@ -178,8 +178,8 @@ def time_function_problem(expr: sp.Expr, w: tuple[float, float], real: str) -> s
                              mean_value=False, max_cells=20_000)
     except Unsupported as exc:
         return f"it cannot be bounded ({exc})"
-    except BudgetExceeded:
-        return f"it could not be proven finite within the spec loader's time budget ({LOAD_BUDGET:g} s in all)"
+    except BudgetExceeded:  # the loader reports the budget, not this expression
+        raise BudgetExceeded(f"proving an expression finite on t in [{w[0]:g}, {w[1]:g}]") from None
     if res.status == "proven":
         return None
     if res.status == "violated":

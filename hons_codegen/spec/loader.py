@@ -10,13 +10,17 @@ from __future__ import annotations
 
 import hashlib
 import keyword
+import os
+import stat
 from pathlib import Path
 from typing import Any
 
 import sympy as sp
 from pydantic import ValidationError
 
+from hons_codegen.budget import BudgetExceeded, deadline, hard_deadline
 from hons_codegen.errors import SpecError, SpecErrors
+from hons_codegen.spec import limits
 from hons_codegen.spec import yaml_source as yamlsource
 from hons_codegen.spec.conditions import check_conditions
 from hons_codegen.spec.deployment_section import RawDeployment, RawTune, RawTuneRange, resolve_deployment
@@ -91,12 +95,29 @@ def load_spec(path: str | Path, real: str | None = None) -> Spec:
     file = str(path)
     if not file:
         raise SpecErrors([SpecError("SPEC", "", "the spec file name is empty")])
+    return load_spec_bytes(file, read_spec_file(file), real)
+
+
+def read_spec_file(file: str) -> bytes:
+    """The bytes of a regular file, at most the limit + 1: a FIFO, a device or a socket is refused at
+    once (opened without blocking, judged by fstat), never read or waited on."""
     try:
-        with path.open("rb") as fh:  # never more than the limit + 1 bytes (SPEC may be /dev/zero or a pipe)
-            raw_bytes = fh.read(MAX_SPEC_BYTES + 1)
+        fd = os.open(file, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
     except OSError as exc:
         raise SpecErrors([SpecError(file, "", f"cannot read the spec file: {exc.strerror or exc}")]) from None
-    return load_spec_bytes(file, raw_bytes, real)
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            kind = ("a named pipe (FIFO)" if stat.S_ISFIFO(mode) else "a folder" if stat.S_ISDIR(mode)
+                    else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else "a socket"
+                    if stat.S_ISSOCK(mode) else "not a regular file")
+            raise SpecErrors([SpecError(file, "", f"the spec is {kind}; give a regular YAML file")])
+        with os.fdopen(fd, "rb", closefd=False) as fh:
+            return fh.read(MAX_SPEC_BYTES + 1)
+    except OSError as exc:
+        raise SpecErrors([SpecError(file, "", f"cannot read the spec file: {exc.strerror or exc}")]) from None
+    finally:
+        os.close(fd)
 
 
 MAX_SPEC_BYTES = 1_000_000
@@ -147,7 +168,17 @@ def resolve(doc: yamlsource.Document, sha: str, real: str | None = None) -> Spec
         col.raise_if_any()
     if real is not None and real != raw.codegen.real:
         raw = raw.model_copy(update={"codegen": raw.codegen.model_copy(update={"real": real})})
-    return _Resolver(col, raw).run(doc.file, sha)
+    resolver = _Resolver(col, raw)
+    try:  # one budget for the whole load: cooperative in the proofs, a hard timer around everything else
+        budget = limits.LOAD_BUDGET
+        with deadline(budget), hard_deadline(budget + HARD_GRACE):
+            return resolver.run(doc.file, sha)
+    except BudgetExceeded as exc:
+        doing = str(exc) if str(exc) and "budget" not in str(exc) else resolver.phase
+        raise SpecErrors([SpecError(doc.file, "", f"the spec loader's time budget ran out ({limits.LOAD_BUDGET:g} s; "
+                                    f"HONS_LOAD_BUDGET) while {doing}; no field was found wrong, but "
+                                    "the spec could not be checked in time: simplify its expressions (or raise "
+                                    "HONS_LOAD_BUDGET)")]) from None
 
 
 def _allowed_keys(loc: tuple) -> list[str]:
@@ -173,10 +204,14 @@ def _allowed_keys(loc: tuple) -> list[str]:
 _DERIVED_CACHE: dict[tuple, object] = {}
 
 
+HARD_GRACE = 5.0  # seconds past the budget before the hard timer interrupts non-cooperative work
+
+
 class _Resolver(FieldReader):
     def __init__(self, col: _Collector, raw: RawSpec) -> None:
         self.col = col
         self.raw = raw
+        self.phase = "reading the fields"  # what the loader is doing, for a message when the budget runs out
 
     def run(self, file: str, sha: str) -> Spec:
         raw, col = self.raw, self.col
@@ -264,11 +299,14 @@ class _Resolver(FieldReader):
             runtime_params=cg.runtime_params,
             caller_signals=self.caller_signals(cg.caller_signals, names),
         )
+        self.phase = "proving the conditions over the horizon (bounds, y_d and their gaps)"
         check_conditions(spec, col.add)
         from hons_codegen.derive.mappings.applicability import resolve_mappings  # docs/mappings.md
 
+        self.phase = "checking that each state's mapping applies"
         spec = resolve_mappings(spec, raw, col.add, check=not col.errors)
         col.raise_if_any()
+        self.phase = "deriving the control law (the name and constant checks)"
         self.check_names(spec)
         col.raise_if_any()
         return spec
@@ -284,6 +322,8 @@ class _Resolver(FieldReader):
             if key not in _DERIVED_CACHE:
                 _DERIVED_CACHE[key] = collisions(spec, [st.name for st in spec.states] + list(spec.plant_params))
             hits = _DERIVED_CACHE[key]
+        except BudgetExceeded:
+            raise
         except Exception as exc:  # noqa: BLE001 - the law cannot be derived: say so at the spec, not as a traceback
             self.col.add((), f"cannot derive the control law for this spec: {type(exc).__name__}: {exc}")
             return
@@ -303,6 +343,8 @@ class _Resolver(FieldReader):
             if ("constants",) + key not in _DERIVED_CACHE:
                 _DERIVED_CACHE[("constants",) + key] = constant_problems(spec)
             problems = _DERIVED_CACHE[("constants",) + key]
+        except BudgetExceeded:
+            raise
         except Exception as exc:  # noqa: BLE001 - as above
             self.col.add((), f"cannot derive the control law for this spec: {type(exc).__name__}: {exc}")
             return
