@@ -14,7 +14,7 @@ import sympy as sp
 from sympy.core.mul import _keep_coeff
 from sympy.printing.precedence import PRECEDENCE
 
-from hons_codegen.spec.expressions import AbsPow, OddPow
+from hons_codegen.spec.expressions import AbsPow, OddPow, pow_base_printable
 
 MAX_MUL_POWER = 8
 
@@ -64,10 +64,7 @@ def number_text(value: sp.Expr) -> str:
     return text
 
 
-def _base_nonnegative(base: sp.Expr) -> bool:
-    if base.is_nonnegative:
-        return True
-    return bool(base.is_number and float(base) >= 0)
+_base_nonnegative = pow_base_printable  # one rule, which the spec loader applies first (located)
 
 
 class SharedPrinter:

@@ -16,7 +16,8 @@ from collections.abc import Callable
 import sympy as sp
 
 from hons_codegen.budget import BudgetExceeded, deadline
-from hons_codegen.spec.expressions import T
+from hons_codegen.spec.expressions import T, unprintable_power
+from hons_codegen.spec.fields import power_message
 from hons_codegen.spec.intervals import Unsupported, compile_point, prove_positive
 from hons_codegen.spec.limits import (
     LOAD_BUDGET,
@@ -128,6 +129,11 @@ def _check_reference(spec: Spec, horizon: float, add: Add) -> bool:
     """y_d and the derivatives the law uses (up to order n-1) are defined and representable."""
     d = spec.reference
     for k in range(spec.n):
+        bad = unprintable_power(d) if k else None  # y_d itself: checked where it is read (fields.expr)
+        if bad is not None:
+            add(("reference",), f"the derivative y_d^({k}) of the reference (the law uses it): "
+                f"{power_message(bad, str(d))}")
+            return False
         why = time_function_problem(d, (0.0, horizon), spec.real)
         if why is not None:
             which = "the reference y_d" if k == 0 else f"the derivative y_d^({k}) of the reference (the law uses it)"

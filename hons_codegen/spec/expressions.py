@@ -309,6 +309,22 @@ class _Builder:
         return result
 
 
+def pow_base_printable(base: sp.Expr) -> bool:
+    """Whether the generated code may raise ``base`` to a fractional power: sympy proves it >= 0 (for
+    every real t), or it is a constant >= 0. The printers refuse any other; the loader asks first."""
+    if base.is_nonnegative:
+        return True
+    return bool(base.is_number and float(base) >= 0)
+
+
+def unprintable_power(expr: sp.Expr) -> sp.Pow | None:
+    """The first fractional power in ``expr`` whose base may be negative (C's pow is NaN there), or None."""
+    for node in sp.preorder_traversal(expr):
+        if isinstance(node, sp.Pow) and not node.exp.is_Integer and not pow_base_printable(node.base):
+            return node
+    return None
+
+
 def is_odd_rational(r: sp.Rational) -> bool:
     """True for a ratio of odd integers (in lowest terms), so x^r is real for negative x."""
     r = sp.Rational(r)

@@ -15,9 +15,17 @@ from typing import Protocol
 import sympy as sp
 
 from hons_codegen.spec.enclosures import undefined_constant
-from hons_codegen.spec.expressions import ExpressionError, parse, parse_number_literal
+from hons_codegen.spec.expressions import ExpressionError, parse, parse_number_literal, unprintable_power
 from hons_codegen.spec.model import FuzzyLayout, Piece
 from hons_codegen.spec.schema import ExprText, Number, PerStep, RawFuzzy, RawPiece, RawState
+
+
+def power_message(bad: sp.Pow, text: str) -> str:
+    """Why the code cannot evaluate a fractional power, with the expression as written."""
+    return (f"the power ({bad.base})**({bad.exp}) in {_clip(text)!r} has a base that may be negative (sympy "
+            "cannot prove it >= 0 for every t), so the generated code cannot evaluate it; write oddpow(x, r) "
+            "for an odd root, or abs(x)**r where the base is meant to be >= 0")
+
 
 MAX_PIECES = 32  # time pieces of one state's bounds
 
@@ -70,6 +78,10 @@ class FieldReader:
         why = undefined_constant(out) if out not in (sp.oo, -sp.oo) else None
         if why is not None:
             self.col.add(path, f"the expression is not a real number: {why}: {_clip(text)!r}")
+            return sp.Integer(0)
+        bad = unprintable_power(out) if out not in (sp.oo, -sp.oo) else None
+        if bad is not None:
+            self.col.add(path, power_message(bad, text))
             return sp.Integer(0)
         return out
 
