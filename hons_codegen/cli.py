@@ -217,11 +217,22 @@ def _lazy(module: str) -> Callable[[argparse.Namespace], int]:
     return run
 
 
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Every report path writable before the command works (a bad --json after a 45 s run is exit 2 at once)."""
+    from hons_codegen.arg_checks import check_output_dir, check_output_file
+
+    where = getattr(args, "spec", "") or ""
+    for opt in ("json", "junit", "csv"):
+        check_output_file(where, f"--{opt}", getattr(args, opt, None))
+    check_output_dir(where, "--plots", getattr(args, "plots", None))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     args.argv = list(sys.argv[1:] if argv is None else argv)
     try:
+        _check_outputs(args)
         return int(args.func(args))
     except SpecErrors as exc:
         for err in exc.errors:

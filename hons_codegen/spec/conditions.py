@@ -52,6 +52,10 @@ def _check_conditions(spec: Spec, add: Add) -> None:
     _check_constants(spec, add)
     horizon = float(spec.horizon)
     ref_ok = _check_reference(spec, horizon, add)
+    if spec.deployment is not None:  # the disturbance enters the plant rows: defined and finite like a bound
+        why = time_function_problem(spec.deployment.disturbance, (0.0, horizon), spec.real)
+        if why is not None:
+            add(("deployment", "disturbance"), f"the disturbance: {why}")
     for i, st in enumerate(spec.states):
         for k, piece in enumerate(st.pieces):
             path = ("states", i) if len(st.pieces) == 1 else ("states", i, "bounds", k)

@@ -72,6 +72,27 @@ def field_name(path: Path) -> str:
 
 
 
+_ODD_NUMBER = re.compile(r"^[-+]?(?:0[0-9_]|0[xXbBoO])|[:_]")  # 017 (octal), 0x1F, 0b1, 1:20 (base 60), 1_000
+
+
+def _yaml11_surprise(node: yaml.Node) -> str | None:
+    """YAML 1.1 readings nobody means in a spec: ``1:20`` is 80 (base 60), ``017`` is 15 (octal),
+    ``0x10``, ``1_000``, and ``yes``/``no``/``on``/``off`` are booleans. Refused, with what was read."""
+    if not isinstance(node, yaml.ScalarNode) or node.style is not None:
+        return None  # quoted: text, as written
+    v = node.value
+    if node.tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float") and _ODD_NUMBER.search(v):
+        try:
+            read = _Loader("").construct_object(node, deep=True)
+        except (yaml.YAMLError, ValueError, OverflowError, TypeError):
+            read = "?"
+        return (f"{v!r} is not a plain number: YAML 1.1 reads it as {read!r} (base 60, octal, hex or digit "
+                "groups); write the number in decimal without ':' or '_' (or quote it where text is meant)")
+    if node.tag == "tag:yaml.org,2002:bool" and v.lower() not in ("true", "false"):
+        return f"{v!r} is read by YAML 1.1 as a boolean; write true or false (or quote it where text is meant)"
+    return None
+
+
 def load(file: str, text: str) -> Document:
     try:
         node = yaml.compose(text, Loader=_Loader)
@@ -120,6 +141,9 @@ def _convert(file: str, node: yaml.Node, path: Path, lines: dict[Path, int], sca
     if node.tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float") and len(node.value) > MAX_NUMBER_CHARS:
         raise SpecError(file, field_name(path), f"number written with more than {MAX_NUMBER_CHARS} characters",
                         node.start_mark.line + 1)
+    surprise = _yaml11_surprise(node)
+    if surprise is not None:
+        raise SpecError(file, field_name(path), surprise, node.start_mark.line + 1)
     try:
         return scalars.construct_object(node, deep=True)
     except yaml.YAMLError as exc:
