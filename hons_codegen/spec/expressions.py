@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from hons_codegen.budget import BudgetExceeded
+
 T = sp.Symbol("t", real=True)
 
 MAX_TEXT = 2000
@@ -176,6 +178,8 @@ def parse(text: str, variables: dict[str, sp.Symbol], allow_inf: bool = False) -
         compare(stripped, tree.body, builder.built, expr, variables)
     except ExpressionError:
         raise
+    except BudgetExceeded:
+        raise  # the loader's budget ran out while sympy worked: the loader says so, no field is blamed
     except Exception as exc:  # noqa: BLE001 - sympy on untrusted input: any failure is a refusal, not a crash
         raise ExpressionError(f"sympy cannot evaluate this expression ({type(exc).__name__})") from None
     return expr
