@@ -76,3 +76,16 @@ def test_a_root_of_enormous_degree_is_refused_at_the_field(tmp_path, capsys):
     rc, err, took = _run(capsys, ["generate", str(spec), "-o", str(tmp_path / "out")])
     assert_located(rc, err, str(spec), "states[0].upper", "root of degree")
     assert not (tmp_path / "out").exists()
+
+
+def test_a_killed_tunes_temporary_file_is_removed_by_the_next_run(tmp_path, dep):
+    import argparse
+
+    from hons_codegen.tune.command import _check_paths
+
+    out = tmp_path / "tuned.yaml"
+    stale = tmp_path / ".tuned.yaml.tmp"
+    stale.write_text("half a spec")
+    _check_paths(argparse.Namespace(spec=str(dep), output=str(out), in_place=False, json=None, plots=None,
+                                    scheduler=None))
+    assert not stale.exists() and dep.read_text() == SPEC_TEXT

@@ -132,18 +132,23 @@ def _check_constants(spec: Spec, add: Add) -> None:
 def _check_reference(spec: Spec, horizon: float, add: Add) -> bool:
     """y_d and the derivatives the law uses (up to order n-1) are defined and representable."""
     d = spec.reference
+    ds = []
     for k in range(spec.n):
-        bad = unprintable_power(d) if k else None  # y_d itself: checked where it is read (fields.expr)
-        if bad is not None:
-            add(("reference",), f"the derivative y_d^({k}) of the reference (the law uses it): "
-                f"{power_message(bad, str(d))}")
-            return False
         why = time_function_problem(d, (0.0, horizon), spec.real)
         if why is not None:
             which = "the reference y_d" if k == 0 else f"the derivative y_d^({k}) of the reference (the law uses it)"
             add(("reference",), f"{which}: {why}")
             return False
+        ds.append(d)
         d = sp.diff(d, T)
+    if unprintable_power(ds[0]) is not None:
+        return True  # y_d itself: reported with its text where it was read (fields.expr, deferred)
+    for k, dk in enumerate(ds[1:], start=1):  # what the code evaluates: each derivative the law uses
+        bad = unprintable_power(dk)
+        if bad is not None:
+            add(("reference",), f"the derivative y_d^({k}) of the reference (the law uses it): "
+                f"{power_message(bad, str(dk))}")
+            return False
     return True
 
 

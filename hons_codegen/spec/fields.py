@@ -29,6 +29,7 @@ def power_message(bad: sp.Pow, text: str) -> str:
 
 MAX_PIECES = 32  # time pieces of one state's bounds
 
+
 class Collects(Protocol):
     """Where problems go: ``add(path, message)`` (the loader's collector)."""
 
@@ -80,9 +81,8 @@ class FieldReader:
             self.col.add(path, f"the expression is not a real number: {why}: {_clip(text)!r}")
             return sp.Integer(0)
         bad = unprintable_power(out) if out not in (sp.oo, -sp.oo) else None
-        if bad is not None:
-            self.col.add(path, power_message(bad, text))
-            return sp.Integer(0)
+        if bad is not None:  # reported after the proofs, unless they found what is wrong first (a pole, a domain)
+            self.__dict__.setdefault("deferred", []).append((path, power_message(bad, text)))
         return out
 
     def pieces(self, i: int, st: RawState, t_only: dict) -> tuple[Piece, ...]:

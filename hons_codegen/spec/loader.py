@@ -301,6 +301,11 @@ class _Resolver(FieldReader):
         )
         self.phase = "proving the conditions over the horizon (bounds, y_d and their gaps)"
         check_conditions(spec, col.add)
+        said = {e.field for e in col.errors}
+        for path, message in getattr(self, "deferred", []):  # what the code could not evaluate, if not said yet
+            name = yamlsource.field_name(path)
+            if not any(f == name or f.startswith(name + ".") or name.startswith(f + ".") for f in said if f):
+                col.add(path, message)
         from hons_codegen.derive.mappings.applicability import resolve_mappings  # docs/mappings.md
 
         self.phase = "checking that each state's mapping applies"

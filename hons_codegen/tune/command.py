@@ -131,6 +131,9 @@ def _check_paths(args: argparse.Namespace) -> None:
     check_output_file(args.spec, "--json", args.json)
     check_output_dir(args.spec, "--plots", args.plots)
     check_scheduler(args.spec, args.scheduler)
+    stale = Path(args.output).with_name(f".{Path(args.output).name}.tmp")  # what a killed run left
+    if stale.is_file() and not stale.is_symlink():
+        stale.unlink()
 
 
 def run(args: argparse.Namespace) -> int:
