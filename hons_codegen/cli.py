@@ -24,10 +24,10 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(EXIT_BAD_INPUT)
 
 
-def _load(path: str):
+def _load(path: str, real: str | None = None):
     from hons_codegen.spec.loader import load_spec
 
-    return load_spec(path)
+    return load_spec(path, real)
 
 
 def _options(args: argparse.Namespace, spec):
@@ -79,7 +79,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
 
     if not args.output.strip() or "\0" in args.output:
         raise SpecErrors([SpecError(args.spec, "-o", f"expected an output folder name, got {args.output!r}")])
-    spec = _load(args.spec)
+    spec = _load(args.spec, getattr(args, "real", None))  # every condition proven in the type generated
     options = _options(args, spec)
     try:
         rendered = render(spec, options)
@@ -157,6 +157,8 @@ def build_parser() -> argparse.ArgumentParser:
                          "write it as a spec and verify it")
     tun.add_argument("spec", metavar="SPEC")
     tun.add_argument("-o", "--output", metavar="TUNED.yaml", required=True)
+    tun.add_argument("--in-place", action="store_true", dest="in_place", help="allow -o to be SPEC itself "
+                     "(it is replaced by the tuned spec)")
     tun.add_argument("--dt", type=float, metavar="DT", help="sample period (default: deployment.dt)")
     tun.add_argument("--u-max", type=float, metavar="U", dest="u_max", help="actuator limit "
                      "(default: deployment.u_max)")
@@ -227,11 +229,22 @@ def _lazy(module: str) -> Callable[[argparse.Namespace], int]:
     return run
 
 
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Every report path writable before the command works (a bad --json after a 45 s run is exit 2 at once)."""
+    from hons_codegen.arg_checks import check_output_dir, check_output_file
+
+    where = getattr(args, "spec", "") or ""
+    for opt in ("json", "junit", "csv"):
+        check_output_file(where, f"--{opt}", getattr(args, opt, None))
+    check_output_dir(where, "--plots", getattr(args, "plots", None))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     args.argv = list(sys.argv[1:] if argv is None else argv)
     try:
+        _check_outputs(args)
         return int(args.func(args))
     except SpecErrors as exc:
         for err in exc.errors:

@@ -13,7 +13,6 @@ import json
 import math
 import sys
 import time
-from pathlib import Path
 
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.reports import write_report
@@ -21,15 +20,12 @@ from hons_codegen.robust.cases import Scale, draw_cases
 from hons_codegen.robust.margins import FACTORS, RESOLUTION, Level, margins, replay
 from hons_codegen.robust.report import aggregate, judge
 from hons_codegen.robust.runner import Runner
-from hons_codegen.spec.loader import load_spec_bytes
+from hons_codegen.spec.loader import load_spec_bytes, read_spec_file
 from hons_codegen.spec.model import Spec
 
 
 def read_spec(path: str) -> tuple[bytes, Spec]:
-    try:
-        raw = Path(path).read_bytes()[:1_000_001]
-    except OSError as exc:
-        raise SpecErrors([SpecError(path, "", f"cannot read the spec file: {exc.strerror}")]) from None
+    raw = read_spec_file(path)  # a FIFO or a device is refused at once, never waited on
     spec = load_spec_bytes(path, raw)
     if spec.deployment is None:
         raise SpecErrors([SpecError(path, "deployment", "the spec has no deployment section (dt, u_max, noise, "
@@ -38,8 +34,14 @@ def read_spec(path: str) -> tuple[bytes, Spec]:
 
 
 def check_scale_out(args: argparse.Namespace) -> None:
+    """The options checked before any case runs: workers, the scheduler (answers now), the outputs."""
+    from hons_codegen.arg_checks import check_output_dir, check_output_file, check_scheduler
+
     if args.workers is not None and not 0 <= args.workers <= 256:
         raise SpecErrors([SpecError(args.spec, "--workers", f"expected 0 to 256 workers, got {args.workers}")])
+    check_output_file(args.spec, "--json", getattr(args, "json", None))
+    check_output_dir(args.spec, "--plots", getattr(args, "plots", None))
+    check_scheduler(args.spec, getattr(args, "scheduler", None))
 
 
 def parse_scale(args: argparse.Namespace) -> Scale:

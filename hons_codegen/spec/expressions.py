@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from hons_codegen.budget import BudgetExceeded
+
 T = sp.Symbol("t", real=True)
 
 MAX_TEXT = 2000
@@ -18,6 +20,7 @@ MAX_NODES = 400
 MAX_DEPTH = 40
 MAX_EXPONENT = 64
 MAX_INT_DIGITS = 15
+MAX_ROOT = 10**6  # the largest denominator of a fractional exponent (a root of that degree)
 MAX_EXACT_BITS = 4096  # an exact constant power a**k may have at most this many bits (about 1233 digits)
 
 
@@ -167,10 +170,16 @@ def parse(text: str, variables: dict[str, sp.Symbol], allow_inf: bool = False) -
     if count > MAX_NODES:
         raise ExpressionError(f"expression too large ({count} nodes, at most {MAX_NODES})")
     try:
-        expr = _Builder(variables).build(tree.body, 0)
+        builder = _Builder(variables)
+        expr = builder.build(tree.body, 0)
         check_real_form(expr)
+        from hons_codegen.spec.source_check import compare  # the text as written vs sympy's reading
+
+        compare(stripped, tree.body, builder.built, expr, variables)
     except ExpressionError:
         raise
+    except BudgetExceeded:
+        raise  # the loader's budget ran out while sympy worked: the loader says so, no field is blamed
     except Exception as exc:  # noqa: BLE001 - sympy on untrusted input: any failure is a refusal, not a crash
         raise ExpressionError(f"sympy cannot evaluate this expression ({type(exc).__name__})") from None
     return expr
@@ -199,12 +208,15 @@ def check_real_form(expr: sp.Expr) -> None:
 class _Builder:
     def __init__(self, variables: dict[str, sp.Symbol]) -> None:
         self.variables = variables
+        self.built: dict[int, sp.Expr] = {}  # id(node) -> its sympy form, for calls and operations
 
     def fail(self, node: ast.AST, message: str) -> ExpressionError:
         return ExpressionError(message, getattr(node, "col_offset", None))
 
     def build(self, node: ast.AST, depth: int) -> sp.Expr:
         out = self._build(node, depth)
+        if isinstance(node, (ast.Call, ast.BinOp)):
+            self.built[id(node)] = out
         if isinstance(node, (ast.Call, ast.BinOp)) and out.has(sp.I, sp.zoo, sp.nan, sp.AccumBounds):
             # stop at once: sympy's further simplification of complex or undefined parts can recurse deeply
             raise self.fail(node, "this part is not real or is undefined (a complex value, a division by zero, a log "
@@ -282,6 +294,9 @@ class _Builder:
                 raise self.fail(node, f"exponent {exponent} too large (|exponent| at most {MAX_EXPONENT})")
             if base.is_Number and float(base) < 0 and not exponent.is_Integer:
                 raise self.fail(node, "a negative number to a fractional power is not real; use oddpow")
+        if exponent.is_Rational and not exponent.is_Integer and int(sp.Rational(exponent).q) > MAX_ROOT:
+            raise self.fail(node, f"the exponent {exponent} is a root of degree {sp.Rational(exponent).q}; write "
+                            f"exponents as ratios whose denominator is at most {MAX_ROOT} (like 1/3 or 0.25)")
         if base.is_Number and abs(float(base)) > 1e6 and not exponent.is_Number:
             raise self.fail(node, "base too large for a variable exponent")
         if base == 0 and exponent.is_Number and exponent <= 0:
@@ -296,6 +311,22 @@ class _Builder:
         if result.is_Pow and result.exp.is_Number and abs(float(result.exp)) > MAX_EXPONENT:
             raise self.fail(node, f"combined exponent {result.exp} too large (|exponent| at most {MAX_EXPONENT})")
         return result
+
+
+def pow_base_printable(base: sp.Expr) -> bool:
+    """Whether the generated code may raise ``base`` to a fractional power: sympy proves it >= 0 (for
+    every real t), or it is a constant >= 0. The printers refuse any other; the loader asks first."""
+    if base.is_nonnegative:
+        return True
+    return bool(base.is_number and float(base) >= 0)
+
+
+def unprintable_power(expr: sp.Expr) -> sp.Pow | None:
+    """The first fractional power in ``expr`` whose base may be negative (C's pow is NaN there), or None."""
+    for node in sp.preorder_traversal(expr):
+        if isinstance(node, sp.Pow) and not node.exp.is_Integer and not pow_base_printable(node.base):
+            return node
+    return None
 
 
 def is_odd_rational(r: sp.Rational) -> bool:

@@ -15,9 +15,19 @@ from typing import Protocol
 import sympy as sp
 
 from hons_codegen.spec.enclosures import undefined_constant
-from hons_codegen.spec.expressions import ExpressionError, parse, parse_number_literal
+from hons_codegen.spec.expressions import ExpressionError, parse, parse_number_literal, unprintable_power
 from hons_codegen.spec.model import FuzzyLayout, Piece
 from hons_codegen.spec.schema import ExprText, Number, PerStep, RawFuzzy, RawPiece, RawState
+
+
+def power_message(bad: sp.Pow, text: str) -> str:
+    """Why the code cannot evaluate a fractional power, with the expression as written."""
+    return (f"the power ({bad.base})**({bad.exp}) in {_clip(text)!r} has a base that may be negative (sympy "
+            "cannot prove it >= 0 for every t), so the generated code cannot evaluate it; write oddpow(x, r) "
+            "for an odd root, or abs(x)**r where the base is meant to be >= 0")
+
+
+MAX_PIECES = 32  # time pieces of one state's bounds
 
 
 class Collects(Protocol):
@@ -70,6 +80,9 @@ class FieldReader:
         if why is not None:
             self.col.add(path, f"the expression is not a real number: {why}: {_clip(text)!r}")
             return sp.Integer(0)
+        bad = unprintable_power(out) if out not in (sp.oo, -sp.oo) else None
+        if bad is not None:  # reported after the proofs, unless they found what is wrong first (a pole, a domain)
+            self.__dict__.setdefault("deferred", []).append((path, power_message(bad, text)))
         return out
 
     def pieces(self, i: int, st: RawState, t_only: dict) -> tuple[Piece, ...]:
@@ -83,6 +96,9 @@ class FieldReader:
         else:
             if not st.bounds:
                 self.col.add(base + ("bounds",), "expected at least one piece")
+            if len(st.bounds) > MAX_PIECES:  # each piece is proven and printed as a branch: bounded work
+                self.col.add(base + ("bounds",), f"{len(st.bounds)} pieces; at most {MAX_PIECES} per state")
+                return (Piece(None, None, None, None),)
             raws = [(base + ("bounds", k), piece) for k, piece in enumerate(st.bounds)]
         out: list[Piece] = []
         prev: sp.Rational | None = None
