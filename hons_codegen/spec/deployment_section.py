@@ -38,6 +38,15 @@ class RawTune(_Raw):
     search: dict[str, RawTuneRange | Number] = Field(default_factory=dict)
 
 
+class RawPlantFmu(_Raw):
+    """Which variables of a plant FMU (``--plant-fmu``) are x_1..x_n and u; parameters by name."""
+
+    states: list[str]  # the FMU's variables that are x_1..x_n, in order
+    u: str  # the FMU's input that is u
+    params: dict[str, str] = Field(default_factory=dict)  # plant parameter -> FMU variable (default: same name)
+    disturbance: str | None = None  # an FMU parameter that scales deployment.disturbance (default: none)
+
+
 class RawDeployment(_Raw):
     dt: Number  # sample period of the firmware loop, s
     u_max: Number | None = None  # actuator limit: |u| <= u_max (clamped by the controller)
@@ -51,6 +60,18 @@ class RawDeployment(_Raw):
     error_after: Number | None = None  # tracking error judged for t >= this (default: simulation.expect)
     error_max: Number | None = None  # robust expectation: worst-case max |y - y_d| after error_after
     tune: RawTune = Field(default_factory=RawTune)
+    plant_fmu: RawPlantFmu | None = None  # variable names of a plant FMU (simulate --plant-fmu)
+
+
+@dataclass(frozen=True)
+class PlantFmuNames:
+    """The names of x_1..x_n, u, the plant parameters and the disturbance scale in a plant FMU."""
+
+    states: tuple[str, ...]
+    u: str
+    params: dict[str, str]  # plant parameter -> FMU variable
+    disturbance: str | None = None
+    declared: bool = True  # False: the defaults (the spec's own names), no deployment.plant_fmu
 
 
 # design parameters `tune` may search (all per step except r2, g_lower)
@@ -71,6 +92,29 @@ class Deployment:
     error_after: float
     error_max: float | None
     tune: dict[str, tuple[float, float] | float] = field(default_factory=dict)
+    plant_fmu: PlantFmuNames | None = None
+
+
+def _plant_fmu(raw: RawPlantFmu | None, n: int, params: dict[str, float],
+               add: Callable[[tuple, str], None]) -> PlantFmuNames | None:
+    if raw is None:
+        return None
+    base = ("deployment", "plant_fmu")
+    if len(raw.states) != n:
+        add(base + ("states",), f"expected one FMU variable name per state ({n}), got {len(raw.states)}")
+    for i, nm in enumerate(raw.states):
+        if not nm.strip():
+            add(base + ("states", i), "expected a variable name, got an empty one")
+    if len(set(raw.states)) != len(raw.states):
+        add(base + ("states",), "a variable name is given twice")
+    if not raw.u.strip():
+        add(base + ("u",), "expected a variable name, got an empty one")
+    for key in raw.params:
+        if key not in params:
+            known = ", ".join(sorted(params)) or "none (declare them under plant.params)"
+            add(base + ("params", key), f"unknown plant parameter '{key}' (known: {known})")
+    return PlantFmuNames(states=tuple(raw.states), u=raw.u, params={k: raw.params.get(k, k) for k in params},
+                         disturbance=raw.disturbance)
 
 
 def resolve_deployment(raw: RawDeployment, n: int, x0: tuple[float, ...], params: dict[str, float],
@@ -178,4 +222,5 @@ def resolve_deployment(raw: RawDeployment, n: int, x0: tuple[float, ...], params
     disturbance = parse_t(base + ("disturbance",), raw.disturbance)
     return Deployment(dt=dt, u_max=u_max, noise_std=tuple(stds), x0_box=tuple(box), delay=raw.delay,
                       disturbance=disturbance, uncertainty=unc, cases=max(1, min(raw.cases, MAX_CASES)),
-                      seed=max(raw.seed, 0), error_after=error_after, error_max=error_max, tune=tune)
+                      seed=max(raw.seed, 0), error_after=error_after, error_max=error_max, tune=tune,
+                      plant_fmu=_plant_fmu(raw.plant_fmu, n, params, add))
