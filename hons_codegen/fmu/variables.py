@@ -102,5 +102,5 @@ def plant_variables(spec: Spec) -> list[Var]:
         add(name, "Real", "parameter", "fixed", f"o.plant_params[{k}]", _f(v), "plant parameter")
     add("disturbance", "Real", "parameter", "fixed", "o.disturbance", 0.0,
         "scale of deployment.disturbance added to dx_n/dt (0: the nominal plant)")
-    add("h_max", "Real", "parameter", "fixed", "h_max", 1e-4, "largest internal RK4 step, s")
+    add("h_max", "Real", "parameter", "fixed", "h_max", 1e-3, "largest internal RK4 step, s")
     return out

@@ -190,120 +190,124 @@ class FmuSim:
         self._start(horizon, x0, plant_params, disturbance)
         try:
             if self.loop == "c":
-                out = self._cloop.run(s, grid, dt, horizon, every, x0, noise, int(delay), sim.divergence,
+                out = self._cloop.run(s, grid, dt, horizon, every, noise, int(delay), sim.divergence,
                                       self.plant, progress, started)
             else:
-                out = self._run_python(s, grid, dt, horizon, every, x0, noise, int(delay), progress, started)
+                out = self._run_python(s, grid, dt, horizon, every, noise, int(delay), progress, started)
         finally:
             try:
                 self.fmu.terminate()
             except Exception:  # a failed step may leave the FMU unable to terminate; reset follows
                 pass
-        rows, status, stop, steps = out
-        data = self._table(rows, grid)
+        raw, status, state, code, t_stop, steps = out
+        stop = None
+        if status != "completed":
+            status, stop = self._stop(status, state, code, t_stop, raw[-1, 1:1 + spec.n])
+        data = self._table(raw, grid)
         return Trajectory("fmu", "sampled", dt, columns(spec), data, status, stop,
                           {"steps": steps, "fmu": self.plant.path.name}, time.perf_counter() - started)
 
-    def _run_python(self, s, grid, dt, horizon, every, x0, noise, delay, progress, started):
-        """The loop in Python through FMPy's calls (the reference of the C loop)."""
-        spec, n, ctl = self.spec, self.spec.n, self.ctl
+    def _run_python(self, s, grid, dt, horizon, every, noise, delay, progress, started):
+        """The loop in Python through FMPy's calls: the reference the C loop is held against.
+        Returns what ``CLoop.run`` does: raw rows, status, 1-based state, code, t_stop, steps."""
+        n, ctl = self.spec.n, self.ctl
         t_grid, lo, hi, _ = grid
         f, p = self.fmu, self.plant
         x = np.array(f.getReal(list(p.vr_states)), dtype=float)
-        rows: list[tuple] = []  # (t, x, theta, u, e, alpha)
-        u_held = ctl.real(0.0).value
-        u_next = float(self.spec.safe_u)
+        rows: list[list[float]] = []  # t, x, theta-hat before the step, u held, e, alpha
+        u_held, u_next = 0.0, float(ctl.real(float(self.spec.safe_u)).value)
         k = row_k = 0
-        status, stop = "completed", None
+        status, state, code, t_stop = "completed", 0, 0, horizon
         sig = ctl.Signals()
         last_report = started
         while True:
             tk = k * dt
             if tk >= horizon - 1e-9 * dt:
                 break
-            tk1 = min((k + 1) * dt, horizon) if (k + 1) * dt <= horizon - 1e-9 * dt else horizon
+            tk1 = (k + 1) * dt if (k + 1) * dt <= horizon - 1e-9 * dt else horizon
             xr = x + (noise[k] if noise is not None and k < noise.shape[0] else 0.0)
             theta_before = list(s.theta)
             rc = self._step(ctypes.byref(s), tk, ctl.Arr(*xr), tk1 - tk, ctypes.byref(sig))
-            ur = float(sig.u)
             if rc != 0:
-                status = "boundary_exit" if rc == 3 else "nonfinite"
-                stop = self._stop(status, tk, x, sig.fault_state - 1 if sig.fault_state > 0 else None, rc)
+                status, state, code, t_stop = "refused", sig.fault_state, rc, tk
                 break
+            ur = float(sig.u)
             if delay > 0:
                 ur, u_next = u_next, ur
             if tk >= row_k * every - 1e-9 * dt:
-                rows.append((tk, x.copy(), theta_before, ur, list(sig.e), list(sig.alpha)))
+                rows.append([tk, *x, *theta_before, ur, *sig.e, *sig.alpha])
                 while row_k * every <= tk + 1e-9 * dt:
                     row_k += 1
             u_held = ur
-            f.setReal([p.vr_u], [ur])
             try:
+                f.setReal([p.vr_u], [ur])
                 f.doStep(currentCommunicationPoint=tk, communicationStepSize=tk1 - tk)
-            except Exception as exc:  # FMPy raises on fmi2Error / fmi2Fatal
-                status = "nonfinite"
-                stop = self._stop(status, tk, x, None, 0, f"the plant FMU's fmi2DoStep failed at t = {tk:g}: {exc}")
+                x = np.array(f.getReal(list(p.vr_states)), dtype=float)
+            except Exception:  # FMPy raises on fmi2Error / fmi2Fatal
+                k += 1
+                status, code, t_stop = "fmu_error", 3, tk
                 break
-            x = np.array(f.getReal(list(p.vr_states)), dtype=float)
             k += 1
             j = min(k, t_grid.size - 1)
             bad = self._check(x, lo[:, j], hi[:, j])
             if bad is not None:
-                status, i = bad
-                stop = self._stop(status, tk1, x, i, 0, lohi=(lo[i, j], hi[i, j]) if i is not None else None)
+                status, state, t_stop = bad[0], bad[1], tk1
                 break
             if progress is not None and time.perf_counter() - last_report > 1.0:
                 last_report = time.perf_counter()
                 progress(tk1, last_report - started)
-        t_end = horizon if status == "completed" else stop["t"]
-        if status == "completed" or not rows or t_end > rows[-1][0]:
-            rc2, sig2 = ctl.evaluate(s, t_end, list(x))
-            rows.append((t_end, x.copy(), list(s.theta), u_held, list(sig2.e), list(sig2.alpha)))
-        return rows, status, stop, k
+        if status == "completed" or not rows or t_stop > rows[-1][0]:
+            _, sig2 = ctl.evaluate(s, t_stop, list(x))
+            rows.append([t_stop, *x, *s.theta, u_held, *sig2.e, *sig2.alpha])
+        return np.array(rows, dtype=float).reshape(-1, 2 + 4 * n), status, state, code, t_stop, k
 
-    def _check(self, x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[str, int | None] | None:
-        """After a step: divergence, a non-finite state, or a state outside its bounds at the sample."""
+    def _check(self, x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[str, int] | None:
+        """After a step: a non-finite state, divergence, or a state outside its bounds at the sample."""
         if not np.all(np.isfinite(x)):
-            return "nonfinite", None
+            return "nonfinite", 0
         big = np.flatnonzero(~(np.abs(x) <= self.spec.simulation.divergence))
         if big.size:
-            return "divergence", int(big[0])
+            return "divergence", int(big[0]) + 1
         out = np.flatnonzero(~((x > lo) & (x < hi)))
         if out.size:
-            return "boundary_exit", int(out[0])
+            return "boundary_exit", int(out[0]) + 1
         return None
 
-    def _stop(self, status: str, t: float, x, i: int | None, code: int, detail: str | None = None,
-              lohi: tuple[float, float] | None = None) -> dict:
+    def _stop(self, status: str, state: int, code: int, t: float, x: np.ndarray) -> tuple[str, dict]:
+        """The Trajectory status and CSim's stop record of a run that did not complete."""
         spec = self.spec
-        if i is not None and lohi is None:
+        final = {"refused": "boundary_exit" if code == 3 else "nonfinite", "fmu_error": "nonfinite"}.get(status, status)
+        i = state - 1 if state > 0 else None
+        lohi = None
+        if i is not None:
             lo, hi = bounds_on_grid(spec, np.array([t]))
             lohi = (float(lo[i, 0]), float(hi[i, 0]))
-        text = detail or {"boundary_exit": "the state is outside its bound at a sample" if code == 0 else
-                          f"the controller refused the measured state (code {code})",
-                          "divergence": "a state exceeded the divergence limit",
-                          "nonfinite": f"a non-finite value (controller code {code})" if code else
-                          "the plant FMU's state is not finite"}[status]
-        return {"t": float(t), "state": spec.states[i].name if i is not None else None,
-                "value": float(x[i]) if i is not None else None,
-                "lower": json_number(lohi[0]) if lohi else None, "upper": json_number(lohi[1]) if lohi else None,
-                "detail": text, "x": {st.name: float(x[k]) for k, st in enumerate(spec.states)}}
+        detail = {"boundary_exit": "the state is outside its bound at a sample",
+                  "refused": f"the controller refused the measured state (code {code})",
+                  "divergence": "a state exceeded the divergence limit",
+                  "nonfinite": "the plant FMU's state is not finite",
+                  "fmu_error": f"the plant FMU's fmi2SetReal/fmi2DoStep/fmi2GetReal failed (status {code})"}[status]
+        return final, {"t": float(t), "state": spec.states[i].name if i is not None else None,
+                       "value": float(x[i]) if i is not None else None,
+                       "lower": json_number(lohi[0]) if lohi else None,
+                       "upper": json_number(lohi[1]) if lohi else None,
+                       "detail": detail, "x": {st.name: float(x[k]) for k, st in enumerate(spec.states)}}
 
-    def _table(self, rows: list[tuple], grid) -> np.ndarray:
-        """The rows as CSim's table: bounds and y_d from the spec (numeric.plant), never the controller's."""
-        spec, n = self.spec, self.spec.n
-        t = np.array([r[0] for r in rows], dtype=float)
-        lo, hi = bounds_on_grid(spec, t) if t.size else (np.zeros((n, 0)), np.zeros((n, 0)))
-        yd = reference_on_grid(spec, t)
-        data = np.zeros((len(rows), 3 + 6 * n))
-        for j, (tk, x, th, u, e, a) in enumerate(rows):
-            data[j, 0] = tk
-            data[j, 1:1 + n] = x
-            data[j, 1 + n:1 + 2 * n] = th
-            data[j, 1 + 2 * n] = u
-            data[j, 2 + 2 * n] = yd[j]
-            data[j, 3 + 2 * n:3 + 3 * n] = e
-            data[j, 3 + 3 * n:3 + 4 * n] = a
-            data[j, 3 + 4 * n:3 + 5 * n] = lo[:, j]
-            data[j, 3 + 5 * n:3 + 6 * n] = hi[:, j]
+    def _table(self, raw: np.ndarray, grid) -> np.ndarray:
+        """Raw rows (t, x, theta-hat, u, e, alpha) as CSim's table; bounds and y_d from the spec
+        (numeric.plant, the sample grid where the rows are on it), never the controller's."""
+        n = self.spec.n
+        t = raw[:, 0]
+        tg, lo_g, hi_g, yd_g = grid
+        if t.size <= tg.size and np.allclose(t, tg[: t.size], rtol=0.0, atol=1e-12):
+            lo, hi, yd = lo_g[:, : t.size], hi_g[:, : t.size], yd_g[: t.size]
+        else:
+            lo, hi = bounds_on_grid(self.spec, t)
+            yd = reference_on_grid(self.spec, t)
+        data = np.zeros((t.size, 3 + 6 * n))
+        data[:, : 2 + 2 * n] = raw[:, : 2 + 2 * n]
+        data[:, 2 + 2 * n] = yd
+        data[:, 3 + 2 * n: 3 + 4 * n] = raw[:, 2 + 2 * n: 2 + 4 * n]
+        data[:, 3 + 4 * n: 3 + 5 * n] = lo.T
+        data[:, 3 + 5 * n: 3 + 6 * n] = hi.T
         return data
