@@ -1,4 +1,4 @@
-"""Command line: ``hons-codegen generate|verify|simulate|robust|tune|mappings|compare``.
+"""Command line: ``hons-codegen generate|verify|simulate|robust|tune|mappings|compare|fmu``.
 
 Exit 0 ok, 1 a check failed, 2 bad input.
 """
@@ -134,6 +134,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--case", type=int, metavar="K", help="replay Monte Carlo case K of the deployment set "
                      "(sampled loop at deployment.dt, as robust runs it)")
     sim.add_argument("--seed", type=int, metavar="S", help="the seed of --case (default: deployment.seed)")
+    sim.add_argument("--plant-fmu", metavar="FILE", dest="plant_fmu", help="run the sampled loop with this FMI 2.0 "
+                     "Co-Simulation FMU in place of the nominal plant (names: deployment.plant_fmu)")
     sim.set_defaults(func=_lazy("simulate.command"))
     rob = sub.add_parser("robust", help="Monte Carlo of the sampled loop over the spec's deployment set")
     rob.add_argument("spec", metavar="SPEC")
@@ -174,6 +176,14 @@ def build_parser() -> argparse.ArgumentParser:
     mp.add_argument("--mappings", metavar="A,B", help="only these mappings (default: all)")
     mp.add_argument("--no-cases", action="store_true", dest="no_cases", help="skip the table of cases")
     mp.set_defaults(func=_lazy("analysis.mappings_command"))
+    fmu = sub.add_parser("fmu", help="write the controller (or with --plant the nominal plant) as an FMI 2.0 "
+                         "Co-Simulation FMU DIR/NAME.fmu")
+    fmu.add_argument("spec", metavar="SPEC")
+    fmu.add_argument("-o", "--output", metavar="DIR", required=True)
+    fmu.add_argument("--plant", action="store_true", help="the spec's nominal plant with its parameters "
+                     "(DIR/NAME_plant.fmu) instead of the controller")
+    _codegen_options(fmu)
+    fmu.set_defaults(func=_lazy("fmu.command"))
     cmp_ = sub.add_parser("compare", help="the same closed loop with each mapping (inside this paper's law)")
     cmp_.add_argument("spec", metavar="SPEC")
     cmp_.add_argument("--mappings", metavar="A,B", help="mappings to compare (default: all)")

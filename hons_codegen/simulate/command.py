@@ -51,6 +51,10 @@ def _bad(args: argparse.Namespace, option: str, message: str) -> SpecErrors:
 
 
 def _check_args(args: argparse.Namespace, spec: Spec) -> float:
+    if getattr(args, "plant_fmu", None) is not None:
+        if getattr(args, "engine", None) == "casadi":
+            raise _bad(args, "--plant-fmu", "a plant FMU runs in the sampled-data loop, not with --engine casadi")
+        args.mode = "sampled"  # the FMU is stepped over each sample with u held
     horizon = spec.simulation.horizon
     if getattr(args, "horizon", None) is not None:
         h = args.horizon
@@ -112,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         if (args.mode == "sampled" or engine == "c") and getattr(args, "case", None) is None:
             try:
-                csim = CSim(spec)
+                csim = _plant_fmu_sim(args, spec) if getattr(args, "plant_fmu", None) else CSim(spec)
             except CompileError as exc:
                 raise _bad(args, "--mode", f"cannot build the generated C simulation: {exc}") from None
         if getattr(args, "case", None) is not None:
@@ -171,6 +175,16 @@ def run(args: argparse.Namespace) -> int:
     return 0 if passed else 1
 
 
+def _plant_fmu_sim(args: argparse.Namespace, spec: Spec):
+    """--plant-fmu FILE: the sampled loop with that FMU in place of the nominal plant (exit 2 on a bad FMU)."""
+    from hons_codegen.simulate.engines.fmu_engine import FmuSim, FmuSimError
+
+    try:
+        return FmuSim(spec, args.plant_fmu)
+    except FmuSimError as exc:
+        raise SpecErrors([SpecError(args.plant_fmu, "--plant-fmu", str(exc))]) from None
+
+
 def replay_case(args: argparse.Namespace, spec: Spec, horizon: float) -> tuple[Trajectory, dict]:
     """Monte Carlo case K of ``robust``, exactly: the same draws, the same C, rows every sample."""
     from hons_codegen.robust.cases import draw_case
@@ -188,6 +202,9 @@ def replay_case(args: argparse.Namespace, spec: Spec, horizon: float) -> tuple[T
         ev = Evaluator(spec)
     except CompileError as exc:
         raise _bad(args, "--case", f"cannot build the generated C simulation: {exc}") from None
+    if getattr(args, "plant_fmu", None):
+        ev.sim.close()
+        ev.sim = _plant_fmu_sim(args, spec)  # FmuSim: CSim's interface (simulate.engines.fmu_engine)
     try:
         case = draw_case(dep, {k: float(v) for k, v in spec.plant_params.items()}, seed, args.case)
         tr = ev.trajectory(case, seed)
