@@ -82,15 +82,19 @@ def open_plant_fmu(path: str | Path, spec: Spec, names: PlantFmuNames | None = N
         raise fail(f"not an FMU: {exc}") from None
     if "modelDescription.xml" not in listed:
         raise fail("not an FMU: the archive has no modelDescription.xml")
-    try:
-        md = read_model_description(file, validate=True)
-    except Exception as exc:  # FMPy reports schema problems and unreadable XML as Exception
-        first = str(exc).strip().splitlines()
-        raise fail(f"modelDescription.xml is not valid: {first[0] if first else type(exc).__name__}") from None
+    def read(validate: bool):
+        try:
+            return read_model_description(file, validate=validate)
+        except Exception as exc:  # FMPy reports schema problems and unreadable XML as Exception
+            first = str(exc).strip().splitlines()
+            raise fail(f"modelDescription.xml is not valid: {first[0] if first else type(exc).__name__}") from None
+
+    md = read(False)  # the version and the kind first: an FMI 1.0 FMU fails the 2.0 schema anyway
     if md.fmiVersion != "2.0":
         raise fail(f"an FMI {md.fmiVersion} FMU; expected FMI 2.0 Co-Simulation")
     if md.coSimulation is None:
         raise fail("a Model Exchange FMU only; expected FMI 2.0 Co-Simulation (the FMU steps itself over a sample)")
+    md = read(True)
     ident = md.coSimulation.modelIdentifier
     if f"{PLATFORM_BINARY}/{ident}.so" not in listed:
         raise fail(f"no Linux binary {PLATFORM_BINARY}/{ident}.so in the FMU (it has: "
