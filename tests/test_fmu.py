@@ -109,8 +109,8 @@ def test_saturation_flag_and_runtime_parameters(built, tmp_path):
     base = simulate_fmu(str(fmu), stop_time=0.001, output_interval=1e-3, input=sig)
     changed = simulate_fmu(str(fmu), stop_time=0.001, output_interval=1e-3, input=sig,
                            start_values={"lambda1_1": 30.0})
-    from hons_codegen.numeric.cbinding import fill_params, params_struct
     from hons_codegen.derive.params import default_values
+    from hons_codegen.numeric.cbinding import fill_params, params_struct
 
     _, ctl, _ = build_controller(spec, tmp_path / "c")
     design = {k: ([float(x) for x in v] if isinstance(v, tuple) else float(v)) for k, v in default_values(spec).items()}

@@ -97,8 +97,9 @@ def open_plant_fmu(path: str | Path, spec: Spec, names: PlantFmuNames | None = N
     md = read(True)
     ident = md.coSimulation.modelIdentifier
     if f"{PLATFORM_BINARY}/{ident}.so" not in listed:
-        raise fail(f"no Linux binary {PLATFORM_BINARY}/{ident}.so in the FMU (it has: "
-                   f"{', '.join(sorted({p.split('/')[1] for p in listed if p.startswith('binaries/') and p.count('/') > 1})) or 'none'})")
+        platforms = sorted({p.split("/")[1] for p in listed if p.startswith("binaries/") and p.count("/") > 1})
+        raise fail(f"no Linux binary {PLATFORM_BINARY}/{ident}.so in the FMU (its platforms: "
+                   f"{', '.join(platforms) or 'none'}; build it from the FMU's sources/)")
     by_name = {v.name: v for v in md.modelVariables}
     errors: list[SpecError] = []
 

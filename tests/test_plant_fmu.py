@@ -1,0 +1,237 @@
+"""A plant FMU in the sampled loop (simulate --plant-fmu, FmuSim): the spec's own plant exported
+by ``fmu --plant`` reproduces the nominal-plant runs, a plant FMU written with pythonfmu follows
+an independent loop (the generated Python controller and scipy), bad FMUs are exit 2."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from hons_codegen.cli import main
+from hons_codegen.fmu.build import plant_sources, write_fmu
+from hons_codegen.robust.evaluate import Evaluator
+from hons_codegen.simulate.engines.fmu_engine import FmuSim
+from hons_codegen.spec.loader import load_spec
+from tests.ctools import EXAMPLES, build_controller
+
+TUNED = EXAMPLES / "tuned" / "example1.yaml"
+
+PLANT_SLAVE = '''
+import math
+
+from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Real
+
+
+class ThirdPartyPlant(Fmi2Slave):
+    description = "Example 1's plant (79), written by hand with pythonfmu"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.pos = 0.1
+        self.vel = -0.1
+        self.force = 0.0
+        self.register_variable(Real("pos", causality=Fmi2Causality.output, initial=Fmi2Initial.exact))
+        self.register_variable(Real("vel", causality=Fmi2Causality.output, initial=Fmi2Initial.exact))
+        self.register_variable(Real("force", causality=Fmi2Causality.input))
+
+    def _f(self, x1, x2, u):
+        return (math.sin(x1) * math.exp(-0.5 * x2) + (1 + x1 * x1) * x2 ** 3,
+                x1 * x2 * x2 + (3 - math.cos(x1) * math.cos(x2)) * u ** 3)
+
+    def do_step(self, current_time, step_size):
+        n = max(1, math.ceil(step_size / 2.5e-4 - 1e-9))
+        h = step_size / n
+        x1, x2, u = self.pos, self.vel, self.force
+        for _ in range(n):
+            a = self._f(x1, x2, u)
+            b = self._f(x1 + h / 2 * a[0], x2 + h / 2 * a[1], u)
+            c = self._f(x1 + h / 2 * b[0], x2 + h / 2 * b[1], u)
+            d = self._f(x1 + h * c[0], x2 + h * c[1], u)
+            x1 += h / 6 * (a[0] + 2 * b[0] + 2 * c[0] + d[0])
+            x2 += h / 6 * (a[1] + 2 * b[1] + 2 * c[1] + d[1])
+        self.pos, self.vel = x1, x2
+        return True
+'''
+
+
+@pytest.fixture(scope="module")
+def own_plant(tmp_path_factory) -> Path:
+    return write_fmu(plant_sources(load_spec(TUNED)), tmp_path_factory.mktemp("plant"))
+
+
+@pytest.fixture(scope="module")
+def third_party(tmp_path_factory) -> Path:
+    pytest.importorskip("pythonfmu")
+    from pythonfmu import FmuBuilder
+
+    d = tmp_path_factory.mktemp("pythonfmu")
+    script = d / "third_party_plant.py"
+    script.write_text(PLANT_SLAVE)
+    return Path(FmuBuilder.build_FMU(str(script), dest=str(d)))
+
+
+def _spec_with(tmp_path: Path, deployment_extra: str, drop_uncertainty: bool = True) -> Path:
+    text = TUNED.read_text()
+    if drop_uncertainty:
+        text = text.replace("  uncertainty: {k: [0.9, 1.1]}\n", "")
+    text = text.replace("  error_max: 0.15\n", "  error_max: 0.15\n" + deployment_extra)
+    p = tmp_path / "example1.yaml"
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("noise", [None, 0.006], ids=["nominal-deployment", "noisy-every-case-violates"])
+def test_robust_cases_with_the_exported_plant_equal_the_nominal_plant(own_plant, noise):
+    """Evaluator.sim swapped for FmuSim (the hook robust takes): same violating cases, same
+    errors and margins to 1e-6, on the drawn x(0), k, noise of the deployment set."""
+    spec = load_spec(TUNED)
+    if noise is not None:
+        spec = dataclasses.replace(spec, deployment=dataclasses.replace(spec.deployment, noise_std=(noise, noise)))
+    ev = Evaluator(spec)
+    try:
+        nominal = [ev.run_index(k, 1) for k in range(6)]
+        ev.sim.close()
+        ev.sim = FmuSim(spec, own_plant)
+        fmu = [ev.run_index(k, 1) for k in range(6)]
+    finally:
+        ev.close()
+    assert [r.violated for r in fmu] == [r.violated for r in nominal]
+    assert any(r.violated for r in nominal) == (noise is not None)
+    for a, b in zip(nominal, fmu, strict=True):
+        if not a.violated:
+            assert abs(a.error_max - b.error_max) <= 1e-6 and abs(a.error_rms - b.error_rms) <= 1e-6
+            assert abs(a.margin - b.margin) <= 1e-6 and abs(a.max_abs_u - b.max_abs_u) <= 1e-6
+        else:  # the C simulation finds the exit inside a sample, FmuSim at the sample after it
+            assert abs(a.t_end - b.t_end) <= spec.deployment.dt + 1e-12
+
+
+def test_c_loop_equals_the_fmpy_python_loop_with_noise_and_delay(own_plant):
+    spec = load_spec(TUNED)
+    rng = np.random.default_rng(7)
+    noise = rng.standard_normal((2001, 2)) * 1e-3
+    runs = []
+    for loop in ("c", "python"):
+        sim = FmuSim(spec, own_plant, loop=loop)
+        try:
+            runs.append(sim.run(dt=1e-3, horizon=2.0, every=1e-3, x0=[0.11, -0.09], plant_params=[1.07],
+                                noise=noise, delay=1))
+        finally:
+            sim.close()
+    c, py = runs
+    assert c.status == py.status == "completed" and c.data.shape == py.data.shape == (2001, 15)
+    np.testing.assert_array_equal(c.data, py.data)
+
+
+def test_third_party_pythonfmu_plant_equals_an_independent_loop(third_party, tmp_path):
+    """simulate --plant-fmu with a pythonfmu plant under other names (deployment.plant_fmu):
+    its CSV equals a loop of the generated Python controller and scipy's DOP853, u held."""
+    spec_path = _spec_with(tmp_path, "  plant_fmu: {states: [pos, vel], u: force}\n")
+    csv = tmp_path / "run.csv"
+    rc = main(["simulate", str(spec_path), "--plant-fmu", str(third_party), "--horizon", "1.5",
+               "--csv", str(csv), "--quiet", "--json", str(tmp_path / "r.json")])
+    doc = json.loads((tmp_path / "r.json").read_text())
+    assert doc["integrator"]["engine"] == "fmu" and doc["status"] == "completed", doc.get("stop")
+    assert rc in (0, 1)
+    cols = csv.read_text().splitlines()[0].split(",")
+    data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    spec = load_spec(spec_path)
+    dt = spec.deployment.dt
+    every = spec.simulation.output_dt
+    _, _, py = build_controller(spec_path, tmp_path / "gen")
+    ctl = py.Controller()
+
+    def rhs(u):
+        return lambda _t, x: [math.sin(x[0]) * math.exp(-0.5 * x[1]) + (1 + x[0] ** 2) * x[1] ** 3,
+                              x[0] * x[1] ** 2 + (3 - math.cos(x[0]) * math.cos(x[1])) * u ** 3]
+
+    x = np.array([0.1, -0.1])
+    steps = round(1.5 / dt)
+    stride = round(every / dt)
+    ref = []
+    for k in range(steps):
+        u = ctl.step(k * dt, list(x), dt)
+        if k % stride == 0:
+            ref.append([k * dt, *x, u])
+        x = solve_ivp(rhs(u), (k * dt, (k + 1) * dt), x, method="DOP853", rtol=1e-12, atol=1e-14).y[:, -1]
+    ref = np.array(ref)
+    got = data[: len(ref)][:, [cols.index("t"), cols.index("x1"), cols.index("x2"), cols.index("u")]]
+    np.testing.assert_allclose(got[:, 0], ref[:, 0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(got[:, 1:3], ref[:, 1:3], rtol=0, atol=1e-8)
+    np.testing.assert_allclose(got[:, 3], ref[:, 3], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(data[-1, 1:3], x, rtol=0, atol=1e-8)  # the final row at the horizon
+
+
+def _fmi1(path: Path) -> Path:
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("modelDescription.xml", '<?xml version="1.0"?><fmiModelDescription fmiVersion="1.0" '
+                   'modelName="old" modelIdentifier="old" guid="{0}" numberOfContinuousStates="0" '
+                   'numberOfEventIndicators="0"><ModelVariables/></fmiModelDescription>')
+    return path
+
+
+def _model_exchange(own: Path, path: Path) -> Path:
+    with zipfile.ZipFile(own) as src, zipfile.ZipFile(path, "w") as z:
+        for item in src.namelist():
+            data = src.read(item)
+            if item == "modelDescription.xml":
+                text = data.decode()
+                start = text.index("<CoSimulation")
+                end = text.index("/>", start) + 2
+                data = (text[:start] + '<ModelExchange modelIdentifier="example1_plant"/>' + text[end:]).encode()
+            z.writestr(item, data)
+    return path
+
+
+@pytest.mark.parametrize("kind", ["missing", "corrupt", "zip-without-description", "fmi1", "model-exchange",
+                                  "unknown-name", "unknown-default-name"])
+def test_bad_plant_fmu_is_a_located_error_exit_2_nothing_written(kind, own_plant, third_party, tmp_path, capsys):
+    spec = TUNED
+    fmu = tmp_path / "p.fmu"
+    expect = "p.fmu: --plant-fmu:"
+    if kind == "corrupt":
+        fmu.write_bytes(b"PK\x03\x04 not really a zip" * 10)
+        expect += " not an FMU"
+    elif kind == "zip-without-description":
+        with zipfile.ZipFile(fmu, "w") as z:
+            z.writestr("readme.txt", "hello")
+        expect += " not an FMU: the archive has no modelDescription.xml"
+    elif kind == "fmi1":
+        _fmi1(fmu)
+        expect += " an FMI 1.0 FMU; expected FMI 2.0 Co-Simulation"
+    elif kind == "model-exchange":
+        _model_exchange(own_plant, fmu)
+        expect += " a Model Exchange FMU only"
+    elif kind == "unknown-name":
+        spec = _spec_with(tmp_path, "  plant_fmu: {states: [pos, speed], u: force}\n")
+        fmu = third_party
+        line = next(i for i, ln in enumerate(spec.read_text().splitlines(), 1) if "plant_fmu:" in ln)
+        expect = f"example1.yaml:{line}: deployment.plant_fmu.states[1]: x_2 'speed' is not a variable of"
+    elif kind == "unknown-default-name":
+        spec = _spec_with(tmp_path, "")
+        fmu = third_party
+        expect = "--plant-fmu: x_1 'x1' is not a variable of ThirdPartyPlant.fmu (the spec's name; map it"
+    else:
+        expect += " no such file"
+    out = tmp_path / "report.json"
+    assert main(["simulate", str(spec), "--plant-fmu", str(fmu), "--json", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert expect in err, err
+    assert "Traceback" not in err and not out.exists()
+
+
+def test_deployment_plant_fmu_key_is_validated_with_lines(tmp_path, capsys):
+    spec = _spec_with(tmp_path, "  plant_fmu: {states: [a], u: '', params: {q: z}}\n")
+    out = tmp_path / "r.json"
+    assert main(["simulate", str(spec), "--json", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "deployment.plant_fmu.states: expected one FMU variable name per state (2), got 1" in err
+    assert "deployment.plant_fmu.u: expected a variable name" in err
+    assert "deployment.plant_fmu.params.q: unknown plant parameter 'q'" in err
+    assert ".yaml:" in err and not out.exists()
