@@ -181,3 +181,18 @@ def test_fmu_bad_input_is_located_exit_2_and_writes_nothing(tmp_path, capsys):
     assert "-o" in capsys.readouterr().err and blocker.read_text() == "x"
     assert main(["fmu", str(EX1), "-o", str(out), "--plant", "--real", "float"]) == 2
     assert not out.exists()
+
+
+def test_spec_text_is_escaped_in_the_description_and_the_c(tmp_path):
+    """A hostile description reaches modelDescription.xml as text (FMPy reads it back) and the
+    wrapper's header comment without ending it."""
+    from fmpy import read_model_description
+
+    hostile = 'a */ b /* c <x> & "q" \x01 \x7f ]]> d'
+    spec = dataclasses.replace(load_spec(EX1), description=hostile)
+    fmu = write_fmu(controller_sources(spec), tmp_path)
+    md = read_model_description(str(fmu), validate=True)
+    assert 'a */ b /* c <x> & "q" <U+0001> <U+007F> ]]> d' in md.description
+    wrapper = controller_sources(spec).sources["example1_fmu.c"]
+    header = wrapper.split("*/", 1)[0]
+    assert "description: a * / b / * c" in header

@@ -19,6 +19,15 @@ def guid(spec: Spec, model: str) -> str:
     return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"hons-codegen:{__version__}:{spec.source_sha256}:{model}")) + "}"
 
 
+def xml_text(text: str) -> str:
+    """Spec text as XML 1.0 can hold it: control characters (which no XML escape allows) and
+    non-characters as <U+XXXX>; ElementTree escapes the rest (&, <, quotes)."""
+    def ok(ch: str) -> bool:
+        o = ord(ch)
+        return (o >= 32 and not 0x7F <= o <= 0x9F and not 0xD800 <= o <= 0xDFFF and o not in (0xFFFE, 0xFFFF))
+    return "".join(ch if ok(ch) else f"<U+{ord(ch):04X}>" for ch in str(text))
+
+
 def _number(v: float | int) -> str:
     return repr(int(v)) if isinstance(v, int) else repr(float(v))
 
@@ -27,7 +36,7 @@ def model_description(spec: Spec, model: str, what: str, variables: list[Var], s
     """The XML text; ``what`` opens the description, which then names the spec's SHA-256 and the tool."""
     desc = f"{what}; spec sha256 {spec.source_sha256}; hons-codegen {__version__}"
     if spec.description:
-        desc += f"; {spec.description}"
+        desc += f"; {xml_text(spec.description)}"
     root = ET.Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": model, "guid": guid(spec, model), "description": desc,
         "generationTool": f"hons-codegen {__version__}", "variableNamingConvention": "flat",
