@@ -204,8 +204,12 @@ class FmuSim:
         if status != "completed":
             status, stop = self._stop(status, state, code, t_stop, raw[-1, 1:1 + spec.n])
         data = self._table(raw, grid)
-        return Trajectory("fmu", "sampled", dt, columns(spec), data, status, stop,
-                          {"steps": steps, "fmu": self.plant.path.name}, time.perf_counter() - started)
+        stats: dict = {"steps": steps, "fmu": self.plant.path.name}
+        dist = spec.deployment.disturbance if spec.deployment is not None else 0
+        if disturbance and dist != 0 and self.plant.vr_disturbance is None:
+            stats["disturbance"] = "not applied: the FMU has no disturbance scale (deployment.plant_fmu.disturbance)"
+        return Trajectory("fmu", "sampled", dt, columns(spec), data, status, stop, stats,
+                          time.perf_counter() - started)
 
     def _run_python(self, s, grid, dt, horizon, every, noise, delay, progress, started):
         """The loop in Python through FMPy's calls: the reference the C loop is held against.
