@@ -196,3 +196,82 @@ def test_spec_text_is_escaped_in_the_description_and_the_c(tmp_path):
     wrapper = controller_sources(spec).sources["example1_fmu.c"]
     header = wrapper.split("*/", 1)[0]
     assert "description: a * / b / * c" in header
+
+
+def test_memory_only_through_the_callbacks_no_globals_and_independent_instances(built, tmp_path):
+    """The binary imports no allocator and defines no writable data (nm); FMPy's instances
+    allocate through the callbacks, two instances keep their own theta-hat, a wrong GUID is refused."""
+    import ctypes
+    import shutil
+    import subprocess
+
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import (
+        FMU2Slave,
+        defaultCallbacks,
+        fmi2CallbackAllocateMemoryTYPE,
+        fmi2CallbackFreeMemoryTYPE,
+        fmi2CallbackFunctions,
+    )
+
+    nm = shutil.which("nm")
+    if nm is None:
+        pytest.skip("no nm")
+    for key in ("tuned", "plant"):
+        d = Path(extract(str(built[key]), unzipdir=str(tmp_path / key)))
+        so = next((d / "binaries" / "linux64").glob("*.so"))
+        undefined = subprocess.run([nm, "-D", "--undefined-only", str(so)], capture_output=True, text=True).stdout
+        assert not {"malloc", "calloc", "realloc", "free"} & {ln.split()[-1].split("@")[0] for ln in undefined.splitlines()}
+        defined = subprocess.run([nm, "--defined-only", str(so)], capture_output=True, text=True).stdout
+        writable = [ln for ln in defined.splitlines() if ln.split()[1] in "BDbdGgSs" and not ln.split()[2].startswith("_")
+                    and ln.split()[2] not in ("completed.0",)]
+        assert not writable, writable
+    md = read_model_description(str(built["tuned"]))
+    d = tmp_path / "tuned"
+    live: dict[int, int] = {}
+    libc = ctypes.CDLL(None)
+    libc.calloc.restype, libc.calloc.argtypes = ctypes.c_void_p, [ctypes.c_size_t, ctypes.c_size_t]
+    libc.free.argtypes = [ctypes.c_void_p]
+
+    def alloc(nobj, size):
+        p = libc.calloc(nobj, size)
+        live[p] = nobj * size
+        return p
+
+    def release(p):
+        if p:
+            live.pop(p)
+            libc.free(p)
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = defaultCallbacks.logger
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(alloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(release)
+    a = FMU2Slave(guid=md.guid, unzipDirectory=str(d), modelIdentifier="example1", instanceName="a")
+    b = FMU2Slave(guid=md.guid, unzipDirectory=str(d), modelIdentifier="example1", instanceName="b")
+    for f, x in ((a, [0.1, -0.1]), (b, [0.3, 0.2])):
+        f.instantiate(callbacks=cb)
+        f.setupExperiment(startTime=0.0)
+        f.enterInitializationMode()
+        f.setReal([1, 2], x)
+        f.exitInitializationMode()
+    assert len(live) == 4  # one instance record and one name per instance
+    for k in range(5):
+        a.doStep(k * 1e-3, 1e-3)
+        b.doStep(k * 1e-3, 1e-3)
+    ta, tb = a.getReal([4, 5]), b.getReal([4, 5])
+    _, ctl, _ = build_controller(TUNED, tmp_path / "c")
+    for theta, x in ((ta, [0.1, -0.1]), (tb, [0.3, 0.2])):
+        s = ctl.state()
+        for k in range(5):
+            ctl.step(s, k * 1e-3, x, 1e-3)
+        assert theta == list(s.theta)
+    assert ta != tb
+    a.terminate()
+    a.fmi2FreeInstance(a.component)
+    b.terminate()
+    b.fmi2FreeInstance(b.component)
+    assert not live  # everything given back through freeMemory
+    bad = FMU2Slave(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=str(d), modelIdentifier="example1")
+    with pytest.raises(Exception, match="instantiate"):
+        bad.instantiate(callbacks=cb)
