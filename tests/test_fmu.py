@@ -275,3 +275,31 @@ def test_memory_only_through_the_callbacks_no_globals_and_independent_instances(
     bad = FMU2Slave(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=str(d), modelIdentifier="example1")
     with pytest.raises(Exception, match="instantiate"):
         bad.instantiate(callbacks=cb)
+
+
+def test_caller_signals_as_inputs_equal_the_expression_form(tmp_path):
+    """--caller-signals reference,x1: fed the spec's own y_d, y_d' and x1's bounds as inputs, the
+    FMU's u and theta-hat equal those of the FMU that evaluates the expressions itself."""
+    from hons_codegen.numeric.plant import bounds_on_grid, reference_on_grid
+
+    spec = load_spec(TUNED)
+    plain = write_fmu(controller_sources(spec), tmp_path / "plain")
+    caller = write_fmu(controller_sources(spec, Options(caller_signals=parse_caller_signals("reference,x1", spec))),
+                       tmp_path / "caller")
+    t = np.arange(0, 201) * 1e-3
+    lo, hi = bounds_on_grid(spec, t)
+    x1, x2 = 0.1 + 0.3 * np.sin(3 * t), -0.1 + 0.2 * t
+    base = np.array(list(zip(t, x1, x2, strict=True)), dtype=[("time", float), ("x1", float), ("x2", float)])
+    full = np.array(list(zip(t, x1, x2, reference_on_grid(spec, t), reference_on_grid(spec, t, 1), lo[0], hi[0],
+                             strict=True)),
+                    dtype=[("time", float), ("x1", float), ("x2", float), ("yd_0", float), ("yd_1", float),
+                           ("lower_x1", float), ("upper_x1", float)])
+    a = simulate_fmu(str(plain), stop_time=0.2, output_interval=1e-3, input=base)
+    b = simulate_fmu(str(caller), stop_time=0.2, output_interval=1e-3, input=full)
+    assert np.all(b["code"] == 0)
+    np.testing.assert_allclose(b["u"], a["u"], rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(b["theta_2"], a["theta_2"], rtol=1e-12, atol=0)
+    bad = full.copy()
+    bad["upper_x1"] = bad["lower_x1"] - 1.0  # L >= H: refused with ERR_SIGNALS, the safe u
+    c = simulate_fmu(str(caller), stop_time=0.003, output_interval=1e-3, input=bad)
+    assert np.all(c["code"][1:] == 6) and np.all(c["u"][1:] == float(spec.safe_u))

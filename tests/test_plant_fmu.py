@@ -235,3 +235,16 @@ def test_deployment_plant_fmu_key_is_validated_with_lines(tmp_path, capsys):
     assert "deployment.plant_fmu.u: expected a variable name" in err
     assert "deployment.plant_fmu.params.q: unknown plant parameter 'q'" in err
     assert ".yaml:" in err and not out.exists()
+
+
+@pytest.mark.parametrize("loop", ["c", "python"])
+def test_wall_clock_cap_stops_a_slow_plant(third_party, tmp_path, loop):
+    """simulation.max_wall_s bounds a run with a slow FMU: status wall_cap, before the horizon."""
+    spec = load_spec(_spec_with(tmp_path, "  plant_fmu: {states: [pos, vel], u: force}\n"))
+    spec = dataclasses.replace(spec, simulation=dataclasses.replace(spec.simulation, max_wall_s=0.5))
+    sim = FmuSim(spec, third_party, loop=loop)
+    try:
+        tr = sim.run(dt=1e-3, horizon=20.0, every=1e-3)
+    finally:
+        sim.close()
+    assert tr.status == "wall_cap" and tr.stop["t"] < 20.0 and tr.wall_s < 10.0

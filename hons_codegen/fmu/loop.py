@@ -17,8 +17,9 @@ import numpy as np
 from hons_codegen.fmu.build import _env
 from hons_codegen.spec.model import Spec
 
-# the C loop's status -> (Trajectory status, what the stop says)
-STATUS = {0: "completed", 1: "boundary_exit", 2: "divergence", 3: "nonfinite", 4: "refused", 5: "fmu_error"}
+# the C loop's status codes, by the names FmuSim's stop records use
+STATUS = {0: "completed", 1: "boundary_exit", 2: "divergence", 3: "nonfinite", 4: "refused", 5: "fmu_error",
+          6: "wall_cap"}
 
 
 def loop_source(spec: Spec) -> str:
@@ -37,7 +38,8 @@ class CLoop:
             _fields_ = [("component", vp), ("set_real", vp), ("get_real", vp), ("do_step", vp),
                         ("vr_x", ctypes.c_uint * n), ("vr_u", ctypes.c_uint),
                         ("dt", ctypes.c_double), ("horizon", ctypes.c_double), ("every", ctypes.c_double),
-                        ("divergence", ctypes.c_double), ("noise", dp), ("noise_rows", ctypes.c_long),
+                        ("divergence", ctypes.c_double), ("max_wall_s", ctypes.c_double), ("noise", dp),
+                        ("noise_rows", ctypes.c_long),
                         ("delay", ctypes.c_int), ("lo", dp), ("hi", dp), ("ngrid", ctypes.c_long),
                         ("rows", dp), ("capacity", ctypes.c_long), ("nrows", ctypes.c_long),
                         ("steps", ctypes.c_long), ("status", ctypes.c_int), ("state", ctypes.c_int),
@@ -67,6 +69,7 @@ class CLoop:
             r.vr_x[i] = vr
         r.vr_u = plant.vr_u
         r.dt, r.horizon, r.every, r.divergence = dt, horizon, every, divergence
+        r.max_wall_s = self.spec.simulation.max_wall_s
         dp = ctypes.POINTER(ctypes.c_double)
         if noise is not None:
             r.noise, r.noise_rows = noise.ctypes.data_as(dp), noise.shape[0]

@@ -257,6 +257,9 @@ class FmuSim:
             if bad is not None:
                 status, state, t_stop = bad[0], bad[1], tk1
                 break
+            if time.perf_counter() - started > self.spec.simulation.max_wall_s:
+                status, t_stop = "wall_cap", tk1
+                break
             if progress is not None and time.perf_counter() - last_report > 1.0:
                 last_report = time.perf_counter()
                 progress(tk1, last_report - started)
@@ -290,7 +293,8 @@ class FmuSim:
                   "refused": f"the controller refused the measured state (code {code})",
                   "divergence": "a state exceeded the divergence limit",
                   "nonfinite": "the plant FMU's state is not finite",
-                  "fmu_error": f"the plant FMU's fmi2SetReal/fmi2DoStep/fmi2GetReal failed (status {code})"}[status]
+                  "fmu_error": f"the plant FMU's fmi2SetReal/fmi2DoStep/fmi2GetReal failed (status {code})",
+                  "wall_cap": "wall-clock cap reached (simulation.max_wall_s)"}[status]
         return final, {"t": float(t), "state": spec.states[i].name if i is not None else None,
                        "value": float(x[i]) if i is not None else None,
                        "lower": json_number(lohi[0]) if lohi else None,
