@@ -68,8 +68,7 @@ def own_plant(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def third_party(tmp_path_factory) -> Path:
-    pytest.importorskip("pythonfmu")
-    from pythonfmu import FmuBuilder
+    from pythonfmu import FmuBuilder  # a test dependency (pyproject's test extra)
 
     d = tmp_path_factory.mktemp("pythonfmu")
     script = d / "third_party_plant.py"
@@ -248,3 +247,31 @@ def test_wall_clock_cap_stops_a_slow_plant(third_party, tmp_path, loop):
     finally:
         sim.close()
     assert tr.status == "wall_cap" and tr.stop["t"] < 20.0 and tr.wall_s < 10.0
+
+
+def test_a_runtime_design_runs_as_in_the_c_simulation(own_plant):
+    """tune's path: codegen.runtime_params and a candidate design; FmuSim equals CSim to 1e-6."""
+    from hons_codegen.derive.params import default_values
+    from hons_codegen.simulate.engines.c_engine import CSim
+
+    spec = dataclasses.replace(load_spec(TUNED), runtime_params=True)
+    design = {k: ([float(x) for x in v] if isinstance(v, tuple) else float(v)) for k, v in default_values(spec).items()}
+    design["lambda1"] = [25.0, 25.0]
+    design["theta0"] = [2.0, 5.0]
+    out = []
+    for make in (CSim, lambda s: FmuSim(s, own_plant)):
+        sim = make(spec)
+        try:
+            out.append(sim.run(dt=1e-3, horizon=3.0, every=1e-3, plant_params=[0.95], design=design))
+        finally:
+            sim.close()
+    a, b = out
+    assert a.status == b.status == "completed" and a.data.shape == b.data.shape
+    assert b.col("theta_2")[0] == 5.0
+    np.testing.assert_allclose(b.data, a.data, rtol=0, atol=1e-6)
+    default = FmuSim(spec, own_plant)
+    try:
+        c = default.run(dt=1e-3, horizon=3.0, every=1e-3, plant_params=[0.95])
+    finally:
+        default.close()
+    assert np.max(np.abs(c.col("u") - b.col("u"))) > 1e-3  # the design made a difference
