@@ -303,3 +303,36 @@ def test_caller_signals_as_inputs_equal_the_expression_form(tmp_path):
     bad["upper_x1"] = bad["lower_x1"] - 1.0  # L >= H: refused with ERR_SIGNALS, the safe u
     c = simulate_fmu(str(caller), stop_time=0.003, output_interval=1e-3, input=bad)
     assert np.all(c["code"][1:] == 6) and np.all(c["u"][1:] == float(spec.safe_u))
+
+
+GOLDEN = Path(__file__).resolve().parents[1] / "generated" / "fmu"
+SPECS = sorted(EXAMPLES.glob("*.yaml"))
+
+
+@pytest.mark.parametrize("spec_path", SPECS, ids=[s.stem for s in SPECS])
+def test_fmu_sources_match_committed(spec_path, request):
+    """generated/fmu/<stem>/: the FMU wrappers and descriptions of every example, regenerated and
+    diffed (``pytest tests/test_fmu.py --update-golden`` accepts a change on purpose)."""
+    import difflib
+    import shutil
+
+    from hons_codegen.fmu.build import committed_files
+    from tests.ctools import ROOT
+
+    files = committed_files(load_spec(spec_path.relative_to(ROOT)))
+    golden = GOLDEN / spec_path.stem
+    if request.config.getoption("--update-golden"):
+        shutil.rmtree(golden, ignore_errors=True)
+        golden.mkdir(parents=True)
+        for name, text in files.items():
+            (golden / name).write_text(text, encoding="utf-8")
+        return
+    assert sorted(files) == sorted(p.name for p in golden.iterdir()) if golden.exists() else False, golden
+    diffs = ["".join(difflib.unified_diff((golden / n).read_text().splitlines(True), t.splitlines(True),
+                                          f"generated/fmu/{spec_path.stem}/{n}", "regenerated"))
+             for n, t in files.items() if (golden / n).read_text() != t]
+    assert not diffs, "\n".join(diffs)[:20000]
+
+
+def test_every_example_has_committed_fmu_sources():
+    assert sorted(p.name for p in GOLDEN.iterdir() if p.is_dir()) == [s.stem for s in SPECS]

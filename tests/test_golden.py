@@ -23,7 +23,8 @@ def test_every_example_has_committed_output():
     assert SPECS, "no examples"
     missing = [s.stem for s in SPECS if not (GENERATED / s.stem).is_dir()]
     assert not missing, f"no generated/ folder for {missing}; run pytest --update-golden"
-    stale = sorted(p.name for p in GENERATED.iterdir() if p.is_dir() and not (EXAMPLES / f"{p.name}.yaml").exists())
+    stale = sorted(p.name for p in GENERATED.iterdir()
+                   if p.is_dir() and p.name != "fmu" and not (EXAMPLES / f"{p.name}.yaml").exists())  # fmu: test_fmu.py
     assert not stale, f"generated/ folders without an example: {stale}"
 
 

@@ -107,6 +107,16 @@ def plant_sources(spec: Spec) -> FmuSources:
     return FmuSources(model, xml, {f"{model}_fmu.c": text} | _headers(), (f"{model}_fmu.c",))
 
 
+def committed_files(spec: Spec) -> dict[str, str]:
+    """What ``generated/fmu/<stem>/`` holds of a spec: the two FMUs' generated text (the wrappers
+    and their modelDescription.xml); the controller's own C is in ``generated/<stem>/``."""
+    out: dict[str, str] = {}
+    for src in (controller_sources(spec), plant_sources(spec)):
+        out[f"{src.model}_modelDescription.xml"] = src.xml
+        out[f"{src.model}_fmu.c"] = src.sources[f"{src.model}_fmu.c"]
+    return out
+
+
 def archive(src: FmuSources, work: Path) -> bytes:
     """Compile ``src`` in ``work`` and return the .fmu (a zip) as bytes."""
     cc = find_cc()
@@ -153,4 +163,5 @@ def write_fmu(src: FmuSources, out_dir: str | Path) -> Path:
     return target
 
 
-__all__ = ["FmuBuildError", "FmuSources", "__version__", "controller_sources", "plant_sources", "write_fmu"]
+__all__ = ["FmuBuildError", "FmuSources", "__version__", "committed_files", "controller_sources", "plant_sources",
+           "write_fmu"]

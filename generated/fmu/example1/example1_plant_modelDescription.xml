@@ -1,0 +1,28 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="example1_plant" guid="{d25a570d-04df-506e-9fee-66baac2429d6}" description="example1_plant: the nominal plant of example1 as an FMI 2.0 Co-Simulation FMU (u held over each step); spec sha256 20c581d8d22ac1f2611ba7606a0c01241f1293fca97a37862364178966fdb67b; hons-codegen 0.1.0; Paper Example 1 (79), case (1) constraints, L_1 sign corrected" generationTool="hons-codegen 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="example1_plant" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="false" canGetAndSetFMUstate="false" canSerializeFMUstate="false" providesDirectionalDerivative="false" />
+  <DefaultExperiment startTime="0.0" stopTime="20.0" stepSize="0.001" />
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="1" description="the plant's input, held over the step" causality="input" variability="continuous">
+      <Real start="0.0" />
+    </ScalarVariable>
+    <ScalarVariable name="x1" valueReference="2" description="state x_1 (its start value is x_1(0))" causality="output" variability="continuous" initial="exact">
+      <Real start="0.1" />
+    </ScalarVariable>
+    <ScalarVariable name="x2" valueReference="3" description="state x_2 (its start value is x_2(0))" causality="output" variability="continuous" initial="exact">
+      <Real start="-0.1" />
+    </ScalarVariable>
+    <ScalarVariable name="disturbance" valueReference="4" description="scale of deployment.disturbance added to dx_n/dt (0: the nominal plant)" causality="parameter" variability="fixed">
+      <Real start="0.0" />
+    </ScalarVariable>
+    <ScalarVariable name="h_max" valueReference="5" description="largest internal RK4 step, s" causality="parameter" variability="fixed">
+      <Real start="0.001" />
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="2" />
+      <Unknown index="3" />
+    </Outputs>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,28 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="fig7c_sign_changing_plant" guid="{11fd86b5-ae20-562f-be12-c2d49e0ba0d9}" description="fig7c_sign_changing_plant: the nominal plant of fig7c_sign_changing as an FMI 2.0 Co-Simulation FMU (u held over each step); spec sha256 5801f7e9c875d3bd412d327786185b887520d5ea71f42bbb5b5ca3fc53f10ed7; hons-codegen 0.1.0; Fig. 7(c): sign-changing bounds of x_1 (Remark 2's example)" generationTool="hons-codegen 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="fig7c_sign_changing_plant" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="false" canGetAndSetFMUstate="false" canSerializeFMUstate="false" providesDirectionalDerivative="false" />
+  <DefaultExperiment startTime="0.0" stopTime="20.0" stepSize="0.001" />
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="1" description="the plant's input, held over the step" causality="input" variability="continuous">
+      <Real start="0.0" />
+    </ScalarVariable>
+    <ScalarVariable name="x1" valueReference="2" description="state x_1 (its start value is x_1(0))" causality="output" variability="continuous" initial="exact">
+      <Real start="0.1" />
+    </ScalarVariable>
+    <ScalarVariable name="x2" valueReference="3" description="state x_2 (its start value is x_2(0))" causality="output" variability="continuous" initial="exact">
+      <Real start="-0.1" />
+    </ScalarVariable>
+    <ScalarVariable name="disturbance" valueReference="4" description="scale of deployment.disturbance added to dx_n/dt (0: the nominal plant)" causality="parameter" variability="fixed">
+      <Real start="0.0" />
+    </ScalarVariable>
+    <ScalarVariable name="h_max" valueReference="5" description="largest internal RK4 step, s" causality="parameter" variability="fixed">
+      <Real start="0.001" />
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="2" />
+      <Unknown index="3" />
+    </Outputs>
+  </ModelStructure>
+</fmiModelDescription>
