@@ -188,8 +188,22 @@ def _model_exchange(own: Path, path: Path) -> Path:
     return path
 
 
+def _broken_binary(own: Path, path: Path, what: str) -> Path:
+    with zipfile.ZipFile(own) as src, zipfile.ZipFile(path, "w") as z:
+        for item in src.namelist():
+            data = src.read(item)
+            if what == "so" and item.endswith(".so"):
+                data = b"\x7fELF but not really" * 50
+            if what == "guid" and item == "modelDescription.xml":
+                text = data.decode()
+                start = text.index('guid="') + 6
+                data = (text[:start] + "{00000000-0000-0000-0000-000000000000}" + text[text.index('"', start):]).encode()
+            z.writestr(item, data)
+    return path
+
+
 @pytest.mark.parametrize("kind", ["missing", "corrupt", "zip-without-description", "fmi1", "model-exchange",
-                                  "unknown-name", "unknown-default-name"])
+                                  "unknown-name", "unknown-default-name", "broken-binary", "wrong-guid"])
 def test_bad_plant_fmu_is_a_located_error_exit_2_nothing_written(kind, own_plant, third_party, tmp_path, capsys):
     spec = TUNED
     fmu = tmp_path / "p.fmu"
@@ -207,6 +221,12 @@ def test_bad_plant_fmu_is_a_located_error_exit_2_nothing_written(kind, own_plant
     elif kind == "model-exchange":
         _model_exchange(own_plant, fmu)
         expect += " a Model Exchange FMU only"
+    elif kind == "broken-binary":
+        _broken_binary(own_plant, fmu, "so")
+        expect += " " + str(fmu) + ": the FMU's binary cannot be loaded"
+    elif kind == "wrong-guid":
+        _broken_binary(own_plant, fmu, "guid")
+        expect += " " + str(fmu) + ": the FMU could not be instantiated"
     elif kind == "unknown-name":
         spec = _spec_with(tmp_path, "  plant_fmu: {states: [pos, speed], u: force}\n")
         fmu = third_party

@@ -19,6 +19,7 @@ from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.reports import json_safe, write_report
 from hons_codegen.simulate.engines.c_engine import CompileError, CSim
 from hons_codegen.simulate.engines.casadi_engine import run_casadi
+from hons_codegen.simulate.engines.fmu_engine import FmuSimError
 from hons_codegen.simulate.metrics import judge, metrics
 from hons_codegen.simulate.trajectory import Trajectory
 from hons_codegen.simulate.viability import check_viability
@@ -139,6 +140,8 @@ def run(args: argparse.Namespace) -> int:
                 tr = run_casadi(spec, horizon, progress)
             report = metrics(spec, tr)
             expectations = judge(spec, report, viability, horizon)
+    except FmuSimError as exc:  # --plant-fmu: the FMU would not load or initialise
+        raise SpecErrors([SpecError(args.plant_fmu, "--plant-fmu", str(exc))]) from None
     finally:
         if csim is not None:
             csim.close()
@@ -177,7 +180,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _plant_fmu_sim(args: argparse.Namespace, spec: Spec):
     """--plant-fmu FILE: the sampled loop with that FMU in place of the nominal plant (exit 2 on a bad FMU)."""
-    from hons_codegen.simulate.engines.fmu_engine import FmuSim, FmuSimError
+    from hons_codegen.simulate.engines.fmu_engine import FmuSim
 
     try:
         return FmuSim(spec, args.plant_fmu)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import os
 import tempfile
 import time
 from collections.abc import Callable
@@ -87,8 +88,14 @@ class FmuSim:
         self._step.argtypes = [st, self.ctl.real, self.ctl.Arr, self.ctl.real, ctypes.POINTER(self.ctl.Signals)]
         self._step.restype = ctypes.c_int
         md = self.plant.md
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(self.plant.folder),
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName="plant")
+        cwd = os.getcwd()
+        try:
+            self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(self.plant.folder),
+                                 modelIdentifier=md.coSimulation.modelIdentifier, instanceName="plant")
+        except Exception as exc:  # the binary does not load (another architecture, a missing library)
+            os.chdir(cwd)  # FMPy changes into binaries/ to load and stays there when loading fails
+            self.close()
+            raise FmuSimError(f"{self.plant.path}: the FMU's binary cannot be loaded: {exc}") from None
         self._grids: dict[tuple[float, float], tuple] = {}
         try:
             self.fmu.instantiate(loggingOn=False)
@@ -187,7 +194,13 @@ class FmuSim:
         keep: list = []
         s = self._state(design, keep)
         started = time.perf_counter()
-        self._start(horizon, x0, plant_params, disturbance)
+        try:
+            self._start(horizon, x0, plant_params, disturbance)
+        except Exception as exc:  # FMPy raises on an fmi2Error / fmi2Fatal of the FMU
+            if isinstance(exc, ValueError):
+                raise
+            raise FmuSimError(f"{self.plant.path}: the FMU could not be initialised with x(0) = {x0}, "
+                              f"the plant parameters and the disturbance scale: {exc}") from None
         try:
             if self.loop == "c":
                 out = self._cloop.run(s, grid, dt, horizon, every, noise, int(delay), sim.divergence,
