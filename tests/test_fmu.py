@@ -336,3 +336,13 @@ def test_fmu_sources_match_committed(spec_path, request):
 
 def test_every_example_has_committed_fmu_sources():
     assert sorted(p.name for p in GOLDEN.iterdir() if p.is_dir()) == [s.stem for s in SPECS]
+
+
+def test_a_failed_build_is_exit_2_and_leaves_the_folder_as_it_was(tmp_path, monkeypatch, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "keep.txt").write_text("mine")
+    monkeypatch.setenv("CC", "false")
+    assert main(["fmu", str(EX1), "-o", str(out)]) == 2
+    assert "cannot build the FMU" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]
