@@ -11,11 +11,16 @@ from __future__ import annotations
 import ctypes
 import time
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from hons_codegen.fmu.build import _env
+from hons_codegen.fmu.plant import PlantFmu
 from hons_codegen.spec.model import Spec
+
+if TYPE_CHECKING:
+    from fmpy.fmi2 import FMU2Slave
 
 # the C loop's status codes, by the names FmuSim's stop records use
 STATUS = {0: "completed", 1: "boundary_exit", 2: "divergence", 3: "nonfinite", 4: "refused", 5: "fmu_error",
@@ -29,7 +34,7 @@ def loop_source(spec: Spec) -> str:
 class CLoop:
     """The ctypes view of ``NAME_fmu_loop`` bound to one FMPy ``FMU2Slave``."""
 
-    def __init__(self, lib: ctypes.CDLL, spec: Spec, fmu) -> None:
+    def __init__(self, lib: ctypes.CDLL, spec: Spec, fmu: FMU2Slave) -> None:
         n = spec.n
         self.spec, self.fmu, self.n = spec, fmu, n
         dp, vp = ctypes.POINTER(ctypes.c_double), ctypes.c_void_p
@@ -53,8 +58,9 @@ class CLoop:
     def _fn(self, name: str) -> int:
         return ctypes.cast(getattr(self.fmu.dll, name), ctypes.c_void_p).value
 
-    def run(self, s, grid, dt: float, horizon: float, every: float, noise: np.ndarray | None, delay: int,
-            divergence: float, plant, progress: Callable[[float, float], None] | None, started: float):
+    def run(self, s: ctypes.Structure, grid: tuple[np.ndarray, ...], dt: float, horizon: float, every: float,
+            noise: np.ndarray | None, delay: int, divergence: float, plant: PlantFmu,
+            progress: Callable[[float, float], None] | None, started: float) -> tuple:
         """One run from the initialised FMU: (raw rows, C status, state, code, t_stop, steps)."""
         n = self.n
         t, lo, hi, _ = grid

@@ -15,7 +15,7 @@ import sympy as sp
 from hons_codegen.derive.inputs import CallerSignals
 from hons_codegen.derive.params import MEANING, PER_STEP, default_values
 from hons_codegen.spec.expressions import T
-from hons_codegen.spec.model import Spec
+from hons_codegen.spec.model import Spec, State
 
 
 @dataclass(frozen=True)
@@ -36,7 +36,7 @@ class Var:
         return self.causality == "output"
 
 
-def _f(v) -> float:
+def _f(v: object) -> float:
     return float(v)
 
 
@@ -44,7 +44,7 @@ def controller_variables(spec: Spec, caller: CallerSignals | None = None) -> lis
     """Inputs x (and caller signals), outputs u, theta-hat, code, saturated; runtime parameters."""
     n, out, vr = spec.n, [], 1
 
-    def add(*args, **kw) -> None:
+    def add(*args: object, **kw: object) -> None:
         nonlocal vr
         out.append(Var(args[0], vr, *args[1:], **kw))
         vr += 1
@@ -78,7 +78,7 @@ def controller_variables(spec: Spec, caller: CallerSignals | None = None) -> lis
     return out
 
 
-def _bound_at_0(st, side: str) -> float:
+def _bound_at_0(st: State, side: str) -> float:
     pc = st.pieces[0]
     e = pc.lower if side == "lower" else pc.upper
     return _f(e.subs(T, 0)) if e is not None else (-1e300 if side == "lower" else 1e300)
@@ -89,7 +89,7 @@ def plant_variables(spec: Spec) -> list[Var]:
     scale and the integration step as parameters."""
     out, vr = [], 1
 
-    def add(*args, **kw) -> None:
+    def add(*args: object, **kw: object) -> None:
         nonlocal vr
         out.append(Var(args[0], vr, *args[1:], **kw))
         vr += 1

@@ -36,6 +36,11 @@ from hons_codegen.simulate.trajectory import Trajectory, json_number
 from hons_codegen.spec.deployment_section import PlantFmuNames
 from hons_codegen.spec.model import Spec
 
+# sample times, lower and upper bounds on them (n x samples), y_d on them
+Grid = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+# raw rows (t, x, theta-hat before the step, u held, e, alpha), status, 1-based state, code, t_stop, steps
+LoopResult = tuple[np.ndarray, str, int, int, float, int]
+
 
 class FmuSimError(RuntimeError):
     """The controller did not build, or the FMU could not be instantiated or initialised."""
@@ -96,7 +101,7 @@ class FmuSim:
             os.chdir(cwd)  # FMPy changes into binaries/ to load and stays there when loading fails
             self.close()
             raise FmuSimError(f"{self.plant.path}: the FMU's binary cannot be loaded: {exc}") from None
-        self._grids: dict[tuple[float, float], tuple] = {}
+        self._grids: dict[tuple[float, float], Grid] = {}
         try:
             self.fmu.instantiate(loggingOn=False)
         except Exception as exc:
@@ -121,7 +126,7 @@ class FmuSim:
 
     # ------------------------------------------------------------------ set-up of one run
 
-    def _grid(self, dt: float, horizon: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def _grid(self, dt: float, horizon: float) -> Grid:
         """Sample times t_k = k dt up to the horizon (the last one the horizon), bounds, y_d."""
         key = (dt, horizon)
         if key not in self._grids:
@@ -159,7 +164,7 @@ class FmuSim:
         f.enterInitializationMode()
         f.exitInitializationMode()
 
-    def _state(self, design: dict | None, keep: list):
+    def _state(self, design: dict | None, keep: list) -> ctypes.Structure:
         s = self.ctl.state()
         if design is not None:
             if not self.spec.runtime_params:
@@ -224,7 +229,9 @@ class FmuSim:
         return Trajectory("fmu", "sampled", dt, columns(spec), data, status, stop, stats,
                           time.perf_counter() - started)
 
-    def _run_python(self, s, grid, dt, horizon, every, noise, delay, progress, started):
+    def _run_python(self, s: ctypes.Structure, grid: Grid, dt: float, horizon: float, every: float,
+                    noise: np.ndarray | None, delay: int, progress: Callable[[float, float], None] | None,
+                    started: float) -> LoopResult:
         """The loop in Python through FMPy's calls: the reference the C loop is held against.
         Returns what ``CLoop.run`` does: raw rows, status, 1-based state, code, t_stop, steps."""
         n, ctl = self.spec.n, self.ctl
@@ -314,7 +321,7 @@ class FmuSim:
                        "upper": json_number(lohi[1]) if lohi else None,
                        "detail": detail, "x": {st.name: float(x[k]) for k, st in enumerate(spec.states)}}
 
-    def _table(self, raw: np.ndarray, grid) -> np.ndarray:
+    def _table(self, raw: np.ndarray, grid: Grid) -> np.ndarray:
         """Raw rows (t, x, theta-hat, u, e, alpha) as CSim's table; bounds and y_d from the spec
         (numeric.plant, the sample grid where the rows are on it), never the controller's."""
         n = self.spec.n
