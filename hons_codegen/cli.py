@@ -182,6 +182,7 @@ def build_parser() -> argparse.ArgumentParser:
     fmu.add_argument("-o", "--output", metavar="DIR", required=True)
     fmu.add_argument("--plant", action="store_true", help="the spec's nominal plant with its parameters "
                      "(DIR/NAME_plant.fmu) instead of the controller")
+    fmu.add_argument("--fmi", choices=["2", "3"], default="2", help="FMI version of the controller FMU (default 2.0)")
     _codegen_options(fmu)
     fmu.set_defaults(func=_lazy("fmu.command"))
     cmp_ = sub.add_parser("compare", help="the same closed loop with each mapping (inside this paper's law)")

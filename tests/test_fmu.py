@@ -34,8 +34,9 @@ def built(tmp_path_factory) -> dict[str, Path]:
     assert main(["fmu", str(EX1), "-o", str(out)]) == 0
     assert main(["fmu", str(TUNED), "-o", str(out / "tuned")]) == 0
     assert main(["fmu", str(TUNED), "-o", str(out / "tuned"), "--plant"]) == 0
+    assert main(["fmu", str(TUNED), "-o", str(out / "fmi3"), "--fmi", "3"]) == 0
     return {"ex1": out / "example1.fmu", "tuned": out / "tuned" / "example1.fmu",
-            "plant": out / "tuned" / "example1_plant.fmu"}
+            "plant": out / "tuned" / "example1_plant.fmu", "fmi3": out / "fmi3" / "example1.fmu"}
 
 
 def test_fmpy_validation_reports_no_problem(built):
@@ -82,6 +83,12 @@ def test_fmu_outputs_equal_the_generated_step_on_a_recorded_1khz_trajectory(buil
     np.testing.assert_allclose(np.column_stack([res["theta_1"][1:], res["theta_2"][1:]]), th_ref, rtol=0, atol=1e-12)
     # and the C simulation's own rows: the u it held over [t_k, t_k+1]
     np.testing.assert_allclose(res["u"][1:], tr.col("u")[:-1], rtol=0, atol=1e-12)
+    # the FMI 3.0 form, driven by FMPy's FMI 3.0 master, gives the same outputs
+    res3 = simulate_fmu(str(built["fmi3"]), stop_time=horizon, output_interval=dt, input=signal,
+                        output=["u", "theta_1", "theta_2", "code"])
+    np.testing.assert_allclose(res3["u"][1:], u_ref, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(np.column_stack([res3["theta_1"][1:], res3["theta_2"][1:]]), th_ref, rtol=0,
+                               atol=1e-12)
     assert np.ptp(res["u"]) > 1.0  # the loop did something
 
 
@@ -94,6 +101,9 @@ def test_an_error_code_is_the_safe_u_a_warning_and_the_run_goes_on(built, capfd)
     assert np.all(res["theta_1"] == float(spec.theta0[0]))  # not advanced
     err = capfd.readouterr()
     assert "example1_step returned 3" in err.out + err.err and "ERR_CONSTRAINT" in err.out + err.err
+    res3 = simulate_fmu(str(built["fmi3"]), stop_time=0.003, output_interval=1e-3, input=signal)
+    assert res3.size == 4 and np.all(res3["code"][1:] == 3) and np.all(res3["u"] == float(spec.safe_u))
+    assert "example1_step returned 3" in "".join(capfd.readouterr())
 
 
 def test_saturation_flag_and_runtime_parameters(built, tmp_path):
@@ -136,11 +146,18 @@ def test_wrapper_sources_compile_warning_free_under_strict_flags(variant, tmp_pa
     if variant != "plain":
         spec = dataclasses.replace(spec, runtime_params=True)
         options = Options(real="float", caller_signals=parse_caller_signals("reference,x1", spec))
-    for src in (controller_sources(spec, options), plant_sources(spec)):
+    from hons_codegen.fmu.fmi3 import controller_sources3
+
+    for src in (controller_sources(spec, options), plant_sources(spec), controller_sources3(spec, options)):
+        work = tmp_path / src.platform / src.model
+        (work / "h").mkdir(parents=True)
         for name, text in src.sources.items():
-            (tmp_path / name).write_text(text)
-        compile_c([tmp_path / f for f in src.compile], tmp_path / f"{src.model}.so",
-                  (*STRICT, f"-I{tmp_path}", "-O2"), "shared")
+            (work / ("h" if name.startswith("fmi") else ".") / name).write_text(text)
+        # the FMI headers are the standard's, not ours: -isystem (fmi3's has `()` prototypes)
+        compile_c([work / f for f in src.compile], work / f"{src.model}.so",
+                  (*STRICT, f"-I{work}", "-isystem", str(work / "h"), "-O2"), "shared")
+    fmu3 = write_fmu(controller_sources3(spec, options), tmp_path / "out3")
+    assert validate_fmu(str(fmu3)) == []
     fmu = write_fmu(controller_sources(spec, options), tmp_path / "out")
     assert validate_fmu(str(fmu)) == []
 

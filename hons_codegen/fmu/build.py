@@ -29,6 +29,7 @@ from hons_codegen.spec.model import Spec
 
 TEMPLATES = Path(__file__).parent / "templates"
 FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+FMI3_HEADERS = ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")
 PLATFORM = "linux64"
 _EPOCH = (1980, 1, 1, 0, 0, 0)
 
@@ -45,6 +46,7 @@ class FmuSources:
     xml: str
     sources: dict[str, str]  # file name -> text (sources/)
     compile: tuple[str, ...]  # the .c files of sources/ the binary is built from
+    platform: str = PLATFORM  # binaries/<platform>/: linux64 (FMI 2.0) or x86_64-linux (FMI 3.0)
 
 
 def fmi2_header_dir() -> Path:
@@ -65,8 +67,8 @@ def _env() -> jinja2.Environment:
     return env
 
 
-def _headers() -> dict[str, str]:
-    return {h: (fmi2_header_dir() / h).read_text(encoding="utf-8") for h in FMI2_HEADERS}
+def _headers(names: tuple[str, ...] = FMI2_HEADERS) -> dict[str, str]:
+    return {h: (fmi2_header_dir() / h).read_text(encoding="utf-8") for h in names}
 
 
 def controller_sources(spec: Spec, options: Options | None = None) -> FmuSources:
@@ -110,10 +112,15 @@ def plant_sources(spec: Spec) -> FmuSources:
 def committed_files(spec: Spec) -> dict[str, str]:
     """What ``generated/fmu/<stem>/`` holds of a spec: the two FMUs' generated text (the wrappers
     and their modelDescription.xml); the controller's own C is in ``generated/<stem>/``."""
+    from hons_codegen.fmu.fmi3 import controller_sources3
+
     out: dict[str, str] = {}
     for src in (controller_sources(spec), plant_sources(spec)):
         out[f"{src.model}_modelDescription.xml"] = src.xml
         out[f"{src.model}_fmu.c"] = src.sources[f"{src.model}_fmu.c"]
+    src3 = controller_sources3(spec)
+    out[f"{spec.name}_fmi3_modelDescription.xml"] = src3.xml
+    out[f"{spec.name}_fmu3.c"] = src3.sources[f"{spec.name}_fmu3.c"]
     return out
 
 
@@ -131,7 +138,7 @@ def archive(src: FmuSources, work: Path) -> bytes:
     except Exception as exc:  # BuildError or a timeout: the message names the compiler's output
         raise FmuBuildError(str(exc)) from None
     entries = [("modelDescription.xml", src.xml.encode("utf-8")),
-               (f"binaries/{PLATFORM}/{src.model}.so", so.read_bytes())]
+               (f"binaries/{src.platform}/{src.model}.so", so.read_bytes())]
     entries += [(f"sources/{f}", t.encode("utf-8")) for f, t in sorted(src.sources.items())]
     zpath = work / "out.fmu"
     with zipfile.ZipFile(zpath, "w", zipfile.ZIP_DEFLATED) as z:

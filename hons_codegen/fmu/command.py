@@ -1,4 +1,4 @@
-"""``hons-codegen fmu SPEC -o DIR [--plant]``: write DIR/NAME.fmu (or DIR/NAME_plant.fmu).
+"""``hons-codegen fmu SPEC -o DIR [--plant] [--fmi 3]``: write DIR/NAME.fmu (or DIR/NAME_plant.fmu).
 
 Everything is built in a scratch folder first; the archive is put in place with one rename,
 so a bad spec, a failed build or an unwritable folder leaves DIR as it was (exit 2).
@@ -20,11 +20,18 @@ def run(args: argparse.Namespace) -> int:
         raise SpecErrors([SpecError(args.spec, "-o", f"expected an output folder name, got {args.output!r}")])
     spec = _load(args.spec)
     options = _options(args, spec)
-    if args.plant and (args.real is not None or args.caller_signals is not None):
-        raise SpecErrors([SpecError(args.spec, "--plant", "the plant FMU takes no codegen options "
-                                    "(--real, --caller-signals)")])
+    if args.plant and (args.real is not None or args.caller_signals is not None or args.fmi != "2"):
+        raise SpecErrors([SpecError(args.spec, "--plant", "the plant FMU is FMI 2.0 and takes no codegen options "
+                                    "(--real, --caller-signals, --fmi)")])
     try:
-        src = plant_sources(spec) if args.plant else controller_sources(spec, options)
+        if args.plant:
+            src = plant_sources(spec)
+        elif args.fmi == "3":
+            from hons_codegen.fmu.fmi3 import controller_sources3
+
+            src = controller_sources3(spec, options)
+        else:
+            src = controller_sources(spec, options)
     except CodegenError as exc:
         raise SpecErrors([SpecError(args.spec, "", f"cannot generate code: {exc}")]) from None
     try:

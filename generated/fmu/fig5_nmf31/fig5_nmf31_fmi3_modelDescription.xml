@@ -1,0 +1,27 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="fig5_nmf31" instantiationToken="{a818d49f-4f58-5c5d-8107-ccc806cf5182}" description="fig5_nmf31: the constrained fixed-time fuzzy controller as an FMI 3.0 Co-Simulation FMU (u held over each step); spec sha256 a6f179d4e2f6464a41fae0024c91815e0bde337a8c98220524b0262a9e786163; hons-codegen 0.1.0; Figs 5-6: case 6 with the NMF (31) of [19] inside this paper's law" generationTool="hons-codegen 0.1.0" variableNamingConvention="flat">
+  <CoSimulation modelIdentifier="fig5_nmf31" canHandleVariableCommunicationStepSize="true" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="false" canSerializeFMUState="false" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" hasEventMode="false" />
+  <DefaultExperiment startTime="0.0" stopTime="20.0" stepSize="0.001" />
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" causality="independent" variability="continuous" description="simulation time" />
+    <Float64 name="x1" valueReference="1" description="measured state x_1" causality="input" variability="continuous" start="0.1" />
+    <Float64 name="x2" valueReference="2" description="measured state x_2" causality="input" variability="continuous" start="-0.1" />
+    <Float64 name="u" valueReference="3" description="control input (59), held over the step" causality="output" variability="discrete" />
+    <Float64 name="theta_1" valueReference="4" description="adaptive estimate Theta-hat_1" causality="output" variability="discrete" />
+    <Float64 name="theta_2" valueReference="5" description="adaptive estimate Theta-hat_2" causality="output" variability="discrete" />
+    <Int32 name="code" valueReference="6" description="return code of the last step (0: ok)" causality="output" variability="discrete" />
+    <Int32 name="saturated" valueReference="7" description="1 when u is at the actuator limit" causality="output" variability="discrete" />
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="3" />
+    <Output valueReference="4" />
+    <Output valueReference="5" />
+    <Output valueReference="6" />
+    <Output valueReference="7" />
+    <InitialUnknown valueReference="3" />
+    <InitialUnknown valueReference="4" />
+    <InitialUnknown valueReference="5" />
+    <InitialUnknown valueReference="6" />
+    <InitialUnknown valueReference="7" />
+  </ModelStructure>
+</fmiModelDescription>
