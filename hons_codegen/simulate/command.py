@@ -20,6 +20,7 @@ from hons_codegen.reports import json_safe, write_report
 from hons_codegen.simulate.engines.c_engine import CompileError, CSim
 from hons_codegen.simulate.engines.casadi_engine import run_casadi
 from hons_codegen.simulate.max_dt import find_max_dt
+from hons_codegen.simulate.engines.fmu_engine import FmuSimError
 from hons_codegen.simulate.metrics import judge, metrics
 from hons_codegen.simulate.trajectory import Trajectory
 from hons_codegen.simulate.viability import check_viability
@@ -52,6 +53,10 @@ def _bad(args: argparse.Namespace, option: str, message: str) -> SpecErrors:
 
 
 def _check_args(args: argparse.Namespace, spec: Spec) -> float:
+    if getattr(args, "plant_fmu", None) is not None:
+        if getattr(args, "engine", None) == "casadi":
+            raise _bad(args, "--plant-fmu", "a plant FMU runs in the sampled-data loop, not with --engine casadi")
+        args.mode = "sampled"  # the FMU is stepped over each sample with u held
     horizon = spec.simulation.horizon
     if getattr(args, "horizon", None) is not None:
         h = args.horizon
@@ -115,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         if (args.mode == "sampled" or engine == "c") and getattr(args, "case", None) is None:
             try:
-                csim = CSim(spec)
+                csim = _plant_fmu_sim(args, spec) if getattr(args, "plant_fmu", None) else CSim(spec)
             except CompileError as exc:
                 raise _bad(args, "--mode", f"cannot build the generated C simulation: {exc}") from None
         if getattr(args, "case", None) is not None:
@@ -138,6 +143,8 @@ def run(args: argparse.Namespace) -> int:
                 tr = run_casadi(spec, horizon, progress)
             report = metrics(spec, tr)
             expectations = judge(spec, report, viability, horizon)
+    except FmuSimError as exc:  # --plant-fmu: the FMU would not load or initialise
+        raise SpecErrors([SpecError(args.plant_fmu, "--plant-fmu", str(exc))]) from None
     finally:
         if csim is not None:
             csim.close()
@@ -174,6 +181,16 @@ def run(args: argparse.Namespace) -> int:
     return 0 if passed else 1
 
 
+def _plant_fmu_sim(args: argparse.Namespace, spec: Spec):
+    """--plant-fmu FILE: the sampled loop with that FMU in place of the nominal plant (exit 2 on a bad FMU)."""
+    from hons_codegen.simulate.engines.fmu_engine import FmuSim
+
+    try:
+        return FmuSim(spec, args.plant_fmu)
+    except FmuSimError as exc:
+        raise SpecErrors([SpecError(args.plant_fmu, "--plant-fmu", str(exc))]) from None
+
+
 def replay_case(args: argparse.Namespace, spec: Spec, horizon: float) -> tuple[Trajectory, dict]:
     """Monte Carlo case K of ``robust``, exactly: the same draws, the same C, rows every sample."""
     from hons_codegen.robust.cases import Scale, draw_case
@@ -195,6 +212,9 @@ def replay_case(args: argparse.Namespace, spec: Spec, horizon: float) -> tuple[T
         ev = Evaluator(spec)
     except CompileError as exc:
         raise _bad(args, "--case", f"cannot build the generated C simulation: {exc}") from None
+    if getattr(args, "plant_fmu", None):
+        ev.sim.close()
+        ev.sim = _plant_fmu_sim(args, spec)  # FmuSim: CSim's interface (simulate.engines.fmu_engine)
     try:
         case = draw_case(dep, {k: float(v) for k, v in spec.plant_params.items()}, seed, args.case)
         how = ev.choice(seed, None, scale)
