@@ -151,6 +151,8 @@ def build_parser() -> argparse.ArgumentParser:
     rob.add_argument("--factor-range", metavar="LO,HI", dest="factor_range", help="--margins: the factors searched "
                      "(default 1,8)")
     rob.add_argument("--resolution", type=float, metavar="R", help="--margins: relative resolution (default 0.05)")
+    rob.add_argument("--plant-fmu", metavar="FILE", dest="plant_fmu", help="run every case with this FMI 2.0 "
+                     "Co-Simulation FMU in place of the nominal plant (names: deployment.plant_fmu)")
     rob.add_argument("--scale", metavar="KIND=F,...", help="run the deployment set scaled, e.g. noise=1.5,delay=2 "
                            "or joint=1.5 (noise, uncertainty, x0_box and disturbance together)")
     _scale_out(rob)
@@ -177,6 +179,8 @@ def build_parser() -> argparse.ArgumentParser:
     tun.add_argument("--margin", type=float, metavar="M", help="a design must also pass with noise, uncertainty, "
                      "x(0) box and disturbance all M times the stated ones, and g_lower hold over the widened "
                      "ranges (default 1.5; 1: the stated set only)")
+    tun.add_argument("--plant-fmu", metavar="FILE", dest="plant_fmu", help="run every trial's cases with this "
+                     "FMI 2.0 Co-Simulation FMU in place of the nominal plant (names: deployment.plant_fmu)")
     tun.add_argument("--dt-sweep", metavar="A,B,C", help="also the best error at each of these sample periods")
     tun.add_argument("--json", metavar="FILE", help="write the report as JSON ('-': stdout, nothing else printed)")
     tun.add_argument("--plots", metavar="DIR", help="write the trade-off and dt-sweep plots into DIR")

@@ -13,6 +13,7 @@ import json
 import math
 import sys
 import time
+from pathlib import Path
 
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.reports import write_report
@@ -70,6 +71,20 @@ def margin_options(args: argparse.Namespace) -> tuple[tuple[float, float], float
     return (lo, hi), res
 
 
+def check_plant_fmu(args: argparse.Namespace, spec: Spec) -> str | None:
+    """--plant-fmu FILE: opened once here, so a bad FMU is a located exit 2 before any case runs."""
+    path = getattr(args, "plant_fmu", None)
+    if not path:
+        return None
+    from hons_codegen.simulate.engines.fmu_engine import FmuSim, FmuSimError
+
+    try:
+        FmuSim(spec, path).close()
+    except FmuSimError as exc:
+        raise SpecErrors([SpecError(path, "--plant-fmu", str(exc))]) from None
+    return str(Path(path).resolve())
+
+
 def level(results: list, factor: float) -> Level:
     bad = [r.index for r in results if r.violated]
     return Level(factor, len(bad), len(results), bad[0] if bad else None)
@@ -96,13 +111,15 @@ def run(args: argparse.Namespace) -> int:
     cases = draw_cases(dep, nominal, seed, count)
     margin_doc = None
     runs = count * (50 if args.margins else 1)
+    plant_fmu = check_plant_fmu(args, spec)
     with Runner(args.spec, raw, workers=args.workers, scheduler=args.scheduler, progress=not quiet,
-                runs=runs) as runner:
+                runs=runs, plant_fmu=plant_fmu) as runner:
         indices = list(range(count))
         results = runner.run(seed, indices, label="robust", scale=scale)
         if args.margins:
             margin_doc = margins(dep, lambda sc, label: level(runner.run(seed, indices, label=label, scale=sc), 0.0),
-                                 level(results, 1.0), factor_range=factor_range, resolution=resolution)
+                                 level(results, 1.0), factor_range=factor_range, resolution=resolution,
+                                 delays=(0, 1) if plant_fmu else (0, 1, 2))
             for kind, m in margin_doc.items():
                 m["replay"] = replay(args.spec, seed, kind, m["first_failing"], m["failing_case"])
         workers = runner.parallelism

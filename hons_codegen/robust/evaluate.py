@@ -105,14 +105,20 @@ class Evaluator:
     worker of a cluster makes the same one. ``integrators`` records each decision.
     """
 
-    def __init__(self, spec: Spec, integrator: str = "auto") -> None:
+    def __init__(self, spec: Spec, integrator: str = "auto", plant_fmu: str | None = None) -> None:
         if spec.deployment is None:
             raise ValueError("the spec has no deployment section")
         if integrator not in ("auto", "rk4", "dopri5"):
             raise ValueError(f"integrator: expected auto, rk4 or dopri5, got {integrator!r}")
         self.spec = spec
         self.dep = spec.deployment
-        self.sim = CSim(spec)
+        if plant_fmu is not None:  # the user's plant: the FMU steps itself over each sample
+            from hons_codegen.simulate.engines.fmu_engine import FmuSim
+
+            self.sim = FmuSim(spec, plant_fmu)
+            integrator = "fmu"
+        else:
+            self.sim = CSim(spec)
         self.horizon = spec.simulation.horizon
         self.samples = int(math.floor(self.horizon / self.dep.dt + 1e-9)) + 1
         t = np.arange(self.samples) * self.dep.dt
@@ -127,6 +133,8 @@ class Evaluator:
 
     def choice(self, seed: int, design: dict | None = None, scale: Scale = STATED) -> dict:
         """The integrator of runs of this set and design: {"method", "substeps", "reason"}."""
+        if self.mode == "fmu":
+            return {"method": "fmu", "substeps": 1, "reason": "the plant FMU steps itself over each sample"}
         if self.mode != "auto":
             return {"method": self.mode, "substeps": 1, "reason": "chosen"}
         key = (seed, scale, None if design is None else tuple(sorted((k, repr(v)) for k, v in design.items())))
@@ -173,6 +181,15 @@ class Evaluator:
         dep = self.dep
         c = scaled_case(case, dep, scale)
         dt = dep.dt * scale.dt
+        delay = dep.delay if scale.delay is None else scale.delay
+        if self.mode == "fmu":  # FmuSim has CSim's first interface: scaled noise, rows, delay 0 or 1
+            if delay > 1:
+                raise ValueError("the plant-FMU loop applies u at most one sample late")
+            base = self._noise_of(case, seed)
+            noise = None if base is None else base * (scale.noise * np.asarray(dep.noise_std, dtype=float))
+            return self.sim.run(dt=dt, horizon=self.horizon, every=dt, x0=list(c.x0),
+                                plant_params=[c.params[k] for k in self.spec.plant_params], noise=noise,
+                                delay=delay, disturbance=scale.disturbance, design=design)
         return self.sim.run(dt=dt, horizon=self.horizon, every=dt, x0=list(c.x0),
                             plant_params=[c.params[k] for k in self.spec.plant_params],
                             noise=self._noise_of(case, seed), noise_gain=[scale.noise * s for s in dep.noise_std],
@@ -182,6 +199,9 @@ class Evaluator:
 
     def _measure(self, case: Case, seed: int, design: dict | None, scale: Scale, method: str,
                  substeps: int) -> dict:
+        if method == "fmu":
+            tr = self.trajectory(case, seed, design, scale)
+            return measure(self.spec, tr, self.dep.error_after, self.dep.u_max, self.grid)
         tr = self.trajectory(case, seed, design, scale, rows=False, method=method, substeps=substeps)
         return from_measures(tr, self.dep.u_max)
 

@@ -95,18 +95,19 @@ def search_factor(kind: str, evaluate: Evaluate, lo: float = FACTORS[0], hi: flo
     return _result(kind, passed, failed, levels, resolution, lo, hi)
 
 
-def search_delay(evaluate: Evaluate, stated_delay: int, stated: Level | None = None) -> dict:
+def search_delay(evaluate: Evaluate, stated_delay: int, stated: Level | None = None,
+                 delays: tuple[int, ...] = DELAYS) -> dict:
     """The largest delay in samples (of 0, 1, 2) at which it and every shorter one pass."""
     levels: dict[float, Level] = {}
     passed = failed = None
-    for d in DELAYS:
+    for d in delays:
         lv = stated if (stated is not None and d == stated_delay) else evaluate(Scale(delay=d), f"delay {d}")
         levels[float(d)] = lv = replace(lv, factor=float(d))
         if lv.violating:
             failed = d
             break
         passed = d
-    out = _result("delay", passed, failed, levels, 0.0, DELAYS[0], DELAYS[-1])
+    out = _result("delay", passed, failed, levels, 0.0, delays[0], delays[-1])
     out["unit"] = "samples"
     out["verdict"] = ("fails without a delay" if passed is None else
                       f"passes with every delay up to {passed} sample(s)" if failed is None else
@@ -134,7 +135,8 @@ def _result(kind: str, passed: float | None, failed: float | None, levels: dict[
 
 
 def margins(dep: Deployment, evaluate: Evaluate, stated: Level, kinds: tuple[str, ...] = KINDS,
-            factor_range: tuple[float, float] = FACTORS, resolution: float = RESOLUTION) -> dict:
+            factor_range: tuple[float, float] = FACTORS, resolution: float = RESOLUTION,
+            delays: tuple[int, ...] = DELAYS) -> dict:
     """Every margin the stated set has; an absent perturbation is reported as absent, not run."""
     have = present(dep)
     out: dict[str, dict] = {}
@@ -144,7 +146,7 @@ def margins(dep: Deployment, evaluate: Evaluate, stated: Level, kinds: tuple[str
                          "cases": stated.cases, "failing_case": None, "below_stated": False, "levels": [],
                          "verdict": "not in the deployment set (zero): nothing to scale"}
         elif kind == "delay":
-            out[kind] = search_delay(evaluate, dep.delay, stated)
+            out[kind] = search_delay(evaluate, dep.delay, stated, delays)
         else:
             out[kind] = search_factor(kind, evaluate, factor_range[0], factor_range[1], resolution,
                                       stated if factor_range[0] == 1.0 else None)

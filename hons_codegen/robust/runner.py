@@ -25,21 +25,22 @@ SERIAL_BELOW = 2000
 _EVALUATORS: dict[str, Evaluator] = {}  # per process: spec sha256 -> built evaluator
 
 
-def _evaluator(file: str, spec_bytes: bytes) -> Evaluator:
-    key = hashlib.sha256(spec_bytes).hexdigest()
+def _evaluator(file: str, spec_bytes: bytes, plant_fmu: str | None = None) -> Evaluator:
+    key = hashlib.sha256(spec_bytes).hexdigest() + (f"|{plant_fmu}" if plant_fmu else "")
     ev = _EVALUATORS.get(key)
     if ev is None:
         from hons_codegen.spec.loader import load_spec_bytes
 
-        ev = Evaluator(load_spec_bytes(file, spec_bytes))
+        ev = Evaluator(load_spec_bytes(file, spec_bytes), plant_fmu=plant_fmu)
         _EVALUATORS[key] = ev
     return ev
 
 
 def run_chunk(file: str, spec_bytes: bytes, seed: int, indices: Sequence[int],
-              design: dict | None = None, scale: Scale = STATED) -> list[CaseResult]:
-    """The task body: evaluate these cases of this spec (and design, when tuning; scaled set, margins)."""
-    ev = _evaluator(file, spec_bytes)
+              design: dict | None = None, scale: Scale = STATED, plant_fmu: str | None = None) -> list[CaseResult]:
+    """The task body: evaluate these cases of this spec (and design, when tuning; scaled set, margins;
+    the user's plant FMU in place of the nominal plant)."""
+    ev = _evaluator(file, spec_bytes, plant_fmu)
     return [ev.run_index(k, seed, design, scale) for k in indices]
 
 
@@ -84,8 +85,8 @@ class Runner:
     ``runs`` is how many closed-loop runs the command expects to make."""
 
     def __init__(self, file: str, spec_bytes: bytes, *, workers: int | None = None, scheduler: str | None = None,
-                 progress: bool = True, runs: int = 0) -> None:
-        self.file, self.spec_bytes = file, spec_bytes
+                 progress: bool = True, runs: int = 0, plant_fmu: str | None = None) -> None:
+        self.file, self.spec_bytes, self.plant_fmu = file, spec_bytes, plant_fmu
         if workers is None and scheduler is None and serial_by_default(runs):
             workers = 0
         self.workers, self.scheduler, self.progress = workers, scheduler, progress
@@ -118,14 +119,14 @@ class Runner:
         try:
             if self.client is None:
                 for part in chunks(indices, max(1, len(indices) // 8)):
-                    for r in run_chunk(self.file, self.spec_bytes, seed, part, design, scale):
+                    for r in run_chunk(self.file, self.spec_bytes, seed, part, design, scale, self.plant_fmu):
                         out[r.index] = r
                         bar.update(1)
             else:
                 from dask.distributed import as_completed
 
                 futures = [self.client.submit(run_chunk, self.file, self.spec_bytes, seed, part, design, scale,
-                                              pure=False)
+                                              self.plant_fmu, pure=False)
                            for part in chunks(indices, 4 * self.parallelism)]
                 for fut in as_completed(futures):
                     for r in fut.result():

@@ -19,8 +19,8 @@ from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.reports import json_safe, write_report
 from hons_codegen.simulate.engines.c_engine import CompileError, CSim
 from hons_codegen.simulate.engines.casadi_engine import run_casadi
-from hons_codegen.simulate.max_dt import find_max_dt
 from hons_codegen.simulate.engines.fmu_engine import FmuSimError
+from hons_codegen.simulate.max_dt import find_max_dt
 from hons_codegen.simulate.metrics import judge, metrics
 from hons_codegen.simulate.trajectory import Trajectory
 from hons_codegen.simulate.viability import check_viability

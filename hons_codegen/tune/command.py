@@ -129,7 +129,8 @@ def _tune_once(args, text: str, seed: int, cases: int, budget: int, validate: in
     space = Space.of(spec)
     horizon = spec.simulation.horizon
     runs = cases * budget * (2 if args.limits.margin > 1 else 1) + 2 * validate
-    with Runner(args.spec, raw, workers=args.workers, scheduler=args.scheduler, progress=False, runs=runs) as runner:
+    with Runner(args.spec, raw, workers=args.workers, scheduler=args.scheduler, progress=False, runs=runs,
+                plant_fmu=getattr(args, "plant_fmu_path", None)) as runner:
         result = search(space, runner, seed, cases, budget, horizon, progress=not quiet, limits=args.limits)
         checked = _validate(args, runner, result, seed + 1, validate, horizon) if validate else []
         chosen = next((t for t in checked if t.feasible), None) if validate else (
@@ -200,6 +201,9 @@ def run(args: argparse.Namespace) -> int:
                        "design; lower design.g_lower, search it (deployment.tune.search.g_lower) or take a smaller "
                        "--margin")
     args.limits = Limits(args.max_saturation, min_margin, margin, g_floor)
+    from hons_codegen.robust.command import check_plant_fmu
+
+    args.plant_fmu_path = check_plant_fmu(args, spec)
     if args.workers is not None and not 0 <= args.workers <= 256:
         raise _bad(args, "--workers", f"expected 0 to 256 workers, got {args.workers}")
     _check_paths(args)
