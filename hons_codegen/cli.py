@@ -1,6 +1,6 @@
-"""Command line: ``hons-codegen generate|verify|simulate|robust|tune|mappings|compare``.
+"""Command line: hons-codegen generate|verify|simulate|robust|tune|mappings|compare.
 
-Exit 0 ok, 1 a check failed, 2 bad input.
+Exit 0 ok, 1 a check failed, 2 bad input. The same calls from Python: hons_codegen.load (docs/api.md).
 """
 
 from __future__ import annotations
@@ -11,7 +11,6 @@ import sys
 from collections.abc import Callable, Sequence
 
 from hons_codegen import __version__
-from hons_codegen.codegen.printing import CodegenError
 from hons_codegen.errors import SpecError, SpecErrors
 
 EXIT_OK, EXIT_FAIL, EXIT_BAD_INPUT = 0, 1, 2
@@ -28,17 +27,6 @@ def _load(path: str):
     from hons_codegen.spec.loader import load_spec
 
     return load_spec(path)
-
-
-def _options(args: argparse.Namespace, spec):
-    """The codegen options of generate/verify (codegen.options): --real, --caller-signals."""
-    from hons_codegen.codegen.options import Options, parse_caller_signals
-
-    cs = getattr(args, "caller_signals", None)
-    if cs is None and spec.caller_signals:  # the spec's codegen.caller_signals; the option overrides it
-        cs = ",".join(spec.caller_signals)
-    return Options(real=getattr(args, "real", None),
-                   caller_signals=parse_caller_signals(cs, spec) if cs is not None else None)
 
 
 def _check(args: argparse.Namespace, spec, rendered, options) -> int:
@@ -74,24 +62,16 @@ def _codegen_options(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_generate(args: argparse.Namespace) -> int:
-    from hons_codegen.codegen.emit import render
-    from hons_codegen.codegen.files import write_atomic
+    """generate through the Python API (hons_codegen.api), so both write the same bytes."""
+    from hons_codegen.api import Design
 
     if not args.output.strip() or "\0" in args.output:
         raise SpecErrors([SpecError(args.spec, "-o", f"expected an output folder name, got {args.output!r}")])
-    spec = _load(args.spec)
-    options = _options(args, spec)
-    try:
-        rendered = render(spec, options)
-    except CodegenError as exc:
-        raise SpecErrors([SpecError(args.spec, "", f"cannot generate code: {exc}")]) from None
+    design = Design(args.spec, _load(args.spec))
     if args.check:
-        return _check(args, spec, rendered, options)
-    try:
-        written = write_atomic(rendered, args.output)
-    except (OSError, ValueError) as exc:
-        raise SpecErrors([SpecError(args.output, "-o", f"cannot write the output folder: {exc}")]) from None
-    for path in written:
+        options = design.options(args.real, args.caller_signals)
+        return _check(args, design.spec, design.render(args.real, args.caller_signals), options)
+    for path in design.generate(args.output, args.real, args.caller_signals):
         print(path)
     return EXIT_OK
 
@@ -101,15 +81,16 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"hons-codegen {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     gen = sub.add_parser("generate", help="write the C and Python controllers for SPEC into DIR (atomically)")
-    gen.add_argument("spec", metavar="SPEC")
-    gen.add_argument("-o", "--output", metavar="DIR", required=True)
+    _spec(gen)
+    gen.add_argument("-o", "--output", metavar="DIR", required=True, help="output folder (made if missing; "
+                     "replaced atomically, other files kept)")
     _codegen_options(gen)
     gen.add_argument("--check", action="store_true", help="write nothing; exit 0 when DIR holds exactly what "
                      "SPEC generates, 1 naming each file that differs (drift check for CI)")
     gen.add_argument("-v", "--verbose", action="store_true", help="with --check: a unified diff of each file")
     gen.set_defaults(func=cmd_generate)
     ver = sub.add_parser("verify", help="run every check the controller's guarantees rest on")
-    ver.add_argument("spec", metavar="SPEC")
+    _spec(ver)
     ver.add_argument("--json", metavar="FILE", help="write the report as JSON ('-': stdout, nothing else printed)")
     ver.add_argument("--junit", metavar="FILE", help="write the report as JUnit XML")
     ver.add_argument("--strict", action="store_true", help="a result that holds only on a stated set fails")
@@ -118,10 +99,14 @@ def build_parser() -> argparse.ArgumentParser:
     ver.add_argument("--budget", type=_seconds, metavar="S", help="wall-clock seconds per check (default 120); "
                      "a check over it is 'not run: budget exceeded' and verify exits 1")
     ver.add_argument("--quiet", action="store_true", help="no progress line on stderr")
+    ver.add_argument("-v", "--verbose", action="store_true", help="print every result in full (long ones are "
+                     "cut to the terminal's width otherwise)")
     ver.set_defaults(func=_lazy("verify.runner"))
     sim = sub.add_parser("simulate", help="simulate the closed loop on the spec's nominal plant")
-    sim.add_argument("spec", metavar="SPEC")
-    sim.add_argument("--mode", choices=["continuous", "sampled"], default="continuous")
+    _spec(sim)
+    sim.add_argument("--mode", choices=["continuous", "sampled"], default="continuous",
+                     help="continuous-time loop (default) or the sampled-data loop of the generated C (zero-order "
+                     "hold at --dt)")
     sim.add_argument("--dt", type=float, metavar="S", help="sample period of the sampled-data loop")
     sim.add_argument("--json", metavar="FILE", help="write the report as JSON ('-': stdout, nothing else printed)")
     sim.add_argument("--plots", metavar="DIR", help="write PNG plots into DIR")
@@ -136,7 +121,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--seed", type=int, metavar="S", help="the seed of --case (default: deployment.seed)")
     sim.set_defaults(func=_lazy("simulate.command"))
     rob = sub.add_parser("robust", help="Monte Carlo of the sampled loop over the spec's deployment set")
-    rob.add_argument("spec", metavar="SPEC")
+    _spec(rob)
     rob.add_argument("--cases", type=int, metavar="N", help="number of cases (default: deployment.cases)")
     rob.add_argument("--seed", type=int, metavar="S", help="seed of the draws (default: deployment.seed)")
     rob.add_argument("--json", metavar="FILE", help="write the report as JSON ('-': stdout, nothing else printed)")
@@ -146,8 +131,9 @@ def build_parser() -> argparse.ArgumentParser:
     rob.set_defaults(func=_lazy("robust.command"))
     tun = sub.add_parser("tune", help="search a design for the deployment (worst-case error, no violation), "
                          "write it as a spec and verify it")
-    tun.add_argument("spec", metavar="SPEC")
-    tun.add_argument("-o", "--output", metavar="TUNED.yaml", required=True)
+    _spec(tun)
+    tun.add_argument("-o", "--output", metavar="TUNED.yaml", required=True, help="the tuned spec to write "
+                     "(the source's text and comments, the design section replaced)")
     tun.add_argument("--dt", type=float, metavar="DT", help="sample period (default: deployment.dt)")
     tun.add_argument("--u-max", type=float, metavar="U", dest="u_max", help="actuator limit "
                      "(default: deployment.u_max)")
@@ -167,23 +153,30 @@ def build_parser() -> argparse.ArgumentParser:
     tun.add_argument("--quiet", action="store_true", help="no progress bar")
     _scale_out(tun)
     tun.set_defaults(func=_lazy("tune.command"))
-    mp = sub.add_parser("mappings", help="check every mapping of the library (docs/mappings.md) on SPEC's "
-                        "constrained states, and on cases 1-6, unconstrained and switching")
-    mp.add_argument("spec", metavar="SPEC")
+    mp = sub.add_parser("mappings", help="which mapping of the library (docs/mappings.md) to use for each of "
+                        "SPEC's constrained states, and why")
+    _spec(mp)
     mp.add_argument("--json", metavar="FILE", help="write the report as JSON")
     mp.add_argument("--mappings", metavar="A,B", help="only these mappings (default: all)")
-    mp.add_argument("--no-cases", action="store_true", dest="no_cases", help="skip the table of cases")
+    mp.add_argument("--cases", action="store_true", help="also the table of the paper's cases 1-6, unconstrained "
+                    "and switching (independent of SPEC; slow)")
     mp.set_defaults(func=_lazy("analysis.mappings_command"))
     cmp_ = sub.add_parser("compare", help="the same closed loop with each mapping (inside this paper's law)")
-    cmp_.add_argument("spec", metavar="SPEC")
+    _spec(cmp_)
     cmp_.add_argument("--mappings", metavar="A,B", help="mappings to compare (default: all)")
     cmp_.add_argument("--engine", choices=["casadi", "c"], default="casadi", help="CasADi CVODES (default) or "
                       "the generated C simulation")
     cmp_.add_argument("--json", metavar="FILE", help="write the report as JSON")
     cmp_.add_argument("--plots", metavar="DIR", help="write overlay plots (Figs 2-3 / 5-6 style) into DIR")
+    cmp_.add_argument("--force", action="store_true", help="also run the mappings that do not apply to SPEC "
+                      "(`mappings` says why); their rows are marked applicable: false")
     cmp_.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     cmp_.set_defaults(func=_lazy("analysis.compare_command"))
     return parser
+
+
+def _spec(p: argparse.ArgumentParser) -> None:
+    p.add_argument("spec", metavar="SPEC", help="the spec file (YAML; README.md, 'The spec file')")
 
 
 def _seconds(text: str) -> float:

@@ -86,7 +86,7 @@ def test_compare_and_mappings_commands(tmp_path, capsys):
     assert sorted(p.name for p in plots.iterdir()) == ["example1_compare_error.png", "example1_compare_tracking.png"]
     mj = tmp_path / "m.json"
     assert main(["mappings", str(ROOT / "tests" / "specs" / "wrong_output.yaml"), "--mappings", "nmf21,umf",
-                 "--no-cases", "--json", str(mj)]) == 0
+                 "--json", str(mj)]) == 0
     out = capsys.readouterr().out
     assert "nmf21" in out and "mu = 0 at t" in out
     m = json.loads(mj.read_text())

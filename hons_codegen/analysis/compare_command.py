@@ -1,7 +1,9 @@
 """``hons-codegen compare SPEC --mappings umf,nmf21,...``: one closed loop per mapping, all else equal.
 
-Same plant, gains, fuzzy layout, x(0) and horizon: only the mapping of every state changes
-(``derive.mappings.with_mapping``). Each loop runs through the simulate engines and is measured by
+Same plant, gains, fuzzy layout, x(0) and horizon: only the mapping of every constrained state
+changes (``verdicts.with_mapping``; a state without bounds keeps xi = x). A mapping that `mappings`
+says fails on the spec (``verdicts``, the same verdicts) is reported ``applicable: false`` with the
+reason and not run, unless ``--force``. Each loop runs through the simulate engines and is measured by
 ``simulate.metrics``. This compares mappings inside *this paper's law*; the cited papers' whole
 controllers ([31] for Figs 2-3, [19] for Figs 5-6) differ in more than the mapping, so a row
 here is not a reproduction of theirs. docs/mappings.md.
@@ -16,7 +18,8 @@ import sys
 import time
 
 from hons_codegen.analysis.mappings_command import parse_names
-from hons_codegen.derive.mappings import MAPPINGS, with_mapping
+from hons_codegen.analysis.verdicts import analyse_spec, spec_verdict, with_mapping
+from hons_codegen.derive.mappings import MAPPINGS
 from hons_codegen.derive.mappings.applicability import state_problems
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.simulate.metrics import metrics
@@ -29,6 +32,7 @@ SCOPE = ("compares mappings inside this paper's law (same plant, gains, fuzzy la
 
 
 def applicability(spec: Spec, name: str) -> list[str]:
+    """Why mapping ``name`` cannot be built for the spec at all (the loader's check); [] if it can."""
     variant = with_mapping(spec, name)
     return [msg for i in range(spec.n) for msg in state_problems(variant, i)]
 
@@ -47,16 +51,18 @@ def run_loop(spec: Spec, engine: str) -> Trajectory:
     return run_casadi(spec)
 
 
-def compare(spec: Spec, names: list[str], engine: str = "casadi",
-            note=lambda s: None) -> tuple[dict, dict[str, Trajectory]]:
+def compare(spec: Spec, names: list[str], engine: str = "casadi", note=lambda s: None,
+            force: bool = False) -> tuple[dict, dict[str, Trajectory]]:
     """mapping -> row (and its metrics), and the trajectories of the loops that ran."""
     rows: dict = {}
     trs: dict[str, Trajectory] = {}
+    verdicts = analyse_spec(spec, names)
     for name in names:
         m = MAPPINGS[name]
-        why = applicability(spec, name)
-        if why:
-            rows[name] = {"mapping": name, "eq": m.eq, "applicable": False, "why": "; ".join(why)}
+        ok, reason = spec_verdict(verdicts[name])
+        built = applicability(spec, name)
+        if built or (not ok and not force):
+            rows[name] = {"mapping": name, "eq": m.eq, "applicable": False, "why": "; ".join(built) or reason}
             note(f"{name}: does not apply")
             continue
         t0 = time.perf_counter()
@@ -64,12 +70,14 @@ def compare(spec: Spec, names: list[str], engine: str = "casadi",
         try:
             tr = run_loop(variant, engine)
         except Exception as exc:  # noqa: BLE001 - one mapping's failure is that row's result, not a crash
-            rows[name] = {"mapping": name, "eq": m.eq, "applicable": True, "status": "error",
+            rows[name] = {"mapping": name, "eq": m.eq, "applicable": ok, "status": "error",
                           "why": f"{type(exc).__name__}: {exc}"}
             continue
         rep = metrics(variant, tr)
         te = rep["tracking_error"]
-        rows[name] = {"mapping": name, "eq": m.eq, "applicable": True, "status": rep["status"],
+        rows[name] = {"mapping": name, "eq": m.eq, "applicable": ok, "forced": not ok,
+                      **({"why": reason} if reason != "works on every constrained state" else {}),
+                      "status": rep["status"],
                       "violations": sum(v["count"] for v in rep["violations"].values()),
                       "error_max": te["max"], "error_rms": te["rms"], "error_after": te["after"],
                       "max_abs_u": rep["max_abs_u"], "settling_time": rep["settling_time"],
@@ -91,11 +99,12 @@ def table_lines(rows: dict) -> list[str]:
     head = ["mapping", "eq", "applicable", "status", "violations", "error_max", "error_rms", "max|u|", "settling"]
     body = []
     for r in rows.values():
-        if not r["applicable"] or r.get("status") == "error":
+        if "status" not in r or r.get("status") == "error":
             body.append([r["mapping"], r["eq"], "yes" if r["applicable"] else "no",
-                         r.get("status", "-"), "-", "-", "-", "-", "-"])
+                         r.get("status", "not run"), "-", "-", "-", "-", "-"])
             continue
-        body.append([r["mapping"], r["eq"], "yes", r["status"], str(r["violations"]), _f(r["error_max"]),
+        body.append([r["mapping"], r["eq"], "yes" if r["applicable"] else "no (forced)", r["status"],
+                     str(r["violations"]), _f(r["error_max"]),
                      _f(r["error_rms"]), _f(r["max_abs_u"]), _f(r["settling_time"])])
     w = [max(len(x) for x in col) for col in zip(head, *body, strict=True)]
     lines = [head, ["-" * k for k in w], *body]
@@ -110,25 +119,31 @@ def print_report(spec: Spec, rows: dict, engine: str) -> None:
     for line in table_lines(rows):
         print("  " + line)
     for r in rows.values():
-        if not r["applicable"] or r.get("status") == "error":
+        if r.get("why"):
             print(f"  {r['mapping']}: {r['why'][:400]}")
         elif r.get("stop"):
             st = r["stop"]
             print(f"  {r['mapping']}: stopped at t = {st['t']:.6g} s: {st.get('detail', '')[:200]}")
 
 
+def build(spec: Spec, args: argparse.Namespace, note=lambda s: None) -> tuple[dict, dict[str, Trajectory]]:
+    """The report (the JSON's dict) and the trajectories of the loops that ran."""
+    names = parse_names(args, args.mappings)
+    rows, trs = compare(spec, names, args.engine, note, force=bool(getattr(args, "force", False)))
+    return {"spec": str(args.spec), "name": spec.name, "engine": args.engine, "scope": SCOPE,
+            "mappings": rows}, trs
+
+
 def run(args: argparse.Namespace) -> int:
     spec = load_spec(args.spec)
-    names = parse_names(args, args.mappings)
     quiet = bool(getattr(args, "quiet", False))
 
     def note(text: str) -> None:
         if not quiet:
             print(f"compare: {text}", file=sys.stderr, flush=True)
 
-    rows, trs = compare(spec, names, args.engine, note)
-    doc = {"spec": str(args.spec), "name": spec.name, "engine": args.engine, "scope": SCOPE,
-           "mappings": rows}
+    doc, trs = build(spec, args, note)
+    rows = doc["mappings"]
     written = []
     if args.json:
         try:

@@ -1,8 +1,9 @@
-"""``hons-codegen mappings SPEC``: every mapping of the library on every constrained state of SPEC,
-and the table of cases 1-6 / unconstrained / switching on representative boundaries.
+"""``hons-codegen mappings SPEC``: which mapping to use for each constrained state of SPEC and why,
+then the evidence (every mapping of the library on every constrained state); with ``--cases`` also
+the table of cases 1-6 / unconstrained / switching on representative boundaries (independent of SPEC).
 
-The questions and their methods are those of ``questions`` (docs/mappings.md); this module runs
-them, prints a table and writes JSON. Exit 0 (a report), 2 on bad input.
+The questions and their methods are those of ``questions`` (docs/mappings.md); the verdicts are
+``verdicts``' (the ones `compare` uses). Exit 0 (a report), 2 on bad input.
 """
 
 from __future__ import annotations
@@ -12,8 +13,9 @@ import json
 import sys
 
 from hons_codegen.analysis import cases as cases_mod
-from hons_codegen.analysis.questions import NA, NO, UNKNOWN, YES, analyse, works
-from hons_codegen.derive.mappings import MAPPINGS, for_state
+from hons_codegen.analysis.questions import NA, NO, UNKNOWN, YES
+from hons_codegen.analysis.verdicts import advice, analyse_spec
+from hons_codegen.derive.mappings import MAPPINGS
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.spec.loader import load_spec
 from hons_codegen.spec.model import Spec
@@ -33,36 +35,6 @@ def parse_names(args: argparse.Namespace, text: str | None) -> list[str]:
     return names
 
 
-def analyse_spec(spec: Spec, names: list[str]) -> dict:
-    """mapping -> state -> {"verdict", "pieces": [answers per piece]} for every constrained state."""
-    h = float(spec.horizon)
-    out: dict = {}
-    for name in names:
-        per: dict = {}
-        for i, st in enumerate(spec.states):
-            if all(pc.kind == "none" for pc in st.pieces):
-                per[st.name] = {"verdict": NA, "note": "unconstrained state: xi = x whatever the mapping (Remark 9)",
-                                "pieces": []}
-                continue
-            b = for_state(spec, i, name)
-            pieces = []
-            for k, pc in enumerate(st.pieces):
-                where = st.name if len(st.pieces) == 1 else f"{st.name}, piece {k + 1}"
-                pieces.append(analyse(b, pc, h, spec.reference if i == 0 else None, where, spec.n))
-            vs = [works(a) for a in pieces]
-            verdict = NO if NO in vs else (UNKNOWN if UNKNOWN in vs else YES)
-            notes = [cases_mod.summary(a) for a in pieces if works(a) != YES]
-            if len(pieces) > 1 and pieces[0]["limit_x"].verdict != YES and any(
-                    pc.kind == "none" for pc in st.pieces):
-                verdict = NO
-                notes.append("xi jumps where a piece without bounds switches to bounds from infinity")
-            per[st.name] = {"verdict": verdict, "constants": {k: str(v) for k, v in b.values}, "notes": notes,
-                            "pieces": [{k: (v.as_dict() if hasattr(v, "as_dict") else v) for k, v in a.items()}
-                                       for a in pieces]}
-        out[name] = per
-    return out
-
-
 def _merge(pieces: list[dict], key: str) -> str:
     """One verdict over the pieces: the bad one if any piece has it, else open, else the common one."""
     vals = [p[key]["verdict"] for p in pieces if key in p]
@@ -72,15 +44,28 @@ def _merge(pieces: list[dict], key: str) -> str:
     return bad if bad in vals else (UNKNOWN if UNKNOWN in vals else vals[0])
 
 
-def print_report(spec: Spec, res: dict, table: list[dict] | None) -> None:
+def print_report(spec: Spec, doc: dict) -> None:
+    res, table = doc["mappings"], doc["cases"]
     print(f"mappings for {spec.file} (horizon {float(spec.horizon):g} s; methods: docs/mappings.md)")
+    adv = doc["advice"]
+    width = max(len(a["state"]) for a in adv["states"]) if adv["states"] else 4
+    for a in adv["states"]:
+        print(f"  {a['state']:{width}}  use {a['use']}: {a['why']}" if a["constrained"]
+              else f"  {a['state']:{width}}  {a['why']}")
+    print(f"  {'spec':{width}}  use {adv['spec']['use']}: {adv['spec']['why']}")
+    print("\nthe evidence (docs/mappings.md, 'The questions'):")
     head = ["mapping", "state"] + [c[1] for c in COLUMNS] + ["verdict"]
     rows = []
     for name, per in res.items():
         for stn, r in per.items():
+            if not r.get("constrained", True):
+                continue
             rows.append([name, stn] + [_merge(r["pieces"], k) for k, _ in COLUMNS] + [
                 {YES: "works", NO: "fails", UNKNOWN: "open", NA: "n/a"}[r["verdict"]]])
     _print_table(head, rows)
+    free = [stn for stn, r in next(iter(res.values()), {}).items() if not r.get("constrained", True)]
+    if free:
+        print(f"unconstrained (xi = x, no mapping to choose): {', '.join(free)}")
     notes = [(nm, stn, n) for nm, per in res.items() for stn, r in per.items() for n in r.get("notes", [])]
     if notes:
         print("what did not come out as the law needs (first failing question per piece):")
@@ -116,20 +101,26 @@ def _print_table(head: list[str], rows: list[list[str]]) -> None:
         print("  ".join(str(x).ljust(k) for x, k in zip(r, w, strict=True)).rstrip())
 
 
-def run(args: argparse.Namespace) -> int:
-    spec = load_spec(args.spec)
+def build(spec: Spec, args: argparse.Namespace) -> dict:
+    """The report: advice, the verdicts per mapping and state, and the case table when asked for."""
     names = parse_names(args, getattr(args, "mappings", None))
     res = analyse_spec(spec, names)
-    table = None if getattr(args, "no_cases", False) else cases_mod.table(names)
-    doc = {"spec": str(args.spec), "name": spec.name, "horizon": float(spec.horizon), "mappings": res,
-           "cases": table, "note": "proofs: interval branch-and-bound; otherwise located counterexamples or "
-           "numeric evidence with its sampling (method of each answer); docs/mappings.md"}
+    table = cases_mod.table(names) if getattr(args, "cases", False) else None
+    return {"spec": str(args.spec), "name": spec.name, "horizon": float(spec.horizon),
+            "advice": advice(spec, res), "mappings": res, "cases": table,
+            "note": "proofs: interval branch-and-bound; otherwise located counterexamples or numeric evidence "
+            "with its sampling (method of each answer); docs/mappings.md"}
+
+
+def run(args: argparse.Namespace) -> int:
+    spec = load_spec(args.spec)
+    doc = build(spec, args)
     if args.json:
         try:
             with open(args.json, "w", encoding="utf-8") as fh:
                 fh.write(json.dumps(doc, indent=2, default=str) + "\n")
         except OSError as exc:
             raise SpecErrors([SpecError(args.json, "--json", f"cannot write the report: {exc}")]) from None
-    print_report(spec, res, table)
+    print_report(spec, doc)
     sys.stdout.flush()
     return 0

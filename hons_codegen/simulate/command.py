@@ -99,10 +99,12 @@ def _check_buffer(args: argparse.Namespace, spec: Spec, horizon: float, dt: floa
                    "use a longer sample period or a shorter --horizon")
 
 
-def run(args: argparse.Namespace) -> int:
-    spec = load_spec(args.spec)
+def simulate_doc(args: argparse.Namespace, spec: Spec) -> tuple[dict, Trajectory, dict]:
+    """Run the loop ``args`` asks for (mode, dt, engine, horizon, case, find_max_dt): the report
+    (the JSON's dict), the trajectory and the viability analysis (with its arrays, for plots).
+    Shared by the CLI and ``hons_codegen.api``, so both report the same."""
     horizon = _check_args(args, spec)
-    quiet = bool(getattr(args, "quiet", False)) or args.json == "-"
+    quiet = bool(getattr(args, "quiet", False)) or getattr(args, "json", None) == "-"
     progress = _Progress(quiet, horizon)
     engine = getattr(args, "engine", None) or "casadi"
     started = time.perf_counter()
@@ -145,6 +147,13 @@ def run(args: argparse.Namespace) -> int:
            "expectations": expectations, "passed": passed}
     if search is not None:
         doc["find_max_dt"] = search
+    return doc, tr, viability
+
+
+def run(args: argparse.Namespace) -> int:
+    spec = load_spec(args.spec)
+    doc, tr, viability = simulate_doc(args, spec)
+    passed = doc["passed"]
     written: list[str] = []
     to_stdout = args.json == "-"  # only the JSON on stdout
     if args.json and not to_stdout:

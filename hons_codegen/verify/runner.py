@@ -164,7 +164,9 @@ class _Progress:
 
 # ---------------------------------------------------------------- terminal
 
-def render_table(rep: Report, width: int | None = None) -> str:
+def render_table(rep: Report, width: int | None = None, verbose: bool = False) -> str:
+    """The terminal table; a long result is cut to the width unless ``verbose`` (verify -v), which
+    wraps every line in full."""
     width = width or max(100, min(160, shutil.get_terminal_size((120, 20)).columns))
     s = rep.spec
     out = [f"hons-codegen verify {s.file} (sha256 {s.source_sha256[:12]}): {s.name}, n = {s.n}, "
@@ -178,11 +180,16 @@ def render_table(rep: Report, width: int | None = None) -> str:
             kind = r.kind.replace("exact symbolic", "exact").replace("interval (rigorous numeric)", "interval")
             head = f"{_MARK[r.status]:4}  {r.name[:40]:40} {r.eq[:18]:18} {kind[:15]:15} "
             rest = width - len(head)
-            text = r.detail if len(r.detail) <= rest else r.detail[: max(10, rest - 3)] + "..."
-            out.append(head + text)
-            if r.status in (FAIL, HOLDS_ON, NOT_RUN, ERRATUM) and len(r.detail) > rest:
+            long = len(r.detail) > rest
+            if verbose and long:  # every word of the result, wrapped under its column
+                more = textwrap.TextWrapper(width=width, initial_indent=head, subsequent_indent=" " * len(head))
+                out += more.wrap(r.detail)
+            else:
+                out.append(head + (r.detail if not long else r.detail[: max(10, rest - 3)] + "..."))
+            if r.status in (FAIL, HOLDS_ON, NOT_RUN, ERRATUM) and (long or verbose):
                 wrap = textwrap.TextWrapper(width=width, initial_indent=" " * 6, subsequent_indent=" " * 8)
-                out += wrap.wrap(f"result: {r.detail}")
+                if not verbose:
+                    out += wrap.wrap(f"result: {r.detail}")
                 if r.holds_on:
                     out += wrap.wrap(f"holds only on: {r.holds_on}")
                 if r.worst:
@@ -319,7 +326,7 @@ def run(args: argparse.Namespace) -> int:
     if to_stdout:
         sys.stdout.write(doc)
     else:
-        print(render_table(rep))
+        print(render_table(rep, verbose=bool(getattr(args, "verbose", False))))
         if json_path:
             _write(json_path, "--json", lambda p: p.write_text(doc, encoding="utf-8"))
     if junit_path:
