@@ -277,6 +277,6 @@ def test_plots_are_written(tmp_path):
     rc = main(["simulate", "examples/example1.yaml", "--quiet", "--plots", str(tmp_path / "png")])
     assert rc == 0
     names = sorted(p.name for p in (tmp_path / "png").iterdir())
-    assert names == ["error.png", "theta.png", "tracking.png", "u.png", "x2_alpha1.png"]
+    assert names == ["error.png", "overview.png", "theta.png", "tracking.png", "u.png", "x2_alpha1.png"]
     for p in (tmp_path / "png").iterdir():
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 10_000

@@ -70,6 +70,14 @@ def spec_verdict(per_state: dict) -> tuple[bool, str]:
     return True, "works on every constrained state"
 
 
+def _short(notes: list[str]) -> str:
+    """The first failing question in a few words ("mu = 0 at t = 5, x = 0.8944"); the notes say more."""
+    if not notes:
+        return "fails"
+    head = notes[0].split(" (")[0]
+    return "does not apply" if head.startswith("does not apply") else head
+
+
 def _choose(ok: list[str], current: str | None) -> str | None:
     for name in ((current,) if current else ()) + PREFERENCE + tuple(MAPPINGS):
         if name in ok:
@@ -89,8 +97,7 @@ def advice(spec: Spec, res: dict) -> dict:
         ok = [nm for nm in names if v[nm]["verdict"] == YES]
         open_ = [nm for nm in names if v[nm]["verdict"] == UNKNOWN]
         use = _choose(ok, st.mapping)
-        fails = [f"{nm} {MAPPINGS[nm].eq} ({(v[nm]['notes'] or ['fails'])[0][:120]})" for nm in names
-                 if v[nm]["verdict"] == NO]
+        fails = [f"{nm} ({_short(v[nm]['notes'])})" for nm in names if v[nm]["verdict"] == NO]
         if use is None:
             why = ("no mapping of those checked works" + (f"; open: {', '.join(open_)}" if open_ else "")
                    + (f"; fail: {'; '.join(fails)}" if fails else ""))

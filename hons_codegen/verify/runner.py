@@ -182,7 +182,8 @@ def render_table(rep: Report, width: int | None = None, verbose: bool = False) -
             rest = width - len(head)
             long = len(r.detail) > rest
             if verbose and long:  # every word of the result, wrapped under its column
-                more = textwrap.TextWrapper(width=width, initial_indent=head, subsequent_indent=" " * len(head))
+                more = textwrap.TextWrapper(width=width, initial_indent=head, subsequent_indent=" " * len(head),
+                                            break_on_hyphens=False, break_long_words=False)
                 out += more.wrap(r.detail)
             else:
                 out.append(head + (r.detail if not long else r.detail[: max(10, rest - 3)] + "..."))
