@@ -63,10 +63,11 @@ def saturated_spans(spec: Spec, tr: Trajectory) -> list[tuple[float, float]]:
 class _Figures:
     """Builds each figure of one run; ``figures`` returns them by stem, ``write_plots`` saves them."""
 
-    def __init__(self, spec: Spec, tr: Trajectory, viability: dict | None) -> None:
+    def __init__(self, spec: Spec, tr: Trajectory, viability: dict | None, headless: bool = True) -> None:
         import matplotlib
 
-        matplotlib.use("Agg")
+        if headless:  # files only; a notebook keeps its own (inline) backend
+            matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
         self.plt, self.spec, self.tr, self.viability = plt, spec, tr, viability
@@ -226,8 +227,8 @@ def figures(spec: Spec, tr: Trajectory, viability: dict | None = None) -> dict[s
 
 
 def overview_figure(spec: Spec, tr: Trajectory):
-    """The overview alone (``SimulationRun.plot()`` in a notebook)."""
-    return _Figures(spec, tr, None).overview()
+    """The overview alone, on the current backend (``SimulationRun.plot()`` in a notebook)."""
+    return _Figures(spec, tr, None, headless=False).overview()
 
 
 def write_plots(spec: Spec, tr: Trajectory, out_dir: str | Path, viability: dict | None = None) -> list[Path]:
