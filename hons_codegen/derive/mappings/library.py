@@ -75,7 +75,8 @@ NMF21 = Mapping(
 
 NMF25 = Mapping(
     "nmf25", "(25)", "(27)", "NMF of [17]", "[17]", _nmf25,
-    claims={**_CASE1}, reasons=dict(_MU_ZERO),
+    # no claim for case 1: Remark 5 limits (25) to constant L, H, and case 1's bounds vary in time
+    claims={c: v for c, v in _CASE1.items() if c != "1"}, reasons=dict(_MU_ZERO),
     remark="Remark 5: only case 1 (mu = 0 otherwise), and only constant L, H ((26): d xi/dt = mu dx/dt)")
 
 NMF28 = Mapping(
