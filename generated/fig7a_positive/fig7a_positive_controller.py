@@ -57,6 +57,14 @@ class Signals:
         self.fault_state = 0
         self.code = OK
 
+    def __repr__(self) -> str:
+        """One line a reader can scan: the code, u, then each signal per state (no -0)."""
+        parts = [f"code={self.code}", f"u={self.u + 0.0:.6g}"]
+        for key in ("theta_dot", "xi", "e", "alpha", "omega2", "lower", "upper"):
+            parts.append(f"{key}=[" + ", ".join(f"{float(v) + 0.0:.6g}" for v in getattr(self, key)) + "]")
+        parts += [f"mu_n={self.mu_n + 0.0:.6g}", f"fault_state={self.fault_state}"]
+        return "Signals(" + ", ".join(parts) + ")"
+
 
 def _fuzzy_diag(s: float, dim: float, inv_dim: float, c0: float, h: float, inv_h: float, m: int, inv2: float,
                 curv: float, q: float) -> tuple[float, float]:
