@@ -268,10 +268,17 @@ def find_max_dt(spec: Spec, csim: CSim, horizon: float, viability: dict, progres
 
 
 def _fmt(v, spec: str = ".4g") -> str:
+    """A number for people: '-' for none, never '-0', lists and dicts spelled out (no Python reprs)."""
     if v is None:
         return "-"
+    if isinstance(v, dict):
+        return ", ".join(f"{k} {_fmt(x, spec)}" for k, x in v.items())
+    if isinstance(v, (list, tuple)):
+        return ", ".join(_fmt(x, spec) for x in v)
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         return str(v)
+    if v == 0:
+        v = 0.0  # -0.0 prints as 0
     return format(v, spec)
 
 
@@ -305,14 +312,17 @@ def print_summary(doc: dict) -> None:
             print(f"    {v['reason']}")
     else:
         print(f"  viability: the needed states stay inside their bounds over the horizon "
-              f"(min margins {v.get('min_margin')})")
+              f"(min margins {_fmt(v.get('min_margin'))})")
     viol = ", ".join(f"{k} {d['count']} (min margin {_fmt(d['min_margin'])})" for k, d in doc["violations"].items())
     print(f"  violations: {viol}")
     te = doc["tracking_error"]
-    print(f"  tracking error |y - y_d|: max {_fmt(te['max'])}, rms {_fmt(te['rms'])} for t >= {te['after']:g}; "
-          f"settling time {_fmt(doc['settling_time'])} s (band {doc['settle_band']:g}); "
-          f"fixed-time bound T = {doc['bound_T']:.4g} s")
-    print(f"  max |u| = {_fmt(doc['max_abs_u'])}; theta final = {[round(x, 4) for x in doc['theta_final']]}")
+    after = f"t >= {_fmt(te['after'], 'g')} s" + (
+        " (simulation.expect.error_after, default 0: the start-up transient is included)" if not te["after"] else "")
+    settle = (f"{_fmt(doc['settling_time'])} s" if doc["settling_time"] is not None else "not reached")
+    print(f"  tracking error |y - y_d|: max {_fmt(te['max'])}, rms {_fmt(te['rms'])} for {after}; "
+          f"settling (band +-{_fmt(doc['settle_band'], 'g')}): {settle}; "
+          f"fixed-time bound T (76) = {_fmt(doc['bound_T'])} s")
+    print(f"  max |u| = {_fmt(doc['max_abs_u'])}; theta final = {_fmt(doc['theta_final'])}")
     if doc.get("saturation"):
         sat = doc["saturation"]
         print(f"  saturated (|u| = u_max = {sat['u_max']:g}): {sat['time_s']:.4g} s, "

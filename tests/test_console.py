@@ -1,0 +1,90 @@
+"""What a person reads: no Python reprs, no -0, 'not reached', the default error_after said where
+the error is printed, verify -v prints every result in full, every CLI argument has help."""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import re
+
+import pytest
+
+import hons_codegen as hc
+from hons_codegen.cli import build_parser
+from hons_codegen.simulate.command import print_summary
+from hons_codegen.verify.registry import FAIL, PASS, Result
+from hons_codegen.verify.runner import Report, fixed_time_section, render_table
+from tests.ctools import EXAMPLES
+
+
+@pytest.fixture(scope="module")
+def sampled():
+    return hc.load(EXAMPLES / "example1_sampled.yaml").simulate(mode="sampled")
+
+
+def _summary(doc: dict, capsys) -> str:
+    print_summary(doc)
+    return capsys.readouterr().out
+
+
+def test_simulate_summary_has_no_python_reprs(sampled, capsys):
+    doc = copy.deepcopy(sampled.report)
+    outs = [_summary(doc, capsys)]
+    doc["viability"] = {"checked": True, "min_margin": {"x1": 0.4703, "x2": 0.02055}}  # a viable reference
+    outs.append(_summary(doc, capsys))
+    for out in outs:
+        prose = re.sub(r"\[-?[\d.e+-]+, -?[\d.e+-]+\]", "", out)  # time intervals [a, b] are notation
+        assert not re.search(r"[{}\[\]]", prose), out  # no dict or list reprs
+    theta = doc["theta_final"]
+    assert f"theta final = {theta[0]:.4g}, {theta[1]:.4g}" in outs[0]
+    assert "(min margins x1 0.4703, x2 0.02055)" in outs[1]
+
+
+def test_simulate_summary_not_reached_no_minus_zero_and_the_default_error_after(sampled, capsys):
+    doc = copy.deepcopy(sampled.report)
+    doc["settling_time"] = None
+    doc["max_abs_u"] = -0.0
+    doc["tracking_error"]["after"] = 0.0
+    out = _summary(doc, capsys)
+    assert "settling (band +-0.05): not reached" in out and "- s" not in out
+    assert "max |u| = 0;" in out and not re.search(r"-0(?![.\d])", out)
+    assert "for t >= 0 s (simulation.expect.error_after, default 0: the start-up transient is included)" in out
+    doc["tracking_error"]["after"] = 2.0  # the spec sets it: nothing more to say
+    assert "default 0" not in _summary(doc, capsys)
+
+
+def test_verify_verbose_prints_every_word_the_table_cuts():
+    spec = hc.load(EXAMPLES / "example1.yaml").spec
+    detail = "a long finding " + " ".join(f"word{k}" for k in range(60)) + " end-of-detail"
+    results = [Result("demo.long", "", "(1)", "demo", "constraints", PASS, "exact symbolic", "m", detail, None,
+                      None, 0.0),
+               Result("demo.fail", "", "(2)", "demo", "constraints", FAIL, "exact symbolic", "how", detail, None,
+                      None, 0.0)]
+    rep = Report(spec, results, fixed_time_section(spec, results), False, 0.1)
+    cut = render_table(rep, width=100)
+    full = render_table(rep, width=100, verbose=True)
+    first = next(ln for ln in cut.splitlines() if "demo.long" in ln)
+    assert first.endswith("...") and "end-of-detail" not in first
+    flat = " ".join(full.split())
+    assert flat.count(" ".join(detail.split())) == 2  # both results in full, hyphenated words kept whole
+    assert all(len(ln) <= 100 for ln in full.splitlines() if "word" in ln)
+    assert "method: how" in full  # a failing result still says how it was checked
+
+
+def _actions(parser: argparse.ArgumentParser):
+    for a in parser._actions:
+        if isinstance(a, argparse._SubParsersAction):
+            for name, sub in a.choices.items():
+                for _, b in _actions(sub):
+                    yield name, b
+        elif not isinstance(a, argparse._HelpAction):
+            yield "", a
+
+
+def test_every_argument_has_help_and_the_description_has_no_markup():
+    parser = build_parser()
+    missing = [f"{cmd} {a.dest}" for cmd, a in _actions(parser) if not a.help]
+    assert not missing, missing
+    assert "`" not in (parser.description or "")
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    assert "-v" in sub.choices["verify"].format_help() and "--cases" in sub.choices["mappings"].format_help()
