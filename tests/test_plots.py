@@ -112,3 +112,31 @@ def test_overview_has_every_state_and_shades_saturation():
     assert len(shaded) == len(spans) and "saturated" in _labels(fig)
     free = figures(spec, _trajectory(spec, "sampled", u_fn=lambda t: 0.1 * np.sin(t)))["overview"]
     assert not free.axes[-1].patches
+
+
+def test_units_from_the_spec_label_every_axis(tmp_path):
+    text = POSITIVE.read_text() + 'units: {t: "min", u: "N m", x1: "rad", x2: "$rad/s$"}\n'
+    path = tmp_path / "units.yaml"
+    path.write_text(text)
+    spec = load_spec(path)
+    figs = figures(spec, _trajectory(spec))
+    assert figs["tracking"].axes[0].get_ylabel() == "y = x1 (rad)"
+    assert figs["u"].axes[0].get_ylabel() == "u (N m)"
+    assert figs["x2_alpha1"].axes[0].get_ylabel() == r"x2 (\$rad/s\$)"  # shown as typed, not as math
+    assert all(f.axes[-1].get_xlabel() == "time t (min)" for f in figs.values())
+    assert [ax.get_ylabel() for ax in figs["overview"].axes] == ["x1 (rad)", r"x2 (\$rad/s\$)", "u (N m)"]
+    for fig in figs.values():
+        fig.savefig(tmp_path / "probe.png")  # the labels render (no mathtext parse error)
+
+
+def test_bad_units_are_located_spec_errors(tmp_path):
+    from hons_codegen.errors import SpecErrors
+
+    path = tmp_path / "bad.yaml"
+    path.write_text(POSITIVE.read_text() + "units:\n  x9: rad\n  u: \"\"\n")
+    with pytest.raises(SpecErrors) as info:
+        load_spec(path)
+    msgs = {e.field: (e.line, e.message) for e in info.value.errors}
+    lines = path.read_text().splitlines()
+    assert "x9" in msgs["units.x9"][1] and lines[msgs["units.x9"][0] - 1].strip().startswith("x9")
+    assert "1 to 24 printable" in msgs["units.u"][1]

@@ -38,6 +38,15 @@ def _limits(ax, main: list[np.ndarray], pad: float = 0.35) -> tuple[float, float
     return view
 
 
+def label(spec: Spec, key: str, text: str | None = None) -> str:
+    """An axis label with the spec's unit (``units:``), e.g. "x1 (rad)"; t defaults to s. The unit is
+    the spec's text: a '$' is escaped so matplotlib does not read it as math."""
+    unit = spec.units.get(key, "s" if key == "t" else "")
+    unit = unit.replace("$", r"\$")
+    head = text if text is not None else ("time t" if key == "t" else key)
+    return f"{head} ({unit})" if unit else head
+
+
 def has_side(spec: Spec, i: int, side: str) -> bool:
     """Whether state i has a finite ``side`` ("lower"/"upper") bound on some time piece."""
     return any((pc.lower if side == "lower" else pc.upper) is not None for pc in spec.states[i].pieces)
@@ -92,7 +101,7 @@ class _Figures:
 
     def dress(self, ax, ylabel: str, xlabel: bool = True) -> None:
         if xlabel:
-            ax.set_xlabel("time t (s)")
+            ax.set_xlabel(label(self.spec, "t"))
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
 
@@ -113,7 +122,8 @@ class _Figures:
 
     def tracking(self):
         tr, y, yd = self.tr, self.tr.col(self.names[0]), self.tr.col("y_d")
-        fig, ax = self.new("output y, reference y_d and bounds L_1, H_1 (Figs 2, 5, 7, 8)", f"y = {self.names[0]}")
+        fig, ax = self.new("output y, reference y_d and bounds L_1, H_1 (Figs 2, 5, 7, 8)",
+                           label(self.spec, self.names[0], f"y = {self.names[0]}"))
         drawn = self.bounds(ax, 0)
         ax.plot(tr.t, yd, "r--", lw=1.2, label="$y_d$")
         ax.plot(tr.t, y, "b-", lw=1.2, label="$y = x_1$")
@@ -124,7 +134,8 @@ class _Figures:
 
     def error(self):
         tr = self.tr
-        fig, ax = self.new("tracking error z_1 = y - y_d (Figs 3, 6, 9)", "z_1 = y - y_d")
+        fig, ax = self.new("tracking error z_1 = y - y_d (Figs 3, 6, 9)",
+                           label(self.spec, self.names[0], "z_1 = y - y_d"))
         ax.plot(tr.t, tr.col(self.names[0]) - tr.col("y_d"), "b-", lw=1.2, label="$z_1 = y - y_d$")
         ax.axhline(0.0, color="k", lw=0.6)
         band = self.spec.simulation.settle_band
@@ -139,7 +150,7 @@ class _Figures:
         xi, ai = tr.col(self.names[i]), tr.col(f"alpha_{i}")
         fig, ax = self.new(f"x_{k}, virtual control alpha_{i}" + (f" and bounds of x_{k}" if any(
             has_side(self.spec, i, s) for s in ("lower", "upper")) else " (x_" + str(k) + " unconstrained)")
-            + (" (Figs 4, 10)" if k == 2 else ""), self.names[i])
+            + (" (Figs 4, 10)" if k == 2 else ""), label(self.spec, self.names[i]))
         drawn = self.bounds(ax, i)
         if self.viability and self.names[i] in self.viability.get("arrays", {}):
             arr = self.viability["arrays"]
@@ -177,7 +188,7 @@ class _Figures:
                         va="top", fontsize=7)
 
     def u(self):
-        fig, ax = self.new("control input u (Fig. 11)", "u")
+        fig, ax = self.new("control input u (Fig. 11)", label(self.spec, "u"))
         self.u_axis(ax)
         self.finish(fig, ax)
         return fig
@@ -201,10 +212,10 @@ class _Figures:
                 ax.plot(tr.t, tr.col("y_d"), "r--", lw=1.0, label="$y_d$")
             ax.plot(tr.t, x, "b-", lw=1.1, label=f"${self.names[i]}$" if self.names[i].isidentifier() else "x")
             _limits(ax, [x, *(np.clip(b, np.nanmin(x) - 2, np.nanmax(x) + 2) for b in drawn)], 0.1)
-            self.dress(ax, self.names[i], xlabel=False)
+            self.dress(ax, label(self.spec, self.names[i]), xlabel=False)
             ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
         self.u_axis(axes[-1])
-        self.dress(axes[-1], "u")
+        self.dress(axes[-1], label(self.spec, "u"))
         axes[-1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
         axes[-1].text(0.995, 0.01, self.how, transform=axes[-1].transAxes, ha="right", va="bottom", fontsize=6,
                       alpha=0.6)

@@ -259,6 +259,7 @@ class _Resolver(FieldReader):
                 float(horizon), simulation.expect.error_after, lambda path, v: self.expr(path, v, t_only), col.add),
             runtime_params=cg.runtime_params,
             caller_signals=self.caller_signals(cg.caller_signals, names),
+            units=self.units(raw.units, names),
         )
         check_conditions(spec, col.add)
         from hons_codegen.derive.mappings.applicability import resolve_mappings  # docs/mappings.md
@@ -318,6 +319,18 @@ class _Resolver(FieldReader):
                 self.col.add(("codegen", "caller_signals", k),
                              f"'{w}' is neither 'reference' nor a state name ({', '.join(states)})")
         return tuple(dict.fromkeys(items))
+
+    def units(self, units: dict[str, str], states: list[str]) -> dict[str, str]:
+        """units: the unit of t, u and each state, as short printable text (axis labels of the plots)."""
+        out = {}
+        for key, text in units.items():
+            if key not in ("t", "u", *states):
+                self.col.add(("units", key), f"'{key}' is neither t, u nor a state name ({', '.join(states)})")
+            elif not 0 < len(text) <= 24 or not text.isprintable():
+                self.col.add(("units", key), f"expected a unit as 1 to 24 printable characters, got {text!r}")
+            else:
+                out[key] = text
+        return out
 
     def plant_params(self, raw: RawSpec, states: list[str]) -> dict[str, sp.Rational]:
         """plant.params: identifiers that name neither a state nor a function or constant."""

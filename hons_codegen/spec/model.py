@@ -88,6 +88,7 @@ class Spec:
     runtime_params: bool = False  # codegen.runtime_params
     caller_signals: tuple[str, ...] = ()  # codegen.caller_signals: "reference" and/or state names
     mapping_params: dict[str, dict[str, tuple[sp.Rational, ...]]] = field(default_factory=dict)  # per state
+    units: dict[str, str] = field(default_factory=dict)  # "t", "u", state names -> unit text (plots only)
 
     @property
     def n(self) -> int:

@@ -112,3 +112,4 @@ class RawSpec(_Raw):
     deployment: RawDeployment | None = None
     mapping: str | None = None  # the mapping of every state without its own (default "umf", (14))
     mapping_params: dict[str, dict[str, Number | list[Number]]] = Field(default_factory=dict)  # per mapping
+    units: dict[str, str] = Field(default_factory=dict)  # plots' axis units: "t", "u" and state names
