@@ -35,7 +35,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help="the folder that holds one generated folder per spec, named by the spec's stem "
                    "(default: generated)")
     p.add_argument("files", nargs="*", metavar="FILE", help="the changed files pre-commit passes")
-    args = p.parse_args(argv)
+    args = p.parse_intermixed_args(argv)  # pre-commit puts the hook's args between the hook and the files
     code = 0
     for name in args.files:
         path = Path(name)
