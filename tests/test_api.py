@@ -146,14 +146,14 @@ def test_sampled_simulation_arrays_and_report(tmp_path):
 
 def test_robust_through_the_api(tmp_path):
     d = hc.load(EXAMPLES / "deploy" / "example1.yaml")
-    rob = d.robust(cases=6, workers=0)
+    rob = d.robust(cases=50, workers=0)
     js = tmp_path / "r.json"
-    main(["robust", str(EXAMPLES / "deploy" / "example1.yaml"), "--cases", "6", "--workers", "0", "--json", str(js),
+    main(["robust", str(EXAMPLES / "deploy" / "example1.yaml"), "--cases", "50", "--workers", "0", "--json", str(js),
           "--quiet"])
     cli = json.loads(js.read_text())
-    assert rob.cases == 6 and rob.violating_cases == cli["violating_cases"]
+    assert rob.cases == 50 and rob.violating_cases == cli["violating_cases"]
     assert rob.error_max == cli["error_max"] and rob.worst_case["index"] == cli["worst_case"]["index"]
-    assert json.loads(rob.to_json())["cases"] == 6 and "violating_cases" in rob._repr_html_()
+    assert json.loads(rob.to_json())["cases"] == 50 and "violating_cases" in rob._repr_html_()
     assert "violating cases" in rob.text  # what the CLI prints
 
 

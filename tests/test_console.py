@@ -88,3 +88,32 @@ def test_every_argument_has_help_and_the_description_has_no_markup():
     assert "`" not in (parser.description or "")
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     assert "-v" in sub.choices["verify"].format_help() and "--cases" in sub.choices["mappings"].format_help()
+
+
+class _Stream:
+    def __init__(self, tty: bool) -> None:
+        self.tty, self.text = tty, ""
+
+    def isatty(self) -> bool:
+        return self.tty
+
+    def write(self, s: str) -> int:
+        self.text += s
+        return len(s)
+
+    def flush(self) -> None:
+        pass
+
+
+@pytest.mark.parametrize("tty", [True, False])
+def test_simulate_progress_only_on_a_terminal(monkeypatch, tty):
+    from hons_codegen.simulate.command import _Progress
+
+    stream = _Stream(tty)
+    monkeypatch.setattr("sys.stderr", stream)
+    prog = _Progress(False, 20.0)
+    prog.last -= 5.0  # the last line was 5 s ago, the run has taken 3 s
+    prog(10.0, 3.0)
+    assert ("simulate: t = 10 of 20 s" in stream.text) is tty
+    prog.note("dt = 0.001 s: pass")  # notes are results, not progress: always
+    assert "dt = 0.001 s: pass" in stream.text

@@ -27,7 +27,8 @@ from hons_codegen.spec.model import Spec
 
 
 class _Progress:
-    """A line on stderr at most once a second, only for runs that take that long."""
+    """A line on stderr at most once a second, only for runs that take that long, and only on a
+    terminal: a redirected stderr (a log file, CI) gets the notes, not the progress."""
 
     def __init__(self, quiet: bool, horizon: float) -> None:
         self.quiet, self.horizon = quiet, horizon
@@ -35,7 +36,7 @@ class _Progress:
 
     def __call__(self, t: float, wall: float) -> None:
         now = time.perf_counter()
-        if self.quiet or wall < 1.0 or now - self.last < 1.0:
+        if self.quiet or wall < 1.0 or now - self.last < 1.0 or not sys.stderr.isatty():
             return
         self.last = now
         print(f"simulate: t = {t:.4g} of {self.horizon:g} s ({100 * t / self.horizon:.0f}%), {wall:.1f} s",
