@@ -181,3 +181,14 @@ def test_verify_through_the_api_is_the_cli_report(design, tmp_path, capsys):
     flat = " ".join(printed.split())
     for c in cli["checks"]:
         assert " ".join(c["detail"].split()) in flat, c["name"]
+
+
+def test_tune_through_the_api(tmp_path):
+    """A tiny search: the wrapper passes the options by their CLI names and returns the CLI's report."""
+    out = tmp_path / "tuned.yaml"
+    rep = hc.load(EXAMPLES / "deploy" / "example1.yaml").tune(out, cases=2, budget=2, validate=0, workers=0)
+    assert rep.exit_code == 0 and rep.budget == 2 and rep.cases == 2
+    tuned = hc.load(out)  # the written spec loads: a design, not a report of one
+    assert tuned.spec.name == "example1" and f"wrote {out}" in rep.text
+    with pytest.raises(hc.SpecError):
+        hc.load(EXAMPLES / "example1.yaml").tune(tmp_path / "x.yaml")  # no deployment section: refused
