@@ -53,7 +53,7 @@ def print_report(spec: Spec, doc: dict) -> None:
         print(f"  {a['state']:{width}}  use {a['use']}: {a['why']}" if a["constrained"]
               else f"  {a['state']:{width}}  {a['why']}")
     print(f"  {'spec':{width}}  use {adv['spec']['use']}: {adv['spec']['why']}")
-    print("\nthe evidence (docs/mappings.md, 'The questions'):")
+    print("\nthe evidence, per mapping and constrained state (docs/mappings.md):")
     head = ["mapping", "state"] + [c[1] for c in COLUMNS] + ["verdict"]
     rows = []
     for name, per in res.items():
