@@ -29,7 +29,8 @@ from hons_codegen.spec.model import Spec
 
 
 class _Progress:
-    """A line on stderr at most once a second, only for runs that take that long."""
+    """A line on stderr at most once a second, only for runs that take that long, and only on a
+    terminal: a redirected stderr (a log file, CI) gets the notes, not the progress."""
 
     def __init__(self, quiet: bool, horizon: float) -> None:
         self.quiet, self.horizon = quiet, horizon
@@ -37,7 +38,7 @@ class _Progress:
 
     def __call__(self, t: float, wall: float) -> None:
         now = time.perf_counter()
-        if self.quiet or wall < 1.0 or now - self.last < 1.0:
+        if self.quiet or wall < 1.0 or now - self.last < 1.0 or not sys.stderr.isatty():
             return
         self.last = now
         print(f"simulate: t = {t:.4g} of {self.horizon:g} s ({100 * t / self.horizon:.0f}%), {wall:.1f} s",
@@ -107,10 +108,12 @@ def _check_buffer(args: argparse.Namespace, spec: Spec, horizon: float, dt: floa
                    "use a longer sample period or a shorter --horizon")
 
 
-def run(args: argparse.Namespace) -> int:
-    spec = load_spec(args.spec)
+def simulate_doc(args: argparse.Namespace, spec: Spec) -> tuple[dict, Trajectory, dict]:
+    """Run the loop ``args`` asks for (mode, dt, engine, horizon, case, find_max_dt): the report
+    (the JSON's dict), the trajectory and the viability analysis (with its arrays, for plots).
+    Shared by the CLI and ``hons_codegen.api``, so both report the same."""
     horizon = _check_args(args, spec)
-    quiet = bool(getattr(args, "quiet", False)) or args.json == "-"
+    quiet = bool(getattr(args, "quiet", False)) or getattr(args, "json", None) == "-"
     progress = _Progress(quiet, horizon)
     engine = getattr(args, "engine", None) or "casadi"
     started = time.perf_counter()
@@ -155,6 +158,13 @@ def run(args: argparse.Namespace) -> int:
            "expectations": expectations, "passed": passed}
     if search is not None:
         doc["find_max_dt"] = search
+    return doc, tr, viability
+
+
+def run(args: argparse.Namespace) -> int:
+    spec = load_spec(args.spec)
+    doc, tr, viability = simulate_doc(args, spec)
+    passed = doc["passed"]
     written: list[str] = []
     to_stdout = args.json == "-"  # only the JSON on stdout
     if args.json and not to_stdout:
@@ -227,10 +237,17 @@ def replay_case(args: argparse.Namespace, spec: Spec, horizon: float) -> tuple[T
 
 
 def _fmt(v, spec: str = ".4g") -> str:
+    """A number for people: '-' for none, never '-0', lists and dicts spelled out (no Python reprs)."""
     if v is None:
         return "-"
+    if isinstance(v, dict):
+        return ", ".join(f"{k} {_fmt(x, spec)}" for k, x in v.items())
+    if isinstance(v, (list, tuple)):
+        return ", ".join(_fmt(x, spec) for x in v)
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         return str(v)
+    if v == 0:
+        v = 0.0  # -0.0 prints as 0
     return format(v, spec)
 
 
@@ -264,14 +281,17 @@ def print_summary(doc: dict) -> None:
             print(f"    {v['reason']}")
     else:
         print(f"  viability: the needed states stay inside their bounds over the horizon "
-              f"(min margins {v.get('min_margin')})")
+              f"(min margins {_fmt(v.get('min_margin'))})")
     viol = ", ".join(f"{k} {d['count']} (min margin {_fmt(d['min_margin'])})" for k, d in doc["violations"].items())
     print(f"  violations: {viol}")
     te = doc["tracking_error"]
-    print(f"  tracking error |y - y_d|: max {_fmt(te['max'])}, rms {_fmt(te['rms'])} for t >= {te['after']:g}; "
-          f"settling time {_fmt(doc['settling_time'])} s (band {doc['settle_band']:g}); "
-          f"fixed-time bound T = {doc['bound_T']:.4g} s")
-    print(f"  max |u| = {_fmt(doc['max_abs_u'])}; theta final = {[round(x, 4) for x in doc['theta_final']]}")
+    after = f"t >= {_fmt(te['after'], 'g')} s" + (
+        " (simulation.expect.error_after, default 0: the start-up transient is included)" if not te["after"] else "")
+    settle = (f"{_fmt(doc['settling_time'])} s" if doc["settling_time"] is not None else "not reached")
+    print(f"  tracking error |y - y_d|: max {_fmt(te['max'])}, rms {_fmt(te['rms'])} for {after}; "
+          f"settling (band +-{_fmt(doc['settle_band'], 'g')}): {settle}; "
+          f"fixed-time bound T (76) = {_fmt(doc['bound_T'])} s")
+    print(f"  max |u| = {_fmt(doc['max_abs_u'])}; theta final = {_fmt(doc['theta_final'])}")
     if doc.get("saturation"):
         sat = doc["saturation"]
         print(f"  saturated (|u| = u_max = {sat['u_max']:g}): {sat['time_s']:.4g} s, "
