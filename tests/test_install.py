@@ -1,4 +1,7 @@
-"""A non-editable install carries the templates: build the wheel, install it alone, generate."""
+"""A non-editable install carries the templates: build the wheel, install it alone, generate.
+
+The templates live in the repository's top-level ``templates/`` (one folder per backend); the wheel
+ships that folder as ``hons_codegen/_templates``, and no template lives anywhere else in the package."""
 
 from __future__ import annotations
 
@@ -17,8 +20,13 @@ def test_wheel_ships_templates_and_generates(tmp_path):
     wheels = list(dist.glob("hons_codegen-*.whl"))
     assert len(wheels) == 1
     names = zipfile.ZipFile(wheels[0]).namelist()
-    for tpl in ("c/templates/controller.c.j2", "c/templates/controller.h.j2", "python/templates/controller.py.j2"):
-        assert f"hons_codegen/codegen/backends/{tpl}" in names, names
+    shipped = sorted(n.removeprefix("hons_codegen/_templates/") for n in names if n.endswith(".j2"))
+    in_tree = sorted(str(p.relative_to(ROOT / "templates")) for p in (ROOT / "templates").rglob("*.j2"))
+    assert shipped == in_tree and len(in_tree) >= 15, (shipped, in_tree)
+    assert all(n.startswith("hons_codegen/_templates/") for n in names if n.endswith(".j2"))
+    assert not list((ROOT / "hons_codegen").rglob("*.j2"))  # every template at the top level
+    for backend in ("c", "python", "fmu"):
+        assert (ROOT / "templates" / backend).is_dir()
     target = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(target), str(wheels[0])],
                    check=True, capture_output=True)

@@ -1,6 +1,6 @@
 """Render, compile and zip the two FMUs: ``NAME.fmu`` (the controller) and ``NAME_plant.fmu``.
 
-The FMU's C is rendered in memory (thin jinja2 templates in ``fmu/templates``, the controller's
+The FMU's C is rendered in memory (thin jinja2 templates in ``templates/fmu``, the controller's
 own C from ``codegen.emit.render``), compiled once in a scratch folder, and zipped with fixed
 timestamps in a fixed order, so one spec and one tool give the same archive. The FMI 2.0
 headers (2-clause BSD, the Modelica Association's) are the copies FMPy ships; they go into
@@ -17,7 +17,7 @@ from pathlib import Path
 
 import jinja2
 
-from hons_codegen import __version__
+from hons_codegen import __version__, template_dirs
 from hons_codegen.codegen.emit import _header_lines, render
 from hons_codegen.codegen.escape import c_comment
 from hons_codegen.codegen.options import Options
@@ -27,7 +27,7 @@ from hons_codegen.fmu.variables import Var, controller_variables, plant_variable
 from hons_codegen.numeric.cbuild import build, find_cc
 from hons_codegen.spec.model import Spec
 
-TEMPLATES = Path(__file__).parent / "templates"
+TEMPLATES = template_dirs.backend("fmu")  # templates/fmu/ at the top level
 FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 FMI3_HEADERS = ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")
 PLATFORM = "linux64"

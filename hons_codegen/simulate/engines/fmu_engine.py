@@ -8,7 +8,7 @@ and the disturbance scale are set on the FMU by name before initialisation; nois
 one sample and u_max act exactly as in ``CSim``. The bounds are checked at every sample (the
 FMU's internal steps are its own), and the table is the one ``CSim`` returns.
 
-The loop itself runs in C (``fmu/templates/fmu_loop.c.j2``, built with the controller) through
+The loop itself runs in C (``templates/fmu/fmu_loop.c.j2``, built with the controller) through
 the FMU's own fmi2SetReal / fmi2DoStep / fmi2GetReal, which FMPy loaded; ``loop="python"``
 steps the same FMU through FMPy's Python calls instead (slower, the reference the tests hold the
 C loop against).

@@ -3,7 +3,9 @@ templates place them into the files below; ``runtime/`` holds the C sources copi
 
 from pathlib import Path
 
-TEMPLATE_DIR = Path(__file__).resolve().parent / "templates"
+from hons_codegen import template_dirs
+
+TEMPLATE_DIR = template_dirs.backend("c")  # templates/c/ at the top level
 RUNTIME_DIR = Path(__file__).resolve().parent / "runtime"
 # output file (``{name}`` is the spec's name) -> template in TEMPLATE_DIR
 TEMPLATES = {

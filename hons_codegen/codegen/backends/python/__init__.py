@@ -3,7 +3,9 @@ templates place them; ``runtime/`` holds the Python sources copied in with the p
 
 from pathlib import Path
 
-TEMPLATE_DIR = Path(__file__).resolve().parent / "templates"
+from hons_codegen import template_dirs
+
+TEMPLATE_DIR = template_dirs.backend("python")  # templates/python/ at the top level
 RUNTIME_DIR = Path(__file__).resolve().parent / "runtime"
 TEMPLATES = {
     "{name}_controller.py": "controller.py.j2",
