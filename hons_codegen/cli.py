@@ -68,10 +68,11 @@ def cmd_generate(args: argparse.Namespace) -> int:
     if not args.output.strip() or "\0" in args.output:
         raise SpecErrors([SpecError(args.spec, "-o", f"expected an output folder name, got {args.output!r}")])
     design = Design(args.spec, _load(args.spec, getattr(args, "real", None)))  # conditions proven in that type
+    tpl = getattr(args, "templates", None)
     if args.check:
-        options = design.options(args.real, args.caller_signals)
-        return _check(args, design.spec, design.render(args.real, args.caller_signals), options)
-    for path in design.generate(args.output, args.real, args.caller_signals):
+        options = design.options(args.real, args.caller_signals, tpl)
+        return _check(args, design.spec, design.render(args.real, args.caller_signals, tpl), options)
+    for path in design.generate(args.output, args.real, args.caller_signals, tpl):
         print(path)
     return EXIT_OK
 
@@ -88,6 +89,9 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("--check", action="store_true", help="write nothing; exit 0 when DIR holds exactly what "
                      "SPEC generates, 1 naming each file that differs (drift check for CI)")
     gen.add_argument("-v", "--verbose", action="store_true", help="with --check: a unified diff of each file")
+    gen.add_argument("--templates", metavar="DIR", help="a folder laid out like templates/ (c/, python/): each "
+                     "file replaces the built-in template of the same path; {% include \"hons/FILE\" %} pulls in the "
+                     "built-in one (docs/templates.md)")
     gen.set_defaults(func=cmd_generate)
     ver = sub.add_parser("verify", help="run every check the controller's guarantees rest on")
     _spec(ver)

@@ -108,35 +108,53 @@ class Design:
 
         return closed_law(derive(self.spec))
 
-    def options(self, real: str | None = None, caller_signals: str | Sequence[str] | None = None):
-        """generate's options as the CLI forms them (the spec's codegen.caller_signals unless given)."""
+    def options(self, real: str | None = None, caller_signals: str | Sequence[str] | None = None,
+                templates: str | None = None):
+        """generate's options as the CLI forms them (the spec's codegen.caller_signals unless given;
+        ``templates``: a folder laid out like templates/ whose files replace the built-in ones)."""
+        from hons_codegen import template_dirs
+        from hons_codegen.codegen.backends import c, python
         from hons_codegen.codegen.options import Options, parse_caller_signals
 
         cs = ",".join(caller_signals) if isinstance(caller_signals, (list, tuple)) else caller_signals
         if cs is None and self.spec.caller_signals:
             cs = ",".join(self.spec.caller_signals)
+        if templates is not None:
+            known = {b.NAME: set(b.TEMPLATES.values()) for b in (c, python)}
+            bad = template_dirs.user_problems(templates, known)
+            if bad:
+                raise SpecError([Problem(str(templates), "--templates", msg) for msg in bad[:5]])
         with located():
-            return Options(real=real, caller_signals=parse_caller_signals(cs, self.spec) if cs is not None else None)
+            return Options(real=real, caller_signals=parse_caller_signals(cs, self.spec) if cs is not None else None,
+                           templates=None if templates is None else str(templates))
 
-    def render(self, real: str | None = None, caller_signals: str | Sequence[str] | None = None):
+    def render(self, real: str | None = None, caller_signals: str | Sequence[str] | None = None,
+               templates: str | None = None):
         """Every generated file in memory (``.files``: name -> text), nothing written."""
+        import jinja2
+
         from hons_codegen.codegen.emit import render
         from hons_codegen.codegen.printing import CodegenError
 
-        opts = self.options(real, caller_signals)
+        opts = self.options(real, caller_signals, templates)
         try:
             return render(self.spec, opts)
         except CodegenError as exc:
             raise SpecError([Problem(self.path, "", f"cannot generate code: {exc}")]) from None
+        except jinja2.TemplateError as exc:  # a user's template that does not render
+            where = getattr(exc, "filename", None) or str(templates)
+            line = getattr(exc, "lineno", None)
+            raise SpecError([Problem(where, "--templates", f"the template does not render: {type(exc).__name__}: {exc}",
+                                     line)]) from None
 
     def generate(self, out_dir: str | Path, real: str | None = None,
-                 caller_signals: str | Sequence[str] | None = None) -> list[Path]:
+                 caller_signals: str | Sequence[str] | None = None, templates: str | None = None) -> list[Path]:
         """Write the controllers into ``out_dir`` atomically, as ``hons-codegen generate``; the paths."""
         from hons_codegen.codegen.files import write_atomic
 
         if not str(out_dir).strip() or "\0" in str(out_dir):
             raise SpecError([Problem(self.path, "-o", f"expected an output folder name, got {str(out_dir)!r}")])
-        rendered = self.render(real, caller_signals)
+        rendered = self.render(real, caller_signals, templates)
         try:
             return write_atomic(rendered, out_dir)
         except (OSError, ValueError) as exc:

@@ -9,10 +9,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import jinja2
 import sympy as sp
 
-from hons_codegen import __version__
+from hons_codegen import __version__, template_dirs
 from hons_codegen.codegen.backends import c as c_backend
 from hons_codegen.codegen.backends import python as py_backend
 from hons_codegen.codegen.backends.c.statements import CLang
@@ -28,12 +27,6 @@ from hons_codegen.derive.inputs import CallerSignals
 from hons_codegen.derive.params import MEANING, default_values, r2_min
 from hons_codegen.derive.program import FuzzyCall, Program, build
 from hons_codegen.spec.model import Spec
-
-
-def _env(template_dir: Path) -> jinja2.Environment:
-    return jinja2.Environment(loader=jinja2.FileSystemLoader(str(template_dir)),
-                              undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
-                              trim_blocks=True, lstrip_blocks=True, autoescape=False)
 
 
 def _header_lines(spec: Spec) -> list[str]:
@@ -156,13 +149,15 @@ def render(spec: Spec, options: Options | None = None) -> Rendered:
     spec_g = options.apply(spec)
     ctx = context(spec_g, options=options) | sim_context(spec_g)
     made: dict[str, str] = {}
+    records: dict[str, dict] = {}
     for backend in (c_backend, py_backend):
-        env = _env(backend.TEMPLATE_DIR)
+        env = template_dirs.environment(backend.NAME, options.templates)
         for out_name, template in backend.TEMPLATES.items():
             bctx = ctx | {"header": ctx["py_header"]} if backend is py_backend else ctx
             made[out_name] = env.get_template(template).render(**bctx)
+            records[f"{backend.NAME}/{template}"] = template_dirs.record(backend.NAME, template, options.templates)
     files = {key.format(name=spec.name): made[key] for key in _ORDER}
-    files[manifest_name(spec)] = manifest_text(spec_g, files, options.as_dict(spec))
+    files[manifest_name(spec)] = manifest_text(spec_g, files, options.as_dict(spec), records)
     return Rendered(files)
 
 

@@ -27,7 +27,7 @@ def sha256(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def manifest_text(spec: Spec, files: dict[str, str], options: dict) -> str:
+def manifest_text(spec: Spec, files: dict[str, str], options: dict, templates: dict | None = None) -> str:
     doc = {
         "generator": "hons-codegen",
         "version": __version__,
@@ -37,6 +37,8 @@ def manifest_text(spec: Spec, files: dict[str, str], options: dict) -> str:
         "options": options,
         "files": {fname: sha256(text) for fname, text in files.items()},
     }
+    if templates is not None:  # every template rendered: its SHA-256 and whether the tool's or the user's
+        doc["templates"] = templates
     return json.dumps(doc, indent=2) + "\n"
 
 
@@ -76,6 +78,12 @@ def _origin(old: dict, new: dict) -> str:
         why.append(f"hons-codegen {old.get('version')} then, {new['version']} now")
     if old.get("options") != new["options"]:
         why.append(f"options {json.dumps(old.get('options'))} then, {json.dumps(new['options'])} now")
+    then, now = old.get("templates") or {}, new.get("templates") or {}
+    for tpl in sorted(set(then) | set(now)):
+        if then.get(tpl) != now.get(tpl):
+            a, b = then.get(tpl) or {}, now.get(tpl) or {}
+            why.append(f"template {tpl} ({b.get('from', a.get('from'))}) changed: sha256 "
+                       f"{str(a.get('sha256'))[:12]} then, {str(b.get('sha256'))[:12]} now")
     return "; ".join(why)
 
 

@@ -22,6 +22,7 @@ REALS = ("double", "float")
 class Options:
     real: str | None = None  # None: the spec's codegen.real
     caller_signals: CallerSignals | None = None
+    templates: str | None = None  # a user's folder laid out like templates/ (generate --templates)
 
     def apply(self, spec: Spec) -> Spec:
         """The spec as generated: codegen.real replaced when overridden, after the check the loader
@@ -39,8 +40,11 @@ class Options:
 
     def as_dict(self, spec: Spec) -> dict:
         cs = self.caller_signals
-        return {"real": self.real, "caller_signals": {"reference": cs.reference, "bounds": [
+        out = {"real": self.real, "caller_signals": {"reference": cs.reference, "bounds": [
             spec.states[i].name for i in cs.bounds]} if cs is not None and cs.any else None}
+        if self.templates is not None:
+            out["templates"] = self.templates
+        return out
 
     def argv(self, spec: Spec) -> list[str]:
         """The command-line options that reproduce these (for messages)."""
@@ -49,6 +53,8 @@ class Options:
         if cs is not None and cs.any:
             items = (["reference"] if cs.reference else []) + [spec.states[i].name for i in cs.bounds]
             out += ["--caller-signals", ",".join(items)]
+        if self.templates is not None:
+            out += ["--templates", self.templates]
         return out
 
 

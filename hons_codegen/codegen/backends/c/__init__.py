@@ -5,6 +5,7 @@ from pathlib import Path
 
 from hons_codegen import template_dirs
 
+NAME = "c"  # its folder in templates/ (and in a user's --templates DIR)
 TEMPLATE_DIR = template_dirs.backend("c")  # templates/c/ at the top level
 RUNTIME_DIR = Path(__file__).resolve().parent / "runtime"
 # output file (``{name}`` is the spec's name) -> template in TEMPLATE_DIR

@@ -5,6 +5,7 @@ from pathlib import Path
 
 from hons_codegen import template_dirs
 
+NAME = "python"  # its folder in templates/ (and in a user's --templates DIR)
 TEMPLATE_DIR = template_dirs.backend("python")  # templates/python/ at the top level
 RUNTIME_DIR = Path(__file__).resolve().parent / "runtime"
 TEMPLATES = {
