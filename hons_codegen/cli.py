@@ -187,8 +187,9 @@ def build_parser() -> argparse.ArgumentParser:
     mp.set_defaults(func=_lazy("analysis.mappings_command"))
     fmu = sub.add_parser("fmu", help="write the controller (or with --plant the nominal plant) as an FMI 2.0 "
                          "Co-Simulation FMU DIR/NAME.fmu")
-    fmu.add_argument("spec", metavar="SPEC")
-    fmu.add_argument("-o", "--output", metavar="DIR", required=True)
+    _spec(fmu)
+    fmu.add_argument("-o", "--output", metavar="DIR", required=True, help="the folder NAME.fmu (or NAME_plant.fmu) "
+                     "is written into")
     fmu.add_argument("--plant", action="store_true", help="the spec's nominal plant with its parameters "
                      "(DIR/NAME_plant.fmu) instead of the controller")
     fmu.add_argument("--fmi", choices=["2", "3"], default="2", help="FMI version of the controller FMU (default 2.0)")

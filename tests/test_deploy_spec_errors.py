@@ -51,7 +51,7 @@ CASES = [
      "expected [low, high]", "uncertainty: {k: [0.9]}"),
     ("uncertainty-unknown-parameter", "uncertainty: {k: [0.9, 1.1]}", "uncertainty: {gain: [0.9, 1.1]}",
      "deployment.uncertainty.gain", "unknown plant parameter 'gain' (known: k)", "uncertainty: {gain:"),
-    ("delay-2", "delay: 0", "delay: 2", "deployment.delay", "0 or 1", "delay: 2"),
+    ("delay-3", "delay: 0", "delay: 3", "deployment.delay", "0, 1 or 2", "delay: 3"),
     ("error-after-beyond-horizon", "error_after: 5", "error_after: 20", "deployment.error_after",
      "expected 0 <= error_after < horizon (20)", "error_after: 20"),
     ("tune-range-empty", "  error_max: 0.15", TUNE_BLOCK + "      lambda1: {low: 5, high: 1}",

@@ -187,6 +187,10 @@ def run(args: argparse.Namespace) -> int:
         raise _bad(args, "--margin", f"expected a factor in (0, 8] (1: the stated set only), got {margin}")
     if margin < 1:
         raise _bad(args, "--margin", f"a margin below 1 would judge a smaller set than the stated one, got {margin}")
+    if args.workers is not None and not 0 <= args.workers <= 256:
+        raise _bad(args, "--workers", f"expected 0 to 256 workers, got {args.workers}")
+    _check_paths(args)
+    # the costlier checks after the cheap ones (paths, scheduler): g_n over the widened ranges, the FMU
     g_floor = math.inf
     if margin > 1 and spec.deployment.uncertainty:  # type: ignore[union-attr]
         from hons_codegen.verify.checks.spec import g_n_minimum
@@ -204,9 +208,6 @@ def run(args: argparse.Namespace) -> int:
     from hons_codegen.robust.command import check_plant_fmu
 
     args.plant_fmu_path = check_plant_fmu(args, spec)
-    if args.workers is not None and not 0 <= args.workers <= 256:
-        raise _bad(args, "--workers", f"expected 0 to 256 workers, got {args.workers}")
-    _check_paths(args)
     sweep = []
     if args.dt_sweep:
         try:
