@@ -88,7 +88,7 @@ def _spec_with(tmp_path: Path, deployment_extra: str, drop_uncertainty: bool = T
 
 @pytest.mark.parametrize("noise", [None, 0.006], ids=["nominal-deployment", "noisy-every-case-violates"])
 def test_robust_cases_with_the_exported_plant_equal_the_nominal_plant(own_plant, noise):
-    """Evaluator.sim swapped for FmuSim (the hook robust takes): same violating cases, same
+    """Evaluator(plant_fmu=...) (what robust --plant-fmu builds): same violating cases, same
     errors and margins to 1e-6, on the drawn x(0), k, noise of the deployment set."""
     spec = load_spec(TUNED)
     if noise is not None:
@@ -96,8 +96,11 @@ def test_robust_cases_with_the_exported_plant_equal_the_nominal_plant(own_plant,
     ev = Evaluator(spec)
     try:
         nominal = [ev.run_index(k, 1) for k in range(6)]
-        ev.sim.close()
-        ev.sim = FmuSim(spec, own_plant)
+    finally:
+        ev.close()
+    ev = Evaluator(spec, plant_fmu=str(own_plant))
+    try:
+        assert ev.choice(1)["method"] == "fmu"
         fmu = [ev.run_index(k, 1) for k in range(6)]
     finally:
         ev.close()
