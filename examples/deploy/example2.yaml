@@ -29,7 +29,7 @@ design:
   gamma: [10, 30]
   a: 0.1
   r2: 3
-  g_lower: 0.9   # g_2 = k >= 0.9 over the uncertainty range
+  g_lower: 0.8   # g_2 = k >= 0.85 over the uncertainty range widened 1.5x (tune --margin)
   theta0: [3, 4]
 plant:
   params: {k: 1.0}   # actuator gain of the last row (1 in the paper)

@@ -29,7 +29,7 @@ design:
   epsilon: 0.1
   delta: 1
   r2: 3
-  g_lower: 1.8   # g_2 = k (3 - cos x1 cos x2) >= 2k >= 1.8 over the uncertainty range
+  g_lower: 1.6   # g_2 = k (3 - cos x1 cos x2) >= 2k >= 1.7 over the uncertainty range widened 1.5x (tune --margin)
   theta0: [3, 4]
 plant:
   params: {k: 1.0}   # actuator gain of the last row (1 in the paper)

@@ -1,5 +1,7 @@
-# Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/example1.yaml -o examples/tuned/example1_10ms.yaml --dt 0.01 --seed 1 --workers 2 --cases 60 --budget 100 --validate 3000 --json /tmp/tunes/example1_10ms.json --quiet
-# seed 1; searched on 60 cases x 100 trials; checked on 3000 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.1708 (t >= 5), max|u| 1.766, saturated 0.0% of samples at dt = 0.01 s
+# Tuned by hons-codegen 0.1.0: hons-codegen tune /tmp/retune/example1.yaml -o /tmp/retune/out_example1_10ms.yaml --dt 0.01 --seed 1 --workers 0 --cases 30 --budget 60 --validate 300 --margin 1.5 --json /tmp/retune/out_example1_10ms.json --quiet
+# seed 1; searched on 30 cases x 60 trials; checked on 300 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.263 (t >= 5), max|u| 1.672, saturated 0.0% of samples at dt = 0.01 s
+# margin: no violating case of the 300 with noise, uncertainty, x(0) box and disturbance all 1.5x; joint margin on the 30 search cases 1.68x (passes at 1.68x, fails at 1.76x)
+# (run on a copy of examples/deploy/example1.yaml; written to the -o path above, then copied to examples/tuned/example1_10ms.yaml)
 # Only the design section, the source design's performance expectations (dropped from
 # simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec.
 # The paper's Example 1 as it would be deployed on firmware: the plant, bounds and reference of
@@ -27,15 +29,15 @@ states:
     L_bar: 0.1
     H_under: -0.1
 design:
-  lambda1: 25.4826
-  lambda2: 0.784486
-  sigma: 0.168415
-  gamma: 2.80791
-  a: 0.0279819
+  lambda1: 15.2058
+  lambda2: 11.0372
+  sigma: 1.06712
+  gamma: 1.37031
+  a: 0.0237889
   epsilon: 0.1
-  delta: 78.9735
+  delta: 47.0369
   r2: 3.0
-  g_lower: 1.8
+  g_lower: 1.6
   theta0: [3.0, 4.0]
 plant:
   params: {k: 1.0}   # actuator gain of x2' (1 in the paper)

@@ -1,5 +1,7 @@
-# Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/example2.yaml -o examples/tuned/example2.yaml --seed 1 --workers 2 --json /tmp/tunes/example2--cases.json --quiet --cases 30 --budget 80 --validate 500
-# seed 1; searched on 30 cases x 80 trials; checked on 500 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.04605 (t >= 5), max|u| 20, saturated 5.0% of samples at dt = 0.001 s
+# Tuned by hons-codegen 0.1.0: hons-codegen tune /tmp/retune/example2.yaml -o /tmp/retune/out_example2.yaml --seed 1 --workers 0 --cases 30 --budget 60 --validate 300 --margin 1.5 --json /tmp/retune/out_example2.json --quiet
+# seed 1; searched on 30 cases x 60 trials; checked on 300 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.04518 (t >= 5), max|u| 20, saturated 0.7% of samples at dt = 0.001 s
+# margin: no violating case of the 300 with noise, uncertainty, x(0) box and disturbance all 1.5x; joint margin on the 30 search cases 8x (passes up to the largest factor tried (8): the margin is at least that)
+# (run on a copy of examples/deploy/example2.yaml; written to the -o path above, then copied to examples/tuned/example2.yaml)
 # Only the design section, the source design's performance expectations (dropped from
 # simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec.
 # examples/example2.yaml deployed on firmware (see its comments for the setup and any
@@ -27,15 +29,15 @@ states:
     L_bar: 0.1
     H_under: -0.1
 design:
-  lambda1: 0.401876
-  lambda2: 6.78131
-  sigma: 6.16607
-  gamma: 5.59002
-  a: 0.0715381
+  lambda1: 1.53626
+  lambda2: 39.9661
+  sigma: 0.0963771
+  gamma: 1.70885
+  a: 0.0224855
   epsilon: 0.1
-  delta: 0.563136
+  delta: 21.1101
   r2: 3.0
-  g_lower: 0.9
+  g_lower: 0.8
   theta0: [3.0, 4.0]
 plant:
   params: {k: 1.0}   # actuator gain of the last row (1 in the paper)

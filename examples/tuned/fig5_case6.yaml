@@ -1,5 +1,7 @@
-# Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/fig5_case6.yaml -o examples/tuned/fig5_case6.yaml --seed 1 --workers 2 --json /tmp/tunes/fig5_case6.json --quiet --cases 60 --budget 100 --validate 500
-# seed 1; searched on 60 cases x 100 trials; checked on 500 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.2298 (t >= 2), max|u| 3.71, saturated 0.0% of samples at dt = 0.001 s
+# Tuned by hons-codegen 0.1.0: hons-codegen tune /tmp/retune/fig5_case6.yaml -o /tmp/retune/out_fig5_case6.yaml --seed 1 --workers 0 --cases 30 --budget 60 --validate 300 --margin 1.5 --json /tmp/retune/out_fig5_case6.json --quiet
+# seed 1; searched on 30 cases x 60 trials; checked on 300 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.3042 (t >= 2), max|u| 2.363, saturated 0.0% of samples at dt = 0.001 s
+# margin: no violating case of the 300 with noise, uncertainty, x(0) box and disturbance all 1.5x; joint margin on the 30 search cases 2.48x (passes at 2.48x, fails at 2.59x)
+# (run on a copy of examples/deploy/fig5_case6.yaml; written to the -o path above, then copied to examples/tuned/fig5_case6.yaml)
 # Only the design section, the source design's performance expectations (dropped from
 # simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec.
 # examples/fig5_case6.yaml deployed on firmware (see its comments for the setup and any
@@ -25,15 +27,15 @@ states:
     L_bar: 0.1
     H_under: -0.1
 design:
-  lambda1: 0.647476
-  lambda2: 0.371788
-  sigma: 0.116216
-  gamma: 4.23948
-  a: 0.029302
+  lambda1: 0.0895092
+  lambda2: 38.1597
+  sigma: 0.121993
+  gamma: 3.82968
+  a: 0.0372491
   epsilon: 0.1
-  delta: 38.6951
+  delta: 34.3319
   r2: 3.0
-  g_lower: 1.8
+  g_lower: 1.6
   theta0: [3.0, 4.0]
 plant:
   params: {k: 1.0}   # actuator gain of the last row (1 in the paper)

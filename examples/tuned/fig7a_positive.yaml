@@ -1,5 +1,7 @@
-# Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/fig7a_positive.yaml -o examples/tuned/fig7a_positive.yaml --cases 30 --budget 60 --validate 500 --seed 1 --workers 2 --json /tmp/tunes/fig7a_positive.json --quiet
-# seed 1; searched on 30 cases x 60 trials; checked on 500 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.09225 (t >= 1), max|u| 5.086, saturated 0.0% of samples at dt = 0.001 s
+# Tuned by hons-codegen 0.1.0: hons-codegen tune /tmp/retune/fig7a_positive.yaml -o /tmp/retune/out_fig7a_positive.yaml --seed 1 --workers 0 --cases 30 --budget 60 --validate 300 --margin 1.5 --json /tmp/retune/out_fig7a_positive.json --quiet
+# seed 1; searched on 30 cases x 60 trials; checked on 300 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.1406 (t >= 1), max|u| 5.543, saturated 0.0% of samples at dt = 0.001 s
+# margin: no violating case of the 300 with noise, uncertainty, x(0) box and disturbance all 1.5x; joint margin on the 30 search cases 1.61x (passes at 1.61x, fails at 1.68x)
+# (run on a copy of examples/deploy/fig7a_positive.yaml; written to the -o path above, then copied to examples/tuned/fig7a_positive.yaml)
 # Only the design section, the source design's performance expectations (dropped from
 # simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec.
 # examples/fig7a_positive.yaml deployed on firmware (see its comments for the setup and any
@@ -25,15 +27,15 @@ states:
     L_bar: 0.1
     H_under: -0.1
 design:
-  lambda1: 2.58613
-  lambda2: 12.0928
-  sigma: 0.588495
-  gamma: 86.8206
-  a: 0.40993
+  lambda1: 15.8484
+  lambda2: 1.25899
+  sigma: 0.122541
+  gamma: 0.234527
+  a: 0.0322135
   epsilon: 0.1
-  delta: 1.62678
+  delta: 41.1241
   r2: 3.0
-  g_lower: 1.8
+  g_lower: 1.6
   theta0: [3.0, 4.0]
 plant:
   params: {k: 1.0}   # actuator gain of the last row (1 in the paper)
