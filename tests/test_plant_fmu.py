@@ -266,10 +266,12 @@ def test_wall_clock_cap_stops_a_slow_plant(third_party, tmp_path, loop):
     spec = dataclasses.replace(spec, simulation=dataclasses.replace(spec.simulation, max_wall_s=0.5))
     sim = FmuSim(spec, third_party, loop=loop)
     try:
-        tr = sim.run(dt=1e-3, horizon=20.0, every=1e-3)
+        # a horizon no machine steps the Python-written plant through in 0.5 s (the cap is checked on
+        # a clock of whole seconds in the C loop, so a run of a second or two could still complete)
+        tr = sim.run(dt=1e-3, horizon=2000.0, every=1.0)
     finally:
         sim.close()
-    assert tr.status == "wall_cap" and tr.stop["t"] < 20.0 and tr.wall_s < 10.0
+    assert tr.status == "wall_cap" and tr.stop["t"] < 2000.0 and tr.wall_s < 10.0
 
 
 def test_a_runtime_design_runs_as_in_the_c_simulation(own_plant):

@@ -661,7 +661,7 @@ def test_tune_reports_no_design_and_writes_nothing(work):
     assert dist50.t_events[0].size == 1 and dist50.t_events[0][0] < 0.05
     out = work / "impossible_tuned.yaml"
     rc, stdout, err = cli("tune", p, "-o", out, "--budget", "3", "--cases", "2", "--validate", "2", "--workers", "0",
-                          "--seed", "1", "--quiet")
+                          "--seed", "1", "--quiet", "--margin", "1")
     assert rc == 1, stdout + err
     assert "no design" in stdout
     assert not out.exists()
