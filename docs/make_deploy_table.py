@@ -37,6 +37,8 @@ def main() -> None:
     ap.add_argument("--cases", type=int, default=500)
     ap.add_argument("--paper-cases", type=int, default=100)
     ap.add_argument("--margin-cases", type=int, default=100)
+    ap.add_argument("--periods", action="store_true", help="also simulate --find-max-dt (minutes per spec: the "
+                    "nominal run at every grid period from dt_min, the ensemble near the answer)")
     args = ap.parse_args()
     print("| example | design | violating cases | worst error (after) | max \\|u\\| | saturated | "
           "margins: joint / delay / dt | largest passing period |")
@@ -55,9 +57,11 @@ def main() -> None:
                 j, d, p = m["joint"], m["delay"], m["dt"]
                 margins = (f"{fmt(j['factor'])}x / {d['factor']} smp / {fmt(p['factor'])}x"
                            if j["factor"] is not None else f"fails ({j['verdict']})")
-            s = cli("simulate", str(spec.relative_to(ROOT)), "--mode", "sampled", "--find-max-dt", "--quiet")
-            fm = s.get("find_max_dt", {})
-            period = f"{fm['max_dt'] * 1e3:.3g} ms" if fm.get("max_dt") else "< 10 µs"
+            period = "not measured (--periods)"
+            if args.periods:
+                s = cli("simulate", str(spec.relative_to(ROOT)), "--mode", "sampled", "--find-max-dt", "--quiet")
+                fm = s.get("find_max_dt", {})
+                period = f"{fm['max_dt'] * 1e3:.3g} ms" if fm.get("max_dt") else "< 10 µs"
             print(f"| {dep.stem} | {label} | {r['violating_cases']} of {r['cases']} | {fmt(r['error_max'])} "
                   f"(t ≥ {r['deployment']['error_after']:g}) | {fmt(r['max_abs_u'])} | "
                   f"{100 * r['saturated_fraction']:.1f}% | {margins} | {period} |")
