@@ -1,4 +1,4 @@
-"""Print the README's table of paper gains against tuned designs at 1 kHz (measured, not copied).
+"""Print the table of paper gains against tuned designs at 1 kHz in docs/deployment.md (measured, not copied).
 
 Run: .venv/bin/python docs/make_deploy_table.py [--cases N]   (a few minutes on 2 cores)
 
@@ -47,7 +47,7 @@ def main() -> None:
         tuned = ROOT / "examples" / "tuned" / dep.name
         for label, spec, n in (("paper", dep, args.paper_cases), ("tuned", tuned, args.cases)):
             if not spec.exists():
-                print(f"| {dep.stem} | {label} | no design found at 1 ms (see README) | | | | | |")
+                print(f"| {dep.stem} | {label} | no design found at 1 ms (see docs/deployment.md) | | | | | |")
                 continue
             r = cli("robust", str(spec.relative_to(ROOT)), "--cases", str(n), "--quiet")
             margins = "-"

@@ -10,6 +10,9 @@ a heading of that file).
 from __future__ import annotations
 
 import re
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -115,3 +118,103 @@ def test_slug_matches_github():
         "3-the-unified-mapping-14-and-its-derivative-33-34"
     assert slug("5. The condition on r_2") == "5-the-condition-on-r_2"
     assert slug("`hons-codegen verify`: every step") == "hons-codegen-verify-every-step"
+
+
+def test_nested_docs_links_resolve():
+    """The pages below docs/ (the API reference) are checked like the top-level ones."""
+    nested = sorted(p for p in (ROOT / "docs").rglob("*.md") if p.parent != ROOT / "docs")
+    assert nested, "docs/reference/ holds the API reference pages"
+    for doc in nested:
+        test_relative_links_resolve(doc)
+
+
+# ---------------------------------------------------------------- the README is a door
+
+def test_readme_is_a_door():
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert len(text.splitlines()) <= 250
+    linked = {(ROOT / t.partition("#")[0]).resolve() for t in _LINK.findall(_prose(text)) if t.startswith("docs/")}
+    pages = {p.resolve() for p in (ROOT / "docs").glob("*.md")}
+    assert not pages - linked, f"docs pages the README does not link to: {sorted(p.name for p in pages - linked)}"
+
+
+def test_readme_names_every_tool_the_tests_require():
+    """Every program a test asks `required_tool` for (it skips without it) is in the README's list."""
+    names = set()
+    for path in sorted((ROOT / "tests").glob("test_*.py")):
+        names |= set(re.findall(r"required_tool\(\"([^\"]+)\"\)", path.read_text(encoding="utf-8")))
+    assert {"clang", "cppcheck", "cmake", "arm-none-eabi-gcc"} <= names  # the scan finds what it must
+    names.discard("make")  # with the C compiler: needed by most of the suite, not optional
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = readme.split("## System packages for the full test suite", 1)[1].split("\n## ", 1)[0]
+    missing = [n for n in sorted(names) if f"`{n}`" not in section]
+    assert not missing, f"README's system packages do not say what is skipped without {missing}"
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    apt_line = re.search(r"^apt-get install (.+)$", section, re.MULTILINE).group(1).split()
+    assert all(pkg in ci for pkg in apt_line), "README's apt-get line names a package .ci/run does not install"
+
+
+# ---------------------------------------------------------------- moved tables keep their backing
+
+_BACKED = {  # page -> the kind of file its claims name: each named file must exist
+    "testing.md": r"`(tests/test_[\w*]+\.py)",
+    "benchmarks.md": r"`(benchmarks/[\w]+\.py)",
+    "firmware.md": r"`(benchmarks/[\w]+\.py|tests/test_\w+\.py)",
+    "deployment.md": r"`(tests/test_\w+\.py|docs/make_deploy_table\.py)",
+}
+
+
+@pytest.mark.parametrize("page", sorted(_BACKED))
+def test_moved_claims_name_files_that_exist(page: str):
+    text = (ROOT / "docs" / page).read_text(encoding="utf-8")
+    named = set(re.findall(_BACKED[page], text))
+    assert named, f"docs/{page} names no test or benchmark"
+    missing = [n for n in sorted(named) if not list(ROOT.glob(n))]
+    assert not missing, f"docs/{page} names files that do not exist: {missing}"
+
+
+# ---------------------------------------------------------------- the documentation site
+
+def _mkdocs_build(config: Path, site: Path) -> subprocess.CompletedProcess:
+    mkdocs = Path(sys.executable).with_name("mkdocs")
+    cmd = [str(mkdocs)] if mkdocs.exists() else [sys.executable, "-m", "mkdocs"]
+    return subprocess.run([*cmd, "build", "--strict", "-f", str(config), "-d", str(site)],
+                          capture_output=True, text=True, timeout=300, cwd=config.parent)
+
+
+def test_site_builds_strict(tmp_path):
+    """mkdocs build --strict over docs/: no broken link or anchor, every page in the nav, the API
+    reference rendered from the docstrings, the files outside docs/ that pages link to copied."""
+    p = _mkdocs_build(ROOT / "mkdocs.yml", tmp_path / "site")
+    assert p.returncode == 0, p.stdout + p.stderr
+    ref = (tmp_path / "site" / "reference" / "api" / "index.html").read_text(encoding="utf-8")
+    assert "hons_codegen.load" in ref and "SpecError" in ref
+    assert (tmp_path / "site" / "examples" / "tour.ipynb").is_file()
+    api = (tmp_path / "site" / "api" / "index.html").read_text(encoding="utf-8")
+    assert 'href="../examples/tour.ipynb"' in api
+
+
+def _site_copy(tmp_path: Path) -> Path:
+    """The site's sources in a temporary folder: docs/ copied (to break), the rest linked."""
+    work = tmp_path / "repo"
+    work.mkdir()
+    shutil.copytree(ROOT / "docs", work / "docs")
+    shutil.copy(ROOT / "mkdocs.yml", work / "mkdocs.yml")
+    for name in ("hons_codegen", "examples", "generated"):
+        (work / name).symlink_to(ROOT / name, target_is_directory=True)
+    return work
+
+
+def test_site_build_fails_on_a_broken_link(tmp_path):
+    work = _site_copy(tmp_path)
+    p = _mkdocs_build(work / "mkdocs.yml", tmp_path / "site-ok")
+    assert p.returncode == 0, p.stdout + p.stderr  # the copy itself builds
+    page = work / "docs" / "testing.md"
+    page.write_text(page.read_text(encoding="utf-8") + "\nSee [a page](no-such-page.md), "
+                    "[a spec](../examples/no-such-spec.yaml) and [a heading](spec.md#no-such-heading).\n",
+                    encoding="utf-8")
+    p = _mkdocs_build(work / "mkdocs.yml", tmp_path / "site")
+    log = p.stdout + p.stderr
+    assert p.returncode != 0, log
+    for target in ("no-such-page.md", "no-such-spec.yaml", "no-such-heading"):
+        assert target in log, f"{target} not reported:\n{log}"
