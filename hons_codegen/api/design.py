@@ -29,7 +29,9 @@ from hons_codegen.api.reports import (
     VerifyReport,
 )
 
-Problem = errors.SpecError  # one problem: .file, .line, .field, .message; str() is the CLI's line
+Problem = errors.SpecError
+"""One problem of a spec: ``.file``, ``.line`` (the YAML line, or None), ``.field``, ``.message``;
+``str()`` is the line the CLI prints after ``error:``."""
 
 
 class SpecError(errors.SpecErrors):
