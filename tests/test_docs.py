@@ -144,7 +144,6 @@ def test_readme_names_every_tool_the_tests_require():
     for path in sorted((ROOT / "tests").glob("test_*.py")):
         names |= set(re.findall(r"required_tool\(\"([^\"]+)\"\)", path.read_text(encoding="utf-8")))
     assert {"clang", "cppcheck", "cmake", "arm-none-eabi-gcc"} <= names  # the scan finds what it must
-    names.discard("make")  # with the C compiler: needed by most of the suite, not optional
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     section = readme.split("## System packages for the full test suite", 1)[1].split("\n## ", 1)[0]
     missing = [n for n in sorted(names) if f"`{n}`" not in section]
