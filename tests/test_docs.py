@@ -9,6 +9,7 @@ a heading of that file).
 
 from __future__ import annotations
 
+import importlib.util
 import re
 import shutil
 import subprocess
@@ -191,6 +192,45 @@ def test_site_builds_strict(tmp_path):
     assert (tmp_path / "site" / "examples" / "tour.ipynb").is_file()
     api = (tmp_path / "site" / "api" / "index.html").read_text(encoding="utf-8")
     assert 'href="../examples/tour.ipynb"' in api
+    for page in sorted((ROOT / "docs" / "reference").glob("*.md")):
+        html = (tmp_path / "site" / "reference" / page.stem / "index.html").read_text(encoding="utf-8")
+        missing = [name for name in _reference_objects(page.read_text(encoding="utf-8"))
+                   if f'id="{name}"' not in html]
+        assert not missing, f"docs/reference/{page.name} names objects its page does not show: {missing}"
+
+
+def _reference_objects(text: str) -> list[str]:
+    """Every `::: module` of a reference page, and module.member for each member it lists."""
+    names = []
+    for m in re.finditer(r"^::: ([\w.]+)\n((?:    .*\n?)*)", text, re.MULTILINE):
+        names.append(m.group(1))
+        names += [f"{m.group(1)}.{member}" for member in re.findall(r"^        - (\w+)$", m.group(2), re.MULTILINE)]
+    return names
+
+
+def test_reference_objects_are_read_from_the_pages():
+    text = "::: a.b\n    options:\n      members:\n        - f\n        - G\n\n::: c\n"
+    assert _reference_objects(text) == ["a.b", "a.b.f", "a.b.G", "c"]
+
+
+def _hook():
+    spec = importlib.util.spec_from_file_location("_docs_hook_links", ROOT / "docs" / "hooks" / "links.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_hook_finds_exactly_the_links_that_leave_docs():
+    outside = _hook().outside_target
+    assert outside("api.md", "../examples/tour.ipynb") == "examples/tour.ipynb"
+    assert outside("reference/api.md", "../../generated/example1/example1_controller.c") == \
+        "generated/example1/example1_controller.c"
+    assert outside("api.md", "spec.md") is None  # a page of the site
+    assert outside("reference/api.md", "../api.md") is None
+    assert outside("api.md", "img/example1_tracking.png") is None
+    assert outside("api.md", "../../elsewhere.txt") is None  # outside the repository: left to fail
+    assert outside("api.md", "https://example.org/x") is None
+    assert outside("api.md", "/examples/tour.ipynb") is None
 
 
 def _site_copy(tmp_path: Path) -> Path:
