@@ -20,6 +20,7 @@ markdown_extensions:
       permalink: true
   - tables
   - fenced_code
+  - sane_lists  # an ordered list keeps its first number, as on GitHub
 plugins:
   - search
   - mkdocstrings:
