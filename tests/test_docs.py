@@ -192,12 +192,12 @@ def test_site_builds_strict(tmp_path):
     assert (tmp_path / "site" / "examples" / "tour.ipynb").is_file()
     api = (tmp_path / "site" / "api" / "index.html").read_text(encoding="utf-8")
     assert 'href="../examples/tour.ipynb"' in api
-    swallowed = []  # GitHub starts a list after a paragraph line; Python-Markdown needs a blank line
+    swallowed = []  # GitHub starts a list or table after a paragraph line; Python-Markdown needs a blank line
     for html_page in sorted((tmp_path / "site").rglob("index.html")):
         for m in re.finditer(r"<p>(.*?)</p>", html_page.read_text(encoding="utf-8"), re.DOTALL):
-            if re.search(r"\n(- |\* |\d+\. )", m.group(1)):
+            if re.search(r"\n(- |\* |\d+\. )|\|\s*-{3,}\s*\|", m.group(1)):
                 swallowed.append(f"{html_page.parent.relative_to(tmp_path / 'site')}: {m.group(1)[:80]!r}")
-    assert not swallowed, "a list rendered as a paragraph (put a blank line before it):\n" + "\n".join(swallowed)
+    assert not swallowed, "a list or table rendered as a paragraph (put a blank line before it):\n" + "\n".join(swallowed)
     for page in sorted((ROOT / "docs" / "reference").glob("*.md")):
         html = (tmp_path / "site" / "reference" / page.stem / "index.html").read_text(encoding="utf-8")
         missing = [name for name in _reference_objects(page.read_text(encoding="utf-8"))
