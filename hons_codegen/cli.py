@@ -198,8 +198,10 @@ def build_parser() -> argparse.ArgumentParser:
     cmp_ = sub.add_parser("compare", help="the same closed loop with each mapping (inside this paper's law)")
     _spec(cmp_)
     cmp_.add_argument("--mappings", metavar="A,B", help="mappings to compare (default: all)")
-    cmp_.add_argument("--engine", choices=["casadi", "c"], default="casadi", help="CasADi CVODES (default) or "
+    cmp_.add_argument("--engine", choices=["casadi", "c"], default=None, help="CasADi CVODES (default) or "
                       "the generated C simulation")
+    cmp_.add_argument("--plant-fmu", metavar="FILE", dest="plant_fmu", help="run each mapping's generated C "
+                      "controller in the sampled loop (deployment.dt) with this FMI 2.0 Co-Simulation plant FMU")
     cmp_.add_argument("--json", metavar="FILE", help="write the report as JSON")
     cmp_.add_argument("--plots", metavar="DIR", help="write overlay plots (Figs 2-3 / 5-6 style) into DIR")
     cmp_.add_argument("--force", action="store_true", help="also run the mappings that do not apply to SPEC "

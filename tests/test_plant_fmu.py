@@ -131,6 +131,48 @@ def test_c_loop_equals_the_fmpy_python_loop_with_noise_and_delay(own_plant):
     np.testing.assert_array_equal(c.data, py.data)
 
 
+@pytest.mark.parametrize("delay", [2, 3])
+def test_delays_beyond_one_sample_follow_the_nominal_loop(own_plant, delay):
+    """deployment.delay and robust --margins' delay kind (up to 2, the loop takes 8): the FMU loop
+    applies u `delay` samples late with the safe u before, as the C simulation's ring does; both
+    loops (C and FMPy's Python calls) agree, and the run differs from a delay one sample shorter."""
+    from hons_codegen.simulate.engines.c_engine import CSim
+
+    spec = load_spec(TUNED)
+    kw = dict(dt=1e-3, horizon=1.5, every=1e-3, x0=[0.11, -0.09], plant_params=[1.07])
+    csim = CSim(spec)
+    try:
+        ref = csim.run(**kw, delay=delay, method="dopri5")
+        shorter = csim.run(**kw, delay=delay - 1, method="dopri5")
+    finally:
+        csim.close()
+    runs = []
+    for loop in ("c", "python"):
+        sim = FmuSim(spec, own_plant, loop=loop)
+        try:
+            runs.append(sim.run(**kw, delay=delay))
+        finally:
+            sim.close()
+    c, py = runs
+    np.testing.assert_array_equal(c.data, py.data)
+    n = spec.n
+    assert ref.status == c.status
+    rows = min(ref.data.shape[0], c.data.shape[0])
+    assert rows > 1000
+    x_ref, x_fmu = ref.data[:rows, 1:1 + n], c.data[:rows, 1:1 + n]
+    assert np.max(np.abs(x_ref - x_fmu)) <= 1e-6
+    assert np.max(np.abs(shorter.data[:rows, 1:1 + n] - x_fmu)) > 1e-4  # the delay is really applied
+
+
+def test_a_delay_outside_the_loop_s_range_is_refused(own_plant):
+    sim = FmuSim(load_spec(TUNED), own_plant)
+    try:
+        with pytest.raises(ValueError, match="delay: expected 0 to 8"):
+            sim.run(dt=1e-3, horizon=0.1, delay=9)
+    finally:
+        sim.close()
+
+
 def test_third_party_pythonfmu_plant_equals_an_independent_loop(third_party, tmp_path):
     """simulate --plant-fmu with a pythonfmu plant under other names (deployment.plant_fmu):
     its CSV equals a loop of the generated Python controller and scipy's DOP853, u held."""
@@ -300,3 +342,46 @@ def test_a_runtime_design_runs_as_in_the_c_simulation(own_plant):
     finally:
         default.close()
     assert np.max(np.abs(c.col("u") - b.col("u"))) > 1e-3  # the design made a difference
+
+
+def test_compare_with_the_exported_plant_equals_the_nominal_sampled_loop(own_plant, tmp_path, capsys):
+    """compare --plant-fmu: each mapping's controller in the sampled loop with the FMU; with the
+    spec's own plant its rows equal that mapping's C simulation (nominal plant) at deployment.dt."""
+    from hons_codegen.derive.mappings import with_mapping
+    from hons_codegen.simulate.engines.c_engine import CSim
+    from hons_codegen.simulate.metrics import metrics
+
+    spec = load_spec(TUNED)
+    js = tmp_path / "c.json"
+    assert main(["compare", str(TUNED), "--mappings", "umf,nmf21", "--plant-fmu", str(own_plant),
+                 "--json", str(js), "--quiet"]) == 0
+    assert "engine fmu" in capsys.readouterr().out
+    doc = json.loads(js.read_text())
+    assert doc["engine"] == "fmu" and doc["dt"] == spec.deployment.dt
+    assert Path(doc["plant_fmu"]) == own_plant.resolve()
+    for name in ("umf", "nmf21"):
+        variant = with_mapping(spec, name)
+        csim = CSim(variant)
+        try:
+            ref = metrics(variant, csim.run(dt=spec.deployment.dt, method="dopri5"))
+        finally:
+            csim.close()
+        row = doc["mappings"][name]
+        assert row["status"] == ref["status"] == "completed"
+        assert row["violations"] == 0
+        for key, want in (("error_max", ref["tracking_error"]["max"]), ("error_rms", ref["tracking_error"]["rms"]),
+                          ("max_abs_u", ref["max_abs_u"])):
+            assert abs(row[key] - want) <= 1e-6 * max(1.0, abs(want)), (name, key, row[key], want)
+    # the two mappings really are different loops
+    assert abs(doc["mappings"]["umf"]["error_rms"] - doc["mappings"]["nmf21"]["error_rms"]) > 1e-5
+
+
+def test_compare_plant_fmu_bad_input_is_exit_2(own_plant, tmp_path, capsys):
+    assert main(["compare", str(TUNED), "--mappings", "umf", "--plant-fmu", str(own_plant),
+                 "--engine", "casadi", "--quiet"]) == 2
+    assert "--plant-fmu" in capsys.readouterr().err
+    bad = tmp_path / "not.fmu"
+    bad.write_text("not a zip")
+    assert main(["compare", str(TUNED), "--mappings", "umf", "--plant-fmu", str(bad), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "not.fmu" in err and "--plant-fmu" in err and "Traceback" not in err

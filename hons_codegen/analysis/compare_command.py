@@ -16,6 +16,7 @@ import json
 import math
 import sys
 import time
+from pathlib import Path
 
 from hons_codegen.analysis.mappings_command import parse_names
 from hons_codegen.analysis.verdicts import analyse_spec, spec_verdict, with_mapping
@@ -37,7 +38,17 @@ def applicability(spec: Spec, name: str) -> list[str]:
     return [msg for i in range(spec.n) for msg in state_problems(variant, i)]
 
 
-def run_loop(spec: Spec, engine: str) -> Trajectory:
+def run_loop(spec: Spec, engine: str, plant_fmu: str | None = None) -> Trajectory:
+    """One closed loop: CasADi CVODES, the generated C simulation, or (engine "fmu") the sampled
+    loop of the generated C controller with the user's plant FMU stepped over each sample."""
+    if engine == "fmu":
+        from hons_codegen.simulate.engines.fmu_engine import FmuSim
+
+        sim = FmuSim(spec, plant_fmu)
+        try:
+            return sim.run()  # at deployment.dt, else simulation.sampled.dt
+        finally:
+            sim.close()
     if engine == "c":
         from hons_codegen.simulate.engines.c_engine import CSim
 
@@ -51,8 +62,27 @@ def run_loop(spec: Spec, engine: str) -> Trajectory:
     return run_casadi(spec)
 
 
+def resolve_engine(spec: Spec, args: argparse.Namespace) -> str:
+    """--engine and --plant-fmu: a plant FMU runs in the sampled loop of the generated C (engine
+    "fmu"); it is opened once here, so a bad FMU is a located exit 2 before any loop runs."""
+    path = getattr(args, "plant_fmu", None)
+    engine = getattr(args, "engine", None)
+    if not path:
+        return engine or "casadi"
+    if engine == "casadi":
+        raise SpecErrors([SpecError(args.spec, "--plant-fmu", "a plant FMU runs in the sampled loop of "
+                                    "the generated C, not with --engine casadi")])
+    from hons_codegen.simulate.engines.fmu_engine import FmuSim, FmuSimError
+
+    try:
+        FmuSim(spec, path).close()
+    except FmuSimError as exc:
+        raise SpecErrors([SpecError(path, "--plant-fmu", str(exc))]) from None
+    return "fmu"
+
+
 def compare(spec: Spec, names: list[str], engine: str = "casadi", note=lambda s: None,
-            force: bool = False) -> tuple[dict, dict[str, Trajectory]]:
+            force: bool = False, plant_fmu: str | None = None) -> tuple[dict, dict[str, Trajectory]]:
     """mapping -> row (and its metrics), and the trajectories of the loops that ran."""
     rows: dict = {}
     trs: dict[str, Trajectory] = {}
@@ -68,7 +98,7 @@ def compare(spec: Spec, names: list[str], engine: str = "casadi", note=lambda s:
         t0 = time.perf_counter()
         variant = with_mapping(spec, name)
         try:
-            tr = run_loop(variant, engine)
+            tr = run_loop(variant, engine, plant_fmu)
         except Exception as exc:  # noqa: BLE001 - one mapping's failure is that row's result, not a crash
             rows[name] = {"mapping": name, "eq": m.eq, "applicable": ok, "status": "error",
                           "why": f"{type(exc).__name__}: {exc}"}
@@ -129,9 +159,15 @@ def print_report(spec: Spec, rows: dict, engine: str) -> None:
 def build(spec: Spec, args: argparse.Namespace, note=lambda s: None) -> tuple[dict, dict[str, Trajectory]]:
     """The report (the JSON's dict) and the trajectories of the loops that ran."""
     names = parse_names(args, args.mappings)
-    rows, trs = compare(spec, names, args.engine, note, force=bool(getattr(args, "force", False)))
-    return {"spec": str(args.spec), "name": spec.name, "engine": args.engine, "scope": SCOPE,
-            "mappings": rows}, trs
+    engine = resolve_engine(spec, args)
+    plant_fmu = str(Path(args.plant_fmu).resolve()) if engine == "fmu" else None
+    rows, trs = compare(spec, names, engine, note, force=bool(getattr(args, "force", False)), plant_fmu=plant_fmu)
+    doc = {"spec": str(args.spec), "name": spec.name, "engine": engine, "scope": SCOPE, "mappings": rows}
+    if plant_fmu is not None:
+        dep = spec.deployment
+        doc["plant_fmu"] = plant_fmu
+        doc["dt"] = dep.dt if dep is not None else spec.simulation.sampled.dt
+    return doc, trs
 
 
 def run(args: argparse.Namespace) -> int:
@@ -158,7 +194,7 @@ def run(args: argparse.Namespace) -> int:
             written = write_plots(spec, trs, rows, args.plots)
         except OSError as exc:
             raise SpecErrors([SpecError(args.plots, "--plots", f"cannot write the plots: {exc}")]) from None
-    print_report(spec, rows, args.engine)
+    print_report(spec, rows, doc["engine"])
     for p in written:
         print(f"wrote {p}")
     return 0

@@ -244,12 +244,14 @@ class Design:
             mc.print_report(self.spec, doc)
         return MappingsReport(doc, out.getvalue())
 
-    def compare(self, names: str | Sequence[str] | None = None, engine: str = "casadi",
-                force: bool = False) -> CompareReport:
-        """One closed loop per mapping that applies (``hons-codegen compare``); ``force`` runs the rest too."""
+    def compare(self, names: str | Sequence[str] | None = None, engine: str | None = None,
+                force: bool = False, plant_fmu: str | Path | None = None) -> CompareReport:
+        """One closed loop per mapping that applies (``hons-codegen compare``); ``force`` runs the rest too.
+        ``engine`` None is CasADi, or with ``plant_fmu`` the sampled loop with that plant FMU."""
         from hons_codegen.analysis import compare_command as cc
 
-        argv = [*_opt("--mappings", names), *_opt("--engine", engine), *_opt("--force", force), "--quiet"]
+        argv = [*_opt("--mappings", names), *_opt("--engine", engine), *_opt("--force", force),
+                *_opt("--plant-fmu", plant_fmu), "--quiet"]
         args = _args("compare", self.path, argv)
         with located():
             doc, _ = cc.build(self.spec, args)

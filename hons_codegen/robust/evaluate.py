@@ -182,19 +182,15 @@ class Evaluator:
         c = scaled_case(case, dep, scale)
         dt = dep.dt * scale.dt
         delay = dep.delay if scale.delay is None else scale.delay
-        if self.mode == "fmu":  # FmuSim has CSim's first interface: scaled noise, rows, delay 0 or 1
-            if delay > 1:
-                raise ValueError("the plant-FMU loop applies u at most one sample late")
-            base = self._noise_of(case, seed)
-            noise = None if base is None else base * (scale.noise * np.asarray(dep.noise_std, dtype=float))
+        if self.mode == "fmu":  # FmuSim: the FMU steps itself, rows at every sample for measure()
             return self.sim.run(dt=dt, horizon=self.horizon, every=dt, x0=list(c.x0),
-                                plant_params=[c.params[k] for k in self.spec.plant_params], noise=noise,
+                                plant_params=[c.params[k] for k in self.spec.plant_params],
+                                noise=self._noise_of(case, seed), noise_gain=[scale.noise * s for s in dep.noise_std],
                                 delay=delay, disturbance=scale.disturbance, design=design)
         return self.sim.run(dt=dt, horizon=self.horizon, every=dt, x0=list(c.x0),
                             plant_params=[c.params[k] for k in self.spec.plant_params],
                             noise=self._noise_of(case, seed), noise_gain=[scale.noise * s for s in dep.noise_std],
-                            delay=dep.delay if scale.delay is None else scale.delay,
-                            disturbance=scale.disturbance, design=design, rows=rows, method=method,
+                            delay=delay, disturbance=scale.disturbance, design=design, rows=rows, method=method,
                             substeps=substeps, error_after=dep.error_after, u_limit=dep.u_max)
 
     def _measure(self, case: Case, seed: int, design: dict | None, scale: Scale, method: str,

@@ -4,9 +4,10 @@ At every sample t_k the generated C controller (``NAME_controller.c`` compiled a
 ctypes, as ``numeric.cbinding`` does) computes u from the measured state (x plus that sample's
 noise) and advances theta-hat over the sample; the FMU (FMI 2.0 Co-Simulation, instantiated and
 initialised through FMPy) is stepped over [t_k, t_k+1] with u held. x(0), the plant parameters
-and the disturbance scale are set on the FMU by name before initialisation; noise, the delay of
-one sample and u_max act exactly as in ``CSim``. The bounds are checked at every sample (the
-FMU's internal steps are its own), and the table is the one ``CSim`` returns.
+and the disturbance scale are set on the FMU by name before initialisation; noise (times a
+per-state gain), a delay of up to ``MAX_DELAY`` samples and u_max act exactly as in ``CSim``.
+The bounds are checked at every sample (the FMU's internal steps are its own), and the table is
+the one ``CSim`` returns.
 
 The loop itself runs in C (``templates/fmu/fmu_loop.c.j2``, built with the controller) through
 the FMU's own fmi2SetReal / fmi2DoStep / fmi2GetReal, which FMPy loaded; ``loop="python"``
@@ -36,6 +37,7 @@ from hons_codegen.simulate.trajectory import Trajectory, json_number
 from hons_codegen.spec.deployment_section import PlantFmuNames
 from hons_codegen.spec.model import Spec
 
+MAX_DELAY = 8  # the C loop's FL_MAX_DELAY, as the sim runtime's HONS_SIM_MAX_DELAY
 # sample times, lower and upper bounds on them (n x samples), y_d on them
 Grid = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 # raw rows (t, x, theta-hat before the step, u held, e, alpha), status, 1-based state, code, t_stop, steps
@@ -181,7 +183,8 @@ class FmuSim:
     def run(self, dt: float | None = None, horizon: float | None = None, every: float | None = None,
             x0: list[float] | None = None, progress: Callable[[float, float], None] | None = None, *,
             plant_params: list[float] | None = None, noise: np.ndarray | None = None, delay: int = 0,
-            disturbance: bool = False, design: dict | None = None) -> Trajectory:
+            disturbance: bool = False, design: dict | None = None,
+            noise_gain: list[float] | None = None) -> Trajectory:
         """The sampled loop over [0, horizon] with period dt; rows every ``every`` (default
         simulation.output_dt), as ``CSim.run``."""
         spec, sim = self.spec, self.spec.simulation
@@ -195,6 +198,10 @@ class FmuSim:
             noise = np.ascontiguousarray(noise, dtype=float)
             if noise.ndim != 2 or noise.shape[1] != spec.n:
                 raise ValueError(f"noise must have shape (samples, {spec.n})")
+            if noise_gain is not None:  # CSim's per-state gain: the seeded draws scaled, not redrawn
+                noise = np.ascontiguousarray(noise * np.asarray(noise_gain, dtype=float))
+        if not 0 <= int(delay) <= MAX_DELAY:
+            raise ValueError(f"delay: expected 0 to {MAX_DELAY} samples, got {delay}")
         grid = self._grid(dt, horizon)
         keep: list = []
         s = self._state(design, keep)
@@ -239,7 +246,8 @@ class FmuSim:
         f, p = self.fmu, self.plant
         x = np.array(f.getReal(list(p.vr_states)), dtype=float)
         rows: list[list[float]] = []  # t, x, theta-hat before the step, u held, e, alpha
-        u_held, u_next = 0.0, float(ctl.real(float(self.spec.safe_u)).value)
+        u_held = 0.0
+        pending = [float(ctl.real(float(self.spec.safe_u)).value)] * delay  # oldest first
         k = row_k = 0
         status, state, code, t_stop = "completed", 0, 0, horizon
         sig = ctl.Signals()
@@ -256,8 +264,9 @@ class FmuSim:
                 status, state, code, t_stop = "refused", sig.fault_state, rc, tk
                 break
             ur = float(sig.u)
-            if delay > 0:
-                ur, u_next = u_next, ur
+            if delay > 0:  # apply the u computed `delay` samples ago
+                pending.append(ur)
+                ur = pending.pop(0)
             if tk >= row_k * every - 1e-9 * dt:
                 rows.append([tk, *x, *theta_before, ur, *sig.e, *sig.alpha])
                 while row_k * every <= tk + 1e-9 * dt:
