@@ -135,6 +135,40 @@ def test_several_errors_reported_at_once(tmp_path, capsys):
     assert "design.lambda1" in err and "design.g_lower" in err
 
 
+def test_a_misspelt_key_does_not_hide_the_other_problems(tmp_path, capsys):
+    """The four problems a new user met one run at a time (a misspelt key, an even p, x(0) outside
+    its bound, r2 too small) come in one run, each with its line; the misspelt key's value is read
+    under the key it misspells, so the checks that need it still run."""
+    text = (BASE.replace("  lambda1: 15", "  lamda1: 15").replace("  - name: x1\n    p: 3", "  - name: x1\n    p: 2")
+            .replace("x0: [0.1, -0.1]", "x0: [5, -0.1]").replace("  r2: 3", "  r2: 0.5"))
+    spec = tmp_path / "bad.yaml"
+    spec.write_text(text)
+    out = tmp_path / "o"
+    assert main(["generate", str(spec), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    lines = [ln for ln in err.splitlines() if ln.startswith("error:")]
+    want = {"design.lamda1": "  lamda1: 15", "states[0].p": "    p: 2", "design.r2": "  r2: 0.5",
+            "plant.x0[0]": "x0: [5, -0.1]"}
+    for field, anchor in want.items():
+        hit = [ln for ln in lines if f":{line_of(text, anchor)}: {field}:" in ln]
+        assert hit, (field, err)
+    assert "did you mean 'lambda1'" in err and "design.lambda1: required" not in err
+    assert len(lines) == 4 and not out.exists()
+
+
+def test_an_unknown_key_alone_is_still_an_error_and_other_schema_errors_stop_first(tmp_path, capsys):
+    spec = tmp_path / "bad.yaml"
+    spec.write_text(BASE.replace("  lambda1: 15", "  lamda1: 15"))  # otherwise a good spec
+    assert main(["generate", str(spec), "-o", str(tmp_path / "o")]) == 2
+    assert "did you mean 'lambda1'" in capsys.readouterr().err
+    # a value of the wrong type cannot be read by the later checks: only the schema's messages
+    spec.write_text(BASE.replace("  lambda2: 5", "  lambda2: five").replace("x0: [0.1, -0.1]", "x0: [5, -0.1]")
+                    .replace("horizon: 20", "horizon: 20\ncolour: red"))
+    assert main(["generate", str(spec), "-o", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "design.lambda2" in err and "unknown key 'colour'" in err and "plant.x0" not in err
+
+
 def test_missing_file_and_bad_arguments(tmp_path, capsys):
     assert main(["generate", str(tmp_path / "nope.yaml"), "-o", str(tmp_path / "o")]) == 2
     assert "cannot read the spec file" in capsys.readouterr().err

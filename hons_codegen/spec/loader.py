@@ -13,17 +13,15 @@ import keyword
 import os
 import stat
 from pathlib import Path
-from typing import Any
 
 import sympy as sp
-from pydantic import ValidationError
 
 from hons_codegen.budget import BudgetExceeded, deadline, hard_deadline
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.spec import limits
 from hons_codegen.spec import yaml_source as yamlsource
 from hons_codegen.spec.conditions import check_conditions
-from hons_codegen.spec.deployment_section import RawDeployment, RawTune, RawTuneRange, resolve_deployment
+from hons_codegen.spec.deployment_section import resolve_deployment
 from hons_codegen.spec.expressions import (
     RESERVED,
     ExpressionError,
@@ -33,35 +31,9 @@ from hons_codegen.spec.expressions import (
 )
 from hons_codegen.spec.fields import FieldReader
 from hons_codegen.spec.model import Spec, State
-from hons_codegen.spec.schema import (
-    C_KEYWORDS,
-    MAX_STATES,
-    NAME_RE,
-    STATE_RE,
-    RawAnalysis,
-    RawCodegen,
-    RawDesign,
-    RawFuzzy,
-    RawFuzzyStep,
-    RawPiece,
-    RawPlant,
-    RawSpec,
-    RawState,
-)
-from hons_codegen.spec.simulation_section import RawExpect, RawSampled, RawSimulation, resolve_simulation
-
-_PYD_MESSAGES = {
-    "float_type": "expected a number",
-    "int_type": "expected an integer",
-    "string_type": "expected text",
-    "list_type": "expected a list",
-    "dict_type": "expected a mapping of fields",
-    "model_type": "expected a mapping of fields",
-    "missing": "required field is missing",
-    "extra_forbidden": "unknown key",
-    "literal_error": "not one of the allowed values",
-    "bool_type": "expected true or false",
-}
+from hons_codegen.spec.schema import C_KEYWORDS, MAX_STATES, NAME_RE, STATE_RE, RawSpec
+from hons_codegen.spec.schema_pass import schema_pass
+from hons_codegen.spec.simulation_section import resolve_simulation
 
 
 class _Collector:
@@ -69,22 +41,21 @@ class _Collector:
         self.doc = doc
         self.errors: list[SpecError] = []
 
-    def add(self, path: tuple, message: str) -> None:
+        self.blocking = 0  # problems that leave a value the later checks cannot read
+
+    def add(self, path: tuple, message: str, *, kept: bool = False) -> None:
+        """``kept``: the value is still what the user wrote (an even p, a dropped unknown key), so
+        the checks after this one still run and report their own problems in the same pass."""
         self.errors.append(SpecError(self.doc.file, yamlsource.field_name(path), message, self.doc.line(path)))
+        self.blocking += not kept
+
+    def raise_if_blocking(self) -> None:
+        if self.blocking:
+            raise SpecErrors(self.errors)
 
     def raise_if_any(self) -> None:
         if self.errors:
             raise SpecErrors(self.errors)
-
-
-def _clean_loc(loc: tuple) -> tuple:
-    out = []
-    for part in loc:
-        if isinstance(part, str) and (part in {"int", "float", "str", "list", "dict", "bool", "none"}
-                                      or "[" in part or part.startswith("function") or part == "literal"):
-            continue
-        out.append(part)
-    return tuple(out)
 
 
 def load_spec(path: str | Path, real: str | None = None) -> Spec:
@@ -145,26 +116,10 @@ def resolve(doc: yamlsource.Document, sha: str, real: str | None = None) -> Spec
     if not isinstance(doc.data, dict):
         col.add((), "expected a mapping of spec fields at the top level")
         col.raise_if_any()
-    try:
-        raw = RawSpec.model_validate(doc.data)
-    except ValidationError as exc:
-        groups: dict[tuple, list[dict]] = {}
-        for err in exc.errors():
-            groups.setdefault(_clean_loc(err["loc"]), []).append(err)
-        for loc, errs in groups.items():
-            err = errs[0]
-            types = {e["type"] for e in errs}
-            msg = _PYD_MESSAGES.get(err["type"], err["msg"])
-            if {"int_type", "float_type"} & types and len(types) > 1:
-                kinds = ["a number"] + (["a list of numbers"] if "list_type" in types else []) + \
-                        (["an expression as text"] if "string_type" in types else [])
-                msg = "expected " + " or ".join(kinds)
-            if err["type"] == "extra_forbidden":
-                allowed = _allowed_keys(loc[:-1])
-                msg = f"unknown key '{loc[-1]}'" + (f" (allowed: {', '.join(allowed)})" if allowed else "")
-            elif err["type"] == "literal_error":
-                msg = f"{err['msg'].lower()}"
-            col.add(loc, msg)
+    raw, problems = schema_pass(doc.data)
+    for loc, msg in problems:
+        col.add(loc, msg, kept=True)
+    if raw is None:
         col.raise_if_any()
     if real is not None and real != raw.codegen.real:
         raw = raw.model_copy(update={"codegen": raw.codegen.model_copy(update={"real": real})})
@@ -179,25 +134,6 @@ def resolve(doc: yamlsource.Document, sha: str, real: str | None = None) -> Spec
                                     f"HONS_LOAD_BUDGET) while {doing}; no field was found wrong, but "
                                     "the spec could not be checked in time: simplify its expressions (or raise "
                                     "HONS_LOAD_BUDGET)")]) from None
-
-
-def _allowed_keys(loc: tuple) -> list[str]:
-    model: Any = RawSpec
-    for part in loc:
-        if isinstance(part, int):
-            continue
-        field = model.model_fields.get(part)
-        if field is None:
-            return []
-        ann = field.annotation
-        model = None
-        for cand in (RawState, RawPiece, RawDesign, RawFuzzy, RawFuzzyStep, RawPlant, RawCodegen, RawAnalysis,
-                     RawSimulation, RawExpect, RawSampled, RawDeployment, RawTune, RawTuneRange):
-            if cand.__name__ in repr(ann):
-                model = cand
-        if model is None:
-            return []
-    return sorted(model.model_fields)
 
 
 # (sha256 of the spec's bytes, file) -> what the derivation-based checks found: the same bytes derive the same law
@@ -224,7 +160,7 @@ class _Resolver(FieldReader):
         n = len(raw.states)
         if n < 1 or n > MAX_STATES:
             col.add(("states",), f"expected between 1 and {MAX_STATES} states, got {n}")
-            col.raise_if_any()
+            col.raise_if_blocking()
         names = []
         for i, st in enumerate(raw.states):
             name = st.name if st.name is not None else f"x{i + 1}"
@@ -234,7 +170,7 @@ class _Resolver(FieldReader):
             elif name in names:
                 col.add(("states", i, "name"), f"state name '{name}' is used twice")
             names.append(name)
-        col.raise_if_any()
+        col.raise_if_blocking()
         symbols = {nm: sp.Symbol(nm, real=True) for nm in names}
         t_only = {"t": T}
         params = self.plant_params(raw, names)
@@ -245,8 +181,9 @@ class _Resolver(FieldReader):
         for i, st in enumerate(raw.states):
             try:
                 p = parse_ratio(st.p)
-                if p < 1 or not is_odd_rational(p):
-                    col.add(("states", i, "p"), f"expected an odd rational >= 1 (like 3 or '5/3'), got {p}")
+                if p < 1 or not is_odd_rational(p):  # the value stays: the other checks read it as written
+                    col.add(("states", i, "p"), f"expected an odd rational >= 1 (like 3 or '5/3'), got {p}",
+                            kept=True)
             except ExpressionError as exc:
                 col.add(("states", i, "p"), str(exc))
                 p = sp.Integer(1)
@@ -282,7 +219,7 @@ class _Resolver(FieldReader):
         for key in ("r1", "eta"):
             if not analysis[key] < 1:
                 col.add(("analysis", key), f"expected a number in (0, 1), got {getattr(an, key)}")
-        col.raise_if_any()
+        col.raise_if_blocking()
 
         spec = Spec(
             file=file, source_sha256=sha, name=raw.name, description=raw.description,
@@ -310,7 +247,7 @@ class _Resolver(FieldReader):
         from hons_codegen.derive.mappings.applicability import resolve_mappings  # docs/mappings.md
 
         self.phase = "checking that each state's mapping applies"
-        spec = resolve_mappings(spec, raw, col.add, check=not col.errors)
+        spec = resolve_mappings(spec, raw, col.add, check=not col.blocking)
         col.raise_if_any()
         self.phase = "deriving the control law (the name and constant checks)"
         self.check_names(spec)
