@@ -140,3 +140,26 @@ def test_bad_units_are_located_spec_errors(tmp_path):
     lines = path.read_text().splitlines()
     assert "x9" in msgs["units.x9"][1] and lines[msgs["units.x9"][0] - 1].strip().startswith("x9")
     assert "1 to 24 printable" in msgs["units.u"][1]
+
+
+def test_robust_histograms_count_on_integer_ticks_with_units(tmp_path):
+    """robust's histograms: counts of cases on whole-number ticks (11 cases would give 0.5 steps by
+    default), each measure's unit on its axis (the margin's only when the bounded states share one)."""
+    from hons_codegen.robust.evaluate import CaseResult
+    from hons_codegen.robust.plots import histogram_figures
+
+    text = POSITIVE.read_text() + 'units: {u: "N m", x1: "rad", x2: "rad/s"}\n'
+    path = tmp_path / "units.yaml"
+    path.write_text(text)
+    spec = load_spec(path)
+    rng = np.random.default_rng(3)
+    results = [CaseResult(k, "completed", False, *rng.uniform(0.01, 0.2, 4), 0.0, 20.0, None) for k in range(11)]
+    figs = histogram_figures(spec, 1, results)
+    for key, fig in figs.items():
+        ax = fig.axes[0]
+        fig.canvas.draw()
+        ticks = [t for t in ax.get_yticks() if ax.get_ylim()[0] <= t <= ax.get_ylim()[1]]
+        assert len(ticks) >= 2 and all(float(t).is_integer() for t in ticks), (key, ticks)
+    assert figs["error_max"].axes[0].get_xlabel() == "error_max (rad)"
+    assert figs["max_abs_u"].axes[0].get_xlabel() == "max_abs_u (N m)"
+    assert figs["margin"].axes[0].get_xlabel() == "margin (rad)"  # x2 is unbounded here: x1's unit only

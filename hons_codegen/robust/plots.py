@@ -11,17 +11,36 @@ from hons_codegen.robust.evaluate import CaseResult
 from hons_codegen.spec.model import Spec
 
 
-def write_robust_plots(spec: Spec, seed: int, results: list[CaseResult], out_dir: str | Path) -> list[Path]:
+HISTOGRAMS = (("error_max", "worst |y - y_d| per case"), ("margin", "smallest constraint margin per case"),
+              ("max_abs_u", "max |u| per case"))
+
+
+def _unit_key(spec: Spec, key: str) -> str | None:
+    """Whose unit a histogram's values carry: y = x_1 for the error, u for |u|; the margin is in
+    the unit of the state it was smallest on, one unit only when every bounded state shares it."""
+    from hons_codegen.simulate.plots import has_side
+
+    if key == "error_max":
+        return spec.states[0].name
+    if key == "max_abs_u":
+        return "u"
+    bounded = [st.name for i, st in enumerate(spec.states) if has_side(spec, i, "lower") or has_side(spec, i, "upper")]
+    units = {spec.units.get(name, "") for name in bounded}
+    return bounded[0] if len(units) == 1 else None
+
+
+def histogram_figures(spec: Spec, seed: int, results: list[CaseResult]) -> dict:
+    """key -> matplotlib figure of that measure over the cases (counts on integer ticks)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    written = []
-    for key, title in (("error_max", "worst |y - y_d| per case"), ("margin", "smallest constraint margin per case"),
-                       ("max_abs_u", "max |u| per case")):
+    from hons_codegen.simulate.plots import label
+
+    figs = {}
+    for key, title in HISTOGRAMS:
         vals = np.array([getattr(r, key) for r in results], dtype=float)
         finite = vals[np.isfinite(vals)]
         fig, ax = plt.subplots(figsize=(6.4, 3.4), dpi=110)
@@ -29,11 +48,24 @@ def write_robust_plots(spec: Spec, seed: int, results: list[CaseResult], out_dir
         bad = int(vals.size - finite.size)
         ax.set_title(f"{spec.name}: {title} ({vals.size} cases, seed {seed}"
                      + (f"; {bad} runs stopped early" if bad else "") + ")", fontsize=9)
-        ax.set_xlabel(key)
+        who = _unit_key(spec, key)
+        ax.set_xlabel(label(spec, who, key) if who is not None else f"{key} (each state's unit)")
         ax.set_ylabel("cases")
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))  # a count of cases is a whole number
         ax.grid(True, alpha=0.3)
-        path = out / f"robust_{key}.png"
         fig.tight_layout()
+        figs[key] = fig
+    return figs
+
+
+def write_robust_plots(spec: Spec, seed: int, results: list[CaseResult], out_dir: str | Path) -> list[Path]:
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for key, fig in histogram_figures(spec, seed, results).items():
+        path = out / f"robust_{key}.png"
         fig.savefig(path)
         plt.close(fig)
         written.append(path)
