@@ -117,3 +117,37 @@ def test_simulate_progress_only_on_a_terminal(monkeypatch, tty):
     assert ("simulate: t = 10 of 20 s" in stream.text) is tty
     prog.note("dt = 0.001 s: pass")  # notes are results, not progress: always
     assert "dt = 0.001 s: pass" in stream.text
+
+
+@pytest.mark.parametrize("tty", [True, False])
+def test_robust_and_tune_bars_only_on_a_terminal(monkeypatch, tty):
+    """The bars of robust's runner and tune's search (hons_codegen.progress): drawn on a terminal,
+    nothing in a redirected stderr, nothing when progress is off."""
+    from hons_codegen.progress import bar
+
+    stream = _Stream(tty)
+    monkeypatch.setattr("sys.stderr", stream)
+    with bar(5, "cases", "case", True) as b:
+        for _ in range(5):
+            b.update(1)
+    assert ("cases" in stream.text) is tty
+    stream.text = ""
+    with bar(5, "tune", "trial", False) as b:
+        b.update(5)
+    assert stream.text == ""
+
+
+def test_robust_run_writes_no_bar_into_a_redirected_stderr(tmp_path):
+    import subprocess
+    import sys as _sys
+
+    from tests.ctools import EXAMPLES, ROOT
+
+    err = tmp_path / "err.txt"
+    with err.open("w") as fh:
+        proc = subprocess.run([_sys.executable, "-m", "hons_codegen", "robust", str(EXAMPLES / "tuned" / "example1.yaml"),
+                               "--cases", "3", "--workers", "0"], stdout=subprocess.DEVNULL, stderr=fh, cwd=ROOT,
+                              timeout=600)
+    assert proc.returncode in (0, 1)
+    text = err.read_text()
+    assert "\r" not in text and "case/s" not in text and "it/s" not in text

@@ -10,7 +10,6 @@ import numpy as np
 from hons_codegen.robust.evaluate import CaseResult
 from hons_codegen.spec.model import Spec
 
-
 HISTOGRAMS = (("error_max", "worst |y - y_d| per case"), ("margin", "smallest constraint margin per case"),
               ("max_abs_u", "max |u| per case"))
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import hashlib
 import os
-import sys
 from collections.abc import Sequence
 from contextlib import contextmanager
 from typing import Any
@@ -111,10 +110,9 @@ class Runner:
 
     def run(self, seed: int, indices: Sequence[int], design: dict | None = None,
             label: str = "cases", scale: Scale = STATED) -> list[CaseResult]:
-        from tqdm import tqdm
+        from hons_codegen.progress import bar as progress_bar
 
-        bar = tqdm(total=len(indices), desc=label, unit="case", file=sys.stderr, disable=not self.progress,
-                   leave=False, dynamic_ncols=True)
+        bar = progress_bar(len(indices), label, "case", self.progress)
         out: dict[int, CaseResult] = {}
         try:
             if self.client is None:

@@ -139,7 +139,8 @@ class SearchResult:
 def search(space: Space, runner: Runner, seed: int, cases: int, budget: int, horizon: float,
            progress: bool = True, limits: Limits = Limits()) -> SearchResult:
     import optuna
-    from tqdm import tqdm
+
+    from hons_codegen.progress import bar as progress_bar
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     sampler = optuna.samplers.TPESampler(seed=seed, n_startup_trials=max(5, min(20, budget // 4)), multivariate=True)
@@ -149,7 +150,7 @@ def search(space: Space, runner: Runner, seed: int, cases: int, budget: int, hor
         study.enqueue_trial(base)
     out = SearchResult()
     indices = list(range(cases))
-    bar = tqdm(total=budget, desc="tune", unit="trial", disable=not progress, leave=False, dynamic_ncols=True)
+    bar = progress_bar(budget, "tune", "trial", progress)
     try:
         for _ in range(budget):
             trial = study.ask()

@@ -1,0 +1,20 @@
+"""Progress bars for long work: on a terminal only.
+
+A bar written into a redirected file or a CI log is noise (tqdm's carriage returns end up in the
+file), and under ``--json -`` it would sit beside the report. So every bar of the tool is made
+here, shown only when asked for and when stderr is a terminal.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+
+def bar(total: int, desc: str, unit: str, enabled: bool = True) -> Any:
+    """A tqdm bar on stderr, disabled unless ``enabled`` and stderr is a terminal."""
+    from tqdm import tqdm
+
+    stream = sys.stderr
+    on = enabled and bool(getattr(stream, "isatty", lambda: False)())
+    return tqdm(total=total, desc=desc, unit=unit, file=stream, disable=not on, leave=False, dynamic_ncols=True)
