@@ -129,3 +129,10 @@ def noise_for(dep: Deployment, seed: int, index: int, samples: int, scaled: bool
 
 def draw_cases(dep: Deployment, nominal: dict[str, float], seed: int, count: int) -> list[Case]:
     return [draw_case(dep, nominal, seed, k) for k in range(count)]
+
+
+def widened(dep: Deployment, factor: float) -> dict[str, tuple[float, float]]:
+    """The uncertainty ranges with their half-widths times ``factor`` about their centres (what
+    ``Scale.uncertainty`` does to a drawn case's parameters)."""
+    return {k: ((lo + hi) / 2 - factor * (hi - lo) / 2, (lo + hi) / 2 + factor * (hi - lo) / 2)
+            for k, (lo, hi) in dep.uncertainty.items()}

@@ -85,6 +85,26 @@ def check_plant_fmu(args: argparse.Namespace, spec: Spec) -> str | None:
     return str(Path(path).resolve())
 
 
+def g_lower_warnings(spec: Spec, scale: Scale) -> list[str]:
+    """Assumption 1 over the parameter ranges the cases are drawn from (scaled as ``--scale``
+    scales them): a g_lower above the least g_n found means some drawn plants are outside what the
+    design assumes, so the paper's guarantees say nothing about those cases. Numeric evidence (the
+    search verify's plant.g-lower and tune use), said as such."""
+    from hons_codegen.robust.cases import widened
+    from hons_codegen.verify.checks.spec import g_n_minimum
+
+    dep = spec.deployment
+    ranges = widened(dep, scale.uncertainty)
+    g_min, where, _method = g_n_minimum(spec, ranges, 20230328)
+    if g_min >= float(spec.g_lower):
+        return []
+    scaled = f" scaled {scale.uncertainty:g}x" if scale.uncertainty != 1 else ""
+    shown = ", ".join(f"{k} in [{lo:.4g}, {hi:.4g}]" for k, (lo, hi) in ranges.items()) or "no uncertain parameter"
+    return [f"design.g_lower = {float(spec.g_lower):g} is above the least g_n found over the constraint set and "
+            f"the uncertainty range{scaled} ({shown}): {where}; Assumption 1 does not hold for every drawn plant, "
+            "so the paper's guarantees do not cover those cases (a numeric search, not a proof)"]
+
+
 def level(results: list, factor: float) -> Level:
     bad = [r.index for r in results if r.violated]
     return Level(factor, len(bad), len(results), bad[0] if bad else None)
@@ -109,6 +129,10 @@ def run(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     nominal = {k: float(v) for k, v in spec.plant_params.items()}
     cases = draw_cases(dep, nominal, seed, count)
+    warnings = g_lower_warnings(spec, scale)
+    for w in warnings:
+        if not quiet:
+            print(f"robust: warning: {w}", file=sys.stderr, flush=True)
     margin_doc = None
     runs = count * (50 if args.margins else 1)
     plant_fmu = check_plant_fmu(args, spec)
@@ -119,13 +143,14 @@ def run(args: argparse.Namespace) -> int:
         if args.margins:
             margin_doc = margins(dep, lambda sc, label: level(runner.run(seed, indices, label=label, scale=sc), 0.0),
                                  level(results, 1.0), factor_range=factor_range, resolution=resolution,
-                                 delays=(0, 1) if plant_fmu else (0, 1, 2))
+                                 delays=(0, 1, 2))
             for kind, m in margin_doc.items():
                 m["replay"] = replay(args.spec, seed, kind, m["first_failing"], m["failing_case"])
         workers = runner.parallelism
     report = aggregate(spec, seed, cases, results, time.perf_counter() - started)
     report["workers"] = workers
     report["scale"] = scale.as_dict()
+    report["warnings"] = warnings
     if margin_doc is not None:
         report["margins"] = margin_doc
     report["expectations"] = judge(spec, report)

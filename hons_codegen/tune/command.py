@@ -116,12 +116,6 @@ def joint_margin(runner: Runner, seed: int, cases: int, design: dict, resolution
                                                                     scale=sc), 0.0), 1.0, top, resolution)
 
 
-def widened(dep, factor: float) -> dict[str, tuple[float, float]]:
-    """The uncertainty ranges with their half-widths times ``factor`` about their centres."""
-    return {k: ((lo + hi) / 2 - factor * (hi - lo) / 2, (lo + hi) / 2 + factor * (hi - lo) / 2)
-            for k, (lo, hi) in dep.uncertainty.items()}
-
-
 def _tune_once(args, text: str, seed: int, cases: int, budget: int, validate: int, quiet: bool,
                measure_margins: bool = True) -> dict:
     raw = for_evaluation(text).encode()
@@ -193,6 +187,7 @@ def run(args: argparse.Namespace) -> int:
     # the costlier checks after the cheap ones (paths, scheduler): g_n over the widened ranges, the FMU
     g_floor = math.inf
     if margin > 1 and spec.deployment.uncertainty:  # type: ignore[union-attr]
+        from hons_codegen.robust.cases import widened
         from hons_codegen.verify.checks.spec import g_n_minimum
 
         g_floor = g_n_minimum(spec, widened(spec.deployment, margin), 20230328)[0]
