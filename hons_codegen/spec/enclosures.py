@@ -10,6 +10,7 @@ these enclosures is ``spec.intervals``.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 
@@ -240,9 +241,12 @@ class ArbPrecision:
 
 # ---------------------------------------------------------------- point evaluation (floats)
 
+@functools.lru_cache(maxsize=1024)
 def compile_point(expr: sp.Expr, var: sp.Symbol = T) -> PtFn:
     """A float evaluation of ``expr`` (no eval of generated text): the midpoint of the rigorous
-    enclosure at the point, nan where ``expr`` is undefined there."""
+    enclosure at the point, nan where ``expr`` is undefined there. Cached: the numeric searches
+    of verify and robust evaluate the same bounds at thousands of points, and compiling is the
+    costly part."""
     with ArbPrecision():
         f = compile_raising(expr, var)
 
