@@ -230,3 +230,27 @@ def test_cppcheck_finds_nothing(spec_path, tmp_path):
                            "--error-exitcode=1", "--quiet", str(tmp_path / "src" / f"{spec.name}_controller.c")],
                           capture_output=True, text=True)
     assert proc.returncode == 0 and not proc.stderr.strip(), proc.stderr
+
+
+# ------------------------------------------------------------------ runtime helpers: a typed enumeration
+
+def test_printer_records_helpers_as_enum_members():
+    """An odd power other than 1/3 is printed as a helper call and recorded as Helper.ODDPOW; a text
+    without one records nothing; every helper has its runtime section in each backend's runtime."""
+    from hons_codegen.codegen import runtime
+    from hons_codegen.codegen.backends.c.printer import CPrinter
+    from hons_codegen.codegen.backends.python.printer import PyPrinter
+    from hons_codegen.codegen.printing import Helper
+    from hons_codegen.codegen.sim_context import C_BODY, PY_RUNTIME
+    from hons_codegen.spec.expressions import OddPow
+
+    x = sp.Symbol("x", real=True)
+    for pr in (CPrinter("toy", "double", {x: "x"}), PyPrinter({x: "x"})):
+        assert pr.used_helpers == set()
+        pr.expr(x * x + 1)
+        assert pr.used_helpers == set()
+        text = pr.expr(OddPow(x, sp.Rational(3, 5)))
+        assert pr.used_helpers == {Helper.ODDPOW} and "oddpow(x, 0.6)" in text
+        assert pr.uses(Helper.ODDPOW)
+    for path in (C_BODY, PY_RUNTIME):
+        assert {h.value for h in Helper} <= set(runtime.sections(path))

@@ -20,7 +20,7 @@ from hons_codegen.codegen.escape import c_comment, py_docstring
 from hons_codegen.codegen.files import Rendered, write_atomic
 from hons_codegen.codegen.manifest import manifest_name, manifest_text
 from hons_codegen.codegen.options import Options
-from hons_codegen.codegen.printing import number_text
+from hons_codegen.codegen.printing import Helper, number_text
 from hons_codegen.codegen.sim_context import sim_context
 from hons_codegen.derive.derivation import Derivation, derive
 from hons_codegen.derive.inputs import CallerSignals
@@ -114,8 +114,8 @@ def context(spec: Spec, d: Derivation | None = None, options: Options | None = N
         "version": __version__,
         "c_body": c_body,
         "py_body": py_body,
-        "uses_oddpow": "oddpow" in c.p.used_helpers,
-        "py_uses_oddpow": "oddpow" in py.p.used_helpers,
+        "uses_oddpow": c.p.uses(Helper.ODDPOW),
+        "py_uses_oddpow": py.p.uses(Helper.ODDPOW),
         "max_rules": max([len(lay.centers) for i, lay in enumerate(spec.fuzzy) if i in generic] or [1]),
         "c_tables": _layout_tables(d, c.p.lit, generic),
         "py_tables": _layout_tables(d, py.p.lit, generic),

@@ -3,12 +3,14 @@
 The same literal for every number, small integer powers as multiplications, sign-safe odd powers
 through a helper, and ``pow`` only where the base is provably nonnegative (C's pow is NaN
 otherwise). Each backend's printer (``backends/<lang>/printer.py``) adds only its spelling. A
-printer records the runtime helpers the text it printed calls (``used_helpers``), so templates
-paste in exactly those, as CasADi's ``add_auxiliary`` does, instead of searching the output.
+printer records the runtime helpers the text it printed calls (``add_helper`` into
+``used_helpers``, members of the ``Helper`` enumeration), so templates paste in exactly those, as
+CasADi's ``enum Auxiliary`` / ``add_auxiliary`` do, instead of searching the output.
 """
 from __future__ import annotations
 
 from decimal import Decimal, localcontext
+from enum import Enum
 
 import sympy as sp
 from sympy.core.mul import _keep_coeff
@@ -17,6 +19,13 @@ from sympy.printing.precedence import PRECEDENCE
 from hons_codegen.spec.expressions import AbsPow, OddPow, pow_base_printable
 
 MAX_MUL_POWER = 8
+
+
+class Helper(Enum):
+    """A runtime helper printed text may call. The value names the helper's section in each
+    backend's runtime sources (``backends/<lang>/runtime/``); sections are pasted in this order."""
+
+    ODDPOW = "oddpow"  # sign-safe x^r for odd r: copysign(|x|^r, x)
 
 
 class CodegenError(ValueError):
@@ -71,12 +80,19 @@ class SharedPrinter:
     """Mixin: the power and number rules common to both languages."""
 
     symbol_names: dict[sp.Symbol, str]
-    used_helpers: set[str]  # runtime helpers (oddpow, ...) the printed text calls
+    used_helpers: set[Helper]  # the runtime helpers the printed text calls (``add_helper``)
     literal_suffix = ""
     func_suffix = ""
     # cbrt for ^(1/3) and exp2 for 2^x: exact-rounding-class library calls several times cheaper
     # than pow (C99 has both; the Python printer keeps **, which is what Python evaluates anyway)
     fast_roots = False
+
+    def add_helper(self, helper: Helper) -> None:
+        """Record that the text printed calls ``helper`` (its runtime section is then pasted)."""
+        self.used_helpers.add(helper)
+
+    def uses(self, helper: Helper) -> bool:
+        return helper in self.used_helpers
 
     def lit(self, value: sp.Expr) -> str:
         text = number_text(value)
@@ -178,8 +194,8 @@ class SharedPrinter:
             raise CodegenError(f"{expr}: an odd power needs a numeric exponent")
         if self.fast_roots and expr.args[1] == sp.Rational(1, 3):
             return self.call("cbrt", self._print(expr.args[0]))  # type: ignore[attr-defined]  # odd already
-        self.used_helpers.add("oddpow")
-        return self.call_helper("oddpow", self._print(expr.args[0]), self.lit(expr.args[1]))  # type: ignore[attr-defined]
+        self.add_helper(Helper.ODDPOW)
+        return self.call_helper(Helper.ODDPOW.value, self._print(expr.args[0]), self.lit(expr.args[1]))  # type: ignore[attr-defined]
 
     def _print_AbsPow(self, expr: AbsPow) -> str:
         base = self.call("fabs", self._print(expr.args[0]))  # type: ignore[attr-defined]

@@ -19,6 +19,7 @@ from hons_codegen.codegen.backends import python as py_backend
 from hons_codegen.codegen.backends.c.printer import CPrinter
 from hons_codegen.codegen.backends.c.sim_structs import c_declarations
 from hons_codegen.codegen.backends.python.printer import PyPrinter
+from hons_codegen.codegen.printing import Helper
 from hons_codegen.derive.plant import U, breakpoints, columns, plant_rows
 from hons_codegen.spec.expressions import T
 from hons_codegen.spec.model import Spec
@@ -43,9 +44,9 @@ C_FIXED = c_backend.RUNTIME_DIR / "rk4.c"
 PY_RUNTIME = py_backend.RUNTIME_DIR / "sim_runtime.py"
 
 
-def _helpers(path: Path, used: set[str], name: str) -> str:
-    """The runtime sections of the helpers the printed text calls, in a fixed order."""
-    return "\n\n".join(runtime.section(path, h, name) for h in sorted(used))
+def _helpers(path: Path, used: set[Helper], name: str) -> str:
+    """The runtime sections of the helpers the printed text calls, in the enumeration's order."""
+    return "\n\n".join(runtime.section(path, h.value, name) for h in Helper if h in used)
 
 
 def c_standalone_files(name: str) -> dict[str, str]:
@@ -56,7 +57,7 @@ def c_standalone_files(name: str) -> dict[str, str]:
             "sim_runtime.c": runtime.whole(C_BODY, name)}
 
 
-def runtime_context(name: str, c_helpers: set[str], py_helpers: set[str], n_params: int = 0) -> dict:
+def runtime_context(name: str, c_helpers: set[Helper], py_helpers: set[Helper], n_params: int = 0) -> dict:
     """The runtime text the sim templates place around the spec part."""
     return {
         "sim_c_head": runtime.section(C_HEAD, "head", name),
