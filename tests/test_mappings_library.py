@@ -176,3 +176,38 @@ def test_a_state_can_choose_its_own_mapping(tmp_path):
 
     spec = load_spec(p)
     assert [st.mapping for st in spec.states] == ["nmf21", "umf"]
+
+
+def test_library_owns_where_mu_nu_are_printed_and_their_special_case():
+    """Each mapping says where the paper prints its mu, nu (``eq_printed``) exactly when the paper does
+    (verify's typed-again formulas); the derived mu equals the printed one, and the derived nu equals
+    the printed one except where the library notes the special case it holds for: there the two differ
+    in general and agree for constant L, H (dL/dt = dH/dt = 0)."""
+    noted = []
+    for name, m in MAPPINGS.items():
+        pr = mu_nu_printed(name)
+        assert bool(m.eq_printed) == (pr is not None), name
+        if pr is None:
+            assert not m.printed_nu_note, name
+            continue
+        f = derive_forms(m, "two-sided").form
+        assert same(f.mu, pr[0]), name
+        if not m.printed_nu_note:
+            assert same(f.nu, pr[1]), name
+            continue
+        noted.append(name)
+        assert not same(f.nu, pr[1]), f"{name}: the note is not needed, the printed nu holds"
+        assert same(f.nu.subs({LD: 0, HD: 0}), pr[1].subs({LD: 0, HD: 0})), name
+    assert noted == ["nmf25"]  # (26): nu = 0 for constant L, H only
+
+
+def test_verify_reads_the_printed_equations_and_special_case_from_the_library(tmp_path):
+    """map.printed on a spec with (25): labelled with the library's eq_printed, the derived nu passes
+    with the library's note (the paper's (26) holds for constant L, H only)."""
+    from hons_codegen.spec.loader import load_spec
+    from hons_codegen.verify.checks.mapping import printed_derivatives
+    from hons_codegen.verify.registry import PASS, Subject
+
+    outs = list(printed_derivatives(Subject.of(load_spec(_spec(tmp_path, "mapping: nmf25\n")))))
+    assert [o.instance for o in outs] == [f"nmf25 {MAPPINGS['nmf25'].eq_printed}"]
+    assert outs[0].status == PASS and MAPPINGS["nmf25"].printed_nu_note in outs[0].detail

@@ -52,6 +52,12 @@ class PieceBlock:
     pmap: PieceMap
     bounds: tuple[Quantity, ...]  # L_i, H_i as functions of t (those that are finite)
     values: tuple[Quantity, ...]  # xi_i, mu_i, alpha_0 in terms of L_i, H_i, x_i, y_d
+    lower: sp.Symbol | None = None  # the symbol of L_i among ``bounds`` (its role), None when infinite
+    upper: sp.Symbol | None = None  # the symbol of H_i among ``bounds``
+
+    def generic(self) -> dict[sp.Symbol, sp.Symbol]:
+        """This piece's bound symbols -> the mapping library's generic L, H."""
+        return {s: g for s, g in ((self.lower, L), (self.upper, H)) if s is not None}
 
 
 @dataclass(frozen=True)
@@ -148,7 +154,9 @@ def derive(spec: Spec, runtime_params: bool = False) -> Derivation:
             if i == n - 1:
                 vals.append(Quantity(mu_n, pm.form.mu.subs({X: x[i], **base}, simultaneous=True), m.eq_mu,
                                      f"mu_{n} = d xi_{n} / d x_{n}"))
-            blocks.append(PieceBlock(piece, pm, tuple(bounds), tuple(vals)))
+            blocks.append(PieceBlock(piece, pm, tuple(bounds), tuple(vals),
+                                     lsym if piece.lower is not None else None,
+                                     hsym if piece.upper is not None else None))
         states.append(StateBlock(i, st.name, tuple(outs), tuple(blocks)))
 
     steps = []

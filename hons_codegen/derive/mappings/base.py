@@ -69,6 +69,10 @@ class Mapping:
     claims: dict[str, str] = field(default_factory=dict)  # case -> "applies" / "does not apply" (the paper)
     reasons: dict[str, str] = field(default_factory=dict)  # case -> the question the paper says fails there
     remark: str = ""  # where the paper says so
+    eq_printed: str = ""  # where the paper prints mu and nu themselves ("" when it prints neither)
+    # the condition under which the printed nu holds, when the paper prints it for a special case only
+    # (then a derived nu that differs is reported with this note, not as a failure)
+    printed_nu_note: str = ""
 
     def param(self, key: str) -> Param:
         return next(p for p in self.params if p.key == key)

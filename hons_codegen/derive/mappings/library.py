@@ -65,19 +65,21 @@ UMF = Mapping(
             Param("H_under", HUND, lambda n: -sp.Rational(1, 10), "H_under of (14) (states[i].H_under)")),
     conditions=(Condition("(15): L^2 + L_bar > 0", "lower", L**2 + LBAR),
                 Condition("(15): H^2 - H_under > 0", "upper", H**2 - HUND)),
-    claims=dict(_ALL), remark="Remark 7 (cases 1-6), Remark 9 and Fig. 7 (unconstrained, switching)")
+    claims=dict(_ALL), remark="Remark 7 (cases 1-6), Remark 9 and Fig. 7 (unconstrained, switching)",
+    eq_printed="(33), (34)")
 
 NMF21 = Mapping(
     "nmf21", "(21)", "(23)", "NMF of [12]-[16], [31], [32]", "[31] (Figs 2-3)", _nmf21,
     claims={**_CASE1, "none": "does not apply", "switching": "does not apply"},
     reasons={**_MU_ZERO, "none": "limit_x"},
-    remark="Remark 5: only case 1 (mu = 0 otherwise); xi -> 0 when unconstrained")
+    remark="Remark 5: only case 1 (mu = 0 otherwise); xi -> 0 when unconstrained", eq_printed="(23), (24)")
 
 NMF25 = Mapping(
     "nmf25", "(25)", "(27)", "NMF of [17]", "[17]", _nmf25,
     # no claim for case 1: Remark 5 limits (25) to constant L, H, and case 1's bounds vary in time
     claims={c: v for c, v in _CASE1.items() if c != "1"}, reasons=dict(_MU_ZERO),
-    remark="Remark 5: only case 1 (mu = 0 otherwise), and only constant L, H ((26): d xi/dt = mu dx/dt)")
+    remark="Remark 5: only case 1 (mu = 0 otherwise), and only constant L, H ((26): d xi/dt = mu dx/dt)",
+    eq_printed="(27)", printed_nu_note="(26) prints nu = 0, which holds for constant L, H only")
 
 NMF28 = Mapping(
     "nmf28", "(28)-(30)", "d(28)/dx", "NMF of [18], [33]", "[33]", _nmf28,

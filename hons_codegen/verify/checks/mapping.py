@@ -45,9 +45,7 @@ def _value(pb: PieceBlock, sym: sp.Symbol) -> sp.Expr:
 def generic_xi(subj: Subject, sb: StateBlock, pb: PieceBlock) -> sp.Expr:
     """The derivation's xi_i on a piece, in the generic symbols X, L, H (constants kept)."""
     i = sb.index
-    rep = {subj.derivation.x[i]: X}
-    for q in pb.bounds:
-        rep[q.symbol] = L if q.symbol.name.startswith("L_") else H
+    rep = {subj.derivation.x[i]: X, **pb.generic()}
     return _value(pb, subj.derivation.xi[i]).subs(rep, simultaneous=True)
 
 
@@ -98,8 +96,8 @@ def paper_xi(subj: Subject, i: int, kind: str) -> sp.Expr:
     if b.name == "umf":
         st = subj.spec.states[i]
         return paper_umf(X, kind, st.L_bar, st.H_under)
-    m = int(b.value("m")) if b.name == "nmf28" else 2
-    return limit_of(xi_printed(b.name, m), kind).subs(b.subs)
+    structural = dict(b.mapping.structural(dict(b.values)))  # (29)'s m, the one structural constant
+    return limit_of(xi_printed(b.name, structural.get("m", 2)), kind).subs(b.subs)
 
 
 @check("umf.eq14", "(14), (36)", "xi_i and alpha_0 in the law are the printed mapping ((14) or the state's, "
@@ -115,8 +113,7 @@ def eq14(subj: Subject):
         eq = _bound(subj, sb.index).mapping.eq
         detail = f"{kind}: xi = {show(got)}" if ok else f"{kind}: law has xi = {show(got)}, {eq} gives {show(want)}"
         if ok and sb.index == 0:
-            rep = {q.symbol: (L if q.symbol.name.startswith("L_") else H) for q in pb.bounds}
-            a0 = _value(pb, d.alpha[0]).subs(rep, simultaneous=True)
+            a0 = _value(pb, d.alpha[0]).subs(pb.generic(), simultaneous=True)
             ok = same(a0, want.subs(X, yd))
             detail += f"; alpha_0 = {eq} at y_d" if ok else f"; alpha_0 = {show(a0)} is not {eq} at y_d"
         yield Outcome(PASS if ok else FAIL, detail, EXACT,
@@ -137,11 +134,10 @@ def printed_derivatives(subj: Subject):
         form = form_of(subj, sb.index, "two-sided")
         ok_mu, ok_nu = same(form.mu, pr[0]), same(form.nu, pr[1])
         note = ""
-        if b.name == "nmf25" and not ok_nu:
+        if b.mapping.printed_nu_note and not ok_nu:  # the paper's nu is for a special case (the library says)
             ok_nu = True
-            note = "; (26) prints nu = 0, which holds for constant L, H only (here nu is derived: " \
-                   f"{show(form.nu, 100)})"
-        eqs = {"umf": "(33), (34)", "nmf21": "(23), (24)", "nmf25": "(27)"}[b.name]
+            note = f"; {b.mapping.printed_nu_note} (here nu is derived: {show(form.nu, 100)})"
+        eqs = b.mapping.eq_printed
         yield Outcome(PASS if ok_mu and ok_nu else FAIL,
                       (f"mu = {eqs.split(',')[0]} exactly" if ok_mu else f"mu = {show(form.mu)} is not the printed one")
                       + ("; nu as printed" if ok_nu else f"; nu = {show(form.nu)} is not the printed one") + note,
