@@ -15,6 +15,8 @@ from pathlib import Path
 import jinja2
 
 _PACKAGE = Path(__file__).resolve().parent
+MAX_ENTRIES = 1000  # what user_problems looks at in a user's folder before it refuses it
+GENERATED = ("c", "python")  # the folders of generate's backends (fmu's are the fmu command's)
 
 
 def root() -> Path:
@@ -27,11 +29,11 @@ def backend(name: str) -> Path:
     return root() / name
 
 
-def environment(name: str, user: str | Path | None = None) -> jinja2.Environment:
+def environment(name: str, user: str | Path | None = None, folder: Path | None = None) -> jinja2.Environment:
     """The jinja2 environment of backend ``name``: the user's ``DIR/name/`` first, then the built-in
-    folder. A user template can wrap the built-in one of its name as ``{% include "hons/FILE" %}``
-    (a licence header, deviation comments above the tool's text)."""
-    builtin = jinja2.FileSystemLoader(str(backend(name)))
+    folder (``folder``, else ``templates/name``). A user template can wrap the built-in one of its
+    name as ``{% include "hons/FILE" %}`` (a licence header, deviation comments above the tool's text)."""
+    builtin = jinja2.FileSystemLoader(str(folder or backend(name)))
     loaders: list[jinja2.BaseLoader] = [builtin]
     if user is not None:
         loaders = [jinja2.FileSystemLoader(str(Path(user) / name)), jinja2.PrefixLoader({"hons": builtin}), builtin]
@@ -39,11 +41,17 @@ def environment(name: str, user: str | Path | None = None) -> jinja2.Environment
                               keep_trailing_newline=True, trim_blocks=True, lstrip_blocks=True, autoescape=False)
 
 
-def record(name: str, template: str, user: str | Path | None = None) -> dict:
+def record(name: str, template: str, user: str | Path | None = None, folder: Path | None = None) -> dict:
     """{"sha256", "from"} of the template that renders ``name/template`` (the manifest's record)."""
     own = Path(user) / name / template if user is not None else None
-    path, origin = (own, "user") if own is not None and own.is_file() else (backend(name) / template, "hons-codegen")
+    builtin = (folder or backend(name)) / template
+    path, origin = (own, "user") if own is not None and own.is_file() else (builtin, "hons-codegen")
     return {"sha256": hashlib.sha256(path.read_bytes()).hexdigest(), "from": origin}
+
+
+def builtin_names() -> dict[str, set[str]]:
+    """The templates ``generate`` renders, per backend folder (what a user's folder may replace)."""
+    return {b: {p.name for p in backend(b).glob("*.j2")} for b in GENERATED}
 
 
 def user_problems(user: str | Path, known: dict[str, set[str]]) -> list[str]:
@@ -51,8 +59,15 @@ def user_problems(user: str | Path, known: dict[str, set[str]]) -> list[str]:
     root = Path(user)
     if not root.is_dir():
         return [f"{user}: not a folder (expected one laid out like templates/: c/, python/)"]
-    out = []
-    for f in sorted(p for p in root.rglob("*") if p.is_file()):
+    out, files = [], []
+    try:
+        for k, f in enumerate(root.rglob("*")):  # bounded: a folder of templates is small, "/" is not
+            if k >= MAX_ENTRIES:
+                return [f"{user}: more than {MAX_ENTRIES} entries (expected a folder laid out like templates/)"]
+            files.append(f)
+    except OSError as exc:
+        return [f"{user}: cannot be read ({exc.strerror or exc})"]
+    for f in sorted(p for p in files if p.is_file()):
         rel = f.relative_to(root)
         if len(rel.parts) != 2 or rel.parts[0] not in known or rel.parts[1] not in known[rel.parts[0]]:
             out.append(f"{rel}: not a template this tool renders (expected one of "

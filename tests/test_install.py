@@ -34,7 +34,8 @@ def test_wheel_ships_templates_and_generates(tmp_path):
     work = tmp_path / "elsewhere"
     work.mkdir()
     probe = subprocess.run([sys.executable, "-c", "import hons_codegen.codegen.emit as e; print(e.__file__); "
-                            "print(e.c_backend.TEMPLATE_DIR)"], env=env, cwd=work, capture_output=True, text=True, check=True)
+                            "from hons_codegen.codegen.backends import builtin; print(builtin()[0].template_dir)"],
+                           env=env, cwd=work, capture_output=True, text=True, check=True)
     mod_file, tpl_dir = probe.stdout.split()
     assert mod_file.startswith(str(target)) and tpl_dir.startswith(str(target)), probe.stdout
     out = subprocess.run([sys.executable, "-m", "hons_codegen", "generate", str(EXAMPLES / "example1.yaml"),

@@ -113,20 +113,24 @@ class Design:
         """generate's options as the CLI forms them (the spec's codegen.caller_signals unless given;
         ``templates``: a folder laid out like templates/ whose files replace the built-in ones)."""
         from hons_codegen import template_dirs
-        from hons_codegen.codegen.backends import c, python
+        from hons_codegen.codegen.backends import builtin
         from hons_codegen.codegen.options import Options, parse_caller_signals
 
         cs = ",".join(caller_signals) if isinstance(caller_signals, (list, tuple)) else caller_signals
         if cs is None and self.spec.caller_signals:
             cs = ",".join(self.spec.caller_signals)
+        from_spec = templates is None and self.spec.templates is not None  # --templates overrides the spec's key
+        if from_spec:
+            templates = self.spec.templates_dir()
         if templates is not None:
-            known = {b.NAME: set(b.TEMPLATES.values()) for b in (c, python)}
+            known = {b.name: set(b.templates.values()) for b in builtin()}
             bad = template_dirs.user_problems(templates, known)
             if bad:
                 raise SpecError([Problem(str(templates), "--templates", msg) for msg in bad[:5]])
         with located():
             return Options(real=real, caller_signals=parse_caller_signals(cs, self.spec) if cs is not None else None,
-                           templates=None if templates is None else str(templates))
+                           templates=None if templates is None else str(templates),
+                           templates_spec=self.spec.templates if from_spec else None)
 
     def render(self, real: str | None = None, caller_signals: str | Sequence[str] | None = None,
                templates: str | None = None):
@@ -142,9 +146,10 @@ class Design:
         except CodegenError as exc:
             raise SpecError([Problem(self.path, "", f"cannot generate code: {exc}")]) from None
         except jinja2.TemplateError as exc:  # a user's template that does not render
-            where = getattr(exc, "filename", None) or str(templates)
+            where = getattr(exc, "filename", None) or str(opts.templates)
             line = getattr(exc, "lineno", None)
-            raise SpecError([Problem(where, "--templates", f"the template does not render: {type(exc).__name__}: {exc}",
+            key = "codegen.templates" if opts.templates_spec is not None else "--templates"
+            raise SpecError([Problem(where, key, f"the template does not render: {type(exc).__name__}: {exc}",
                                      line)]) from None
 
     def generate(self, out_dir: str | Path, real: str | None = None,

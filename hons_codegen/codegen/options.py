@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from hons_codegen.derive.inputs import CallerSignals
+from hons_codegen.derive.program import CallerSignals
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.spec.model import Spec
 
@@ -23,13 +23,14 @@ class Options:
     real: str | None = None  # None: the spec's codegen.real
     caller_signals: CallerSignals | None = None
     templates: str | None = None  # a user's folder laid out like templates/ (generate --templates)
+    templates_spec: str | None = None  # codegen.templates as written, when ``templates`` came from the spec
 
     def apply(self, spec: Spec) -> Spec:
         """The spec as generated: codegen.real replaced when overridden, after the check the loader
         makes for codegen.real (every constant of the law a normal number of that type)."""
         if self.real is None or self.real == spec.real:
             return spec
-        from hons_codegen.derive.literals import constant_problems
+        from hons_codegen.derive.program import constant_problems
 
         out = dataclasses.replace(spec, real=self.real)
         problems = constant_problems(out)
@@ -42,7 +43,10 @@ class Options:
         cs = self.caller_signals
         out = {"real": self.real, "caller_signals": {"reference": cs.reference, "bounds": [
             spec.states[i].name for i in cs.bounds]} if cs is not None and cs.any else None}
-        if self.templates is not None:
+        if self.templates is not None and self.templates_spec is not None:  # relative to the spec: any cwd
+            out["templates"] = self.templates_spec
+            out["templates_from"] = "codegen.templates"
+        elif self.templates is not None:
             out["templates"] = self.templates
         return out
 
@@ -53,7 +57,7 @@ class Options:
         if cs is not None and cs.any:
             items = (["reference"] if cs.reference else []) + [spec.states[i].name for i in cs.bounds]
             out += ["--caller-signals", ",".join(items)]
-        if self.templates is not None:
+        if self.templates is not None and self.templates_spec is None:  # the spec's codegen.templates needs none
             out += ["--templates", self.templates]
         return out
 

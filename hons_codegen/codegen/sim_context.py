@@ -1,50 +1,42 @@
-"""What the emitted simulations need from the spec, printed: plant rows, bounds, reference, defaults;
-and the runtime pieces (integrator, run loop) copied around them with the prefix substituted.
+"""The runtime pieces the emitted simulations paste around the spec part (integrator, run loop,
+helpers), and the bounds as the simulations print them.
 
 The bounds are printed afresh from the spec pieces rather than read back from the controller, so
-a simulation checks the constraints on its own. The rows go through the controllers' printers,
-so the sign-safe power rules are the same. A runtime helper is pasted only when the printer
-recorded a call to it.
+a simulation checks the constraints on its own. A runtime helper is pasted only when the printer
+recorded a call to it (``printing.Helper``), in the enumeration's order.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import sympy as sp
-
 from hons_codegen.codegen import runtime
-from hons_codegen.codegen.backends import c as c_backend
-from hons_codegen.codegen.backends import python as py_backend
-from hons_codegen.codegen.backends.c.printer import CPrinter
 from hons_codegen.codegen.backends.c.sim_structs import c_declarations
-from hons_codegen.codegen.backends.python.printer import PyPrinter
-from hons_codegen.codegen.printing import Helper
-from hons_codegen.derive.plant import U, breakpoints, columns, plant_rows
-from hons_codegen.spec.expressions import T
+from hons_codegen.codegen.printing import Helper, SharedPrinter
 from hons_codegen.spec.model import Spec
 
+_BACKENDS = Path(__file__).resolve().parent / "backends"
+C_HEAD = _BACKENDS / "c" / "runtime" / "sim_runtime.h"
+C_BODY = _BACKENDS / "c" / "runtime" / "sim_runtime.c"
+C_INTEGRATOR = _BACKENDS / "c" / "runtime" / "dopri5.c"
+C_FIXED = _BACKENDS / "c" / "runtime" / "rk4.c"
+PY_RUNTIME = _BACKENDS / "python" / "runtime" / "sim_runtime.py"
 
-def _pieces_text(spec: Spec, pr: CPrinter | PyPrinter, neg_inf: str, pos_inf: str) -> list[list[dict]]:
+
+def pieces_text(spec: Spec, pr: SharedPrinter, neg_inf: str, pos_inf: str) -> list[list[dict]]:
+    """Per state and piece: the piece's time condition and its bounds, printed by ``pr``."""
     out = []
     for st in spec.states:
         rows = []
         for pc in st.pieces:
             rows.append({"cond": None if pc.end is None else f"t <= {pr.lit(pc.end)}",
-                         "lo": neg_inf if pc.lower is None else pr.expr(pc.lower),
-                         "hi": pos_inf if pc.upper is None else pr.expr(pc.upper)})
+                         "lo": neg_inf if pc.lower is None else pr.expr(pc.lower),  # type: ignore[attr-defined]
+                         "hi": pos_inf if pc.upper is None else pr.expr(pc.upper)})  # type: ignore[attr-defined]
         out.append(rows)
     return out
 
 
-C_HEAD = c_backend.RUNTIME_DIR / "sim_runtime.h"
-C_BODY = c_backend.RUNTIME_DIR / "sim_runtime.c"
-C_INTEGRATOR = c_backend.RUNTIME_DIR / "dopri5.c"
-C_FIXED = c_backend.RUNTIME_DIR / "rk4.c"
-PY_RUNTIME = py_backend.RUNTIME_DIR / "sim_runtime.py"
-
-
-def _helpers(path: Path, used: set[Helper], name: str) -> str:
+def helpers_text(path: Path, used: set[Helper], name: str) -> str:
     """The runtime sections of the helpers the printed text calls, in the enumeration's order."""
     return "\n\n".join(runtime.section(path, h.value, name) for h in Helper if h in used)
 
@@ -57,50 +49,18 @@ def c_standalone_files(name: str) -> dict[str, str]:
             "sim_runtime.c": runtime.whole(C_BODY, name)}
 
 
-def runtime_context(name: str, c_helpers: set[Helper], py_helpers: set[Helper], n_params: int = 0) -> dict:
-    """The runtime text the sim templates place around the spec part."""
-    return {
-        "sim_c_head": runtime.section(C_HEAD, "head", name),
-        "sim_c_structs": c_declarations(name, n_params).rstrip("\n"),
-        "sim_c_helpers": _helpers(C_BODY, c_helpers, name),
-        "sim_c_integrator": runtime.section(C_INTEGRATOR, "integrator", name) + "\n\n"
-        + runtime.section(C_FIXED, "fixed", name),
-        "sim_c_body": runtime.section(C_BODY, "body", name),
-        "sim_py_head": runtime.section(PY_RUNTIME, "head", name),
-        "sim_py_helpers": _helpers(PY_RUNTIME, py_helpers, name),
-        "sim_py_body": runtime.section(PY_RUNTIME, "body", name),
-    }
+def c_runtime(name: str, helpers: set[Helper], n_params: int) -> dict:
+    """The C runtime text NAME_sim.c places around the spec part."""
+    return {"sim_head": runtime.section(C_HEAD, "head", name),
+            "sim_structs": c_declarations(name, n_params).rstrip("\n"),
+            "sim_helpers": helpers_text(C_BODY, helpers, name),
+            "sim_integrator": runtime.section(C_INTEGRATOR, "integrator", name) + "\n\n"
+            + runtime.section(C_FIXED, "fixed", name),
+            "sim_body": runtime.section(C_BODY, "body", name)}
 
 
-def sim_context(spec: Spec) -> dict:
-    """Template context for NAME_sim.c and NAME_sim.py."""
-    name = spec.name
-    rows = plant_rows(spec)
-    c_names = {st.symbol: f"x[{i}]" for i, st in enumerate(spec.states)} | {T: "t", U: "u"}
-    py_names = dict(c_names)
-    c_names |= {sym: f"o->plant_params[{k}]" for k, sym in enumerate(spec.param_symbols().values())}
-    c = CPrinter(f"{name}_sim", "double", c_names)
-    py = PyPrinter(py_names)
-    c_rows = [c.expr(r) for r in plant_rows(spec, with_params=True)]  # parameters from the options
-    py_rows = [py.expr(r) for r in rows]  # the nominal plant
-    dist = spec.deployment.disturbance if spec.deployment is not None else 0
-    c_disturbance = None if dist == 0 else c.expr(dist)
-    c_bounds = _pieces_text(spec, c, "-HUGE_VAL", "HUGE_VAL")
-    py_bounds = _pieces_text(spec, py, "-math.inf", "math.inf")
-    c_ref, py_ref = c.expr(spec.reference), py.expr(spec.reference)
-    yd = [sp.diff(spec.reference, T, k) for k in range(spec.n)]  # caller-supplied signals: what a caller passes
-    sim = spec.simulation
-    return runtime_context(name, c.used_helpers, py.used_helpers, len(spec.plant_params)) | {
-        "sim_c_rows": c_rows, "sim_py_rows": py_rows, "sim_c_disturbance": c_disturbance,
-        "sim_plant_params": [repr(float(v)) for v in spec.plant_params.values()],
-        "sim_param_names": list(spec.plant_params),
-        "sim_c_bounds": c_bounds, "sim_py_bounds": py_bounds,
-        "sim_c_reference": c_ref, "sim_py_reference": py_ref,
-        "sim_c_yd": [c.expr(e) for e in yd], "sim_py_yd": [py.expr(e) for e in yd],
-        "sim_breaks": [repr(b) for b in breakpoints(spec, sim.horizon)],
-        "sim_x0": [repr(float(v)) for v in spec.x0],
-        "sim_horizon": repr(sim.horizon), "sim_every": repr(sim.output_dt), "sim_rtol": repr(sim.rtol),
-        "sim_atol": repr(sim.atol), "sim_max_steps": str(sim.max_steps), "sim_max_wall": repr(sim.max_wall_s),
-        "sim_divergence": repr(sim.divergence), "sim_dt": repr(sim.sampled.dt),
-        "sim_columns": columns(spec),
-    }
+def py_runtime(name: str, helpers: set[Helper]) -> dict:
+    """The Python runtime text NAME_sim.py places around the spec part."""
+    return {"sim_head": runtime.section(PY_RUNTIME, "head", name),
+            "sim_helpers": helpers_text(PY_RUNTIME, helpers, name),
+            "sim_body": runtime.section(PY_RUNTIME, "body", name)}

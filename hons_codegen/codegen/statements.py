@@ -1,6 +1,7 @@
 """Statement writing shared by the backends: a derivation's blocks become lines of one language.
 
-The program (``derive.program``) says *what* is computed in which order; a backend's
+The program (``derive.program``) says *what* is computed in which order and what each symbol is
+(its ``Role``); a backend's
 ``StatementWriter`` subclass says how a comment, a declaration, an assignment, a fuzzy call, a
 bound check and a piecewise branch are spelled. Everything language-neutral lives here.
 """
@@ -10,19 +11,30 @@ from __future__ import annotations
 import sympy as sp
 
 from hons_codegen.codegen.printing import SharedPrinter
-from hons_codegen.derive.derivation import Derivation
-from hons_codegen.derive.program import Assign, Block, BoundCheck, Branch, FuzzyCall, SignalCheck, Stmt
+from hons_codegen.derive.program import Assign, Block, BoundCheck, Branch, FuzzyCall, Program, SignalCheck, Stmt, Sym
+from hons_codegen.spec.model import Spec
 
 
 class StatementWriter:
+    """Spells a program's statements in one language. A subclass says how each role's symbol reads
+    (``spell``) and how each statement is written; temporaries keep their own names."""
+
     comment_open = ""
     indent = "    "
 
-    def __init__(self, d: Derivation) -> None:
-        self.d = d
-        self.spec = d.spec
+    def __init__(self, program: Program, spec: Spec) -> None:
+        self.program = program
+        self.spec = spec
         self.names: dict[sp.Symbol, str] = {}
+        for s in program.symbols:
+            text = self.spell(s)
+            if text is not None:
+                self.names[s.symbol] = text
         self.p: SharedPrinter
+
+    def spell(self, s: Sym) -> str | None:
+        """How a symbol of this role is read (``x[0]``), or None for a local named as it is."""
+        raise NotImplementedError
 
     out_ref = "out->"  # how the generated code reaches the signals record
     end = ";"  # statement terminator

@@ -48,8 +48,8 @@ def generator_symbols(spec: Spec) -> set[str]:
     from hons_codegen.derive.derivation import derive
     from hons_codegen.derive.inputs import CallerSignals, input_names
     from hons_codegen.derive.mapping import generic
+    from hons_codegen.derive.ordering import ordered
     from hons_codegen.derive.plant import U
-    from hons_codegen.derive.program import build
 
     states = tuple(dc.replace(st, name=f"{_PLACEHOLDER}{i}", symbol=sp.Symbol(f"{_PLACEHOLDER}{i}", real=True))
                    for i, st in enumerate(spec.states))
@@ -62,7 +62,7 @@ def generator_symbols(spec: Spec) -> set[str]:
         syms |= _symbols_of([d.reference, d.states, d.steps, d.u, d.theta_dot, d.xi, d.e, d.alpha, d.omega2,
                              d.mu_n, d.theta, d.params])
         for caller in (None, every):  # the programs the backends print, with and without caller signals
-            syms |= _symbols_of(build(d, caller).blocks)
+            syms |= _symbols_of(ordered(d, caller))
     for kind in ("two-sided", "lower", "upper", "none"):
         f = generic(kind)
         syms |= _symbols_of([f.xi, f.mu, f.nu])

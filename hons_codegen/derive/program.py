@@ -1,24 +1,53 @@
-"""From a derivation to a language-neutral program: blocks of named assignments, in order.
+"""The program codegen receives: one frozen value with the law's blocks in evaluation order, every
+symbol's role, and everything a backend prints besides (runtime parameters, the nominal plant).
 
-This is where common subexpressions are shared (sympy's cse, per block, with temporaries named
-after the block) and where the evaluation order is fixed once for both languages, so the C and
-the Python controllers compute the same operations in the same order. What depends on t alone
-(y_d and its derivatives, the boundaries of single-piece states) is one block computed first,
-with its subexpressions shared across states; a fuzzy basis of the default shape (§8 of
-docs/mathematics.md) is marked for the two-exponential recurrence (``Diagonal``).
+The evaluation order is fixed once for both languages (``derive.ordering`` builds it from the
+``Derivation``), so the C and the Python controllers compute the same operations in the same order.
+A backend spells a symbol by its ``Role`` (a state is ``x[i]``, an estimate ``s->theta[i]`` in C),
+never by its name; every other symbol is a temporary named as it is. ``program_of`` is the one
+entry codegen calls: it derives the law and orders it; this module is all codegen imports of derive.
 """
 
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from enum import Enum
 
 import sympy as sp
 
-from hons_codegen.derive.derivation import Derivation, Fuzzy, Quantity
-from hons_codegen.derive.inputs import CallerSignals, lower_in, upper_in, yd_in
-from hons_codegen.spec.expressions import T
-from hons_codegen.spec.model import FuzzyLayout
+from hons_codegen.derive.inputs import CallerSignals
+from hons_codegen.spec.model import FuzzyLayout, Spec
+
+__all__ = ["Assign", "Block", "BoundCheck", "Branch", "CallerSignals", "Diagonal", "FuzzyCall", "ParamField",
+           "Plant", "Program", "Role", "SignalCheck", "Stmt", "Sym", "constant_problems", "diagonal", "plant_of",
+           "program_of"]
+
+
+class Role(Enum):
+    """What a symbol is to the generated code: where it is read from, or what a local holds."""
+
+    TIME = "time"  # t
+    STATE = "state"  # x_i, index: the 0-based state
+    ESTIMATE = "estimate"  # Theta-hat_i, index: the 0-based step
+    REFERENCE = "reference"  # y_d^(k) as the law computes it, index: k
+    INPUT_REFERENCE = "input reference"  # y_d^(k) passed by the caller (generate --caller-signals), index: k
+    INPUT_LOWER = "input lower"  # L_i passed by the caller, index: the state
+    INPUT_UPPER = "input upper"  # H_i passed by the caller, index: the state
+    PARAMETER = "parameter"  # a design parameter read at run time: field, index (None: a scalar field)
+    LOWER_BOUND = "lower bound"  # the local L_i(t), index: the state
+    UPPER_BOUND = "upper bound"  # the local H_i(t), index: the state
+    PLANT_INPUT = "plant input"  # u in the plant rows
+    PLANT_PARAMETER = "plant parameter"  # index: its place in the plant's parameter vector
+
+
+@dataclass(frozen=True)
+class Sym:
+    """One symbol and its role."""
+
+    symbol: sp.Symbol
+    role: Role
+    index: int | None = None
+    field: str = ""  # Role.PARAMETER: the parameter record's field
 
 
 @dataclass(frozen=True)
@@ -98,23 +127,6 @@ class Block:
     after: tuple[Stmt, ...] = ()
 
 
-@dataclass
-class Program:
-    blocks: list[Block] = field(default_factory=list)
-
-
-def _cse(quantities: list[Quantity], prefix: str, declare: bool = True,
-         outputs: dict[sp.Symbol, str] | None = None) -> list[Stmt]:
-    outputs = outputs or {}
-    exprs = [q.expr for q in quantities]
-    names = (sp.Symbol(f"{prefix}{k}", real=True) for k in range(10**6))
-    reps, reduced = sp.cse(exprs, symbols=names, order="canonical")
-    out: list[Stmt] = [Assign(s, e, "") for s, e in reps]
-    for q, e in zip(quantities, reduced, strict=False):
-        out.append(Assign(q.symbol, e, f"{q.eq} {q.doc}", declare, outputs.get(q.symbol, "")))
-    return out
-
-
 def diagonal(layout: FuzzyLayout) -> Diagonal | None:
     """The recurrence's constants when ``layout`` has the default shape (centers on the diagonal,
     evenly spaced, one spread, at least two rules), else None: the generic evaluation."""
@@ -131,165 +143,70 @@ def diagonal(layout: FuzzyLayout) -> Diagonal | None:
     return Diagonal(c[0], h, m, dim, inv2, curv, sp.exp(-2 * curv))
 
 
-def _time_block(d: Derivation, caller: CallerSignals) -> tuple[Block, set[int]]:
-    """y_d, its derivatives and the boundaries of every single-piece state: one CSE, so a term like
-    sin(t) or 2^(-0.3 t) that several of them share is computed once per call. Caller-supplied
-    signals are read from the inputs instead, and checked finite."""
-    quantities = list(d.reference)
-    if caller.reference:
-        quantities = [dataclasses.replace(q, expr=yd_in(k), doc=q.doc + ", from the caller")
-                      for k, q in enumerate(quantities)]
-    hoisted = set()
-    for sb in d.states:
-        if len(sb.pieces) == 1 and not caller.states(sb.index):
-            quantities += list(sb.pieces[0].bounds)
-            hoisted.add(sb.index)
-    quantities = [dataclasses.replace(q, expr=e) for q, e in zip(quantities, _angle_sums([q.expr for q in quantities]),
-                                                                 strict=True)]
-    body = _cse(quantities, "tm_")
-    if caller.reference:
-        body.append(SignalCheck(tuple(q.symbol for q in d.reference), (), 0, "the caller's y_d^(k) are finite"))
-    return Block("time-only terms, once per call: y_d and derivatives (Assumption 2), single-piece bounds (13)",
-                 tuple(body)), hoisted
+@dataclass(frozen=True)
+class ParamField:
+    """A field of the runtime parameter record (codegen.runtime_params) with the spec's default."""
+
+    field: str
+    meaning: str
+    value: sp.Rational | tuple[sp.Rational, ...]  # a tuple for a per-step field
+
+    @property
+    def per_step(self) -> bool:
+        return isinstance(self.value, tuple)
 
 
-def _caller_piece(d: Derivation, i: int, pb, caller: CallerSignals, lo, hi) -> list[Stmt]:
-    """The bounds of a state on one piece from the caller (checked finite and ordered), and for x_1
-    the check L_1 < y_d < H_1 that the spec loader proves for expressions (36)."""
-    out: list[Stmt] = []
-    if caller.states(i) and pb.bounds:
-        src = {"L": lower_in(i), "H": upper_in(i)}
-        out += [Assign(q.symbol, src[q.symbol.name[0]], f"{q.eq} {q.doc}, from the caller") for q in pb.bounds]
-        both = ((lo, hi),) if lo is not None and hi is not None else ()
-        out.append(SignalCheck(tuple(q.symbol for q in pb.bounds), both, i + 1,
-                               f"the caller's bounds of x_{i + 1} are finite and L_{i + 1} < H_{i + 1}"))
-    if i == 0 and (caller.reference or caller.states(0)) and pb.bounds:
-        yd = d.reference[0].symbol
-        pairs = tuple(p for p in ((lo, yd), (yd, hi)) if None not in p)
-        out.append(SignalCheck((), pairs, 1, "y_d strictly inside x_1's bounds (36), as the spec loader proves "
-                               "for expressions"))
-    return out
+@dataclass(frozen=True)
+class Plant:
+    """The nominal plant (12) for the emitted simulations, printed from the spec again (not read
+    back from the controller), so a simulation checks the constraints on its own."""
+
+    rows: tuple[sp.Expr, ...]  # x_i' with the nominal parameter values in
+    param_rows: tuple[sp.Expr, ...]  # the same with the plant parameters as symbols (drawn at run time)
+    symbols: tuple[Sym, ...]  # the rows' states, t, u and plant parameters
+    disturbance: sp.Expr  # deployment.disturbance (0 without one)
+    reference: sp.Expr  # y_d(t)
+    reference_derivatives: tuple[sp.Expr, ...]  # y_d^(k), k < n: what a caller passes
+    breakpoints: tuple[float, ...]  # switching times inside the horizon
+    columns: tuple[str, ...]  # the CSV columns of both simulations
 
 
-def _reciprocals(exprs: list[sp.Expr], prefix: str) -> tuple[list[Stmt], list[sp.Expr]]:
-    """Each denominator base (up to a numeric factor) divided once: xi_n and mu_n (14), (33) share
-    1/(x - L) and 1/(H - x), so the mapping costs one division per side instead of one per term."""
-    bases: dict[sp.Expr, sp.Symbol] = {}
-    rules: dict[sp.Expr, sp.Expr] = {}
-    for e in exprs:
-        for pw in sorted(e.atoms(sp.Pow), key=sp.default_sort_key):
-            if not (pw.exp.is_Integer and pw.exp < 0 and pw.base.free_symbols):
-                continue
-            c, prim = pw.base.as_content_primitive()
-            if prim not in bases:
-                bases[prim] = sp.Symbol(f"{prefix}{len(bases)}", real=True)
-            rules[pw] = c ** pw.exp * bases[prim] ** (-pw.exp)
-    if len(bases) == len(rules):
-        return [], exprs  # nothing is shared: plain divisions print as they are
-    out: list[Stmt] = [Assign(sym, 1 / prim, "") for prim, sym in bases.items()]
-    return out, [e.xreplace(rules) for e in exprs]
+@dataclass(frozen=True)
+class Program:
+    """Everything a backend prints of one spec's law (the spec model supplies the rest)."""
+
+    blocks: tuple[Block, ...]
+    symbols: tuple[Sym, ...]  # every symbol with a role; the others are temporaries
+    caller: CallerSignals  # what the caller supplies (generate --caller-signals)
+    params: tuple[ParamField, ...]  # the runtime parameter record with the spec's defaults
+    r2_min: sp.Rational  # r_2 > r2_min, checked by NAME_check_params
+    plant: Plant
+
+    def role(self, role: Role) -> tuple[Sym, ...]:
+        return tuple(s for s in self.symbols if s.role is role)
+
+    def fuzzy_calls(self) -> tuple[FuzzyCall, ...]:
+        return tuple(s for b in self.blocks for s in b.body if isinstance(s, FuzzyCall))
 
 
-def _angle_sums(exprs: list[sp.Expr]) -> list[sp.Expr]:
-    """sin(a t + b) -> sin(a t) cos b + cos(a t) sin b (and cos alike) where another sine or cosine of
-    a t + b' occurs too: the shifted ones then share one sin/cos pair (one sincos call) with the rest."""
-    trig = {f for e in exprs for f in e.atoms(sp.sin, sp.cos)}
-    groups: dict[sp.Expr, set[sp.Expr]] = {}
-    for f in trig:
-        b, at = f.args[0].as_independent(T, as_Add=True)
-        if at != 0 and b.is_number:
-            groups.setdefault(at, set()).add(b)
-    rules = {}
-    for f in trig:
-        b, at = f.args[0].as_independent(T, as_Add=True)
-        if at != 0 and b.is_number and b != 0 and len(groups.get(at, ())) > 1:
-            s_, c_ = sp.sin(at), sp.cos(at)
-            rules[f] = s_ * sp.cos(b) + c_ * sp.sin(b) if f.func is sp.sin else c_ * sp.cos(b) - s_ * sp.sin(b)
-    return [e.xreplace(rules) if rules else e for e in exprs]
+def program_of(spec: Spec, caller: CallerSignals | None = None) -> Program:
+    """The law of ``spec`` derived and ordered (with ``codegen.runtime_params`` over parameter symbols)."""
+    from hons_codegen.derive.derivation import derive
+    from hons_codegen.derive.ordering import build
+
+    return build(derive(spec, runtime_params=spec.runtime_params), caller)
 
 
-def _fuzzy(item: Fuzzy, d: Derivation, sums: dict[str, sp.Expr], stmts: list[Stmt]) -> FuzzyCall:
-    """The fuzzy call of step i; with the recurrence, the input sum from running prefix sums."""
-    comment = "Lemma 2 (6): ||Omega||^2 of the fuzzy basis"
-    diag = diagonal(item.layout)
-    if diag is None:
-        return FuzzyCall(item.symbol, item.step, item.inputs, comment)
-    k = item.step + 1
-    for key, new in (("x", d.x[item.step]), ("y", d.reference[item.step].symbol)):
-        if k == 1:
-            sums[key] = new
-        else:
-            prev = sums.get(key)
-            if prev is None or item.step != sums.get(f"{key}_step"):  # the last step did not keep it
-                prev = sp.Add(*(d.x[:item.step] if key == "x" else [q.symbol for q in d.reference[:item.step]]))
-            sym = sp.Symbol(f"s{key}_{k}", real=True)
-            stmts.append(Assign(sym, sp.Add(prev, new, evaluate=False), ""))
-            sums[key] = sym
-        sums[f"{key}_step"] = item.step + 1
-    zsum = sp.Symbol(f"zsum_{k}", real=True)
-    stmts.append(Assign(zsum, sums["x"] + d.xi[item.step] + sums["y"] + d.theta[item.step],
-                        f"sum of Z_{k}, all the recurrence needs (docs/mathematics.md §8)"))
-    return FuzzyCall(item.symbol, item.step, item.inputs, comment + " (default layout: recurrence)", diag, zsum,
-                     sp.Symbol(f"inv_omega2_{k}", positive=True))
+def plant_of(spec: Spec) -> Plant:
+    """The nominal plant of ``spec`` alone (the plant FMU prints it without a controller)."""
+    from hons_codegen.derive.ordering import plant
+
+    return plant(spec)
 
 
-def build(d: Derivation, caller: CallerSignals | None = None) -> Program:
-    prog = Program()
-    n = d.spec.n
-    caller = caller or CallerSignals()
-    time_block, hoisted = _time_block(d, caller)
-    prog.blocks.append(time_block)
-    for sb in d.states:
-        i = sb.index
-        outputs = {d.xi[i]: f"xi[{i}]"}
-        if i == 0:
-            outputs[d.alpha[0]] = "alpha[0]"
-        if i == n - 1:
-            outputs[d.mu_n] = "mu_n"
-        bound = sb.pieces[0].pmap.bound
-        eq = "(14)" if bound is None else bound.mapping.eq
-        title = (f"{sb.name}: boundaries (13) and unified mapping (14)" if bound is None or bound.name == "umf"
-                 else f"{sb.name}: boundaries (13) and mapping {eq} ({bound.mapping.title})")
-        single = len(sb.pieces) == 1
-        branches = []
-        for k, pb in enumerate(sb.pieces):
-            lo = next((q.symbol for q in pb.bounds if q.symbol.name.startswith("L_")), None)
-            hi = next((q.symbol for q in pb.bounds if q.symbol.name.startswith("H_")), None)
-            stmts: list[Stmt] = []
-            if pb.bounds:
-                if i not in hoisted and not caller.states(i):
-                    stmts += _cse(list(pb.bounds), f"b{i + 1}_{k}_" if not single else f"b{i + 1}_")
-                stmts += _caller_piece(d, i, pb, caller, lo, hi)
-                stmts.append(BoundCheck(d.x[i], lo, hi, i + 1))
-            recips, values = _reciprocals([q.expr for q in pb.values], f"inv{i + 1}_" if single else f"inv{i + 1}_{k}_")
-            stmts += recips + [Assign(q.symbol, e, f"{q.eq} {q.doc}", False, outputs.get(q.symbol, ""))
-                               for q, e in zip(pb.values, values, strict=True)]
-            kind = pb.piece.kind
-            desc = {"two-sided": "two-sided bounds", "lower": f"lower bound only (limit H -> +oo of {eq})",
-                    "upper": f"upper bound only (limit L -> -oo of {eq})",
-                    "none": f"unconstrained: xi = x, mu = 1 (Remark 9, limit of {eq})"}[kind]
-            branches.append(Branch(pb.piece.start, pb.piece.end, desc, tuple(stmts)))
-        prog.blocks.append(Block(title, declares=sb.outputs, branches=tuple(branches)))
-    sums: dict[str, sp.Expr] = {}  # running sums of x_1..x_i and y_d..y_d^(i-1) (the recurrence's input sums)
-    for sb in d.steps:
-        i = sb.index
-        stmts = []
-        plain: list[Quantity] = []
-        outputs = {d.e[i]: f"e[{i}]", d.theta_dot[i]: f"theta_dot[{i}]"}
-        if i + 1 < n:
-            outputs[d.alpha[i + 1]] = f"alpha[{i + 1}]"
-        else:
-            outputs[d.u] = "u"
-        inverse: dict[sp.Expr, sp.Symbol] = {}  # 1/omega2_i, where the fuzzy call returns it
-        for item in sb.items:
-            if isinstance(item, Fuzzy):
-                stmts += _cse(plain, f"c{i + 1}_{len(stmts)}_", outputs=outputs) if plain else []
-                plain = []
-                stmts.append(_fuzzy(item, d, sums, stmts))
-                if stmts[-1].inverse is not None:
-                    inverse[1 / item.symbol] = stmts[-1].inverse
-            else:
-                plain.append(dataclasses.replace(item, expr=item.expr.xreplace(inverse)) if inverse else item)
-        stmts += _cse(plain, f"c{i + 1}_", outputs=outputs)
-        prog.blocks.append(Block(sb.title, tuple(stmts)))
-    return prog
+def constant_problems(spec: Spec) -> list[tuple[str, str]]:
+    """(quantity, why) for each constant of the law that is no usable ``spec.real`` literal
+    (``derive.literals``): what ``generate --real`` checks before anything is printed."""
+    from hons_codegen.derive.literals import constant_problems as problems
+
+    return problems(spec)

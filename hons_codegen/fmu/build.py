@@ -18,10 +18,11 @@ from pathlib import Path
 import jinja2
 
 from hons_codegen import __version__, template_dirs
+from hons_codegen.codegen.backends.c.config import sim_context
 from hons_codegen.codegen.emit import _header_lines, render
 from hons_codegen.codegen.escape import c_comment
 from hons_codegen.codegen.options import Options
-from hons_codegen.codegen.sim_context import sim_context
+from hons_codegen.derive.program import plant_of
 from hons_codegen.fmu.model_description import guid, model_description
 from hons_codegen.fmu.variables import Var, controller_variables, plant_variables
 from hons_codegen.numeric.cbuild import build, find_cc
@@ -96,12 +97,12 @@ def plant_sources(spec: Spec) -> FmuSources:
     """NAME_plant.fmu's sources: the nominal plant's rows as NAME_sim.c prints them, in an FMI wrapper."""
     model = f"{spec.name}_plant"
     variables: list[Var] = plant_variables(spec)
-    sc = sim_context(spec)
+    sc = sim_context(plant_of(spec), spec)  # the rows as NAME_sim.c prints them
     ctx = {"name": spec.name, "NAME": spec.name.upper(), "n": spec.n, "header": [c_comment(ln) for ln in
                                                                                   _header_lines(spec)],
            "guid": guid(spec, model), "variables": variables, "n_params": max(1, len(spec.plant_params)),
-           "sim_c_rows": sc["sim_c_rows"], "sim_c_disturbance": sc["sim_c_disturbance"],
-           "sim_c_helpers": sc["sim_c_helpers"], "sim_param_names": sc["sim_param_names"]}
+           "sim_c_rows": sc["sim_rows"], "sim_c_disturbance": sc["sim_disturbance"],
+           "sim_c_helpers": sc["sim_helpers"], "sim_param_names": list(spec.plant_params)}
     text = _env().get_template("plant_fmu.c.j2").render(**ctx)
     step = spec.deployment.dt if spec.deployment is not None else spec.simulation.sampled.dt
     xml = model_description(spec, model, f"{model}: the nominal plant of {spec.name} as an FMI 2.0 "

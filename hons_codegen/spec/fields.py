@@ -10,6 +10,7 @@ nothing else in the loader needs their details.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Protocol
 
 import sympy as sp
@@ -160,3 +161,17 @@ class FieldReader:
         cs = [lo + (hi - lo) * sp.Rational(j, m - 1) for j in range(m)] if m > 1 else [(lo + hi) / 2]
         return tuple(FuzzyLayout(tuple(tuple(c for _ in range(2 * (i + 1) + 2)) for c in cs),
                                  tuple(spread for _ in cs)) for i in range(n))
+
+    def templates(self, text: str | None, file: str) -> str | None:
+        """codegen.templates: a folder laid out like templates/ (as generate --templates), relative to
+        the spec file; it must exist and hold only templates the tool renders."""
+        if text is None:
+            return None
+        from hons_codegen import template_dirs
+
+        if not text.strip() or "\0" in text:
+            self.col.add(("codegen", "templates"), f"expected a folder name, got {text!r}")
+            return None
+        for msg in template_dirs.user_problems(Path(file).parent / text, template_dirs.builtin_names())[:5]:
+            self.col.add(("codegen", "templates"), msg)
+        return text

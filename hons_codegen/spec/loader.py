@@ -298,6 +298,7 @@ class _Resolver(FieldReader):
                 float(horizon), simulation.expect.error_after, lambda path, v: self.expr(path, v, t_only), col.add),
             runtime_params=cg.runtime_params,
             caller_signals=self.caller_signals(cg.caller_signals, names),
+            templates=self.templates(cg.templates, file),
             units=self.units(raw.units, names),
         )
         self.phase = "proving the conditions over the horizon (bounds, y_d and their gaps)"

@@ -7,6 +7,7 @@ so the symbolic checks stay exact. ``spec.loader`` builds it from a file.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import sympy as sp
@@ -87,6 +88,11 @@ class Spec:
     deployment: Deployment | None = None  # the `deployment` section (spec/deployment_section.py)
     runtime_params: bool = False  # codegen.runtime_params
     caller_signals: tuple[str, ...] = ()  # codegen.caller_signals: "reference" and/or state names
+    templates: str | None = None  # codegen.templates as written: a folder relative to the spec file's
+
+    def templates_dir(self) -> str | None:
+        """codegen.templates resolved against the spec file's folder (what generate renders with)."""
+        return None if self.templates is None else str(Path(self.file).parent / self.templates)
     mapping_params: dict[str, dict[str, tuple[sp.Rational, ...]]] = field(default_factory=dict)  # per state
     units: dict[str, str] = field(default_factory=dict)  # "t", "u", state names -> unit text (plots only)
 

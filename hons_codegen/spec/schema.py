@@ -88,6 +88,7 @@ class RawCodegen(_Raw):
     theta_min: Number = 1e-9
     runtime_params: bool = False  # design parameters as a NAME_params struct instead of folded constants
     caller_signals: list[str] | None = None  # "reference" and/or state names: inputs of NAME_control (--caller-signals)
+    templates: str | None = None  # a folder laid out like templates/, relative to the spec file (--templates)
 
 
 class RawAnalysis(_Raw):

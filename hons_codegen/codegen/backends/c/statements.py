@@ -6,26 +6,27 @@ import sympy as sp
 
 from hons_codegen.codegen.backends.c.printer import CPrinter
 from hons_codegen.codegen.statements import StatementWriter
-from hons_codegen.derive.derivation import Derivation
-from hons_codegen.derive.inputs import input_names
-from hons_codegen.derive.program import Assign, BoundCheck, Branch, FuzzyCall, SignalCheck
+from hons_codegen.derive.program import Assign, BoundCheck, Branch, FuzzyCall, Program, Role, SignalCheck, Sym
+from hons_codegen.spec.model import Spec
+
+# how the controller reads each role (s: NAME_state, in: NAME_inputs, prm: NAME_params)
+_READ = {Role.TIME: "t", Role.STATE: "x[{i}]", Role.ESTIMATE: "s->theta[{i}]", Role.INPUT_REFERENCE: "in->yd[{i}]",
+         Role.INPUT_LOWER: "in->lower[{i}]", Role.INPUT_UPPER: "in->upper[{i}]"}
 
 
 class CLang(StatementWriter):
-    def __init__(self, d: Derivation) -> None:
-        super().__init__(d)
-        name = d.spec.name
+    def __init__(self, program: Program, spec: Spec) -> None:
+        super().__init__(program, spec)
+        name = spec.name
         self.real = f"{name}_real"
-        for i, s in enumerate(d.x):
-            self.names[s] = f"x[{i}]"
-        for i, s in enumerate(d.theta):
-            self.names[s] = f"s->theta[{i}]"
-        self.names[d.t] = "t"
-        self.names.update(input_names(d.spec.n, "in->"))  # caller-supplied signals (NAME_inputs)
-        for slot in d.params:  # codegen.runtime_params: read from the NAME_params record
-            self.names[slot.symbol] = f"prm->{slot.field}" + ("" if slot.index is None else f"[{slot.index}]")
-        self.p = CPrinter(name, d.spec.real, self.names)
+        self.p = CPrinter(name, spec.real, self.names)
         self.upper = name.upper()
+
+    def spell(self, s: Sym) -> str | None:
+        if s.role is Role.PARAMETER:  # codegen.runtime_params: read from the NAME_params record
+            return f"prm->{s.field}" + ("" if s.index is None else f"[{s.index}]")
+        pattern = _READ.get(s.role)
+        return None if pattern is None else pattern.format(i=s.index)
 
     def comment(self, text: str, depth: int) -> str:
         return f"{self.indent * depth}/* {text} */"

@@ -6,23 +6,24 @@ import sympy as sp
 
 from hons_codegen.codegen.backends.python.printer import PyPrinter
 from hons_codegen.codegen.statements import StatementWriter
-from hons_codegen.derive.derivation import Derivation
-from hons_codegen.derive.inputs import input_names
-from hons_codegen.derive.program import Assign, Block, BoundCheck, Branch, FuzzyCall, SignalCheck
+from hons_codegen.derive.program import Assign, Block, BoundCheck, Branch, FuzzyCall, Program, Role, SignalCheck, Sym
+from hons_codegen.spec.model import Spec
+
+# how the controller reads each role (th: the estimates, inp: Inputs, prm: Params)
+_READ = {Role.TIME: "t", Role.STATE: "x[{i}]", Role.ESTIMATE: "th[{i}]", Role.INPUT_REFERENCE: "inp.yd[{i}]",
+         Role.INPUT_LOWER: "inp.lower[{i}]", Role.INPUT_UPPER: "inp.upper[{i}]"}
 
 
 class PyLang(StatementWriter):
-    def __init__(self, d: Derivation) -> None:
-        super().__init__(d)
-        for i, s in enumerate(d.x):
-            self.names[s] = f"x[{i}]"
-        for i, s in enumerate(d.theta):
-            self.names[s] = f"th[{i}]"
-        self.names[d.t] = "t"
-        self.names.update(input_names(d.spec.n, "inp."))  # caller-supplied signals (Inputs)
-        for slot in d.params:  # codegen.runtime_params: read from the Params record
-            self.names[slot.symbol] = f"prm.{slot.field}" + ("" if slot.index is None else f"[{slot.index}]")
+    def __init__(self, program: Program, spec: Spec) -> None:
+        super().__init__(program, spec)
         self.p = PyPrinter(self.names)
+
+    def spell(self, s: Sym) -> str | None:
+        if s.role is Role.PARAMETER:  # codegen.runtime_params: read from the Params record
+            return f"prm.{s.field}" + ("" if s.index is None else f"[{s.index}]")
+        pattern = _READ.get(s.role)
+        return None if pattern is None else pattern.format(i=s.index)
 
     out_ref = "out."
     end = ""
