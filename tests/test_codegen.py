@@ -401,3 +401,32 @@ def test_codegen_reads_derive_only_through_the_program():
     for path in [*(pkg / "codegen").rglob("*.py"), *(pkg / "derive").rglob("*.py"), pkg / "verify/checks/mapping.py"]:
         text = path.read_text()
         assert 'startswith("L_")' not in text and 'startswith("H_")' not in text, path
+
+
+def test_the_program_is_frozen_and_carries_every_role():
+    """program_of gives a frozen value; each bound a BoundCheck tests has the role of its side and
+    state (read from the spec's pieces here, not from a name), and the states and estimates read by
+    the backends are exactly the spec's."""
+    from hons_codegen.derive.program import BoundCheck, Role, program_of
+
+    spec = load_spec(GENERAL)
+    prog = program_of(spec)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        prog.blocks = ()  # type: ignore[misc]
+    assert isinstance(prog.blocks, tuple) and isinstance(prog.symbols, tuple)
+    hash(prog.plant.rows)
+    role = {s.symbol: (s.role, s.index) for s in prog.symbols}
+    assert [s.symbol for s in prog.role(Role.STATE)] == [st.symbol for st in spec.states]
+    assert len(prog.role(Role.ESTIMATE)) == spec.n
+    checks = [s for b in prog.blocks for br in b.branches for s in br.body if isinstance(s, BoundCheck)]
+    want = sum(1 for st in spec.states for pc in st.pieces if pc.lower is not None or pc.upper is not None)
+    assert len(checks) == want
+    for c in checks:
+        i = c.state - 1
+        for sym, r in ((c.lower, Role.LOWER_BOUND), (c.upper, Role.UPPER_BOUND)):
+            if sym is not None:
+                assert role[sym] == (r, i), (sym, role[sym])
+    sides = {(r, i) for r, i in role.values() if r in (Role.LOWER_BOUND, Role.UPPER_BOUND)}
+    assert sides == {(Role.LOWER_BOUND, i) for i, st in enumerate(spec.states) if any(pc.lower is not None
+                                                                                     for pc in st.pieces)} | {
+        (Role.UPPER_BOUND, i) for i, st in enumerate(spec.states) if any(pc.upper is not None for pc in st.pieces)}
