@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
+import hons_codegen.derive.ordering as ordering
 import hons_codegen.derive.program as program
 from hons_codegen.codegen.emit import generate
 from hons_codegen.spec.expressions import T
@@ -100,7 +101,7 @@ def test_generated_fast_controller_equals_generic_one(spec_name, tmp_path, monke
     the generic build."""
     spec = load_spec(EXAMPLES / spec_name)
     generate(spec, tmp_path / "fast")
-    monkeypatch.setattr(program, "diagonal", lambda layout: None)
+    monkeypatch.setattr(ordering, "diagonal", lambda layout: None)  # where build() looks it up
     generate(spec, tmp_path / "generic")
     monkeypatch.undo()
     src = {k: (tmp_path / k / f"{spec.name}_controller.c").read_text() for k in ("fast", "generic")}
