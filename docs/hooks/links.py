@@ -16,7 +16,7 @@ import re
 from pathlib import Path
 
 from mkdocs.config.defaults import MkDocsConfig
-from mkdocs.structure.files import File, Files
+from mkdocs.structure.files import File, Files, InclusionLevel
 from mkdocs.structure.pages import Page
 
 _LINK = re.compile(r"(!?\[[^\]]*\]\()([^)\s#]+)")
@@ -53,8 +53,10 @@ def on_files(files: Files, config: MkDocsConfig) -> Files:
             rel = outside_target(page.src_uri, target)
             if rel is None or rel in copied or not (root / rel).is_file():
                 continue
-            files.append(File(rel, src_dir=str(root), dest_dir=config.site_dir,
-                              use_directory_urls=config.use_directory_urls))
+            f = File(rel, src_dir=str(root), dest_dir=config.site_dir, use_directory_urls=config.use_directory_urls)
+            if f.is_documentation_page():  # a Markdown file of the package (a recipe): a page, but not in the nav
+                f.inclusion = InclusionLevel.NOT_IN_NAV
+            files.append(f)
             copied.add(rel)
     return files
 
