@@ -180,7 +180,7 @@ def build_parser() -> argparse.ArgumentParser:
     mp = sub.add_parser("mappings", help="which mapping of the library (docs/mappings.md) to use for each of "
                         "SPEC's constrained states, and why")
     _spec(mp)
-    mp.add_argument("--json", metavar="FILE", help="write the report as JSON")
+    mp.add_argument("--json", metavar="FILE", help="write the report as JSON ('-': stdout, nothing else printed)")
     mp.add_argument("--mappings", metavar="A,B", help="only these mappings (default: all)")
     mp.add_argument("--cases", action="store_true", help="also the table of the paper's cases 1-6, unconstrained "
                     "and switching (independent of SPEC; slow)")
@@ -200,7 +200,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmp_.add_argument("--mappings", metavar="A,B", help="mappings to compare (default: all)")
     cmp_.add_argument("--engine", choices=["casadi", "c"], default="casadi", help="CasADi CVODES (default) or "
                       "the generated C simulation")
-    cmp_.add_argument("--json", metavar="FILE", help="write the report as JSON")
+    cmp_.add_argument("--json", metavar="FILE", help="write the report as JSON ('-': stdout, nothing else printed)")
     cmp_.add_argument("--plots", metavar="DIR", help="write overlay plots (Figs 2-3 / 5-6 style) into DIR")
     cmp_.add_argument("--force", action="store_true", help="also run the mappings that do not apply to SPEC "
                       "(`mappings` says why); their rows are marked applicable: false")

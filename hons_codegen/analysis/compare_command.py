@@ -12,8 +12,6 @@ here is not a reproduction of theirs. docs/mappings.md.
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import sys
 import time
 
@@ -22,6 +20,7 @@ from hons_codegen.analysis.verdicts import analyse_spec, spec_verdict, with_mapp
 from hons_codegen.derive.mappings import MAPPINGS
 from hons_codegen.derive.mappings.applicability import state_problems
 from hons_codegen.errors import SpecError, SpecErrors
+from hons_codegen.reports import Report, fmt
 from hons_codegen.simulate.metrics import metrics
 from hons_codegen.simulate.trajectory import Trajectory
 from hons_codegen.spec.loader import load_spec
@@ -87,14 +86,6 @@ def compare(spec: Spec, names: list[str], engine: str = "casadi", note=lambda s:
     return rows, trs
 
 
-def _f(v, spec: str = ".4g") -> str:
-    if v is None:
-        return "-"
-    if isinstance(v, float) and not math.isfinite(v):
-        return str(v)
-    return format(v, spec) if isinstance(v, (int, float)) else str(v)
-
-
 def table_lines(rows: dict) -> list[str]:
     head = ["mapping", "eq", "applicable", "status", "violations", "error_max", "error_rms", "max|u|", "settling"]
     body = []
@@ -104,8 +95,8 @@ def table_lines(rows: dict) -> list[str]:
                          r.get("status", "not run"), "-", "-", "-", "-", "-"])
             continue
         body.append([r["mapping"], r["eq"], "yes" if r["applicable"] else "no (forced)", r["status"],
-                     str(r["violations"]), _f(r["error_max"]),
-                     _f(r["error_rms"]), _f(r["max_abs_u"]), _f(r["settling_time"])])
+                     str(r["violations"]), fmt(r["error_max"]),
+                     fmt(r["error_rms"]), fmt(r["max_abs_u"]), fmt(r["settling_time"])])
     w = [max(len(x) for x in col) for col in zip(head, *body, strict=True)]
     lines = [head, ["-" * k for k in w], *body]
     return ["  ".join(x.ljust(k) for x, k in zip(r, w, strict=True)).rstrip() for r in lines]
@@ -145,12 +136,7 @@ def run(args: argparse.Namespace) -> int:
     doc, trs = build(spec, args, note)
     rows = doc["mappings"]
     written = []
-    if args.json:
-        try:
-            with open(args.json, "w", encoding="utf-8") as fh:
-                fh.write(json.dumps(doc, indent=2, default=_json_default) + "\n")
-        except OSError as exc:
-            raise SpecErrors([SpecError(args.json, "--json", f"cannot write the report: {exc}")]) from None
+    to_stdout = Report(doc).emit(args.json, args.spec)  # '-': the JSON alone on stdout
     if args.plots:
         from hons_codegen.analysis.compare_plots import write_plots
 
@@ -158,20 +144,8 @@ def run(args: argparse.Namespace) -> int:
             written = write_plots(spec, trs, rows, args.plots)
         except OSError as exc:
             raise SpecErrors([SpecError(args.plots, "--plots", f"cannot write the plots: {exc}")]) from None
-    print_report(spec, rows, args.engine)
-    for p in written:
-        print(f"wrote {p}")
+    if not to_stdout:
+        print_report(spec, rows, args.engine)
+        for p in written:
+            print(f"wrote {p}")
     return 0
-
-
-def _json_default(o):
-    try:
-        import numpy as np
-
-        if isinstance(o, np.generic):
-            return o.item()
-    except ImportError:  # pragma: no cover
-        pass
-    if isinstance(o, float) and not math.isfinite(o):
-        return str(o)
-    return str(o)

@@ -9,7 +9,6 @@ The questions and their methods are those of ``questions`` (docs/mappings.md); t
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from hons_codegen.analysis import cases as cases_mod
@@ -17,6 +16,7 @@ from hons_codegen.analysis.questions import NA, NO, UNKNOWN, YES
 from hons_codegen.analysis.verdicts import advice, analyse_spec
 from hons_codegen.derive.mappings import MAPPINGS
 from hons_codegen.errors import SpecError, SpecErrors
+from hons_codegen.reports import Report
 from hons_codegen.spec.loader import load_spec
 from hons_codegen.spec.model import Spec
 
@@ -115,12 +115,7 @@ def build(spec: Spec, args: argparse.Namespace) -> dict:
 def run(args: argparse.Namespace) -> int:
     spec = load_spec(args.spec)
     doc = build(spec, args)
-    if args.json:
-        try:
-            with open(args.json, "w", encoding="utf-8") as fh:
-                fh.write(json.dumps(doc, indent=2, default=str) + "\n")
-        except OSError as exc:
-            raise SpecErrors([SpecError(args.json, "--json", f"cannot write the report: {exc}")]) from None
-    print_report(spec, doc)
+    if not Report(doc).emit(args.json, args.spec):  # '-': the JSON alone on stdout
+        print_report(spec, doc)
     sys.stdout.flush()
     return 0

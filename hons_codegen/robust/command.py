@@ -9,14 +9,12 @@ and the spec's expectations hold, 1 otherwise, 2 on bad input.
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import sys
 import time
 from pathlib import Path
 
 from hons_codegen.errors import SpecError, SpecErrors
-from hons_codegen.reports import write_report
+from hons_codegen.reports import Report, fmt, percent
 from hons_codegen.robust.cases import Scale, draw_cases
 from hons_codegen.robust.margins import FACTORS, RESOLUTION, Level, margins, replay
 from hons_codegen.robust.report import aggregate, judge
@@ -130,11 +128,7 @@ def run(args: argparse.Namespace) -> int:
         report["margins"] = margin_doc
     report["expectations"] = judge(spec, report)
     report["passed"] = all(e["passed"] for e in report["expectations"])
-    text = json.dumps(report, indent=2, allow_nan=False) + "\n"
-    if args.json == "-":
-        sys.stdout.write(text)
-    elif args.json:
-        write_report(args.spec, "--json", args.json, text)
+    Report(report).emit(args.json, args.spec)
     if args.plots:
         from hons_codegen.robust.plots import write_margin_plot, write_robust_plots
 
@@ -152,23 +146,20 @@ def run(args: argparse.Namespace) -> int:
     return 0 if report["passed"] else 1
 
 
-def _f(v) -> str:
-    return f"{v:.4g}" if isinstance(v, float) else str(v)
-
-
 def print_summary(r: dict) -> None:
     d = r["deployment"]
     scaled = f" (scaled: {', '.join(f'{k} x{v:g}' for k, v in r['scale'].items())})" if r.get("scale") else ""
     print(f"{r['name']}: {r['cases']} cases{scaled} (seed {r['seed']}, {r['workers']} worker(s), {r['wall_s']:.3g} s); "
           f"dt = {d['dt']:g} s, u_max = {d['u_max']}, delay {d['delay']}, noise std {d['noise_std']}")
-    print(f"  violating cases: {r['violating_cases']} of {r['cases']}; worst margin {_f(r['worst_margin'])}")
-    print(f"  worst case: max |y - y_d| = {_f(r['error_max'])} (t >= {d['error_after']:g}), rms {_f(r['error_rms'])}; "
-          f"max |u| = {_f(r['max_abs_u'])}; saturated {100 * r['saturated_fraction']:.1f}% of samples")
+    print(f"  violating cases: {r['violating_cases']} of {r['cases']}; worst margin {fmt(r['worst_margin'])}")
+    print(f"  worst case: max |y - y_d| = {fmt(r['error_max'])} (t >= {d['error_after']:g}), "
+          f"rms {fmt(r['error_rms'])}; max |u| = {fmt(r['max_abs_u'])}; "
+          f"saturated {percent(r['saturated_fraction'])} of samples")
     w = r["worst_case"]
     print(f"  worst case {w['index']}: x0 = {[round(v, 6) for v in w['x0']]}, params = {w['params']}, "
           f"status {w['status']}; replay: {w['replay']}")
     for e in r["expectations"]:
-        print(f"    {'PASS' if e['passed'] else 'FAIL'} {e['name']}: {_f(e['measured'])} (expected {e['expected']})")
+        print(f"    {'PASS' if e['passed'] else 'FAIL'} {e['name']}: {fmt(e['measured'])} (expected {e['expected']})")
 
 
 def print_margins(doc: dict) -> None:

@@ -2,17 +2,16 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from hons_codegen.reports import json_safe
 from hons_codegen.robust.cases import Case
 from hons_codegen.robust.evaluate import CaseResult
 from hons_codegen.spec.model import Spec
 
 
 def _num(v: float) -> float | str:
-    return float(v) if math.isfinite(v) else ("inf" if v > 0 else "-inf")
+    return json_safe(float(v))  # the report contract's one rule for numbers
 
 
 def aggregate(spec: Spec, seed: int, cases: list[Case], results: list[CaseResult], wall_s: float) -> dict:

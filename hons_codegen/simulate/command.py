@@ -9,14 +9,13 @@ holds, 1 when one is missed or the run could not be completed as expected, 2 on 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import sys
 import time
 
 from hons_codegen.errors import SpecError, SpecErrors
-from hons_codegen.reports import json_safe, write_report
+from hons_codegen.reports import Report, fmt, write_report
 from hons_codegen.simulate.engines.c_engine import CompileError, CSim
 from hons_codegen.simulate.engines.casadi_engine import run_casadi
 from hons_codegen.simulate.engines.fmu_engine import FmuSimError
@@ -166,9 +165,10 @@ def run(args: argparse.Namespace) -> int:
     doc, tr, viability = simulate_doc(args, spec)
     passed = doc["passed"]
     written: list[str] = []
-    to_stdout = args.json == "-"  # only the JSON on stdout
-    if args.json and not to_stdout:
-        _write(args, args.json, "--json", json.dumps(json_safe(doc), indent=2, allow_nan=False) + "\n")
+    report = Report(doc)
+    to_stdout = args.json == "-"  # only the JSON on stdout, after the files
+    if not to_stdout:
+        report.emit(args.json, args.spec)
     if getattr(args, "csv", None):
         _write(args, args.csv, "--csv", _csv(tr))
     if args.plots:
@@ -180,7 +180,7 @@ def run(args: argparse.Namespace) -> int:
             raise _bad(args, "--plots", f"cannot write the plots: {exc}") from None
     try:  # files first, so a closed pipe on stdout (| head) loses nothing
         if to_stdout:
-            sys.stdout.write(json.dumps(json_safe(doc), indent=2, allow_nan=False) + "\n")
+            report.emit("-", args.spec)
         else:
             print_summary(doc)
             for path in written:
@@ -236,21 +236,6 @@ def replay_case(args: argparse.Namespace, spec: Spec, horizon: float) -> tuple[T
                 "robust_measures": robust}
 
 
-def _fmt(v, spec: str = ".4g") -> str:
-    """A number for people: '-' for none, never '-0', lists and dicts spelled out (no Python reprs)."""
-    if v is None:
-        return "-"
-    if isinstance(v, dict):
-        return ", ".join(f"{k} {_fmt(x, spec)}" for k, x in v.items())
-    if isinstance(v, (list, tuple)):
-        return ", ".join(_fmt(x, spec) for x in v)
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        return str(v)
-    if v == 0:
-        v = 0.0  # -0.0 prints as 0
-    return format(v, spec)
-
-
 def print_summary(doc: dict) -> None:
     it = doc["integrator"]
     how = f"{doc['mode']}, {it['engine']}" + (f", dt = {it['dt']:g} s" if it.get("dt") else "")
@@ -264,15 +249,15 @@ def print_summary(doc: dict) -> None:
     if doc.get("stop"):
         st = doc["stop"]
         print(f"  stopped at t = {st['t']:.6g} s: {st.get('detail', '')}; state {st.get('state')} = "
-              f"{_fmt(st.get('value'))}, bounds ({_fmt(st.get('lower'))}, {_fmt(st.get('upper'))}); x = "
-              + ", ".join(f"{k} {_fmt(v)}" for k, v in (st.get("x") or {}).items()))
+              f"{fmt(st.get('value'))}, bounds ({fmt(st.get('lower'))}, {fmt(st.get('upper'))}); x = "
+              + ", ".join(f"{k} {fmt(v)}" for k, v in (st.get("x") or {}).items()))
     v = doc["viability"]
     if not v.get("checked") and v.get("reason"):
         print(f"  viability: not checked: {v['reason']}")
     elif v.get("first_violation"):
         fv = v["first_violation"]
         spans = ", ".join(f"{iv['state']} on [{iv['from']:g}, {iv['to']:g}]" for iv in v["intervals"][:4])
-        extra = f"; needed {fv['needed']:.4g}, bounds ({_fmt(fv['lower'])}, {_fmt(fv['upper'])})" \
+        extra = f"; needed {fv['needed']:.4g}, bounds ({fmt(fv['lower'])}, {fmt(fv['upper'])})" \
             if fv.get("needed") is not None else f"; {fv.get('detail', '')}"
         print(f"  viability: along y_d the nominal plant needs a state outside its bounds first at t = "
               f"{fv['t']:g} s ({fv['state']}{extra})" + (f": {spans}" if spans else "")
@@ -281,17 +266,17 @@ def print_summary(doc: dict) -> None:
             print(f"    {v['reason']}")
     else:
         print(f"  viability: the needed states stay inside their bounds over the horizon "
-              f"(min margins {_fmt(v.get('min_margin'))})")
-    viol = ", ".join(f"{k} {d['count']} (min margin {_fmt(d['min_margin'])})" for k, d in doc["violations"].items())
+              f"(min margins {fmt(v.get('min_margin'))})")
+    viol = ", ".join(f"{k} {d['count']} (min margin {fmt(d['min_margin'])})" for k, d in doc["violations"].items())
     print(f"  violations: {viol}")
     te = doc["tracking_error"]
-    after = f"t >= {_fmt(te['after'], 'g')} s" + (
+    after = f"t >= {fmt(te['after'], 'g')} s" + (
         " (simulation.expect.error_after, default 0: the start-up transient is included)" if not te["after"] else "")
-    settle = (f"{_fmt(doc['settling_time'])} s" if doc["settling_time"] is not None else "not reached")
-    print(f"  tracking error |y - y_d|: max {_fmt(te['max'])}, rms {_fmt(te['rms'])} for {after}; "
-          f"settling (band +-{_fmt(doc['settle_band'], 'g')}): {settle}; "
-          f"fixed-time bound T (76) = {_fmt(doc['bound_T'])} s")
-    print(f"  max |u| = {_fmt(doc['max_abs_u'])}; theta final = {_fmt(doc['theta_final'])}")
+    settle = (f"{fmt(doc['settling_time'])} s" if doc["settling_time"] is not None else "not reached")
+    print(f"  tracking error |y - y_d|: max {fmt(te['max'])}, rms {fmt(te['rms'])} for {after}; "
+          f"settling (band +-{fmt(doc['settle_band'], 'g')}): {settle}; "
+          f"fixed-time bound T (76) = {fmt(doc['bound_T'])} s")
+    print(f"  max |u| = {fmt(doc['max_abs_u'])}; theta final = {fmt(doc['theta_final'])}")
     if doc.get("saturation"):
         sat = doc["saturation"]
         print(f"  saturated (|u| = u_max = {sat['u_max']:g}): {sat['time_s']:.4g} s, "
@@ -299,7 +284,7 @@ def print_summary(doc: dict) -> None:
     if doc.get("find_max_dt"):
         fm = doc["find_max_dt"]
         en = fm["ensemble"]
-        print(f"  largest passing sample period: {_fmt(fm['max_dt'])} s"
+        print(f"  largest passing sample period: {fmt(fm['max_dt'])} s"
               + (f" (first failing {fm['first_failing']:.4g} s)" if fm.get("first_failing") else "")
               + f"; grid steps of {100 * fm['rtol']:g}% from {fm['dt_min']:g} s, the nominal run passing at each "
               f"up to it and {en['runs']} runs with x(0) moved by <= {en['x0_jitter']:g} at each down to half of it"
@@ -311,7 +296,7 @@ def print_summary(doc: dict) -> None:
           + (f", {nskip} skipped" if nskip else ""))
     for e in exs:
         mark = {True: "PASS", False: "FAIL", None: "SKIP"}[e["passed"]]
-        print(f"    {mark} {e['name']}: {_fmt(e['measured'])} (expected {e['expected']})")
+        print(f"    {mark} {e['name']}: {fmt(e['measured'])} (expected {e['expected']})")
 
 
 def _csv(tr: Trajectory) -> str:

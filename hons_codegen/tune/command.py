@@ -9,18 +9,14 @@ one that only fits the cases it was searched on; ``verify`` runs on the written 
 from __future__ import annotations
 
 import argparse
-import contextlib
-import io
-import json
 import math
 import shlex
 import sys
 import time
-from pathlib import Path
 
 from hons_codegen import __version__
 from hons_codegen.errors import SpecError, SpecErrors
-from hons_codegen.reports import json_safe, write_report
+from hons_codegen.reports import Report, percent, temp_names, write_report
 from hons_codegen.robust.command import read_spec
 from hons_codegen.robust.runner import Runner
 from hons_codegen.spec import yaml_source
@@ -28,6 +24,8 @@ from hons_codegen.spec.loader import load_spec_bytes
 from hons_codegen.tune.search import MARGIN, MAX_SATURATION, MIN_MARGIN, Limits, SearchResult, Trial, evaluate, search
 from hons_codegen.tune.space import PER_STEP, Space
 from hons_codegen.tune.spec_text import replace_sections
+from hons_codegen.tune.summary import not_passed, print_summary
+from hons_codegen.verify.runner import settling_times
 
 
 def _bad(args: argparse.Namespace, option: str, message: str) -> SpecErrors:
@@ -58,6 +56,13 @@ def for_evaluation(text: str) -> str:
     return replace_sections(text, {"codegen": cg})
 
 
+def yaml_number(v: float) -> int | float:
+    """A design value as the spec writes it: six significant digits, a whole number as an integer
+    (``r2: 2``, not ``2.0``)."""
+    x = float(f"{v:.6g}")
+    return int(x) if x.is_integer() and abs(x) < 2.0 ** 53 else x
+
+
 def design_block(text: str, design: dict) -> dict:
     """The YAML design section for a full design (per-step lists collapsed when all equal)."""
     raw = dict(yaml_source.load("<spec>", text).data.get("design") or {})
@@ -65,10 +70,10 @@ def design_block(text: str, design: dict) -> dict:
     for k in ("lambda1", "lambda2", "sigma", "gamma", "a", "epsilon", "delta", "r2", "g_lower", "theta0"):
         v = design[k]
         if k in PER_STEP:
-            v = [float(f"{x:.6g}") for x in v]
+            v = [yaml_number(x) for x in v]
             out[k] = v[0] if len(set(v)) == 1 else v
         else:
-            out[k] = float(f"{v:.6g}")
+            out[k] = yaml_number(v)
     if "fuzzy" in raw:
         out["fuzzy"] = raw["fuzzy"]
     return out
@@ -163,9 +168,8 @@ def _check_paths(args: argparse.Namespace) -> None:
     check_output_file(args.spec, "--json", args.json)
     check_output_dir(args.spec, "--plots", args.plots)
     check_scheduler(args.spec, args.scheduler)
-    stale = Path(args.output).with_name(f".{Path(args.output).name}.tmp")  # what a killed run left
-    if stale.is_file() and not stale.is_symlink():
-        stale.unlink()
+    for stale in temp_names(args.output):  # what a killed run left
+        stale.unlink(missing_ok=True)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -230,6 +234,7 @@ def run(args: argparse.Namespace) -> int:
     reached = run1["joint_margins"].get(chosen.number) if chosen is not None else None
     command = "hons-codegen " + " ".join(shlex.quote(a) for a in (getattr(args, "argv", None) or ["tune", args.spec]))
     doc: dict = {"spec": args.spec, "name": spec.name, "seed": seed, "cases": cases, "budget": budget,
+                 "u_max": run1["spec"].deployment.u_max,
                  "max_saturation": args.max_saturation, "min_margin": min_margin,
                  "margin": margin, "g_floor_widened": args.limits.g_floor if math.isfinite(args.limits.g_floor)
                  else None,
@@ -241,7 +246,8 @@ def run(args: argparse.Namespace) -> int:
                  "front": [t.as_dict() for t in run1["result"].front()],
                  "best_searched": run1["result"].best.as_dict(),
                  "validated": [t.as_dict() for t in run1["validated"]],
-                 "chosen": chosen.as_dict() if chosen else None}
+                 "chosen": chosen.as_dict() if chosen else None,
+                 "settling": {"before": settling_times(spec), "after": None}}
     verify_rc = None
     if chosen is not None:
         dep = run1["spec"].deployment
@@ -249,7 +255,7 @@ def run(args: argparse.Namespace) -> int:
                   f"seed {seed}; searched on {cases} cases x {budget} trials; checked on {validate} fresh cases "
                   f"(seed {seed + 1}): {chosen.violating} violating, worst max|y - y_d| {chosen.error_max:.4g} "
                   f"(t >= {dep.error_after:g}), max|u| {chosen.max_abs_u:.4g}, saturated "
-                  f"{100 * chosen.saturated_fraction:.1f}% of samples at dt = {dep.dt:g} s",
+                  f"{percent(chosen.saturated_fraction)} of the time at dt = {dep.dt:g} s",
                   (f"margin: no violating case of the {validate or cases} with noise, uncertainty, x(0) box and "
                    f"disturbance all {margin:g}x; joint margin on the {cases} search cases "
                    + (f"{reached['factor']:.3g}x ({reached['verdict']})" if reached else "not measured")
@@ -258,19 +264,11 @@ def run(args: argparse.Namespace) -> int:
                   "simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec."]
         tuned = retarget_expectations(replace_sections(text, {"design": design_block(text, chosen.design)}, header))
         load_spec_bytes(args.output, tuned.encode())
-        out = Path(args.output)
-        try:
-            out.parent.mkdir(parents=True, exist_ok=True)
-            tmp = out.with_name(f".{out.name}.tmp")
-            try:
-                tmp.write_text(tuned, encoding="utf-8")
-                tmp.replace(out)
-            finally:
-                tmp.unlink(missing_ok=True)  # nothing left behind, whatever failed
-        except OSError as exc:
-            raise _bad(args, "-o", f"cannot write {out}: {exc.strerror or exc}") from None
-        doc["written"] = str(out)
-        verify_rc, doc["verify_not_passed"] = _verify(str(out), quiet)
+        write_report(args.spec, "-o", args.output, tuned)
+        doc["written"] = str(args.output)
+        verified = _verify(str(args.output), quiet)
+        verify_rc, doc["verify_not_passed"] = verified.exit_code, not_passed(verified)
+        doc["settling"]["after"] = {k: verified.fixed_time[k] for k in doc["settling"]["before"]}
     doc["verify_exit"] = verify_rc
     if sweep:
         doc["dt_sweep"] = []
@@ -285,59 +283,16 @@ def run(args: argparse.Namespace) -> int:
         from hons_codegen.tune.plots import write_tune_plots
 
         doc["plots"] = [str(p) for p in write_tune_plots(doc, args.plots)]
-    text_out = json.dumps(json_safe(doc), indent=2, allow_nan=False) + "\n"
-    if args.json == "-":
-        sys.stdout.write(text_out)
-    elif args.json:
-        write_report(args.spec, "--json", args.json, text_out)
-    if args.json != "-":
+    if not Report(doc).emit(args.json, args.spec):
         print_summary(doc)
     return 0 if chosen is not None and verify_rc == 0 else 1
 
 
-def _verify(path: str, quiet: bool) -> tuple[int, list[str]]:
-    """verify on the written spec, in process; its exit code and the lines of what did not pass."""
-    from hons_codegen.verify.runner import run as verify_run
+def _verify(path: str, quiet: bool):
+    """verify on the written spec, in process: verify's result object (``verify.runner.Report``)."""
+    from hons_codegen.verify.runner import summary_line, verify_spec
 
-    ns = argparse.Namespace(spec=path, json=None, junit=None, strict=False)
-    buf = io.StringIO()
-    with contextlib.redirect_stdout(buf):
-        rc = int(verify_run(ns))
-    lines = [ln for ln in buf.getvalue().splitlines() if ln.strip()]
-    bad = [ln.strip() for ln in lines if ln.lstrip().startswith(("FAIL", "SKIP"))][:20]
+    rep = verify_spec(path)
     if not quiet:
-        print("verify on the tuned spec:\n  " + "\n  ".join(bad + lines[-2:]), file=sys.stderr)
-    return rc, bad
-
-
-def _f(v) -> str:
-    return f"{v:.4g}" if isinstance(v, float) else str(v)
-
-
-def print_summary(doc: dict) -> None:
-    print(f"{doc['name']}: tuned over {doc['budget']} trials x {doc['cases']} cases (seed {doc['seed']}, "
-          f"{doc['workers']} worker(s), {doc['wall_s']:.3g} s); searched {', '.join(sorted(doc['searched']))}")
-    b = doc["best_searched"]
-    print(f"  best on the search cases: worst error {_f(b['error_max'])}, max |u| {_f(b['max_abs_u'])}, "
-          f"{b['violating_cases']} violating")
-    for t in doc["validated"]:
-        print(f"  checked on {doc['validate_cases']} fresh cases: trial {t['trial']}: "
-              f"{t['violating_cases']} violating, "
-              f"worst error {_f(t['error_max'])}, max |u| {_f(t['max_abs_u'])}")
-    if doc["chosen"] is None:
-        widened = f", and with the set scaled {doc['margin']:g}x too" if doc["margin"] > 1 else ""
-        print("  no design met the constraints on every case (with at most "
-              f"{100 * doc['max_saturation']:g}% of samples saturated{widened}): nothing written")
-    else:
-        print(f"  wrote {doc['written']}; verify exit {doc['verify_exit']}")
-        jm = doc["joint_margins"].get(str(doc["chosen"]["trial"]))
-        if doc["margin"] > 1:
-            print(f"  margin: 0 violating with the set scaled {doc['margin']:g}x on the checked cases; joint margin "
-                  f"on the search cases: " + (f"{jm['factor']:.3g}x ({jm['verdict']})" if jm else "not measured"))
-        print("  design: " + ", ".join(f"{k} {v:.4g}" for k, v in sorted(doc["chosen"]["values"].items())))
-    if doc["front"]:
-        print("  trade-off front (worst error vs max |u|): "
-              + "; ".join(f"{_f(t['error_max'])} @ {_f(t['max_abs_u'])}" for t in doc["front"][:8]))
-    for row in doc.get("dt_sweep", []):
-        print(f"  dt {row['dt']:g} s: " + (f"best worst-case error {_f(row['error_max'])}" if row["feasible"]
-                                          else "no feasible design found"))
+        print("verify on the tuned spec:\n  " + "\n  ".join(not_passed(rep) + [summary_line(rep)]), file=sys.stderr)
+    return rep

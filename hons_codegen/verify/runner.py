@@ -9,7 +9,6 @@ what only the fixed-time settling claim needs.
 from __future__ import annotations
 
 import argparse
-import json
 import re
 import shutil
 import sys
@@ -18,13 +17,12 @@ import time
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
-
-import sympy as sp
 
 from hons_codegen import __version__
 from hons_codegen.derive.fixedtime import least_settling_time, residual_set, settling_bound
-from hons_codegen.errors import SpecError, SpecErrors
+from hons_codegen.errors import SpecErrors
+from hons_codegen.reports import Report as JsonReport
+from hons_codegen.reports import write_report
 from hons_codegen.spec.loader import load_spec
 from hons_codegen.spec.model import Spec
 from hons_codegen.verify.registry import (
@@ -102,12 +100,20 @@ class Report:
                 "not_run": not_run}
 
 
+def settling_times(spec: Spec) -> dict[str, float]:
+    """T (76) and the least bound of the same inequality: the fixed-time figures of a design (what
+    ``tune`` reports before and after)."""
+    sb = settling_bound(spec)
+    return {"T_paper_76": float(sb.T),
+            "T_least_aldana_lopez_2019": float(least_settling_time(sb.eta * sb.lambda1, sb.eta * sb.lambda2,
+                                                                   sb.r1, sb.r2)),
+            "T_least_without_Delta": float(least_settling_time(sb.lambda1, sb.lambda2, sb.r1, sb.r2))}
+
+
 def fixed_time_section(spec: Spec, results: list[Result]) -> dict:
     sb = settling_bound(spec)
     rs = residual_set(spec, sb)
     eta = sb.eta
-    t_least = least_settling_time(eta * sb.lambda1, eta * sb.lambda2, sb.r1, sb.r2)
-    t_least0 = least_settling_time(sb.lambda1, sb.lambda2, sb.r1, sb.r2)
     status = {}
     for r in results:
         if r.id in SETTLING_CHAIN:
@@ -117,9 +123,7 @@ def fixed_time_section(spec: Spec, results: list[Result]) -> dict:
     return {
         "r1": str(sb.r1), "r2": str(sb.r2), "eta": str(eta), "v": [str(v) for v in spec.analysis["v"]],
         "lambda1": float(sb.lambda1), "lambda2": float(sb.lambda2),
-        "T_paper_76": float(sb.T),
-        "T_least_aldana_lopez_2019": float(t_least),
-        "T_least_without_Delta": float(t_least0),
+        **settling_times(spec),
         "Delta": str(rs.Delta), "Delta_known_part": float(sb.delta_known),
         "residual_set_75": f"V <= {rs.V_bound}",
         "e_bounds_77": [f"|e_{i + 1}| <= {b}" for i, b in enumerate(rs.e_bound)],
@@ -222,11 +226,16 @@ def render_table(rep: Report, width: int | None = None, verbose: bool = False) -
         elif v["holds_only_on"]:
             tail = ": " + ", ".join(v["holds_only_on"])
         out.append(f"guarantee '{v['title']}': {v['state']}{tail}")
-    c = rep.counts
-    out.append(f"{len(rep.results)} results: {c[PASS]} pass, {c[FAIL]} fail, {c[HOLDS_ON]} hold only on a set"
-               f"{' (failures under --strict)' if rep.strict else ' (warnings)'}, {c[NOT_RUN]} not run, {c[ERRATUM]} "
-               f"errata notes; {rep.seconds:.1f} s; exit {rep.exit_code}")
+    out.append(summary_line(rep))
     return "\n".join(out)
+
+
+def summary_line(rep: Report) -> str:
+    """The table's last line: the counts, the time, the exit code."""
+    c = rep.counts
+    return (f"{len(rep.results)} results: {c[PASS]} pass, {c[FAIL]} fail, {c[HOLDS_ON]} hold only on a set"
+            f"{' (failures under --strict)' if rep.strict else ' (warnings)'}, {c[NOT_RUN]} not run, {c[ERRATUM]} "
+            f"errata notes; {rep.seconds:.1f} s; exit {rep.exit_code}")
 
 
 # ---------------------------------------------------------------- JUnit
@@ -277,22 +286,6 @@ def junit_xml(rep: Report) -> ET.ElementTree:
     return ET.ElementTree(root)
 
 
-def _write(path: str, flag: str, write) -> None:
-    try:
-        p = Path(path)
-        if p.parent and not p.parent.exists():
-            p.parent.mkdir(parents=True, exist_ok=True)
-        write(p)
-    except OSError as exc:
-        raise SpecErrors([SpecError(path, flag, f"cannot write the report: {exc.strerror or exc}")]) from None
-
-
-def _json_default(o):
-    if isinstance(o, sp.Basic):
-        return str(o)
-    raise TypeError(type(o).__name__)
-
-
 def _subject(spec: Spec, caller_text: str | None) -> Subject:
     """The checks' view; with --caller-signals the generated code reads those signals from the caller,
     and the checks that prove them over time say what the caller must guarantee (caller.signals)."""
@@ -323,18 +316,22 @@ def run(args: argparse.Namespace) -> int:
                            budget=getattr(args, "budget", None), progress=progress)
     finally:
         progress.done()
-    doc = json.dumps(rep.as_dict(), indent=2, default=_json_default) + "\n"
-    if to_stdout:
-        sys.stdout.write(doc)
-    else:
+    if not JsonReport(rep).emit(json_path, args.spec):
         print(render_table(rep, verbose=bool(getattr(args, "verbose", False))))
-        if json_path:
-            _write(json_path, "--json", lambda p: p.write_text(doc, encoding="utf-8"))
     if junit_path:
-        tree = junit_xml(rep)
-        ET.indent(tree)
-        _write(junit_path, "--junit", lambda p: tree.write(p, encoding="utf-8", xml_declaration=True))
+        _write_junit(args.spec, junit_path, junit_xml(rep))
     return rep.exit_code
+
+
+def verify_spec(path: str, strict: bool = False, caller_signals: str | None = None) -> Report:
+    """verify's result object for the spec file at ``path`` (what ``tune`` judges its written spec by)."""
+    spec = load_spec(path)
+    return build_report(spec, strict=strict, subject=_subject(spec, caller_signals))
+
+
+def _write_junit(spec_file: str, path: str, tree: ET.ElementTree) -> None:
+    ET.indent(tree)
+    write_report(spec_file, "--junit", path, lambda fh: tree.write(fh, encoding="utf-8", xml_declaration=True))
 
 
 _XML_BAD = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff\ud800-\udfff]")
@@ -353,11 +350,7 @@ def _error_reports(args: argparse.Namespace, exc: SpecErrors, json_path: str | N
     if json_path:
         doc = {"tool": f"hons-codegen {__version__}", "spec": file, "exit_code": 2, "spec_errors": errors,
                "summary": {s: 0 for s in _MARK} | {"spec_errors": len(errors)}, "checks": []}
-        text = json.dumps(doc, indent=2) + "\n"
-        if json_path == "-":
-            sys.stdout.write(text)
-        else:
-            _write(json_path, "--json", lambda p: p.write_text(text, encoding="utf-8"))
+        JsonReport(doc).emit(json_path, file)
     if junit_path:
         root = ET.Element("testsuites", name=f"hons-codegen verify {file}", tests=str(len(errors)),
                           failures=str(len(errors)), errors="0", skipped="0", time="0")
@@ -371,6 +364,4 @@ def _error_reports(args: argparse.Namespace, exc: SpecErrors, json_path: str | N
             tc = ET.SubElement(suite, "testcase", classname="hons_codegen.verify.spec", name=_xml_safe(label), time="0")
             f = ET.SubElement(tc, "failure", message=_xml_safe(e.message[:500]), type="spec-error")
             f.text = _xml_safe(f"{where}: {e.field or '(file)'}: {e.message}")
-        tree = ET.ElementTree(root)
-        ET.indent(tree)
-        _write(junit_path, "--junit", lambda p: tree.write(p, encoding="utf-8", xml_declaration=True))
+        _write_junit(file, junit_path, ET.ElementTree(root))
