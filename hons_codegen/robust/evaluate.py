@@ -16,6 +16,7 @@ import numpy as np
 from hons_codegen.numeric.plant import bounds_on_grid, reference_on_grid
 from hons_codegen.robust.cases import STATED, Case, Scale, draw_case, noise_for, scaled_case
 from hons_codegen.simulate.engines.c_engine import CSim
+from hons_codegen.simulate.metrics import actuator_limit, at_limit
 from hons_codegen.simulate.trajectory import Trajectory
 from hons_codegen.spec.model import Spec
 
@@ -39,7 +40,8 @@ class CaseResult:
 
 def measure(spec: Spec, tr: Trajectory, error_after: float, u_max: float | None,
             grid: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None) -> dict:
-    """Metrics of one sampled run; ``grid`` = (t, lower, upper, y_d) precomputed on the sample times."""
+    """Metrics of one sampled run; ``grid`` = (t, lower, upper, y_d) precomputed on the sample times;
+    ``u_max`` the limit as the controller holds it (``simulate.metrics.actuator_limit``)."""
     t = tr.t
     n = spec.n
     x = np.column_stack([tr.col(s.name) for s in spec.states]) if t.size else np.zeros((0, n))
@@ -59,7 +61,7 @@ def measure(spec: Spec, tr: Trajectory, error_after: float, u_max: float | None,
     # the last row (at the horizon, or where the run stopped) repeats the u held over the last
     # sample; it is not a sample of its own, so the fraction of samples leaves it out
     u_samples = u[:-1] if u.size > 1 else u
-    sat = float(np.mean(u_samples >= u_max * (1 - 1e-12))) if (u_max is not None and u_samples.size) else 0.0
+    sat = float(np.mean(at_limit(u_samples, u_max))) if (u_max is not None and u_samples.size) else 0.0
     return {
         "status": tr.status, "violated": bool(outside > 0 or not completed),
         "margin": float(finite.min()) if finite.size else math.inf,
@@ -120,6 +122,7 @@ class Evaluator:
         else:
             self.sim = CSim(spec)
         self.horizon = spec.simulation.horizon
+        self.u_limit = actuator_limit(spec)  # what counts as saturated: u_max as the controller holds it
         self.samples = int(math.floor(self.horizon / self.dep.dt + 1e-9)) + 1
         t = np.arange(self.samples) * self.dep.dt
         lo, hi = bounds_on_grid(spec, t)
@@ -195,13 +198,13 @@ class Evaluator:
                             noise=self._noise_of(case, seed), noise_gain=[scale.noise * s for s in dep.noise_std],
                             delay=dep.delay if scale.delay is None else scale.delay,
                             disturbance=scale.disturbance, design=design, rows=rows, method=method,
-                            substeps=substeps, error_after=dep.error_after, u_limit=dep.u_max)
+                            substeps=substeps, error_after=dep.error_after, u_limit=self.u_limit)
 
     def _measure(self, case: Case, seed: int, design: dict | None, scale: Scale, method: str,
                  substeps: int) -> dict:
         if method == "fmu":
             tr = self.trajectory(case, seed, design, scale)
-            return measure(self.spec, tr, self.dep.error_after, self.dep.u_max, self.grid)
+            return measure(self.spec, tr, self.dep.error_after, self.u_limit, self.grid)
         tr = self.trajectory(case, seed, design, scale, rows=False, method=method, substeps=substeps)
         return from_measures(tr, self.dep.u_max)
 

@@ -229,7 +229,7 @@ def replay_case(args: argparse.Namespace, spec: Spec, horizon: float) -> tuple[T
         case = draw_case(dep, {k: float(v) for k, v in spec.plant_params.items()}, seed, args.case)
         how = ev.choice(seed, None, scale)
         tr = ev.trajectory(case, seed, scale=scale, method=how["method"], substeps=how["substeps"])  # as robust ran it
-        robust = measure(spec, tr, dep.error_after, dep.u_max, ev.grid)
+        robust = measure(spec, tr, dep.error_after, ev.u_limit, ev.grid)
     finally:
         ev.close()
     return tr, {**case.as_dict(), "seed": seed, "scale": scale.as_dict(), "integrator": how,

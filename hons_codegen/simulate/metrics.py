@@ -26,6 +26,22 @@ def settling_time(t: np.ndarray, err: np.ndarray, band: float) -> float | None:
     return None if k + 1 >= t.size else float(t[k + 1])
 
 
+def actuator_limit(spec: Spec) -> float | None:
+    """|u| at or above this is at the actuator limit: u_max as the controller holds it. A float
+    controller clamps to the float nearest u_max, which can lie below u_max (0.7 is 0.69999999);
+    compared with u_max itself, such a controller would never count as saturated."""
+    dep = spec.deployment
+    if dep is None or dep.u_max is None:
+        return None
+    u_max = float(dep.u_max)
+    return min(u_max, float(np.float32(u_max))) if spec.real == "float" else u_max
+
+
+def at_limit(u: np.ndarray, limit: float) -> np.ndarray:
+    """Where |u| is at the actuator limit ``actuator_limit(spec)`` (the C run loop's test)."""
+    return np.abs(u) >= limit * (1 - 1e-12)
+
+
 _BOUNDS: dict[int, tuple[Spec, object]] = {}  # id(spec) -> (spec, its bound): one spec, many runs
 
 
@@ -72,9 +88,10 @@ def metrics(spec: Spec, tr: Trajectory) -> dict:
     completed = tr.status == "completed"
     dep = spec.deployment
     saturation = None
-    if dep is not None and dep.u_max is not None and t.size > 1:
+    limit = actuator_limit(spec)
+    if dep is not None and limit is not None and t.size > 1:
         # |u| at the limit over each sample interval (the last row repeats the u held over the last one)
-        at = np.abs(u[:-1]) >= dep.u_max * (1 - 1e-12)
+        at = at_limit(u[:-1], limit)
         spans = np.diff(t)
         saturation = {"u_max": dep.u_max, "time_s": float(np.sum(spans[at])),
                       "fraction": float(np.sum(spans[at]) / max(t[-1] - t[0], 1e-300))}

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from hons_codegen.numeric.plant import bounds_on_grid
+from hons_codegen.simulate.metrics import actuator_limit, at_limit
 from hons_codegen.simulate.trajectory import Trajectory
 from hons_codegen.spec.model import Spec
 
@@ -54,11 +55,11 @@ def has_side(spec: Spec, i: int, side: str) -> bool:
 
 def saturated_spans(spec: Spec, tr: Trajectory) -> list[tuple[float, float]]:
     """The intervals [t_k, t_k+1) where |u| is at u_max (as metrics counts them)."""
-    dep = spec.deployment
-    if dep is None or dep.u_max is None or tr.t.size < 2:
+    limit = actuator_limit(spec)
+    if limit is None or tr.t.size < 2:
         return []
     t, u = tr.t, tr.col("u")
-    at = np.abs(u[:-1]) >= dep.u_max * (1 - 1e-12)
+    at = at_limit(u[:-1], limit)
     spans: list[tuple[float, float]] = []
     for k in np.flatnonzero(at):
         a, b = float(t[k]), float(t[k + 1])
