@@ -14,17 +14,14 @@ from typing import Any
 
 import numpy as np
 
-from hons_codegen.reports import json_safe
+from hons_codegen.reports import Report, dumps, fmt, json_safe
 
 
 def _cell(v: Any) -> str:
-    if isinstance(v, float):
-        v = 0.0 if v == 0 else v  # never "-0"
-        return f"{v:.6g}"
     if isinstance(v, (dict, list, tuple)):
-        text = json.dumps(json_safe(v), default=str)
+        text = json.dumps(json_safe(v))
         return text if len(text) <= 160 else text[:157] + "..."
-    return "-" if v is None else str(v)
+    return fmt(v, ".6g")  # the reports' one number format: never "-0", "-" for none
 
 
 def html_table(head: Iterable[str], rows: Iterable[Iterable[Any]], caption: str = "") -> str:
@@ -61,7 +58,7 @@ class DictReport:
         return list(self.data)
 
     def to_json(self) -> str:
-        return json.dumps(json_safe(self.data), indent=2, allow_nan=False, default=str) + "\n"
+        return dumps(self.data)
 
     def rows(self) -> list[tuple[str, Any]]:
         return [(k, v) for k, v in self.data.items() if not isinstance(v, dict) or len(v) <= 6]
@@ -95,10 +92,10 @@ class VerifyReport:
         return dict(self.report.counts)
 
     def to_dict(self) -> dict:
-        return json_safe(json.loads(json.dumps(self.report.as_dict(), default=str)))
+        return Report(self.report).data
 
     def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2) + "\n"
+        return Report(self.report).to_json()
 
     def _repr_html_(self) -> str:
         rows = [(r.name, r.status, r.eq, r.kind, r.detail) for r in self.report.results]

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from hons_codegen.reports import json_safe
 
 STATUSES = ("completed", "boundary_exit", "divergence", "stall", "step_cap", "wall_cap", "nonfinite")
 
@@ -32,5 +33,6 @@ class Trajectory:
 
 
 def json_number(v: float) -> float | str:
-    """JSON has no infinity: unbounded sides are reported as the strings '-inf' / 'inf'."""
-    return float(v) if math.isfinite(v) else ("inf" if v > 0 else "-inf")
+    """JSON has no infinity: unbounded sides are reported as the strings '-inf' / 'inf' (the
+    report contract's rule, ``reports.json_safe``)."""
+    return json_safe(float(v))
