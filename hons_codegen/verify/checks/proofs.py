@@ -91,7 +91,10 @@ def _safe(f: Callable[[np.ndarray], float], x: np.ndarray) -> float:
 
 
 def fmt(v: float) -> str:
-    return f"{v:.6g}"
+    """A figure of a check's result: the reports' number format, to six digits."""
+    from hons_codegen.reports import fmt as report_fmt
+
+    return report_fmt(float(v), ".6g")
 
 
 def show(expr: sp.Expr, limit: int = 160) -> str:
