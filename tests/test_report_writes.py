@@ -112,6 +112,11 @@ def test_the_writer_keeps_permissions_and_writes_through_a_link(tmp_path):
     assert link.is_symlink() and target.read_text() == "new\n"
     assert stat.S_IMODE(target.stat().st_mode) == 0o640
     reports.write_atomic(os.devnull, "into a device, in place\n")  # nothing to rename over
+    mask = os.umask(0o022)
+    os.umask(mask)
+    fresh = tmp_path / "fresh.json"
+    reports.write_atomic(fresh, "{}\n")  # a new file as open() would make it, not mkstemp's 0600
+    assert stat.S_IMODE(fresh.stat().st_mode) == 0o666 & ~mask
 
 
 def test_a_command_whose_report_write_fails_keeps_the_old_report(tmp_path, monkeypatch, capsys):
