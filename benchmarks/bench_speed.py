@@ -10,16 +10,24 @@ which were measured within a fraction of a second of each other. Before timing, 
 peers must agree with the generated controller (relative 1e-9) at every input, and every call
 must succeed (no error path is timed).
 
-Run: .venv/bin/python benchmarks/bench_speed.py [--calls N] [--rounds R]
+The generated Python controller of Example 1 is timed the same way: one scalar ``evaluate`` call
+(and, as its floor, the law alone: ``_law`` on plain floats), and ``evaluate_batch`` over the same
+4096 points, per point; the batch is first checked against the scalar calls (the same codes,
+values to 1e-12). The machine's load (``os.getloadavg()``) is printed before and after.
+
+Run: .venv/bin/python benchmarks/bench_speed.py [--calls N] [--rounds R] [--specs LIST] [--python-rounds R]
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
+import os
 import statistics
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -181,19 +189,72 @@ def run(name: str, calls: int, rounds: int, cc: str) -> dict[str, float]:
     return {lab: [float(v) for v in s] for lab, s in zip(labels, series, strict=False)}
 
 
+def _load() -> str:
+    return "load average " + " ".join(f"{v:.2f}" for v in os.getloadavg())
+
+
+def python_figures(rounds: int, points: int = 4096) -> dict[str, list[float]]:
+    """Per-round times (µs) of the scalar call, the law alone and the batch per point, Example 1."""
+    import math
+
+    import numpy as np
+
+    with tempfile.TemporaryDirectory(prefix="bench-speed-py-") as tmp:
+        generate(load_spec(SPECS["example1"]), tmp)
+        ms = importlib.util.spec_from_file_location("bench_example1_py", f"{tmp}/example1_controller.py")
+        mod = importlib.util.module_from_spec(ms)
+        ms.loader.exec_module(mod)  # type: ignore[union-attr]
+    rng = np.random.default_rng(20261217)
+    t = rng.uniform(0.0, 10.0, points)
+    x = np.column_stack([0.5 * np.sin(t) + rng.uniform(-0.2, 0.2, points), rng.uniform(-0.5, 0.5, points)])
+    th = rng.uniform(0.5, 5.0, (points, 2))
+    pts = [(list(map(float, th[k])), float(t[k]), list(map(float, x[k]))) for k in range(points)]
+    batch = mod.evaluate_batch(th, t, x)
+    for k, (a, b, c) in enumerate(pts):  # the batch is the scalar call, point by point
+        sig = mod.evaluate(a, b, c)
+        if sig.code != batch.code[k] or not math.isclose(sig.u, batch.u[k], rel_tol=1e-12, abs_tol=1e-300):
+            raise SystemExit(f"evaluate_batch differs from evaluate at point {k}")
+    if not (batch.code == 0).any():
+        raise SystemExit("no point is inside the constraint set: the benchmark would time the error path")
+    out: dict[str, list[float]] = {"scalar": [], "law": [], "batch": []}
+    law_args = [(b, tuple(c), tuple(a)) for a, b, c in pts]
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        for a, b, c in pts:
+            mod.evaluate(a, b, c)
+        t1 = time.perf_counter()
+        for b, c, a in law_args:
+            mod._law(mod.Signals(), b, c, a)
+        t2 = time.perf_counter()
+        mod.evaluate_batch(th, t, x)
+        t3 = time.perf_counter()
+        out["scalar"].append((t1 - t0) / points * 1e6)
+        out["law"].append((t2 - t1) / points * 1e6)
+        out["batch"].append((t3 - t2) / points * 1e6)
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--calls", type=int, default=200_000, help="calls per round and implementation")
     ap.add_argument("--rounds", type=int, default=31)
     ap.add_argument("--specs", default="example1,synth10,synth20")
+    ap.add_argument("--python-rounds", type=int, default=15, help="rounds of the Python controller (0: skip)")
     args = ap.parse_args()
+    print(f"before: {_load()} ({os.cpu_count()} cores)")
+    if args.python_rounds:
+        py = python_figures(args.python_rounds)
+        per = statistics.median(s / b for s, b in zip(py["scalar"], py["batch"], strict=True))
+        print(f"python example1: evaluate {min(py['scalar']):.2f} us/call (law alone {min(py['law']):.2f} us), "
+              f"evaluate_batch {min(py['batch']):.3f} us/point on 4096 points   scalar/batch = {per:.1f}x")
     cc = find_cc() or "cc"
-    for name in args.specs.split(","):
+    for name in filter(None, args.specs.split(",")):
         ns = run(name, args.calls, args.rounds, cc)
         parts = [f"{lab} {min(v):.0f} ns" for lab, v in ns.items()]
         ratios = [f"generated/{lab} = {statistics.median(g / p for g, p in zip(ns['generated'], v, strict=True)):.2f}x"
                   for lab, v in ns.items() if lab != "generated"]
         print(f"{name:9s} gcc {' '.join(FLAGS)}: " + ", ".join(parts) + "   " + ", ".join(ratios))
+    print(f"after: {_load()}")
 
 
 if __name__ == "__main__":

@@ -7,6 +7,9 @@ DO NOT EDIT: regenerate from the spec with `hons-codegen generate`.
 The same law as fig5_case6_printed_controller.c, evaluated in the same order (so the two agree to
 rounding). Needs only the standard library and numpy. States: x1, x2;
 powers p_i = 3, 3. Equation numbers in comments are the paper's.
+
+evaluate() is one point; evaluate_batch() is the same law at K points over numpy arrays (x of
+shape (K, N)), with the code of the scalar call at each point.
 """
 
 from __future__ import annotations
@@ -93,6 +96,39 @@ def _fuzzy_diag(s: float, dim: float, inv_dim: float, c0: float, h: float, inv_h
     return sw2 / (sw * sw), (sw * sw) / sw2
 
 
+def _fuzzy_diag_batch(s, dim: float, inv_dim: float, c0: float, h: float, inv_h: float, m: int, inv2: float,
+                      curv: float, q: float):
+    """_fuzzy_diag over arrays: each point's own nearest center J. Past a point's last center its
+    ratio is 0, so the weights added there are exactly 0 and every point sees the scalar's products
+    and sums (a ratio is finite wherever the scalar reaches it, so 0 * ratio is 0)."""
+    jv = (s * inv_dim - c0) * inv_h
+    jv = np.minimum(np.where(jv > 0.0, jv, 0.0), float(m - 1))  # NaN: 0, as the scalar
+    J = (jv + 0.5).astype(np.int64)
+    b = 2.0 * h * (dim * (c0 + J * h) - s) * inv2
+    fwd = np.where(J < m - 1, np.exp(-(b + curv)), 0.0)
+    bwd = np.where(J == 0, 0.0, q / fwd)
+    tiny = (J > 0) & ~(fwd > 1e-150)  # a second exp only where the scalar takes one
+    if tiny.any():
+        bwd[tiny] = np.exp(b[tiny] - curv)
+    sw = np.ones(np.shape(s))
+    sw2 = np.ones(np.shape(s))
+    w = np.ones(np.shape(s))
+    for j in range(1, m):  # the j-th center above J; past a point's last one its ratio is 0, so w is 0
+        w *= fwd
+        sw += w
+        sw2 += w * w
+        if j < m - 1:
+            fwd = fwd * (q * (J < m - 1 - j))
+    w = np.ones(np.shape(s))
+    for j in range(1, m):  # the j-th center below J, likewise
+        w *= bwd
+        sw += w
+        sw2 += w * w
+        if j < m - 1:
+            bwd = bwd * (q * (J > j))
+    return sw2 / (sw * sw), (sw * sw) / sw2
+
+
 def _real(v, what: str) -> float:
     """A real number as the C receives it: an int beyond double range is +-inf (as the conversion
     in C would give); text, bytes and bool are refused (the C takes no such thing)."""
@@ -110,6 +146,34 @@ def _reals(seq, what: str) -> list:
     if len(seq) != N:
         raise ValueError(f"{what}: expected {N} values, got {len(seq)}")
     return [_real(v, f"{what}[{i}]") for i, v in enumerate(seq)]
+
+
+_FLOAT = frozenset((float,))
+_REAL = frozenset((float, int, np.float64))
+
+
+def _plain(theta, t, x) -> tuple | None:
+    """(t, x, theta) as floats when each is a plain finite real and every theta > 0, else None.
+
+    The common case, so it costs one type test over all values, one sum (finite only when every
+    term is) and one min; whatever it does not accept takes the checks of the C (and their
+    messages), which name the offending value."""
+    try:
+        vals = (t, *x, *theta)
+        if len(x) != N or len(theta) != N:
+            return None
+    except TypeError:
+        return None
+    if not _FLOAT.issuperset(map(type, vals)):  # ints and numpy scalars: as floats first
+        if not _REAL.issuperset(map(type, vals)):
+            return None
+        try:
+            vals = tuple(map(float, vals))
+        except OverflowError:  # an int beyond double range: the C's conversion gives inf
+            return None
+    if not (math.isfinite(sum(vals)) and min(vals[N + 1:]) > 0.0):
+        return None
+    return vals[0], vals[1:N + 1], vals[N + 1:]
 
 
 class _IEEEMath:
@@ -161,14 +225,19 @@ def _fail(out: Signals, code: int, state: int = 0) -> Signals:
 def evaluate(theta, t: float, x) -> Signals:
     """All signals at time t, state x, estimates theta; ``code`` tells success (OK)."""
     out = Signals()
-    t, x, th = _real(t, "t"), _reals(x, "x"), _reals(theta, "theta")
-    if not math.isfinite(t):  # the checks of the C, in its order
-        return _fail(out, ERR_INPUT)
-    for xi, thi in zip(x, th, strict=True):
-        if not math.isfinite(xi):
+    plain = _plain(theta, t, x)
+    if plain is None:
+        t, x, th = _real(t, "t"), _reals(x, "x"), _reals(theta, "theta")
+    else:
+        t, x, th = plain
+    if plain is None:  # the checks of the C, in its order (plain inputs passed them all)
+        if not math.isfinite(t):
             return _fail(out, ERR_INPUT)
-        if not (thi > 0.0 and math.isfinite(thi)):
-            return _fail(out, ERR_STATE)
+        for xi, thi in zip(x, th, strict=True):
+            if not math.isfinite(xi):
+                return _fail(out, ERR_INPUT)
+            if not (thi > 0.0 and math.isfinite(thi)):
+                return _fail(out, ERR_STATE)
     try:
         _law(out, t, x, th)
     except (OverflowError, ZeroDivisionError, ValueError):
@@ -179,7 +248,8 @@ def evaluate(theta, t: float, x) -> Signals:
     if out.code != OK:
         return out
     # ---- the result must be finite, else ERR_NONFINITE ----
-    if not math.isfinite(out.u) or not all(math.isfinite(v) for v in out.theta_dot):
+    if not math.isfinite(sum(out.theta_dot, out.u)) and not (  # a finite sum has only finite terms
+            math.isfinite(out.u) and all(map(math.isfinite, out.theta_dot))):
         return _fail(out, ERR_NONFINITE)
     return out
 
@@ -258,6 +328,162 @@ def _law(out: Signals, t: float, x: list, th: list) -> None:
     u = -Lambda_2*e_2  # (59) control input u
     out.u = u
     theta_dot_2 = 75.0*inv_omega2_2*abs(e_2) - th[1]  # (61) adaptive law d theta_2 / dt
+    out.theta_dot[1] = theta_dot_2
+
+
+# ---------------------------------------------------------------- evaluate_batch: K points at once
+
+class BatchSignals:
+    """Every signal of evaluate_batch, the first axis the point: u[k], theta_dot[k, i], ...,
+    code[k] (what evaluate returns at point k) and fault_state[k]. A failed point has the scalar
+    call's safe values (u = SAFE_U, theta_dot 0, lower -inf, upper +inf)."""
+
+    def __init__(self, k: int) -> None:
+        # during the evaluation the per-state signals are (N, K), so the law writes rows
+        self.u = np.full(k, SAFE_U)
+        self.theta_dot = np.zeros((N, k))
+        self.xi = np.zeros((N, k))
+        self.e = np.zeros((N, k))
+        self.alpha = np.zeros((N, k))
+        self.omega2 = np.zeros((N, k))
+        self.lower = np.full((N, k), -np.inf)
+        self.upper = np.full((N, k), np.inf)
+        self.mu_n = np.zeros(k)
+        self.fault_state = np.zeros(k, dtype=np.int64)
+        self.code = np.zeros(k, dtype=np.int64)
+
+    def _finish(self) -> BatchSignals:
+        """The safe values at every failed point; the per-state signals as (K, N) (views)."""
+        bad = self.code != OK
+        self.u = np.array(np.broadcast_to(self.u, bad.shape), dtype=float)  # the law may leave a shared array
+        self.mu_n = np.array(np.broadcast_to(self.mu_n, bad.shape), dtype=float)
+        if bad.any():
+            self.u[bad] = SAFE_U
+            self.mu_n[bad] = 0.0
+            for key in ("theta_dot", "xi", "e", "alpha", "omega2"):
+                getattr(self, key)[:, bad] = 0.0
+            self.lower[:, bad] = -np.inf
+            self.upper[:, bad] = np.inf
+        for key in ("theta_dot", "xi", "e", "alpha", "omega2", "lower", "upper"):
+            setattr(self, key, getattr(self, key).T)
+        return self
+
+
+def _flag(out: BatchSignals, mask, code: int, state: int) -> None:
+    """``code`` (and the 1-based state) at the points of ``mask`` that no earlier check failed:
+    each point keeps the first code, as the scalar call returns at the first."""
+    new = mask & (out.code == OK)
+    out.code[new] = code
+    out.fault_state[new] = state
+
+
+def _batch_reals(v, what: str, shapes: tuple) -> np.ndarray:
+    """``v`` as a float array of one of ``shapes``; text, bytes, bool and objects refused."""
+    a = np.asarray(v)
+    if a.dtype.kind not in "iuf":
+        raise TypeError(f"{what}: expected an array of real numbers, got dtype {a.dtype}")
+    if a.shape not in shapes:
+        want = " or ".join(str(s).replace("-1", "K") for s in shapes)
+        raise ValueError(f"{what}: expected shape {want}, got {a.shape}")
+    return a.astype(float)
+
+
+def evaluate_batch(theta, t, x) -> BatchSignals:
+    """evaluate at K points at once: x of shape (K, N); t of shape (K,) or a number; theta of
+    shape (K, N) or (N,) (the same estimates at every point).
+    Each point gets evaluate's code (and its values to rounding: numpy's elementwise functions in
+    the same order); non-finite values are points with an error code, not exceptions."""
+    x = np.asarray(x)
+    k = x.shape[0] if x.ndim == 2 else -1
+    x = _batch_reals(x, "x", ((k, N),))
+    t = np.broadcast_to(_batch_reals(t, "t", ((), (k,))), (k,))
+    th = np.broadcast_to(_batch_reals(theta, "theta", ((N,), (k, N))), (k, N))
+    xt, tht = np.ascontiguousarray(x.T), np.ascontiguousarray(th.T)  # rows: x[i] is state i at every point
+    out = BatchSignals(k)
+    out.code[~np.isfinite(t)] = ERR_INPUT  # the checks of the C, in its order
+    for i in range(N):
+        _flag(out, ~np.isfinite(xt[i]), ERR_INPUT, 0)
+        _flag(out, ~((tht[i] > 0.0) & np.isfinite(tht[i])), ERR_STATE, 0)
+    with np.errstate(all="ignore"):  # C's IEEE results; a point that is not finite gets its code below
+        _law_batch(out, t, xt, tht)
+        # ---- the result must be finite, else ERR_NONFINITE ----
+        _flag(out, ~(np.isfinite(out.u) & np.isfinite(out.theta_dot).all(axis=0)), ERR_NONFINITE, 0)
+    return out._finish()
+
+
+def _law_batch(out: BatchSignals, t, x, th) -> None:
+    """_law over arrays (t: (K,), x and th: (N, K)), block by block as the scalar body; a failed
+    check flags its points (_flag) and the evaluation goes on over all of them."""
+
+    # ---- time-only terms, once per call: y_d and derivatives (Assumption 2), single-piece bounds (13) ----
+    tm_0 = 0.5*t
+    tm_1 = np.sin(tm_0)
+    tm_2 = 1.5*tm_1
+    tm_3 = 2.0**(-0.3*t)
+    yd_0 = tm_2  # A2 y_d
+    yd_1 = 0.75*np.cos(tm_0)  # A2 y_d^(1)
+    L_1 = 1.5*tm_1 - 0.8 - 0.5*2.0**(-tm_0)  # (13) lower boundary L_1(t)
+    H_1 = tm_2 + 0.1*tm_3 + 1.2  # (13) upper boundary H_1(t)
+    L_2 = -0.2*np.sin(t + 5.0) - 1.0  # (13) lower boundary L_2(t)
+    H_2 = 1.5 - tm_3  # (13) upper boundary H_2(t)
+
+    # ---- x1: boundaries (13) and unified mapping (14) ----
+    # two-sided bounds
+    _flag(out, ~((x[0] > L_1) & (x[0] < H_1)), ERR_CONSTRAINT, 1)
+    out.lower[0] = L_1
+    out.upper[0] = H_1
+    xi_1 = -(L_1*x[0] + 0.1)/(-2.0*L_1 + 2.0*x[0]) + (H_1*x[0] + 0.1)/(2.0*H_1 - 2.0*x[0])  # (14) unified mapping of x1
+    out.xi[0] = xi_1
+    alpha_0 = -(L_1*yd_0 + 0.1)/(-2.0*L_1 + 2.0*yd_0) + (H_1*yd_0 + 0.1)/(2.0*H_1 - 2.0*yd_0)  # (36) alpha_0: (14) applied to y_d on x_1's boundaries
+    out.alpha[0] = alpha_0
+
+    # ---- x2: boundaries (13) and unified mapping (14) ----
+    # two-sided bounds
+    _flag(out, ~((x[1] > L_2) & (x[1] < H_2)), ERR_CONSTRAINT, 2)
+    out.lower[1] = L_2
+    out.upper[1] = H_2
+    inv2_0 = 1.0/(H_2 - x[1])
+    inv2_1 = 1.0/(-L_2 + x[1])
+    xi_2 = 0.5*inv2_0*(H_2*x[1] + 0.1) - 0.5*inv2_1*(L_2*x[1] + 0.1)  # (14) unified mapping of x2
+    out.xi[1] = xi_2
+    mu_2 = 0.5*(inv2_0*inv2_0)*(H_2*H_2 + 0.1) + 0.5*(inv2_1*inv2_1)*(L_2*L_2 + 0.1)  # (33) mu_2 = d xi_2 / d x_2
+    out.mu_n = mu_2
+
+    # ---- step 1 of 2: virtual control ----
+    e_1 = -alpha_0 + xi_1  # (36) error e_1 = xi_1 - alpha_0
+    out.e[0] = e_1
+    zsum_1 = th[0] + x[0] + xi_1 + yd_0  # sum of Z_1, all the recurrence needs (docs/mathematics.md §8)
+    # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1]
+    omega2_1, inv_omega2_1 = _fuzzy_diag_batch(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127)
+    out.omega2[0] = omega2_1
+    Psi_1 = 2.5*inv_omega2_1*np.sqrt(th[0]*th[0] + 1.0) + 0.1  # (40) Psi_1
+    phi_1 = 0.10546875*(Psi_1*Psi_1*Psi_1*Psi_1)  # (40) phi_1: tight Young constant, sup = delta_1
+    e2k_1 = e_1*e_1*e_1*e_1  # (44) |e_1|^(2 k_1), k_1 = 2
+    G_1 = 5.0*e2k_1/np.sqrt(e2k_1 + 0.01) + phi_1 + 15.0  # (53) G_1
+    Lambda_1 = G_1**(1.0/3.0)  # (53) Lambda_1 = G_1^(1/p_1)
+    alpha_1 = -Lambda_1*e_1  # (52) virtual control alpha_1
+    out.alpha[1] = alpha_1
+    theta_dot_1 = 25.0*inv_omega2_1*np.abs(e_1) - th[0]  # (45) adaptive law d theta_1 / dt
+    out.theta_dot[0] = theta_dot_1
+
+    # ---- step 2 of 2: actual control ----
+    e_2 = -alpha_1 + xi_2  # (36) error e_2 = xi_2 - alpha_1
+    out.e[1] = e_2
+    sx_2 = x[0] + x[1]
+    sy_2 = yd_0 + yd_1
+    zsum_2 = sx_2 + sy_2 + th[1] + xi_2  # sum of Z_2, all the recurrence needs (docs/mathematics.md §8)
+    # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2]
+    omega2_2, inv_omega2_2 = _fuzzy_diag_batch(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944)
+    out.omega2[1] = omega2_2
+    Psi_2 = 2.5*inv_omega2_2*np.sqrt(th[1]*th[1] + 1.0) + 0.1  # (50) Psi_2
+    phi_2 = 0.10546875*(Psi_2*Psi_2*Psi_2*Psi_2)  # (50) phi_2: tight Young constant, sup = delta_2
+    e2k_2 = e_2*e_2*e_2*e_2  # (44) |e_2|^(2 k_2), k_2 = 2
+    G_2 = 5.0*e2k_2/np.sqrt(e2k_2 + 0.01) + phi_2 + 15.0  # (60) G_2
+    gain_2 = 0.5*G_2/mu_2  # (60) G_2 / (mu_2 g_lower)
+    Lambda_2 = gain_2**(1.0/3.0)  # (60) Lambda_2 = (G_2 / (mu_2 g_lower))^(1/p_2)
+    u = -Lambda_2*e_2  # (59) control input u
+    out.u = u
+    theta_dot_2 = 75.0*inv_omega2_2*np.abs(e_2) - th[1]  # (61) adaptive law d theta_2 / dt
     out.theta_dot[1] = theta_dot_2
 
 

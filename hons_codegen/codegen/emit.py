@@ -15,6 +15,7 @@ from hons_codegen import __version__, template_dirs
 from hons_codegen.codegen.backends import c as c_backend
 from hons_codegen.codegen.backends import python as py_backend
 from hons_codegen.codegen.backends.c.statements import CLang
+from hons_codegen.codegen.backends.python.batch import batch_body
 from hons_codegen.codegen.backends.python.statements import PyLang
 from hons_codegen.codegen.escape import c_comment, py_docstring
 from hons_codegen.codegen.files import Rendered, write_atomic
@@ -114,6 +115,7 @@ def context(spec: Spec, d: Derivation | None = None, options: Options | None = N
         "version": __version__,
         "c_body": c_body,
         "py_body": py_body,
+        "py_batch_body": batch_body(d, prog.blocks),  # the same program over numpy arrays (evaluate_batch)
         "uses_oddpow": "oddpow" in c.p.used_helpers,
         "py_uses_oddpow": "oddpow" in py.p.used_helpers,
         "max_rules": max([len(lay.centers) for i, lay in enumerate(spec.fuzzy) if i in generic] or [1]),

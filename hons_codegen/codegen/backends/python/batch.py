@@ -1,0 +1,142 @@
+"""The Python controller's batch body: the same program as ``_law``, over numpy arrays of points.
+
+Every name of the scalar body is kept (``x[i]``, ``th[i]`` are rows of (N, K) arrays, ``t`` a (K,)
+array), so the two bodies read alike line by line. Where the scalar body returns at the first
+failed check, the batch body records the code at the points that fail (``_flag``, only where no
+earlier check failed, so each point gets the scalar call's first code) and goes on over every
+point; the caller resets the failed points to the safe values at the end. A piecewise-in-time
+block evaluates each piece over all points and keeps each value where the piece holds
+(``np.where``), so the points of different pieces share one pass.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from hons_codegen.codegen.backends.python.printer import PyPrinter
+from hons_codegen.codegen.backends.python.statements import PyLang
+from hons_codegen.derive.derivation import Derivation
+from hons_codegen.derive.program import Assign, BoundCheck, Branch, FuzzyCall, SignalCheck, Stmt
+
+# math-module names whose numpy ufunc is spelled differently
+_NP_NAMES = {"asin": "arcsin", "acos": "arccos", "atan": "arctan", "atan2": "arctan2", "asinh": "arcsinh",
+             "acosh": "arccosh", "atanh": "arctanh", "pow": "power", "fabs": "abs"}
+
+
+class NpPrinter(PyPrinter):
+    """PyPrinter with numpy ufuncs for the math module: the same expressions, elementwise."""
+
+    def call(self, fn: str, *args: str) -> str:
+        return f"np.{_NP_NAMES.get(fn, fn)}({', '.join(args)})"
+
+    def call_isfinite(self, v: str) -> str:
+        return f"np.isfinite({v})"
+
+    def call_helper(self, fn: str, *args: str) -> str:
+        return f"_{fn}_batch({', '.join(args)})"
+
+    def _print_Abs(self, expr: sp.Abs) -> str:
+        return f"np.abs({self._print(expr.args[0])})"
+
+    def _module_format(self, fqn: str, register: bool = True) -> str:
+        if fqn.startswith("math."):
+            name = fqn[len("math."):]
+            return "np." + _NP_NAMES.get(name, name)
+        return super()._module_format(fqn, register)
+
+
+def _targets(stmts: tuple[Stmt, ...]) -> list[sp.Symbol]:
+    """The symbols a piece's statements assign, in order."""
+    out: list[sp.Symbol] = []
+    for s in stmts:
+        if isinstance(s, Assign):
+            out.append(s.target)
+        elif isinstance(s, FuzzyCall):
+            out += [s.target] + ([s.inverse] if s.inverse is not None else [])
+    return out
+
+
+class BatchLang(PyLang):
+    """Statements of ``_law_batch``: PyLang's, with checks that flag points instead of returning."""
+
+    def __init__(self, d: Derivation) -> None:
+        super().__init__(d)
+        self.p = NpPrinter(self.names)
+        self.piece: str | None = None  # the mask of the time piece being written, inside a chain
+        self.pieces = 0
+
+    def _store(self, field: str, value: str, ind: str) -> list[str]:
+        if self.piece is None:
+            return [f"{ind}out.{field} = {value}"]
+        return [f"{ind}out.{field} = np.where({self.piece}, {value}, out.{field})"]
+
+    def _flag(self, conds: list[str], code: str, state: int, ind: str) -> str:
+        inside = " & ".join(f"({c})" for c in conds)
+        where = f"{self.piece} & ~({inside})" if self.piece else f"~({inside})"
+        return f"{ind}_flag(out, {where}, {code}, {state})"
+
+    def assign(self, a: Assign, depth: int) -> list[str]:
+        ind = self.indent * depth
+        target = self.sym(a.target)
+        comment = f"  # {a.comment}" if a.comment else ""
+        out = [f"{ind}{target} = {self.p.expr(a.expr)}{comment}"]
+        if a.output:
+            out += self._store(a.output, target, ind)
+        return out
+
+    def fuzzy(self, f: FuzzyCall, depth: int) -> list[str]:
+        ind = self.indent * depth
+        k = f.step + 1
+        target = self.sym(f.target)
+        head = f"{ind}# {f.comment}; input Z_{k} = [x_1..x_{k}, xi_{k}, y_d..y_d^({k - 1}), theta_{k}]"
+        if f.diag is not None:
+            call = f"{ind}{target}, {self.sym(f.inverse)} = _fuzzy_diag_batch({self.diag_args(f)})"
+        else:
+            zs = ", ".join(self.p.expr(z) for z in f.inputs)
+            call = f"{ind}{target} = _fuzzy_norm2_batch(({zs},), _CENTERS_{k}, _INV_SPREAD2_{k})"
+        return [head, call] + self._store(f"omega2[{f.step}]", target, ind)
+
+    def signal_check(self, c: SignalCheck, depth: int) -> list[str]:
+        ind = self.indent * depth
+        return [f"{ind}# {c.comment}", self._flag(self.signal_conds(c), "ERR_SIGNALS", c.state, ind)]
+
+    def bound_check(self, b: BoundCheck, depth: int) -> list[str]:
+        ind = self.indent * depth
+        x = self.p.expr(b.x)
+        conds, stores = [], []
+        for bound, op, field in ((b.lower, ">", "lower"), (b.upper, "<", "upper")):
+            if bound is not None:
+                conds.append(f"{x} {op} {self.sym(bound)}")
+                stores += self._store(f"{field}[{b.state - 1}]", self.sym(bound), ind)
+        return [self._flag(conds, "ERR_CONSTRAINT", b.state, ind)] + stores
+
+    def chain(self, branches: tuple[Branch, ...], depth: int) -> list[str]:
+        """Each piece over every point, its values kept where it holds (pieces in order, first wins)."""
+        ind = self.indent * depth
+        self.pieces += 1
+        rest = f"rest_{self.pieces}"
+        out = [f"{ind}{rest} = np.ones(t.shape, dtype=bool)  # points no earlier piece took"]
+        seen: set[str] = set()
+        for k, br in enumerate(branches):
+            mask = f"piece_{self.pieces}_{k}"
+            cond = self.branch_cond(br)
+            out.append(f"{ind}{mask} = {rest} & ({cond})  # {self.span(br)}: {br.comment}" if cond
+                       else f"{ind}{mask} = {rest}  # {self.span(br)}: {br.comment}")
+            if k < len(branches) - 1:
+                out.append(f"{ind}{rest} = {rest} & ~{mask}")
+            self.piece = mask
+            out += self.lines_stmts(br.body, depth)
+            self.piece = None
+            for s in _targets(br.body):
+                name = self.sym(s)
+                keep = f"{name}_pieces" if name in seen else "np.nan"
+                out.append(f"{ind}{name}_pieces = np.where({mask}, {name}, {keep})")
+                seen.add(name)
+        out += [f"{ind}{name} = {name}_pieces" for name in sorted(seen)]
+        return out
+
+
+def batch_body(d: Derivation, blocks) -> list[str]:
+    """The lines of ``_law_batch`` for the program's blocks (one blank line before each block)."""
+    w = BatchLang(d)
+    return [ln for b in blocks for ln in ([""] + w.lines_block(b, 1))]
