@@ -14,6 +14,38 @@
 static const example1_sampled_real example1_sampled_theta0[EXAMPLE1_SAMPLED_N] = { 3.0, 4.0 };
 static const example1_sampled_real example1_sampled_sigma[EXAMPLE1_SAMPLED_N] = { 1.0, 1.0 };
 
+/* x^(1/3) for the law's (53)/(60) Lambda_i: libm's cbrt spends most of its time taking x apart
+ * (frexp/ldexp), this takes the seed from the bits. Seed: the exponent and mantissa bits divided
+ * by 3 plus 2/3 of the bias (less 0.0331, which centres the error): within 3.2%. Two Halley steps
+ * t <- t (t^3 + 2x) / (t^3 + t^3 + x) (the error cubes: 3.2% -> 1e-5 -> 1e-15), ratio first so
+ * nothing overflows or underflows; one Newton step t + (x / t^2 - t) / 3 rounds it off: within
+ * 1e-15 relative of libm's cbrt over every positive normal double (tests/test_seeded_cbrt.py).
+ * Zero, subnormals, negatives, inf and NaN go to libm, as does a double that is not IEEE binary64. */
+static double example1_sampled_cbrt(double x)
+{
+#if defined(__STDC_IEC_559__) && defined(__SIZEOF_LONG_LONG__) && __SIZEOF_LONG_LONG__ == 8
+    union {
+        double d;
+        unsigned long long bits;
+    } seed;
+    double t, t3, r;
+    if (!(x >= 0x1p-1022 && x <= 0x1p1020)) {
+        return cbrt(x);
+    }
+    seed.d = x;
+    seed.bits = seed.bits / 3u + 0x2A9F78939B40FA00ull; /* (1023 - 1023/3 - 0.0331) * 2^52 */
+    t = seed.d;
+    t3 = t * t * t;
+    t = t * ((t3 + 2.0 * x) / (t3 + t3 + x)); /* Halley */
+    t3 = t * t * t;
+    t = t * ((t3 + 2.0 * x) / (t3 + t3 + x)); /* Halley */
+    r = x / (t * t);
+    return t + (r - t) / 3.0; /* Newton */
+#else
+    return cbrt(x);
+#endif
+}
+
 
 /* ||Omega||^2 of (6) for the default layout: centers c_j (1,...,1), c_j = c0 + j h (j = 0..m-1), one
  * spread. With s = sum_k z_k, |z - c_j 1|^2 - |z - c_J 1|^2 = 2 (j - J) h (dim c_J - s) + C' (j - J)^2
@@ -157,7 +189,7 @@ int example1_sampled_evaluate(const example1_sampled_state *s, example1_sampled_
     const example1_sampled_real phi_1 = 0.10546875*(Psi_1*Psi_1*Psi_1*Psi_1); /* (40) phi_1: tight Young constant, sup = delta_1 */
     const example1_sampled_real e2k_1 = e_1*e_1*e_1*e_1; /* (44) |e_1|^(2 k_1), k_1 = 2 */
     const example1_sampled_real G_1 = 5.0*e2k_1/sqrt(e2k_1 + 0.01) + phi_1 + 15.0; /* (53) G_1 */
-    const example1_sampled_real Lambda_1 = cbrt(G_1); /* (53) Lambda_1 = G_1^(1/p_1) */
+    const example1_sampled_real Lambda_1 = example1_sampled_cbrt(G_1); /* (53) Lambda_1 = G_1^(1/p_1) */
     const example1_sampled_real alpha_1 = -Lambda_1*e_1; /* (52) virtual control alpha_1 */
     out->alpha[1] = alpha_1;
     const example1_sampled_real theta_dot_1 = 25.0*inv_omega2_1*fabs(e_1) - s->theta[0]; /* (45) adaptive law d theta_1 / dt */
@@ -178,7 +210,7 @@ int example1_sampled_evaluate(const example1_sampled_state *s, example1_sampled_
     const example1_sampled_real e2k_2 = e_2*e_2*e_2*e_2; /* (44) |e_2|^(2 k_2), k_2 = 2 */
     const example1_sampled_real G_2 = 5.0*e2k_2/sqrt(e2k_2 + 0.01) + phi_2 + 15.0; /* (60) G_2 */
     const example1_sampled_real gain_2 = 0.5*G_2/mu_2; /* (60) G_2 / (mu_2 g_lower) */
-    const example1_sampled_real Lambda_2 = cbrt(gain_2); /* (60) Lambda_2 = (G_2 / (mu_2 g_lower))^(1/p_2) */
+    const example1_sampled_real Lambda_2 = example1_sampled_cbrt(gain_2); /* (60) Lambda_2 = (G_2 / (mu_2 g_lower))^(1/p_2) */
     const example1_sampled_real u = -Lambda_2*e_2; /* (59) control input u */
     out->u = u;
     const example1_sampled_real theta_dot_2 = 75.0*inv_omega2_2*fabs(e_2) - s->theta[1]; /* (61) adaptive law d theta_2 / dt */

@@ -14,6 +14,38 @@
 static const example2_printed_real example2_printed_theta0[EXAMPLE2_PRINTED_N] = { 3.0, 4.0 };
 static const example2_printed_real example2_printed_sigma[EXAMPLE2_PRINTED_N] = { 1.0, 1.0 };
 
+/* x^(1/3) for the law's (53)/(60) Lambda_i: libm's cbrt spends most of its time taking x apart
+ * (frexp/ldexp), this takes the seed from the bits. Seed: the exponent and mantissa bits divided
+ * by 3 plus 2/3 of the bias (less 0.0331, which centres the error): within 3.2%. Two Halley steps
+ * t <- t (t^3 + 2x) / (t^3 + t^3 + x) (the error cubes: 3.2% -> 1e-5 -> 1e-15), ratio first so
+ * nothing overflows or underflows; one Newton step t + (x / t^2 - t) / 3 rounds it off: within
+ * 1e-15 relative of libm's cbrt over every positive normal double (tests/test_seeded_cbrt.py).
+ * Zero, subnormals, negatives, inf and NaN go to libm, as does a double that is not IEEE binary64. */
+static double example2_printed_cbrt(double x)
+{
+#if defined(__STDC_IEC_559__) && defined(__SIZEOF_LONG_LONG__) && __SIZEOF_LONG_LONG__ == 8
+    union {
+        double d;
+        unsigned long long bits;
+    } seed;
+    double t, t3, r;
+    if (!(x >= 0x1p-1022 && x <= 0x1p1020)) {
+        return cbrt(x);
+    }
+    seed.d = x;
+    seed.bits = seed.bits / 3u + 0x2A9F78939B40FA00ull; /* (1023 - 1023/3 - 0.0331) * 2^52 */
+    t = seed.d;
+    t3 = t * t * t;
+    t = t * ((t3 + 2.0 * x) / (t3 + t3 + x)); /* Halley */
+    t3 = t * t * t;
+    t = t * ((t3 + 2.0 * x) / (t3 + t3 + x)); /* Halley */
+    r = x / (t * t);
+    return t + (r - t) / 3.0; /* Newton */
+#else
+    return cbrt(x);
+#endif
+}
+
 
 /* ||Omega||^2 of (6) for the default layout: centers c_j (1,...,1), c_j = c0 + j h (j = 0..m-1), one
  * spread. With s = sum_k z_k, |z - c_j 1|^2 - |z - c_J 1|^2 = 2 (j - J) h (dim c_J - s) + C' (j - J)^2
@@ -163,7 +195,7 @@ int example2_printed_evaluate(const example2_printed_state *s, example2_printed_
     const example2_printed_real phi_1 = 0.10546875*(Psi_1*Psi_1*Psi_1*Psi_1); /* (40) phi_1: tight Young constant, sup = delta_1 */
     const example2_printed_real e2k_1 = e_1*e_1*e_1*e_1; /* (44) |e_1|^(2 k_1), k_1 = 2 */
     const example2_printed_real G_1 = 5.0*e2k_1/sqrt(e2k_1 + 0.01) + phi_1 + 15.0; /* (53) G_1 */
-    const example2_printed_real Lambda_1 = cbrt(G_1); /* (53) Lambda_1 = G_1^(1/p_1) */
+    const example2_printed_real Lambda_1 = example2_printed_cbrt(G_1); /* (53) Lambda_1 = G_1^(1/p_1) */
     const example2_printed_real alpha_1 = -Lambda_1*e_1; /* (52) virtual control alpha_1 */
     out->alpha[1] = alpha_1;
     const example2_printed_real theta_dot_1 = 25.0*inv_omega2_1*fabs(e_1) - s->theta[0]; /* (45) adaptive law d theta_1 / dt */

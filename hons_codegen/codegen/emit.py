@@ -117,6 +117,7 @@ def context(spec: Spec, d: Derivation | None = None, options: Options | None = N
         "py_body": py_body,
         "py_batch_body": batch_body(d, prog.blocks),  # the same program over numpy arrays (evaluate_batch)
         "uses_oddpow": "oddpow" in c.p.used_helpers,
+        "uses_cbrt": "cbrt" in c.p.used_helpers,
         "py_uses_oddpow": "oddpow" in py.p.used_helpers,
         "max_rules": max([len(lay.centers) for i, lay in enumerate(spec.fuzzy) if i in generic] or [1]),
         "c_tables": _layout_tables(d, c.p.lit, generic),

@@ -11,8 +11,11 @@ from hons_codegen.codegen.printing import CodegenError, SharedPrinter, fold_numb
 class CPrinter(SharedPrinter, C99CodePrinter):
     """C99; with real='float' every literal has an F suffix and every math call its f form."""
 
-    def __init__(self, prefix: str, real: str, symbol_names: dict[sp.Symbol, str]) -> None:
+    def __init__(self, prefix: str, real: str, symbol_names: dict[sp.Symbol, str], seeded_cbrt: bool = False) -> None:
         super().__init__({"strict": False})
+        # the controller's own cube root (NAME_cbrt: a seeded Halley iteration, within 1e-15 of
+        # libm's, about twice as fast); only for double, and only where the template emits it
+        self.seeded_cbrt = seeded_cbrt and real == "double"
         self.prefix = prefix
         self.symbol_names = symbol_names
         self.used_helpers = set()
@@ -21,6 +24,8 @@ class CPrinter(SharedPrinter, C99CodePrinter):
         self.fast_roots = True
 
     def call(self, fn: str, *args: str) -> str:
+        if fn == "cbrt" and self.seeded_cbrt:
+            return self.call_helper("cbrt", *args)
         return f"{fn}{self.func_suffix}({', '.join(args)})"
 
     def call_isfinite(self, v: str) -> str:
@@ -30,6 +35,7 @@ class CPrinter(SharedPrinter, C99CodePrinter):
         return self.call("pow", base, ex)
 
     def call_helper(self, fn: str, *args: str) -> str:
+        self.used_helpers.add(fn)
         return f"{self.prefix}_{fn}({', '.join(args)})"
 
     def _print_Abs(self, expr: sp.Abs) -> str:

@@ -24,7 +24,7 @@ class CLang(StatementWriter):
         self.names.update(input_names(d.spec.n, "in->"))  # caller-supplied signals (NAME_inputs)
         for slot in d.params:  # codegen.runtime_params: read from the NAME_params record
             self.names[slot.symbol] = f"prm->{slot.field}" + ("" if slot.index is None else f"[{slot.index}]")
-        self.p = CPrinter(name, d.spec.real, self.names)
+        self.p = CPrinter(name, d.spec.real, self.names, seeded_cbrt=True)
         self.upper = name.upper()
 
     def comment(self, text: str, depth: int) -> str:
