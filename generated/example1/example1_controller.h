@@ -29,6 +29,11 @@ typedef double example1_real;
 /* Adaptive estimates Theta-hat_1..Theta-hat_N of (45), (54), (61). */
 typedef struct {
     example1_real theta[EXAMPLE1_N];
+    /* example1_step's factors of its last dt, so a loop at a constant dt takes exp and expm1 once
+     * (set by example1_init; dt_last = 0 means none yet: a state built by hand must be initialised) */
+    example1_real dt_last;
+    example1_real decay[EXAMPLE1_N];        /* e^{-sigma_i dt_last} */
+    example1_real held[EXAMPLE1_N];         /* (1 - e^{-sigma_i dt_last}) / sigma_i */
 } example1_state;
 
 /* Every intermediate signal of one evaluation, for logging and plots. */

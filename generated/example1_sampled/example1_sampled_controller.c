@@ -109,8 +109,10 @@ static int example1_sampled_fail(example1_sampled_signals *out, int code, int st
 void example1_sampled_init(example1_sampled_state *s)
 {
     int i;
+    s->dt_last = 0.0;
     for (i = 0; i < EXAMPLE1_SAMPLED_N; ++i) {
         s->theta[i] = example1_sampled_theta0[i];
+        s->decay[i] = s->held[i] = 0.0;
     }
 }
 
@@ -241,6 +243,24 @@ int example1_sampled_control(const example1_sampled_state *s, example1_sampled_r
     return rc;
 }
 
+/* The factors of the exact step over dt (below), kept in the state: computed again only when dt
+ * (or, with runtime parameters, a sigma_i) differs from the last call's, so they are always the
+ * values a fresh computation gives. */
+static void example1_sampled_hold(example1_sampled_state *s, example1_sampled_real dt)
+{
+    int i;
+    if (dt <= s->dt_last && dt >= s->dt_last) { /* == without -Wfloat-equal's complaint; NaN: not */
+        return;
+    }
+    for (i = 0; i < EXAMPLE1_SAMPLED_N; ++i) {
+        const example1_sampled_real z = example1_sampled_sigma[i] * dt;
+        s->decay[i] = exp(-z);
+        s->held[i] = !isfinite(z) ? 1.0 / example1_sampled_sigma[i]
+                     : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
+    }
+    s->dt_last = dt;
+}
+
 int example1_sampled_step_signals(example1_sampled_state *s, example1_sampled_real t, const example1_sampled_real x[EXAMPLE1_SAMPLED_N],
                             example1_sampled_real dt, example1_sampled_signals *out)
 {
@@ -257,14 +277,12 @@ int example1_sampled_step_signals(example1_sampled_state *s, example1_sampled_re
      * theta(t + dt) = theta e^{-sigma dt} + c (1 - e^{-sigma dt}) / sigma, and c >= 0.
      * (1 - e^{-sigma dt}) / sigma is written dt (1 - e^{-z}) / z with z = sigma dt and
      * (1 - e^{-z}) / z in (0, 1], so a small sigma cannot overflow it; a result that is not
-     * finite all the same is an error, and theta advances only when every component is finite. */
+     * finite all the same is an error, and theta advances only when every component is finite.
+     * e^{-z} and that factor depend on dt and sigma alone: example1_sampled_hold keeps them. */
+    example1_sampled_hold(s, dt);
     for (i = 0; i < EXAMPLE1_SAMPLED_N; ++i) {
         const example1_sampled_real drive = out->theta_dot[i] + example1_sampled_sigma[i] * s->theta[i];
-        const example1_sampled_real z = example1_sampled_sigma[i] * dt;
-        const example1_sampled_real decay = exp(-z);
-        const example1_sampled_real held = !isfinite(z) ? 1.0 / example1_sampled_sigma[i]
-                                   : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
-        next[i] = s->theta[i] * decay + drive * held;
+        next[i] = s->theta[i] * s->decay[i] + drive * s->held[i];
         if (!isfinite(next[i])) {
             return example1_sampled_fail(out, EXAMPLE1_SAMPLED_ERR_NONFINITE, 0);
         }

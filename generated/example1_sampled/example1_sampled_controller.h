@@ -29,6 +29,11 @@ typedef double example1_sampled_real;
 /* Adaptive estimates Theta-hat_1..Theta-hat_N of (45), (54), (61). */
 typedef struct {
     example1_sampled_real theta[EXAMPLE1_SAMPLED_N];
+    /* example1_sampled_step's factors of its last dt, so a loop at a constant dt takes exp and expm1 once
+     * (set by example1_sampled_init; dt_last = 0 means none yet: a state built by hand must be initialised) */
+    example1_sampled_real dt_last;
+    example1_sampled_real decay[EXAMPLE1_SAMPLED_N];        /* e^{-sigma_i dt_last} */
+    example1_sampled_real held[EXAMPLE1_SAMPLED_N];         /* (1 - e^{-sigma_i dt_last}) / sigma_i */
 } example1_sampled_state;
 
 /* Every intermediate signal of one evaluation, for logging and plots. */

@@ -109,8 +109,10 @@ static int example2_fail(example2_signals *out, int code, int state)
 void example2_init(example2_state *s)
 {
     int i;
+    s->dt_last = 0.0;
     for (i = 0; i < EXAMPLE2_N; ++i) {
         s->theta[i] = example2_theta0[i];
+        s->decay[i] = s->held[i] = 0.0;
     }
 }
 
@@ -247,6 +249,24 @@ int example2_control(const example2_state *s, example2_real t, const example2_re
     return rc;
 }
 
+/* The factors of the exact step over dt (below), kept in the state: computed again only when dt
+ * (or, with runtime parameters, a sigma_i) differs from the last call's, so they are always the
+ * values a fresh computation gives. */
+static void example2_hold(example2_state *s, example2_real dt)
+{
+    int i;
+    if (dt <= s->dt_last && dt >= s->dt_last) { /* == without -Wfloat-equal's complaint; NaN: not */
+        return;
+    }
+    for (i = 0; i < EXAMPLE2_N; ++i) {
+        const example2_real z = example2_sigma[i] * dt;
+        s->decay[i] = exp(-z);
+        s->held[i] = !isfinite(z) ? 1.0 / example2_sigma[i]
+                     : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
+    }
+    s->dt_last = dt;
+}
+
 int example2_step_signals(example2_state *s, example2_real t, const example2_real x[EXAMPLE2_N],
                             example2_real dt, example2_signals *out)
 {
@@ -263,14 +283,12 @@ int example2_step_signals(example2_state *s, example2_real t, const example2_rea
      * theta(t + dt) = theta e^{-sigma dt} + c (1 - e^{-sigma dt}) / sigma, and c >= 0.
      * (1 - e^{-sigma dt}) / sigma is written dt (1 - e^{-z}) / z with z = sigma dt and
      * (1 - e^{-z}) / z in (0, 1], so a small sigma cannot overflow it; a result that is not
-     * finite all the same is an error, and theta advances only when every component is finite. */
+     * finite all the same is an error, and theta advances only when every component is finite.
+     * e^{-z} and that factor depend on dt and sigma alone: example2_hold keeps them. */
+    example2_hold(s, dt);
     for (i = 0; i < EXAMPLE2_N; ++i) {
         const example2_real drive = out->theta_dot[i] + example2_sigma[i] * s->theta[i];
-        const example2_real z = example2_sigma[i] * dt;
-        const example2_real decay = exp(-z);
-        const example2_real held = !isfinite(z) ? 1.0 / example2_sigma[i]
-                                   : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
-        next[i] = s->theta[i] * decay + drive * held;
+        next[i] = s->theta[i] * s->decay[i] + drive * s->held[i];
         if (!isfinite(next[i])) {
             return example2_fail(out, EXAMPLE2_ERR_NONFINITE, 0);
         }

@@ -29,6 +29,11 @@ typedef double example2_real;
 /* Adaptive estimates Theta-hat_1..Theta-hat_N of (45), (54), (61). */
 typedef struct {
     example2_real theta[EXAMPLE2_N];
+    /* example2_step's factors of its last dt, so a loop at a constant dt takes exp and expm1 once
+     * (set by example2_init; dt_last = 0 means none yet: a state built by hand must be initialised) */
+    example2_real dt_last;
+    example2_real decay[EXAMPLE2_N];        /* e^{-sigma_i dt_last} */
+    example2_real held[EXAMPLE2_N];         /* (1 - e^{-sigma_i dt_last}) / sigma_i */
 } example2_state;
 
 /* Every intermediate signal of one evaluation, for logging and plots. */

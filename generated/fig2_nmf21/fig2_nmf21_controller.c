@@ -109,8 +109,10 @@ static int fig2_nmf21_fail(fig2_nmf21_signals *out, int code, int state)
 void fig2_nmf21_init(fig2_nmf21_state *s)
 {
     int i;
+    s->dt_last = 0.0;
     for (i = 0; i < FIG2_NMF21_N; ++i) {
         s->theta[i] = fig2_nmf21_theta0[i];
+        s->decay[i] = s->held[i] = 0.0;
     }
 }
 
@@ -242,6 +244,24 @@ int fig2_nmf21_control(const fig2_nmf21_state *s, fig2_nmf21_real t, const fig2_
     return rc;
 }
 
+/* The factors of the exact step over dt (below), kept in the state: computed again only when dt
+ * (or, with runtime parameters, a sigma_i) differs from the last call's, so they are always the
+ * values a fresh computation gives. */
+static void fig2_nmf21_hold(fig2_nmf21_state *s, fig2_nmf21_real dt)
+{
+    int i;
+    if (dt <= s->dt_last && dt >= s->dt_last) { /* == without -Wfloat-equal's complaint; NaN: not */
+        return;
+    }
+    for (i = 0; i < FIG2_NMF21_N; ++i) {
+        const fig2_nmf21_real z = fig2_nmf21_sigma[i] * dt;
+        s->decay[i] = exp(-z);
+        s->held[i] = !isfinite(z) ? 1.0 / fig2_nmf21_sigma[i]
+                     : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
+    }
+    s->dt_last = dt;
+}
+
 int fig2_nmf21_step_signals(fig2_nmf21_state *s, fig2_nmf21_real t, const fig2_nmf21_real x[FIG2_NMF21_N],
                             fig2_nmf21_real dt, fig2_nmf21_signals *out)
 {
@@ -258,14 +278,12 @@ int fig2_nmf21_step_signals(fig2_nmf21_state *s, fig2_nmf21_real t, const fig2_n
      * theta(t + dt) = theta e^{-sigma dt} + c (1 - e^{-sigma dt}) / sigma, and c >= 0.
      * (1 - e^{-sigma dt}) / sigma is written dt (1 - e^{-z}) / z with z = sigma dt and
      * (1 - e^{-z}) / z in (0, 1], so a small sigma cannot overflow it; a result that is not
-     * finite all the same is an error, and theta advances only when every component is finite. */
+     * finite all the same is an error, and theta advances only when every component is finite.
+     * e^{-z} and that factor depend on dt and sigma alone: fig2_nmf21_hold keeps them. */
+    fig2_nmf21_hold(s, dt);
     for (i = 0; i < FIG2_NMF21_N; ++i) {
         const fig2_nmf21_real drive = out->theta_dot[i] + fig2_nmf21_sigma[i] * s->theta[i];
-        const fig2_nmf21_real z = fig2_nmf21_sigma[i] * dt;
-        const fig2_nmf21_real decay = exp(-z);
-        const fig2_nmf21_real held = !isfinite(z) ? 1.0 / fig2_nmf21_sigma[i]
-                                   : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
-        next[i] = s->theta[i] * decay + drive * held;
+        next[i] = s->theta[i] * s->decay[i] + drive * s->held[i];
         if (!isfinite(next[i])) {
             return fig2_nmf21_fail(out, FIG2_NMF21_ERR_NONFINITE, 0);
         }

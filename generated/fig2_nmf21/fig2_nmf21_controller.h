@@ -29,6 +29,11 @@ typedef double fig2_nmf21_real;
 /* Adaptive estimates Theta-hat_1..Theta-hat_N of (45), (54), (61). */
 typedef struct {
     fig2_nmf21_real theta[FIG2_NMF21_N];
+    /* fig2_nmf21_step's factors of its last dt, so a loop at a constant dt takes exp and expm1 once
+     * (set by fig2_nmf21_init; dt_last = 0 means none yet: a state built by hand must be initialised) */
+    fig2_nmf21_real dt_last;
+    fig2_nmf21_real decay[FIG2_NMF21_N];        /* e^{-sigma_i dt_last} */
+    fig2_nmf21_real held[FIG2_NMF21_N];         /* (1 - e^{-sigma_i dt_last}) / sigma_i */
 } fig2_nmf21_state;
 
 /* Every intermediate signal of one evaluation, for logging and plots. */

@@ -109,8 +109,10 @@ static int fig5_case6_fail(fig5_case6_signals *out, int code, int state)
 void fig5_case6_init(fig5_case6_state *s)
 {
     int i;
+    s->dt_last = 0.0;
     for (i = 0; i < FIG5_CASE6_N; ++i) {
         s->theta[i] = fig5_case6_theta0[i];
+        s->decay[i] = s->held[i] = 0.0;
     }
 }
 
@@ -241,6 +243,24 @@ int fig5_case6_control(const fig5_case6_state *s, fig5_case6_real t, const fig5_
     return rc;
 }
 
+/* The factors of the exact step over dt (below), kept in the state: computed again only when dt
+ * (or, with runtime parameters, a sigma_i) differs from the last call's, so they are always the
+ * values a fresh computation gives. */
+static void fig5_case6_hold(fig5_case6_state *s, fig5_case6_real dt)
+{
+    int i;
+    if (dt <= s->dt_last && dt >= s->dt_last) { /* == without -Wfloat-equal's complaint; NaN: not */
+        return;
+    }
+    for (i = 0; i < FIG5_CASE6_N; ++i) {
+        const fig5_case6_real z = fig5_case6_sigma[i] * dt;
+        s->decay[i] = exp(-z);
+        s->held[i] = !isfinite(z) ? 1.0 / fig5_case6_sigma[i]
+                     : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
+    }
+    s->dt_last = dt;
+}
+
 int fig5_case6_step_signals(fig5_case6_state *s, fig5_case6_real t, const fig5_case6_real x[FIG5_CASE6_N],
                             fig5_case6_real dt, fig5_case6_signals *out)
 {
@@ -257,14 +277,12 @@ int fig5_case6_step_signals(fig5_case6_state *s, fig5_case6_real t, const fig5_c
      * theta(t + dt) = theta e^{-sigma dt} + c (1 - e^{-sigma dt}) / sigma, and c >= 0.
      * (1 - e^{-sigma dt}) / sigma is written dt (1 - e^{-z}) / z with z = sigma dt and
      * (1 - e^{-z}) / z in (0, 1], so a small sigma cannot overflow it; a result that is not
-     * finite all the same is an error, and theta advances only when every component is finite. */
+     * finite all the same is an error, and theta advances only when every component is finite.
+     * e^{-z} and that factor depend on dt and sigma alone: fig5_case6_hold keeps them. */
+    fig5_case6_hold(s, dt);
     for (i = 0; i < FIG5_CASE6_N; ++i) {
         const fig5_case6_real drive = out->theta_dot[i] + fig5_case6_sigma[i] * s->theta[i];
-        const fig5_case6_real z = fig5_case6_sigma[i] * dt;
-        const fig5_case6_real decay = exp(-z);
-        const fig5_case6_real held = !isfinite(z) ? 1.0 / fig5_case6_sigma[i]
-                                   : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
-        next[i] = s->theta[i] * decay + drive * held;
+        next[i] = s->theta[i] * s->decay[i] + drive * s->held[i];
         if (!isfinite(next[i])) {
             return fig5_case6_fail(out, FIG5_CASE6_ERR_NONFINITE, 0);
         }

@@ -29,6 +29,11 @@ typedef double fig5_case6_real;
 /* Adaptive estimates Theta-hat_1..Theta-hat_N of (45), (54), (61). */
 typedef struct {
     fig5_case6_real theta[FIG5_CASE6_N];
+    /* fig5_case6_step's factors of its last dt, so a loop at a constant dt takes exp and expm1 once
+     * (set by fig5_case6_init; dt_last = 0 means none yet: a state built by hand must be initialised) */
+    fig5_case6_real dt_last;
+    fig5_case6_real decay[FIG5_CASE6_N];        /* e^{-sigma_i dt_last} */
+    fig5_case6_real held[FIG5_CASE6_N];         /* (1 - e^{-sigma_i dt_last}) / sigma_i */
 } fig5_case6_state;
 
 /* Every intermediate signal of one evaluation, for logging and plots. */

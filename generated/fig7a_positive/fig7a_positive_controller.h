@@ -29,6 +29,11 @@ typedef double fig7a_positive_real;
 /* Adaptive estimates Theta-hat_1..Theta-hat_N of (45), (54), (61). */
 typedef struct {
     fig7a_positive_real theta[FIG7A_POSITIVE_N];
+    /* fig7a_positive_step's factors of its last dt, so a loop at a constant dt takes exp and expm1 once
+     * (set by fig7a_positive_init; dt_last = 0 means none yet: a state built by hand must be initialised) */
+    fig7a_positive_real dt_last;
+    fig7a_positive_real decay[FIG7A_POSITIVE_N];        /* e^{-sigma_i dt_last} */
+    fig7a_positive_real held[FIG7A_POSITIVE_N];         /* (1 - e^{-sigma_i dt_last}) / sigma_i */
 } fig7a_positive_state;
 
 /* Every intermediate signal of one evaluation, for logging and plots. */

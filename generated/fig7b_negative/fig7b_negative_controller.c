@@ -109,8 +109,10 @@ static int fig7b_negative_fail(fig7b_negative_signals *out, int code, int state)
 void fig7b_negative_init(fig7b_negative_state *s)
 {
     int i;
+    s->dt_last = 0.0;
     for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
         s->theta[i] = fig7b_negative_theta0[i];
+        s->decay[i] = s->held[i] = 0.0;
     }
 }
 
@@ -241,6 +243,24 @@ int fig7b_negative_control(const fig7b_negative_state *s, fig7b_negative_real t,
     return rc;
 }
 
+/* The factors of the exact step over dt (below), kept in the state: computed again only when dt
+ * (or, with runtime parameters, a sigma_i) differs from the last call's, so they are always the
+ * values a fresh computation gives. */
+static void fig7b_negative_hold(fig7b_negative_state *s, fig7b_negative_real dt)
+{
+    int i;
+    if (dt <= s->dt_last && dt >= s->dt_last) { /* == without -Wfloat-equal's complaint; NaN: not */
+        return;
+    }
+    for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
+        const fig7b_negative_real z = fig7b_negative_sigma[i] * dt;
+        s->decay[i] = exp(-z);
+        s->held[i] = !isfinite(z) ? 1.0 / fig7b_negative_sigma[i]
+                     : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
+    }
+    s->dt_last = dt;
+}
+
 int fig7b_negative_step_signals(fig7b_negative_state *s, fig7b_negative_real t, const fig7b_negative_real x[FIG7B_NEGATIVE_N],
                             fig7b_negative_real dt, fig7b_negative_signals *out)
 {
@@ -257,14 +277,12 @@ int fig7b_negative_step_signals(fig7b_negative_state *s, fig7b_negative_real t, 
      * theta(t + dt) = theta e^{-sigma dt} + c (1 - e^{-sigma dt}) / sigma, and c >= 0.
      * (1 - e^{-sigma dt}) / sigma is written dt (1 - e^{-z}) / z with z = sigma dt and
      * (1 - e^{-z}) / z in (0, 1], so a small sigma cannot overflow it; a result that is not
-     * finite all the same is an error, and theta advances only when every component is finite. */
+     * finite all the same is an error, and theta advances only when every component is finite.
+     * e^{-z} and that factor depend on dt and sigma alone: fig7b_negative_hold keeps them. */
+    fig7b_negative_hold(s, dt);
     for (i = 0; i < FIG7B_NEGATIVE_N; ++i) {
         const fig7b_negative_real drive = out->theta_dot[i] + fig7b_negative_sigma[i] * s->theta[i];
-        const fig7b_negative_real z = fig7b_negative_sigma[i] * dt;
-        const fig7b_negative_real decay = exp(-z);
-        const fig7b_negative_real held = !isfinite(z) ? 1.0 / fig7b_negative_sigma[i]
-                                   : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
-        next[i] = s->theta[i] * decay + drive * held;
+        next[i] = s->theta[i] * s->decay[i] + drive * s->held[i];
         if (!isfinite(next[i])) {
             return fig7b_negative_fail(out, FIG7B_NEGATIVE_ERR_NONFINITE, 0);
         }

@@ -29,6 +29,11 @@ typedef double fig7b_negative_real;
 /* Adaptive estimates Theta-hat_1..Theta-hat_N of (45), (54), (61). */
 typedef struct {
     fig7b_negative_real theta[FIG7B_NEGATIVE_N];
+    /* fig7b_negative_step's factors of its last dt, so a loop at a constant dt takes exp and expm1 once
+     * (set by fig7b_negative_init; dt_last = 0 means none yet: a state built by hand must be initialised) */
+    fig7b_negative_real dt_last;
+    fig7b_negative_real decay[FIG7B_NEGATIVE_N];        /* e^{-sigma_i dt_last} */
+    fig7b_negative_real held[FIG7B_NEGATIVE_N];         /* (1 - e^{-sigma_i dt_last}) / sigma_i */
 } fig7b_negative_state;
 
 /* Every intermediate signal of one evaluation, for logging and plots. */

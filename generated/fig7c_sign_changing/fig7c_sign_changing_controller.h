@@ -29,6 +29,11 @@ typedef double fig7c_sign_changing_real;
 /* Adaptive estimates Theta-hat_1..Theta-hat_N of (45), (54), (61). */
 typedef struct {
     fig7c_sign_changing_real theta[FIG7C_SIGN_CHANGING_N];
+    /* fig7c_sign_changing_step's factors of its last dt, so a loop at a constant dt takes exp and expm1 once
+     * (set by fig7c_sign_changing_init; dt_last = 0 means none yet: a state built by hand must be initialised) */
+    fig7c_sign_changing_real dt_last;
+    fig7c_sign_changing_real decay[FIG7C_SIGN_CHANGING_N];        /* e^{-sigma_i dt_last} */
+    fig7c_sign_changing_real held[FIG7C_SIGN_CHANGING_N];         /* (1 - e^{-sigma_i dt_last}) / sigma_i */
 } fig7c_sign_changing_state;
 
 /* Every intermediate signal of one evaluation, for logging and plots. */

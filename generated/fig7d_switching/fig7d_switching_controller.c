@@ -109,8 +109,10 @@ static int fig7d_switching_fail(fig7d_switching_signals *out, int code, int stat
 void fig7d_switching_init(fig7d_switching_state *s)
 {
     int i;
+    s->dt_last = 0.0;
     for (i = 0; i < FIG7D_SWITCHING_N; ++i) {
         s->theta[i] = fig7d_switching_theta0[i];
+        s->decay[i] = s->held[i] = 0.0;
     }
 }
 
@@ -247,6 +249,24 @@ int fig7d_switching_control(const fig7d_switching_state *s, fig7d_switching_real
     return rc;
 }
 
+/* The factors of the exact step over dt (below), kept in the state: computed again only when dt
+ * (or, with runtime parameters, a sigma_i) differs from the last call's, so they are always the
+ * values a fresh computation gives. */
+static void fig7d_switching_hold(fig7d_switching_state *s, fig7d_switching_real dt)
+{
+    int i;
+    if (dt <= s->dt_last && dt >= s->dt_last) { /* == without -Wfloat-equal's complaint; NaN: not */
+        return;
+    }
+    for (i = 0; i < FIG7D_SWITCHING_N; ++i) {
+        const fig7d_switching_real z = fig7d_switching_sigma[i] * dt;
+        s->decay[i] = exp(-z);
+        s->held[i] = !isfinite(z) ? 1.0 / fig7d_switching_sigma[i]
+                     : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
+    }
+    s->dt_last = dt;
+}
+
 int fig7d_switching_step_signals(fig7d_switching_state *s, fig7d_switching_real t, const fig7d_switching_real x[FIG7D_SWITCHING_N],
                             fig7d_switching_real dt, fig7d_switching_signals *out)
 {
@@ -263,14 +283,12 @@ int fig7d_switching_step_signals(fig7d_switching_state *s, fig7d_switching_real 
      * theta(t + dt) = theta e^{-sigma dt} + c (1 - e^{-sigma dt}) / sigma, and c >= 0.
      * (1 - e^{-sigma dt}) / sigma is written dt (1 - e^{-z}) / z with z = sigma dt and
      * (1 - e^{-z}) / z in (0, 1], so a small sigma cannot overflow it; a result that is not
-     * finite all the same is an error, and theta advances only when every component is finite. */
+     * finite all the same is an error, and theta advances only when every component is finite.
+     * e^{-z} and that factor depend on dt and sigma alone: fig7d_switching_hold keeps them. */
+    fig7d_switching_hold(s, dt);
     for (i = 0; i < FIG7D_SWITCHING_N; ++i) {
         const fig7d_switching_real drive = out->theta_dot[i] + fig7d_switching_sigma[i] * s->theta[i];
-        const fig7d_switching_real z = fig7d_switching_sigma[i] * dt;
-        const fig7d_switching_real decay = exp(-z);
-        const fig7d_switching_real held = !isfinite(z) ? 1.0 / fig7d_switching_sigma[i]
-                                   : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
-        next[i] = s->theta[i] * decay + drive * held;
+        next[i] = s->theta[i] * s->decay[i] + drive * s->held[i];
         if (!isfinite(next[i])) {
             return fig7d_switching_fail(out, FIG7D_SWITCHING_ERR_NONFINITE, 0);
         }

@@ -29,6 +29,11 @@ typedef double fig7d_switching_real;
 /* Adaptive estimates Theta-hat_1..Theta-hat_N of (45), (54), (61). */
 typedef struct {
     fig7d_switching_real theta[FIG7D_SWITCHING_N];
+    /* fig7d_switching_step's factors of its last dt, so a loop at a constant dt takes exp and expm1 once
+     * (set by fig7d_switching_init; dt_last = 0 means none yet: a state built by hand must be initialised) */
+    fig7d_switching_real dt_last;
+    fig7d_switching_real decay[FIG7D_SWITCHING_N];        /* e^{-sigma_i dt_last} */
+    fig7d_switching_real held[FIG7D_SWITCHING_N];         /* (1 - e^{-sigma_i dt_last}) / sigma_i */
 } fig7d_switching_state;
 
 /* Every intermediate signal of one evaluation, for logging and plots. */

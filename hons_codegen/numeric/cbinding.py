@@ -40,7 +40,9 @@ class CController:
         kinds = {"real": self.real, "vector": self.real * n, "int": ctypes.c_int}
 
         class State(ctypes.Structure):
-            _fields_ = [("theta", self.real * n)] + ([("params", ctypes.c_void_p)] if runtime_params else [])
+            _fields_ = ([("theta", self.real * n)] + ([("params", ctypes.c_void_p)] if runtime_params else [])
+                        + [("dt_last", self.real), ("decay", self.real * n), ("held", self.real * n)]  # NAME_step's
+                        + ([("sigma_last", self.real * n)] if runtime_params else []))
 
         class Signals(ctypes.Structure):
             _fields_ = [(field, kinds[kind]) for field, kind in self.signal_fields]
