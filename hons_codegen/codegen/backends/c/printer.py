@@ -13,8 +13,8 @@ class CPrinter(SharedPrinter, C99CodePrinter):
 
     def __init__(self, prefix: str, real: str, symbol_names: dict[sp.Symbol, str], seeded_cbrt: bool = False) -> None:
         super().__init__({"strict": False})
-        # the controller's own cube root (NAME_cbrt: a seeded Halley iteration, within 1e-15 of
-        # libm's, about twice as fast); only for double, and only where the template emits it
+        # the controller's own cube root (NAME_cbrt: a seeded Halley iteration within 1e-15 of
+        # libm's, without its frexp/ldexp; docs/speed.md has what it gains); only for double
         self.seeded_cbrt = seeded_cbrt and real == "double"
         self.prefix = prefix
         self.symbol_names = symbol_names
