@@ -86,6 +86,7 @@ def law(w: StatementWriter, program: Program, spec: Spec, escape: Callable[[str]
         "header": [escape(ln) for ln in header_lines(spec)],  # spec text: escaped per target (escape.py)
         "body": body,
         "uses_oddpow": w.p.uses(Helper.ODDPOW),  # recorded while the body was printed
+        "uses_cbrt": w.p.uses(Helper.CBRT),  # the C controller's seeded cube root
         "tables": _layout_tables(spec, lit, generic_steps(program)),
         "theta0_values": ", ".join(lit(v) for v in spec.theta0),
         "sigma_values": ", ".join(lit(v) for v in spec.sigma),

@@ -26,6 +26,7 @@ class Helper(Enum):
     backend's runtime sources (``backends/<lang>/runtime/``); sections are pasted in this order."""
 
     ODDPOW = "oddpow"  # sign-safe x^r for odd r: copysign(|x|^r, x)
+    CBRT = "cbrt"  # the C controller's seeded cube root (double only; controller.c.j2 holds it, no sim uses it)
 
 
 class CodegenError(ValueError):

@@ -5,14 +5,17 @@ from __future__ import annotations
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
-from hons_codegen.codegen.printing import CodegenError, SharedPrinter, fold_numbers
+from hons_codegen.codegen.printing import CodegenError, Helper, SharedPrinter, fold_numbers
 
 
 class CPrinter(SharedPrinter, C99CodePrinter):
     """C99; with real='float' every literal has an F suffix and every math call its f form."""
 
-    def __init__(self, prefix: str, real: str, symbol_names: dict[sp.Symbol, str]) -> None:
+    def __init__(self, prefix: str, real: str, symbol_names: dict[sp.Symbol, str], seeded_cbrt: bool = False) -> None:
         super().__init__({"strict": False})
+        # the controller's own cube root (NAME_cbrt: a seeded Halley iteration within 1e-15 of
+        # libm's, without its frexp/ldexp; docs/speed.md has what it gains); only for double
+        self.seeded_cbrt = seeded_cbrt and real == "double"
         self.prefix = prefix
         self.symbol_names = symbol_names
         self.used_helpers = set()
@@ -21,6 +24,9 @@ class CPrinter(SharedPrinter, C99CodePrinter):
         self.fast_roots = True
 
     def call(self, fn: str, *args: str) -> str:
+        if fn == "cbrt" and self.seeded_cbrt:
+            self.add_helper(Helper.CBRT)
+            return self.call_helper(Helper.CBRT.value, *args)
         return f"{fn}{self.func_suffix}({', '.join(args)})"
 
     def call_isfinite(self, v: str) -> str:

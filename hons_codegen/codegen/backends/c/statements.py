@@ -19,7 +19,7 @@ class CLang(StatementWriter):
         super().__init__(program, spec)
         name = spec.name
         self.real = f"{name}_real"
-        self.p = CPrinter(name, spec.real, self.names)
+        self.p = CPrinter(name, spec.real, self.names, seeded_cbrt=True)
         self.upper = name.upper()
 
     def spell(self, s: Sym) -> str | None:
