@@ -23,7 +23,7 @@ def test_printer_records_helpers_as_enum_members():
     from hons_codegen.codegen import runtime
     from hons_codegen.codegen.backends.c.printer import CPrinter
     from hons_codegen.codegen.backends.python.printer import PyPrinter
-    from hons_codegen.codegen.printing import Helper
+    from hons_codegen.codegen.printing import CONTROLLER_ONLY, Helper
     from hons_codegen.codegen.sim_context import C_BODY, PY_RUNTIME
     from hons_codegen.spec.expressions import OddPow
 
@@ -36,7 +36,12 @@ def test_printer_records_helpers_as_enum_members():
         assert pr.used_helpers == {Helper.ODDPOW} and "oddpow(x, 0.6)" in text
         assert pr.uses(Helper.ODDPOW)
     for path in (C_BODY, PY_RUNTIME):
-        assert {h.value for h in Helper} <= set(runtime.sections(path))
+        assert {h.value for h in Helper if h not in CONTROLLER_ONLY} <= set(runtime.sections(path))
+    # the C controller's seeded cube root: recorded by the controller's printer in double only
+    for real, seeded, want in (("double", True, {Helper.CBRT}), ("double", False, set()), ("float", True, set())):
+        pr = CPrinter("toy", real, {x: "x"}, seeded_cbrt=seeded)
+        text = pr.expr(OddPow(x, sp.Rational(1, 3)))
+        assert pr.used_helpers == want and (("toy_cbrt(x)" in text) == bool(want)), (real, seeded, text)
 
 
 # ------------------------------------------------------------------ a backend is one object (backends/README.md)

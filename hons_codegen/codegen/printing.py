@@ -29,6 +29,10 @@ class Helper(Enum):
     CBRT = "cbrt"  # the C controller's seeded cube root (double only; controller.c.j2 holds it, no sim uses it)
 
 
+# helpers whose text is in the controller's own template, not in the simulation runtime's sources
+CONTROLLER_ONLY = frozenset({Helper.CBRT})
+
+
 class CodegenError(ValueError):
     """An expression the printers refuse to emit (it would be wrong or undefined at run time)."""
 
