@@ -54,6 +54,7 @@ nav:
       - robust and tune: deployment.md
       - mappings and compare: mappings.md
       - FMI: fmu.md
+      - What every report holds: reports.md
   - The mathematics:
       - What is implemented: mathematics.md
       - The law in short, and the paper: paper.md
@@ -61,6 +62,7 @@ nav:
       - Testing: testing.md
       - Hostile input: hostile-input.md
       - Benchmarks: benchmarks.md
+      - The controllers at speed: speed.md
   - Internals:
       - Architecture: architecture.md
       - Layout and dependencies: layout.md
