@@ -28,8 +28,8 @@ sys.path.insert(0, str(ROOT))
 
 from hons_codegen.codegen.emit import generate  # noqa: E402
 from hons_codegen.codegen.options import Options  # noqa: E402
+from hons_codegen.derive.load import load_spec  # noqa: E402
 from hons_codegen.numeric.cbuild import STRICT  # noqa: E402
-from hons_codegen.spec.loader import load_spec  # noqa: E402
 
 CC = "arm-none-eabi-gcc"
 CPU = ("-mcpu=cortex-m4", "-mthumb", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard")

@@ -22,10 +22,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from hons_codegen.derive.load import load_spec  # noqa: E402
 from hons_codegen.fmu.build import plant_sources, write_fmu  # noqa: E402
-from hons_codegen.robust.evaluate import Evaluator  # noqa: E402
 from hons_codegen.simulate.engines.fmu_engine import FmuSim  # noqa: E402
-from hons_codegen.spec import load_spec  # noqa: E402
+from hons_codegen.simulate.evaluate import Evaluator  # noqa: E402
 
 TUNED = ROOT / "examples" / "tuned" / "example1.yaml"
 

@@ -28,17 +28,17 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from hons_codegen.robust.evaluate import Evaluator  # noqa: E402
+from hons_codegen.derive.load import load_spec  # noqa: E402
 from hons_codegen.robust.runner import Runner  # noqa: E402
-from hons_codegen.spec import load_spec  # noqa: E402
+from hons_codegen.simulate.evaluate import Evaluator  # noqa: E402
 
 TUNED = ROOT / "examples" / "tuned" / "example1.yaml"
 DEPLOY = ROOT / "examples" / "deploy" / "example1.yaml"
 
 
 def runs_per_second(count: int = 60) -> dict:
-    from hons_codegen.robust.cases import draw_case
-    from hons_codegen.robust.evaluate import from_measures, measure
+    from hons_codegen.simulate.cases import draw_case
+    from hons_codegen.simulate.evaluate import from_measures, measure
 
     spec = load_spec(TUNED)
     ev = Evaluator(spec)

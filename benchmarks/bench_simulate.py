@@ -25,10 +25,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from hons_codegen.derive.load import load_spec  # noqa: E402
 from hons_codegen.numeric.cbuild import build  # noqa: E402
 from hons_codegen.simulate.engines.c_engine import CSim, compiler  # noqa: E402
 from hons_codegen.simulate.engines.casadi_engine import run_casadi  # noqa: E402
-from hons_codegen.spec import load_spec  # noqa: E402
 
 
 def median_time(fn, repeats: int) -> tuple[float, object]:

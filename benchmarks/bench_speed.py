@@ -26,8 +26,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from hons_codegen.codegen.emit import generate  # noqa: E402
+from hons_codegen.derive.load import load_spec  # noqa: E402
 from hons_codegen.numeric.cbuild import build, find_cc  # noqa: E402
-from hons_codegen.spec.loader import load_spec  # noqa: E402
 
 FLAGS = ("-std=c99", "-O2")
 SPECS = {"example1": ROOT / "examples" / "example1.yaml", "synth10": ROOT / "benchmarks" / "synthetic_n10.yaml",

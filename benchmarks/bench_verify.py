@@ -30,7 +30,7 @@ def wall_verify(spec: Path, repeats: int) -> tuple[float, int]:
 
 def slowest_checks(spec: Path, k: int = 5) -> list[tuple[str, float]]:
     sys.path.insert(0, str(ROOT))
-    from hons_codegen.spec.loader import load_spec
+    from hons_codegen.derive.load import load_spec
     from hons_codegen.verify.runner import build_report
 
     rep = build_report(load_spec(spec))

@@ -20,11 +20,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from hons_codegen.derive.load import load_spec  # noqa: E402
 from hons_codegen.simulate.engines.c_engine import CSim  # noqa: E402
 from hons_codegen.simulate.engines.casadi_engine import run_casadi  # noqa: E402
 from hons_codegen.simulate.plots import write_plots  # noqa: E402
 from hons_codegen.simulate.viability import check_viability  # noqa: E402
-from hons_codegen.spec import load_spec  # noqa: E402
 
 IMG = ROOT / "docs" / "img"
 PICKS = [("example1", "tracking"), ("example1", "x2_alpha1"), ("fig5_case6_printed", "x2_alpha1"),

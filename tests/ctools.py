@@ -22,9 +22,9 @@ from pathlib import Path
 import pytest
 
 from hons_codegen.codegen.emit import generate
+from hons_codegen.derive.load import load_spec
 from hons_codegen.numeric.cbinding import CController
 from hons_codegen.numeric.cbuild import STRICT, BuildError, build, find_cc
-from hons_codegen.spec.loader import load_spec
 from hons_codegen.spec.model import Spec
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from hons_codegen.codegen.emit import generate
-from hons_codegen.spec.loader import load_spec
+from hons_codegen.derive.load import load_spec
 from tests.ctools import EXAMPLES, ROOT, check_codegen, compile_c
 from tests.reference_law import ex1_bounds, ex1_params, ex1_yd, reference
 

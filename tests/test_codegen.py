@@ -14,10 +14,10 @@ import pytest
 import sympy as sp
 
 from hons_codegen.codegen.emit import generate
+from hons_codegen.derive.load import load_spec
 from hons_codegen.numeric.cbinding import SIGNALS, CController
 from hons_codegen.numeric.cbuild import find_cc
 from hons_codegen.spec.expressions import T
-from hons_codegen.spec.loader import load_spec
 from tests.ctools import EXAMPLES, ROOT, build_controller, check_codegen, compile_c, import_module, required_tool
 from tests.reference_law import Params, ex1_bounds, ex1_params, ex1_yd, law, reference
 

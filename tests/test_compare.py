@@ -12,10 +12,10 @@ import sympy as sp
 
 from hons_codegen.analysis.compare_command import compare, run_loop
 from hons_codegen.analysis.mappings_command import analyse_spec
-from hons_codegen.analysis.questions import NO, YES
 from hons_codegen.cli import main
+from hons_codegen.derive.load import load_spec
 from hons_codegen.derive.mappings import with_mapping
-from hons_codegen.spec.loader import load_spec
+from hons_codegen.derive.mappings.questions import NO, YES
 from tests import independent_loop
 from tests.ctools import EXAMPLES, ROOT
 

@@ -117,3 +117,13 @@ def test_simulate_progress_only_on_a_terminal(monkeypatch, tty):
     assert ("simulate: t = 10 of 20 s" in stream.text) is tty
     prog.note("dt = 0.001 s: pass")  # notes are results, not progress: always
     assert "dt = 0.001 s: pass" in stream.text
+
+
+@pytest.mark.parametrize("command", ["generate", "verify", "simulate", "robust", "tune", "mappings", "fmu",
+                                     "compare"])
+def test_every_command_prints_its_help(command, capsys):
+    """A help text is printed by argparse's %-formatting: a literal '%' in it must be '%%'."""
+    with pytest.raises(SystemExit) as exc:
+        build_parser().parse_args([command, "--help"])
+    out = capsys.readouterr().out
+    assert exc.value.code == 0 and out.startswith(f"usage: hons-codegen {command}"), out

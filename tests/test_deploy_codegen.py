@@ -22,9 +22,9 @@ from hons_codegen.codegen.backends.c.printer import CPrinter
 from hons_codegen.codegen.emit import render
 from hons_codegen.codegen.printing import CodegenError
 from hons_codegen.derive.derivation import derive
+from hons_codegen.derive.load import load_spec
 from hons_codegen.derive.params import FIELDS, PER_STEP, r2_min
 from hons_codegen.spec.expressions import AbsPow, OddPow
-from hons_codegen.spec.loader import load_spec
 from hons_codegen.verify.checks.common import state_points
 from hons_codegen.verify.checks.implementation import _points
 from hons_codegen.verify.registry import FAIL, HOLDS_ON, PASS, Subject, run_all

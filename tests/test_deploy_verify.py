@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from hons_codegen.spec.loader import load_spec
+from hons_codegen.derive.load import load_spec
 from hons_codegen.verify.checks.spec import g_lower
 from hons_codegen.verify.registry import FAIL, PASS, Subject
 from tests.ctools import EXAMPLES

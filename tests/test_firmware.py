@@ -16,9 +16,9 @@ import pytest
 from benchmarks.bench_firmware import SOFT_DOUBLE, build
 from hons_codegen.codegen.emit import generate
 from hons_codegen.codegen.options import Options
+from hons_codegen.derive.load import load_spec
 from hons_codegen.numeric.cbuild import STRICT
 from hons_codegen.numeric.inputs import expression_inputs
-from hons_codegen.spec.loader import load_spec
 from tests.ctools import EXAMPLES, compile_c, required_tool
 
 SPECS = sorted(EXAMPLES.glob("*.yaml"))

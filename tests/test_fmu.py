@@ -19,9 +19,9 @@ from scipy.integrate import solve_ivp
 
 from hons_codegen.cli import main
 from hons_codegen.codegen.options import Options, parse_caller_signals
+from hons_codegen.derive.load import load_spec
 from hons_codegen.fmu.build import archive, controller_sources, plant_sources, write_fmu
 from hons_codegen.simulate.engines.c_engine import CSim
-from hons_codegen.spec.loader import load_spec
 from tests.ctools import EXAMPLES, STRICT, build_controller, compile_c
 
 EX1 = EXAMPLES / "example1.yaml"

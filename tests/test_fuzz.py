@@ -15,7 +15,7 @@ import pytest
 from hons_codegen.codegen.emit import generate
 from hons_codegen.codegen.options import Options
 from hons_codegen.derive.inputs import CallerSignals
-from hons_codegen.spec.loader import load_spec
+from hons_codegen.derive.load import load_spec
 from tests.ctools import EXAMPLES, ROOT, required_tool
 
 SECONDS = int(os.environ.get("HONS_FUZZ_SECONDS", "20"))

@@ -19,8 +19,8 @@ import sympy as sp
 
 import hons_codegen.derive.program as program
 from hons_codegen.codegen.emit import generate
+from hons_codegen.derive.load import load_spec
 from hons_codegen.spec.expressions import T
-from hons_codegen.spec.loader import load_spec
 from hons_codegen.spec.model import FuzzyLayout
 from tests.ctools import EXAMPLES, CController, compile_c, import_module
 

@@ -36,10 +36,10 @@ from hons_codegen.budget import checkpoint
 from hons_codegen.cli import main
 from hons_codegen.codegen.escape import c_comment, c_identifier, py_docstring, py_identifier, py_string
 from hons_codegen.codegen.files import Rendered, write_atomic
+from hons_codegen.derive.load import load_spec_bytes
 from hons_codegen.errors import SpecErrors
 from hons_codegen.spec import intervals as I
 from hons_codegen.spec.expressions import AbsPow, ExpressionError, OddPow, T, parse
-from hons_codegen.spec.loader import load_spec_bytes
 from hons_codegen.verify.registry import NOT_RUN, CheckDef, Outcome, Subject, run_check
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -420,7 +420,7 @@ def test_the_loader_has_a_time_budget(tmp_path, capsys, monkeypatch):
 
 
 def _subject():
-    from hons_codegen.spec.loader import load_spec
+    from hons_codegen.derive.load import load_spec
 
     return Subject.of(load_spec(EXAMPLE))
 

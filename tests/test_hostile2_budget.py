@@ -57,12 +57,12 @@ def test_a_thousand_bound_pieces_are_refused_by_count(tmp_path, capsys):
 def test_the_budget_bounds_work_without_checkpoints(tmp_path, capsys, monkeypatch):
     """A derivation that never checkpoints (here: a 60 s sleep in the name check) is cut by the hard
     timer at the budget plus its grace, and reported as the budget, not as a field."""
-    from hons_codegen.derive import names
+    from hons_codegen.derive import load, names
     from hons_codegen.spec import limits, loader
 
     monkeypatch.setattr(limits, "LOAD_BUDGET", 1.0)
     monkeypatch.setattr(loader, "HARD_GRACE", 1.0)
-    monkeypatch.setattr(loader, "_DERIVED_CACHE", {})
+    monkeypatch.setattr(load, "_DERIVED_CACHE", {})
     monkeypatch.setattr(names, "collisions", lambda spec, nms: time.sleep(60))
     spec = tmp_path / "s.yaml"
     spec.write_text(BASE)

@@ -10,8 +10,8 @@ import re
 import pytest
 
 from hons_codegen.cli import main
+from hons_codegen.derive.load import load_spec
 from hons_codegen.derive.names import reserved_families
-from hons_codegen.spec.loader import load_spec
 from tests.test_hostile import BASE, assert_located
 
 

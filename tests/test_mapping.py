@@ -6,9 +6,9 @@ from __future__ import annotations
 import pytest
 import sympy as sp
 
+from hons_codegen.derive.load import load_spec
 from hons_codegen.derive.mapping import HUND, LBAR, H, L, X, generic, piece_map, umf
 from hons_codegen.spec.expressions import T
-from hons_codegen.spec.loader import load_spec
 from hons_codegen.spec.model import Piece
 from tests.ctools import EXAMPLES, ROOT
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from hons_codegen.derive.load import load_spec
 from hons_codegen.derive.mappings import with_mapping
-from hons_codegen.spec.loader import load_spec
 from tests import independent_loop
 from tests.ctools import EXAMPLES, ROOT, check_codegen
 from tests.reference_law import ex1_bounds

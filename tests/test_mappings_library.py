@@ -9,11 +9,11 @@ import pytest
 import sympy as sp
 
 from hons_codegen.analysis.cases import CASES, run_case
-from hons_codegen.analysis.questions import NO, YES, analyse
 from hons_codegen.cli import main
 from hons_codegen.derive.mapping import generic
 from hons_codegen.derive.mappings import KINDS, MAPPINGS, Bound
 from hons_codegen.derive.mappings.base import HD, LD, H, L, X, derive_forms
+from hons_codegen.derive.mappings.questions import NO, YES, analyse
 from hons_codegen.spec.expressions import T
 from hons_codegen.spec.model import Piece
 from hons_codegen.verify.checks.printed import mu_nu_printed, same
@@ -172,7 +172,7 @@ def test_a_state_can_choose_its_own_mapping(tmp_path):
         "    L_bar: 0.1\n    H_under: -0.1\n  - name: x2", "    L_bar: 0.1\n    H_under: -0.1\n    mapping: nmf21\n  - name: x2", 1)
     p = tmp_path / "s.yaml"
     p.write_text(text)
-    from hons_codegen.spec.loader import load_spec
+    from hons_codegen.derive.load import load_spec
 
     spec = load_spec(p)
     assert [st.mapping for st in spec.states] == ["nmf21", "umf"]

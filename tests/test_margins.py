@@ -25,10 +25,10 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from hons_codegen.codegen.emit import generate
-from hons_codegen.robust.cases import Scale, draw_case, noise_for
-from hons_codegen.robust.evaluate import Evaluator
+from hons_codegen.derive.load import load_spec
 from hons_codegen.robust.margins import Level, search_factor
-from hons_codegen.spec.loader import load_spec
+from hons_codegen.simulate.cases import Scale, draw_case, noise_for
+from hons_codegen.simulate.evaluate import Evaluator
 from tests.ctools import import_module
 from tests.test_robust import SPEC_TEXT, bounds, cli
 

@@ -15,10 +15,10 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from hons_codegen.cli import main
+from hons_codegen.derive.load import load_spec
 from hons_codegen.fmu.build import plant_sources, write_fmu
-from hons_codegen.robust.evaluate import Evaluator
 from hons_codegen.simulate.engines.fmu_engine import FmuSim
-from hons_codegen.spec.loader import load_spec
+from hons_codegen.simulate.evaluate import Evaluator
 from tests.ctools import EXAMPLES, build_controller
 
 TUNED = EXAMPLES / "tuned" / "example1.yaml"

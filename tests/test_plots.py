@@ -13,11 +13,11 @@ import pytest
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from hons_codegen.derive.load import load_spec  # noqa: E402
 from hons_codegen.derive.plant import columns  # noqa: E402
 from hons_codegen.simulate.plots import figures, saturated_spans  # noqa: E402
 from hons_codegen.simulate.trajectory import Trajectory  # noqa: E402
 from hons_codegen.spec.expressions import T  # noqa: E402
-from hons_codegen.spec.loader import load_spec  # noqa: E402
 from tests.ctools import EXAMPLES, ROOT  # noqa: E402
 
 POSITIVE = ROOT / "tests" / "specs" / "positive_band.yaml"  # x1 in (0.5, 1.6), x2 unbounded

@@ -37,9 +37,9 @@ from scipy.integrate import solve_ivp
 
 from hons_codegen.cli import main
 from hons_codegen.codegen.emit import generate
-from hons_codegen.robust.cases import draw_case, noise_for
+from hons_codegen.derive.load import load_spec
+from hons_codegen.simulate.cases import draw_case, noise_for
 from hons_codegen.simulate.engines.c_engine import CSim
-from hons_codegen.spec.loader import load_spec
 from hons_codegen.tune.command import with_deployment
 from tests.ctools import EXAMPLES, import_module
 

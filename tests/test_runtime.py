@@ -18,8 +18,8 @@ from hons_codegen.codegen.backends import python as py_backend
 from hons_codegen.codegen.backends.c.sim_structs import STRUCTS, ctypes_structs
 from hons_codegen.codegen.emit import generate, render
 from hons_codegen.codegen.sim_context import PY_RUNTIME, c_standalone_files
+from hons_codegen.derive.load import load_spec
 from hons_codegen.simulate.engines.c_engine import CSim
-from hons_codegen.spec.loader import load_spec
 from tests.ctools import EXAMPLES, ROOT, compile_c, import_module, required_tool
 
 EX1 = EXAMPLES / "example1.yaml"

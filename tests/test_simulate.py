@@ -20,8 +20,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from hons_codegen.cli import main
+from hons_codegen.derive.load import load_spec
 from hons_codegen.spec.expressions import T
-from hons_codegen.spec.loader import load_spec
 from tests.ctools import EXAMPLES, ROOT
 
 SPECS = sorted(EXAMPLES.glob("*.yaml"))

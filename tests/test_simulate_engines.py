@@ -19,10 +19,10 @@ from scipy.integrate import solve_ivp
 
 from hons_codegen.cli import main
 from hons_codegen.codegen.emit import generate
+from hons_codegen.derive.load import load_spec
 from hons_codegen.derive.plant import columns
 from hons_codegen.simulate.engines.c_engine import CSim
 from hons_codegen.simulate.engines.casadi_engine import run_casadi
-from hons_codegen.spec.loader import load_spec
 from tests.ctools import EXAMPLES, ROOT, compile_c, import_module
 
 SPECS = sorted(EXAMPLES.glob("*.yaml"))

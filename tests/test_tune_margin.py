@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from hons_codegen.codegen.emit import generate
-from hons_codegen.spec.loader import load_spec
+from hons_codegen.derive.load import load_spec
 from tests.ctools import import_module
 from tests.test_margins import DECISIVE, by_hand
 from tests.test_robust import SPEC_TEXT, cli

@@ -16,8 +16,8 @@ from scipy.optimize import minimize_scalar
 from hons_codegen.cli import main
 from hons_codegen.derive.derivation import derive
 from hons_codegen.derive.fixedtime import least_settling_time, lemma1_T, residual_set, settling_bound
+from hons_codegen.derive.load import load_spec
 from hons_codegen.numeric.cbuild import find_cc
-from hons_codegen.spec.loader import load_spec
 from hons_codegen.verify.registry import CONSTRAINTS, ERRATUM, FAIL, HOLDS_ON, NOT_RUN, PASS, SETTLING, all_checks
 from hons_codegen.verify.runner import build_report
 

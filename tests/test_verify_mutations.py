@@ -15,10 +15,10 @@ import sympy as sp
 
 from hons_codegen.derive import mapping
 from hons_codegen.derive.derivation import Derivation, Quantity, derive
+from hons_codegen.derive.load import load_spec
 from hons_codegen.derive.mapping import HUND, LBAR, H, L, X
 from hons_codegen.spec.expressions import T, parse
 from hons_codegen.spec.intervals import compile_point
-from hons_codegen.spec.loader import load_spec
 from hons_codegen.verify.checks import implementation as impl_checks
 from hons_codegen.verify.checks import law as law_checks
 from hons_codegen.verify.checks import lemmas as lemma_checks

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
-from hons_codegen.analysis.questions import NA, NO, UNKNOWN, YES, analyse, failing, works
 from hons_codegen.derive.mappings import MAPPINGS, Bound, Mapping
+from hons_codegen.derive.mappings.questions import NA, NO, UNKNOWN, YES, analyse, failing, works
 from hons_codegen.spec.expressions import T
 from hons_codegen.spec.intervals import compile_point
 from hons_codegen.spec.model import Piece, window

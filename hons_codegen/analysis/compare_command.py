@@ -19,12 +19,12 @@ import time
 
 from hons_codegen.analysis.mappings_command import parse_names
 from hons_codegen.analysis.verdicts import analyse_spec, spec_verdict, with_mapping
+from hons_codegen.derive.load import load_spec
 from hons_codegen.derive.mappings import MAPPINGS
 from hons_codegen.derive.mappings.applicability import state_problems
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.simulate.metrics import metrics
 from hons_codegen.simulate.trajectory import Trajectory
-from hons_codegen.spec.loader import load_spec
 from hons_codegen.spec.model import Spec
 
 SCOPE = ("compares mappings inside this paper's law (same plant, gains, fuzzy layout and x(0)); it is not a "

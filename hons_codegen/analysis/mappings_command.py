@@ -13,11 +13,11 @@ import json
 import sys
 
 from hons_codegen.analysis import cases as cases_mod
-from hons_codegen.analysis.questions import NA, NO, UNKNOWN, YES
 from hons_codegen.analysis.verdicts import advice, analyse_spec
+from hons_codegen.derive.load import load_spec
 from hons_codegen.derive.mappings import MAPPINGS
+from hons_codegen.derive.mappings.questions import NA, NO, UNKNOWN, YES
 from hons_codegen.errors import SpecError, SpecErrors
-from hons_codegen.spec.loader import load_spec
 from hons_codegen.spec.model import Spec
 
 COLUMNS = (("applies", "applies"), ("defined", "defined"), ("mu_vanishes", "mu=0?"), ("monotone", "monotone"),

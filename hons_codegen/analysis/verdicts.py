@@ -11,8 +11,8 @@ from __future__ import annotations
 import dataclasses as dc
 
 from hons_codegen.analysis import cases as cases_mod
-from hons_codegen.analysis.questions import NA, NO, UNKNOWN, YES, analyse, works
 from hons_codegen.derive.mappings import MAPPINGS, for_state
+from hons_codegen.derive.mappings.questions import NA, NO, UNKNOWN, YES, analyse, works
 from hons_codegen.spec.model import Spec, State
 
 UNCONSTRAINED = "unconstrained: xi = x whatever the mapping (Remark 9); no mapping to choose"

@@ -56,7 +56,7 @@ def located() -> Iterator[None]:
 
 def _args(command: str, path: str, argv: Sequence[str]) -> Any:
     """The CLI's parsed arguments for ``command`` (its defaults, its checks), or SpecError."""
-    from hons_codegen.cli import build_parser
+    from hons_codegen.arguments import build_parser
 
     err = io.StringIO()
     try:
@@ -82,7 +82,7 @@ def _opt(flag: str, value: Any) -> list[str]:
 
 def load(path: str | Path) -> Design:
     """Read, validate and resolve a spec file (every problem at once, as ``SpecError``)."""
-    from hons_codegen.spec.loader import load_spec
+    from hons_codegen.derive.load import load_spec
 
     with located():
         return Design(str(path), load_spec(path))
@@ -114,19 +114,16 @@ class Design:
         ``templates``: a folder laid out like templates/ whose files replace the built-in ones)."""
         from hons_codegen import template_dirs
         from hons_codegen.codegen.backends import c, python
-        from hons_codegen.codegen.options import Options, parse_caller_signals
+        from hons_codegen.codegen.options import for_spec
 
         cs = ",".join(caller_signals) if isinstance(caller_signals, (list, tuple)) else caller_signals
-        if cs is None and self.spec.caller_signals:
-            cs = ",".join(self.spec.caller_signals)
         if templates is not None:
             known = {b.NAME: set(b.TEMPLATES.values()) for b in (c, python)}
             bad = template_dirs.user_problems(templates, known)
             if bad:
                 raise SpecError([Problem(str(templates), "--templates", msg) for msg in bad[:5]])
         with located():
-            return Options(real=real, caller_signals=parse_caller_signals(cs, self.spec) if cs is not None else None,
-                           templates=None if templates is None else str(templates))
+            return for_spec(self.spec, real, cs, None if templates is None else str(templates))
 
     def render(self, real: str | None = None, caller_signals: str | Sequence[str] | None = None,
                templates: str | None = None):

@@ -58,6 +58,17 @@ class Options:
         return out
 
 
+def for_spec(spec: Spec, real: str | None = None, caller_signals: str | None = None,
+             templates: str | None = None) -> Options:
+    """The options as the command line forms them: the spec's codegen.caller_signals unless given
+    (one place for ``generate``, ``fmu`` and the Python API)."""
+    cs = caller_signals
+    if cs is None and spec.caller_signals:
+        cs = ",".join(spec.caller_signals)
+    return Options(real=real, caller_signals=parse_caller_signals(cs, spec) if cs is not None else None,
+                   templates=templates)
+
+
 def parse_caller_signals(text: str, spec: Spec, where: str = "--caller-signals") -> CallerSignals:
     """``reference`` and/or state names, comma separated (``reference,x1``); SpecErrors otherwise."""
     names = [s.name for s in spec.states]

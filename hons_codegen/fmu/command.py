@@ -13,14 +13,14 @@ from hons_codegen.errors import SpecError, SpecErrors
 
 
 def run(args: argparse.Namespace) -> int:
-    from hons_codegen.api import Design
-    from hons_codegen.cli import _load
+    from hons_codegen.codegen.options import for_spec
+    from hons_codegen.derive.load import load_spec
     from hons_codegen.fmu.build import FmuBuildError, controller_sources, plant_sources, write_fmu
 
     if not args.output.strip() or "\0" in args.output:
         raise SpecErrors([SpecError(args.spec, "-o", f"expected an output folder name, got {args.output!r}")])
-    spec = _load(args.spec, getattr(args, "real", None))  # every condition proven in the type generated
-    options = Design(args.spec, spec).options(args.real, args.caller_signals)
+    spec = load_spec(args.spec, getattr(args, "real", None))  # every condition proven in the type generated
+    options = for_spec(spec, args.real, args.caller_signals)
     if args.plant and (args.real is not None or args.caller_signals is not None or args.fmi != "2"):
         raise SpecErrors([SpecError(args.spec, "--plant", "the plant FMU is FMI 2.0 and takes no codegen options "
                                     "(--real, --caller-signals, --fmi)")])

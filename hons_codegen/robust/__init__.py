@@ -1,6 +1,6 @@
-"""Robustness of a design over the spec's deployment set: cases, one closed loop per case, scale-out.
+"""Robustness of a design over the spec's deployment set: many cases, scale-out, margins, the report.
 
-``cases`` draws each case from (seed, index) alone, so a case is the same whether it runs first
-or last, here or on another machine; ``evaluate`` runs one case through the generated C and
-measures it; ``runner`` maps cases over Dask (or serially) and aggregates the report.
+One case (its draws from (seed, index) alone, and its run through the generated C) is
+``simulate.cases`` and ``simulate.evaluate``, the layer below, so ``simulate --case K`` replays it
+without importing this package; ``runner`` maps cases over Dask (or serially) and aggregates the report.
 """

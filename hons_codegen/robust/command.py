@@ -15,13 +15,14 @@ import sys
 import time
 from pathlib import Path
 
+from hons_codegen.derive.load import load_spec_bytes
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.reports import write_report
-from hons_codegen.robust.cases import Scale, draw_cases
 from hons_codegen.robust.margins import FACTORS, RESOLUTION, Level, margins, replay
 from hons_codegen.robust.report import aggregate, judge
 from hons_codegen.robust.runner import Runner
-from hons_codegen.spec.loader import load_spec_bytes, read_spec_file
+from hons_codegen.simulate.cases import Scale, draw_cases
+from hons_codegen.spec.loader import read_spec_file
 from hons_codegen.spec.model import Spec
 
 

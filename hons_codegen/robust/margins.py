@@ -18,7 +18,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
-from hons_codegen.robust.cases import JOINT, Scale, joint
+from hons_codegen.simulate.cases import JOINT, Scale, joint
 from hons_codegen.spec.deployment_section import Deployment
 
 KINDS = ("noise", "uncertainty", "x0_box", "disturbance", "delay", "dt", "joint")

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hons_codegen.robust.evaluate import CaseResult
+from hons_codegen.simulate.evaluate import CaseResult
 from hons_codegen.spec.model import Spec
 
 

@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from hons_codegen.robust.cases import Case
-from hons_codegen.robust.evaluate import CaseResult
+from hons_codegen.simulate.cases import Case
+from hons_codegen.simulate.evaluate import CaseResult
 from hons_codegen.spec.model import Spec
 
 

@@ -15,8 +15,8 @@ from collections.abc import Sequence
 from contextlib import contextmanager
 from typing import Any
 
-from hons_codegen.robust.cases import STATED, Scale
-from hons_codegen.robust.evaluate import CaseResult, Evaluator
+from hons_codegen.simulate.cases import STATED, Scale
+from hons_codegen.simulate.evaluate import CaseResult, Evaluator
 
 # serial in process below this many runs, or on a machine of two cores or fewer: starting a
 # cluster and building the C on every worker costs more than it saves there (bench_robust.py)
@@ -29,7 +29,7 @@ def _evaluator(file: str, spec_bytes: bytes, plant_fmu: str | None = None) -> Ev
     key = hashlib.sha256(spec_bytes).hexdigest() + (f"|{plant_fmu}" if plant_fmu else "")
     ev = _EVALUATORS.get(key)
     if ev is None:
-        from hons_codegen.spec.loader import load_spec_bytes
+        from hons_codegen.derive.load import load_spec_bytes
 
         ev = Evaluator(load_spec_bytes(file, spec_bytes), plant_fmu=plant_fmu)
         _EVALUATORS[key] = ev

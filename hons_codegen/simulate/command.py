@@ -15,6 +15,7 @@ import os
 import sys
 import time
 
+from hons_codegen.derive.load import load_spec
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.reports import json_safe, write_report
 from hons_codegen.simulate.engines.c_engine import CompileError, CSim
@@ -24,7 +25,6 @@ from hons_codegen.simulate.max_dt import find_max_dt
 from hons_codegen.simulate.metrics import judge, metrics
 from hons_codegen.simulate.trajectory import Trajectory
 from hons_codegen.simulate.viability import check_viability
-from hons_codegen.spec.loader import load_spec
 from hons_codegen.spec.model import Spec
 
 
@@ -203,8 +203,8 @@ def _plant_fmu_sim(args: argparse.Namespace, spec: Spec):
 
 def replay_case(args: argparse.Namespace, spec: Spec, horizon: float) -> tuple[Trajectory, dict]:
     """Monte Carlo case K of ``robust``, exactly: the same draws, the same C, rows every sample."""
-    from hons_codegen.robust.cases import Scale, draw_case
-    from hons_codegen.robust.evaluate import Evaluator, measure
+    from hons_codegen.simulate.cases import Scale, draw_case
+    from hons_codegen.simulate.evaluate import Evaluator, measure
 
     dep = spec.deployment
     if dep is None:

@@ -13,7 +13,7 @@ import keyword
 import os
 import stat
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import sympy as sp
 from pydantic import ValidationError
@@ -87,15 +87,16 @@ def _clean_loc(loc: tuple) -> tuple:
     return tuple(out)
 
 
-def load_spec(path: str | Path, real: str | None = None) -> Spec:
+def load_spec(path: str | Path, real: str | None = None, *, finish: Finish) -> Spec:
     """Read, validate and resolve a spec file; raise SpecErrors (exit code 2) on any problem.
     ``real`` (``generate --real``) replaces codegen.real before the checks, so every condition is
-    proven in the type the code will use."""
+    proven in the type the code will use. Callers load through ``derive.load.load_spec``, which
+    gives ``finish``."""
     path = Path(path)
     file = str(path)
     if not file:
         raise SpecErrors([SpecError("SPEC", "", "the spec file name is empty")])
-    return load_spec_bytes(file, read_spec_file(file), real)
+    return load_spec_bytes(file, read_spec_file(file), real, finish=finish)
 
 
 def read_spec_file(file: str) -> bytes:
@@ -123,7 +124,7 @@ def read_spec_file(file: str) -> bytes:
 MAX_SPEC_BYTES = 1_000_000
 
 
-def load_spec_bytes(file: str, raw_bytes: bytes, real: str | None = None) -> Spec:
+def load_spec_bytes(file: str, raw_bytes: bytes, real: str | None = None, *, finish: Finish) -> Spec:
     """The same as ``load_spec`` for a spec's bytes already in memory (a Dask worker gets them so)."""
     if len(raw_bytes) > MAX_SPEC_BYTES:
         raise SpecErrors([SpecError(file, "", "the spec file is larger than 1 MB")])
@@ -137,10 +138,10 @@ def load_spec_bytes(file: str, raw_bytes: bytes, real: str | None = None) -> Spe
         doc = yamlsource.load(file, text)
     except SpecError as exc:
         raise SpecErrors([exc]) from None
-    return resolve(doc, hashlib.sha256(raw_bytes).hexdigest(), real)
+    return resolve(doc, hashlib.sha256(raw_bytes).hexdigest(), real, finish=finish)
 
 
-def resolve(doc: yamlsource.Document, sha: str, real: str | None = None) -> Spec:
+def resolve(doc: yamlsource.Document, sha: str, real: str | None = None, *, finish: Finish) -> Spec:
     col = _Collector(doc)
     if not isinstance(doc.data, dict):
         col.add((), "expected a mapping of spec fields at the top level")
@@ -168,7 +169,7 @@ def resolve(doc: yamlsource.Document, sha: str, real: str | None = None) -> Spec
         col.raise_if_any()
     if real is not None and real != raw.codegen.real:
         raw = raw.model_copy(update={"codegen": raw.codegen.model_copy(update={"real": real})})
-    resolver = _Resolver(col, raw)
+    resolver = _Resolver(col, raw, finish)
     try:  # one budget for the whole load: cooperative in the proofs, a hard timer around everything else
         budget = limits.LOAD_BUDGET
         with deadline(budget), hard_deadline(budget + HARD_GRACE):
@@ -200,17 +201,23 @@ def _allowed_keys(loc: tuple) -> list[str]:
     return sorted(model.model_fields)
 
 
-# (sha256 of the spec's bytes, file) -> what the derivation-based checks found: the same bytes derive the same law
-_DERIVED_CACHE: dict[tuple, object] = {}
-
-
 HARD_GRACE = 5.0  # seconds past the budget before the hard timer interrupts non-cooperative work
 
 
+class Finish(Protocol):
+    """The last step of a load, given by the stage that derives the law (``derive.load``): the
+    mapping resolved into the Spec and the checks that need the derivation, run inside this
+    loader's budget with its collector (``loading.col``) and phase (``loading.phase``), so their
+    problems are located and reported with the rest. ``spec`` itself imports nothing of ``derive``."""
+
+    def __call__(self, spec: Spec, raw: RawSpec, loading: Any) -> Spec: ...
+
+
 class _Resolver(FieldReader):
-    def __init__(self, col: _Collector, raw: RawSpec) -> None:
+    def __init__(self, col: _Collector, raw: RawSpec, finish: Finish) -> None:
         self.col = col
         self.raw = raw
+        self.finish = finish
         self.phase = "reading the fields"  # what the loader is doing, for a message when the budget runs out
 
     def run(self, file: str, sha: str) -> Spec:
@@ -307,57 +314,9 @@ class _Resolver(FieldReader):
             name = yamlsource.field_name(path)
             if not any(f == name or f.startswith(name + ".") or name.startswith(f + ".") for f in said if f):
                 col.add(path, message)
-        from hons_codegen.derive.mappings.applicability import resolve_mappings  # docs/mappings.md
-
-        self.phase = "checking that each state's mapping applies"
-        spec = resolve_mappings(spec, raw, col.add, check=not col.errors)
-        col.raise_if_any()
-        self.phase = "deriving the control law (the name and constant checks)"
-        self.check_names(spec)
+        spec = self.finish(spec, raw, self)  # the checks that need the law, by the stage that derives it
         col.raise_if_any()
         return spec
-
-    def check_names(self, spec: Spec) -> None:
-        """State and parameter names must not be names the generator itself uses (``derive.names``)."""
-        from hons_codegen.derive.names import collisions
-
-        key = (spec.source_sha256, spec.file, spec.real)
-        if len(_DERIVED_CACHE) > 512:
-            _DERIVED_CACHE.clear()
-        try:
-            if key not in _DERIVED_CACHE:
-                _DERIVED_CACHE[key] = collisions(spec, [st.name for st in spec.states] + list(spec.plant_params))
-            hits = _DERIVED_CACHE[key]
-        except BudgetExceeded:
-            raise
-        except Exception as exc:  # noqa: BLE001 - the law cannot be derived: say so at the spec, not as a traceback
-            self.col.add((), f"cannot derive the control law for this spec: {type(exc).__name__}: {exc}")
-            return
-        for i, st in enumerate(spec.states):
-            if st.name in hits:
-                self.col.add(("states", i, "name"), f"'{st.name}' is a name the generator uses itself (family "
-                             f"{hits[st.name]}, from the derivation's symbols); choose another state name")
-        for nm in spec.plant_params:
-            if nm in hits:
-                self.col.add(("plant", "params", nm), f"'{nm}' is a name the generator uses itself (family "
-                             f"{hits[nm]}, from the derivation's symbols); choose another parameter name")
-        if hits:
-            return
-        from hons_codegen.derive.literals import constant_problems
-
-        try:
-            if ("constants",) + key not in _DERIVED_CACHE:
-                _DERIVED_CACHE[("constants",) + key] = constant_problems(spec)
-            problems = _DERIVED_CACHE[("constants",) + key]
-        except BudgetExceeded:
-            raise
-        except Exception as exc:  # noqa: BLE001 - as above
-            self.col.add((), f"cannot derive the control law for this spec: {type(exc).__name__}: {exc}")
-            return
-        hint = "" if spec.real == "double" else ", or codegen.real: double"
-        for name, why in problems[:3]:
-            self.col.add(("design",), f"the law's constants do not fit codegen.real = {spec.real}: in {name}, {why} "
-                         f"(from the design constants; choose values nearer 1{hint})")
 
     def caller_signals(self, items: list[str] | None, states: list[str]) -> tuple[str, ...]:
         """codegen.caller_signals: 'reference' and/or state names (the same as generate --caller-signals)."""

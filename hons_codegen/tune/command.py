@@ -19,12 +19,12 @@ import time
 from pathlib import Path
 
 from hons_codegen import __version__
+from hons_codegen.derive.load import load_spec_bytes
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.reports import json_safe, write_report
 from hons_codegen.robust.command import read_spec
 from hons_codegen.robust.runner import Runner
 from hons_codegen.spec import yaml_source
-from hons_codegen.spec.loader import load_spec_bytes
 from hons_codegen.tune.search import MARGIN, MAX_SATURATION, MIN_MARGIN, Limits, SearchResult, Trial, evaluate, search
 from hons_codegen.tune.space import PER_STEP, Space
 from hons_codegen.tune.spec_text import replace_sections

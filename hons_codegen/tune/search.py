@@ -12,7 +12,7 @@ first trial.
 
 With a margin M > 1 (``tune --margin``, default 1.5) a design must also have no violating case
 with the noise, the uncertainty half-widths, the x(0) box and the disturbance all M times the
-stated ones (the same cases, ``robust.cases.Scale``), and its g_lower must hold over the widened
+stated ones (the same cases, ``simulate.cases.Scale``), and its g_lower must hold over the widened
 uncertainty range (Assumption 1); the error it is scored by is the stated set's. A design that
 passes the stated set but not the scaled one ranks between the feasible and the saturating ones.
 """
@@ -22,9 +22,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from hons_codegen.robust.cases import joint
-from hons_codegen.robust.evaluate import CaseResult
 from hons_codegen.robust.runner import Runner
+from hons_codegen.simulate.cases import joint
+from hons_codegen.simulate.evaluate import CaseResult
 from hons_codegen.tune.space import Space
 
 PENALTY = 1e3

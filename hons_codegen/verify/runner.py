@@ -24,8 +24,8 @@ import sympy as sp
 
 from hons_codegen import __version__
 from hons_codegen.derive.fixedtime import least_settling_time, residual_set, settling_bound
+from hons_codegen.derive.load import load_spec
 from hons_codegen.errors import SpecError, SpecErrors
-from hons_codegen.spec.loader import load_spec
 from hons_codegen.spec.model import Spec
 from hons_codegen.verify.registry import (
     CONSTRAINTS,

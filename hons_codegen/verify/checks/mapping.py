@@ -236,7 +236,7 @@ def _positivity_subs(kind: str) -> dict:
 
 def _mu_sign_other(subj: Subject):
     """The other mappings: the sign of mu on the spec's own sets, by interval branch-and-bound."""
-    from hons_codegen.analysis.questions import NO, mu_sign
+    from hons_codegen.derive.mappings.questions import NO, mu_sign
 
     h = float(subj.spec.horizon)
     for sb, _st, _k, pb, inst in _blocks(subj):
@@ -286,7 +286,7 @@ def mu_positive(subj: Subject):
 def _limits_other(subj: Subject):
     """The other mappings: the barrier at each finite bound over the window (the pole's residue by
     intervals), Remark 9 on pieces without bounds, and where xi goes when the bounds are removed."""
-    from hons_codegen.analysis.questions import YES, barrier, limit_x
+    from hons_codegen.derive.mappings.questions import YES, barrier, limit_x
 
     h = float(subj.spec.horizon)
     for sb, _st, _k, pb, inst in _blocks(subj):

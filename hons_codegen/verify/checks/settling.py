@@ -216,9 +216,9 @@ def tracking(subj: Subject):
 
 def _tracking_other(subj: Subject, pb, inst: str) -> Outcome:
     """Another mapping on x_1: e_1 = Q z_1 with Q = (xi(x) - xi(y_d))/(x - y_d), a mean of mu on
-    [y_d, x]; Q > 0 wherever mu > 0 on the whole set (proved by intervals, analysis.sets)."""
-    from hons_codegen.analysis.questions import NO, mu_sign
+    [y_d, x]; Q > 0 wherever mu > 0 on the whole set (proved by intervals, derive.mappings.sets)."""
     from hons_codegen.derive.mappings import for_state
+    from hons_codegen.derive.mappings.questions import NO, mu_sign
     from hons_codegen.spec.model import window
 
     b = for_state(subj.spec, 0)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hons_codegen.numeric.plant import bounds_on_grid, reference_on_grid
-from hons_codegen.robust.cases import STATED, Case, Scale, draw_case, noise_for, scaled_case
+from hons_codegen.simulate.cases import STATED, Case, Scale, draw_case, noise_for, scaled_case
 from hons_codegen.simulate.engines.c_engine import CSim
 from hons_codegen.simulate.trajectory import Trajectory
 from hons_codegen.spec.model import Spec

@@ -17,8 +17,7 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from hons_codegen.analysis import sets
-from hons_codegen.derive.mappings import Bound, Mapping
+from hons_codegen.derive.mappings import Bound, Mapping, sets
 from hons_codegen.derive.mappings.applicability import condition_problems
 from hons_codegen.derive.mappings.base import H, L, X, derive_forms
 from hons_codegen.spec.expressions import T
