@@ -1,11 +1,82 @@
-"""The code generator stands on its own: `generate` runs with the simulation's dependencies blocked."""
+"""Dependencies point one way: the import-linter contracts of pyproject.toml hold (and can fail), and
+the code generator stands on its own: `generate` runs with the simulation's dependencies blocked."""
 
 from __future__ import annotations
 
+import os
+import re
+import shutil
 import subprocess
 import sys
+from pathlib import Path
+
+import pytest
 
 from tests.ctools import EXAMPLES, ROOT
+
+LINT = Path(sys.executable).with_name("lint-imports")
+
+
+def _lint(cwd: Path, pythonpath: Path) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONPATH": str(pythonpath)}
+    return subprocess.run([str(LINT), "--no-cache", "--config", str(cwd / "pyproject.toml")], capture_output=True,
+                          text=True, cwd=cwd, env=env, timeout=300)
+
+
+def _contracts() -> list[str]:
+    return re.findall(r'^name = "(.*)"$', (ROOT / "pyproject.toml").read_text().split("[tool.importlinter]")[1]
+                      .split("[tool.ruff]")[0], flags=re.M)
+
+
+def test_lint_imports_keeps_every_contract():
+    names = _contracts()
+    proc = _lint(ROOT, ROOT)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    out = " ".join(proc.stdout.split())  # the report wraps long lines
+    assert f"Contracts: {len(names)} kept, 0 broken." in out, out
+    for name in names:
+        assert f"{name} KEPT" in out, name
+
+
+def test_the_layers_name_every_module_of_the_package():
+    """Read from the file system, not from import-linter: each subpackage and module has its layer."""
+    text = (ROOT / "pyproject.toml").read_text()
+    layers = re.search(r"^layers = \[(.*?)^\]", text, flags=re.M | re.S).group(1)
+    named = set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", layers))
+    pkg = ROOT / "hons_codegen"
+    children = {p.stem for p in pkg.glob("*.py") if p.name != "__init__.py"} | {
+        p.name for p in pkg.iterdir() if p.is_dir() and (p / "__init__.py").exists()}
+    assert children == named, (children - named, named - children)
+
+
+_UPWARD = {
+    "spec imports derive": ("spec/model.py", "from hons_codegen.derive import derivation  # noqa: F401\n",
+                            ["spec never imports derive", "hons_codegen.spec.model -> hons_codegen.derive.derivation"]),
+    "simulate imports robust": ("simulate/metrics.py", "from hons_codegen.robust import runner  # noqa: F401\n",
+                                ["simulate never imports robust",
+                                 "hons_codegen.simulate.metrics -> hons_codegen.robust.runner"]),
+    "codegen imports scipy": ("codegen/printing.py", "import scipy  # noqa: F401\n",
+                              ["codegen never imports CasADi", "hons_codegen.codegen.printing -> scipy"]),
+    "verify imports analysis": ("verify/checks/law.py", "from hons_codegen.analysis import verdicts  # noqa: F401\n",
+                                ["hons_codegen.verify is not allowed to import hons_codegen.analysis"]),
+    "a module in no layer": ("newstage.py", "", ["hons_codegen.newstage"]),
+}
+
+
+@pytest.mark.parametrize("case", sorted(_UPWARD))
+def test_a_contract_can_fail(tmp_path, case):
+    """The same contracts over a copy of the package with one upward import added: lint-imports
+    exits non-zero and names the broken contract and the import."""
+    rel, line, expected = _UPWARD[case]
+    shutil.copytree(ROOT / "hons_codegen", tmp_path / "hons_codegen", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copy(ROOT / "pyproject.toml", tmp_path / "pyproject.toml")
+    target = tmp_path / "hons_codegen" / rel
+    target.write_text((target.read_text() if target.exists() else "") + line)
+    proc = _lint(tmp_path, tmp_path)
+    out = " ".join(proc.stdout.split())
+    assert proc.returncode != 0 and "BROKEN" in out, out
+    for fragment in expected:
+        assert fragment in out, out
 
 BLOCKED = ("casadi", "scipy", "matplotlib")
 
