@@ -17,17 +17,19 @@ import tempfile
 import types
 from collections.abc import Iterator, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from hons_codegen import errors
-from hons_codegen.api.reports import (
-    CompareReport,
-    MappingsReport,
-    RobustReport,
-    SimulationRun,
-    TuneReport,
-    VerifyReport,
-)
+
+if TYPE_CHECKING:  # the report classes (and numpy with them) are imported by the calls that return them
+    from hons_codegen.api.reports import (
+        CompareReport,
+        MappingsReport,
+        RobustReport,
+        SimulationRun,
+        TuneReport,
+        VerifyReport,
+    )
 
 Problem = errors.SpecError  # one problem: .file, .line, .field, .message; str() is the CLI's line
 
@@ -180,6 +182,8 @@ class Design:
         with located():
             subject = _subject(self.spec, cs)
             rep = build_report(self.spec, strict=strict, subject=subject, budget=budget)
+        from hons_codegen.api.reports import VerifyReport
+
         return VerifyReport(rep, render_table(rep, verbose=True))
 
     def simulate(self, mode: str = "continuous", dt: float | None = None, engine: str | None = None,
@@ -196,6 +200,8 @@ class Design:
         out = io.StringIO()
         with contextlib.redirect_stdout(out):
             print_summary(doc)
+        from hons_codegen.api.reports import SimulationRun
+
         return SimulationRun(self.spec, tr, doc, viability, out.getvalue())
 
     def _through_cli(self, command: str, argv: list[str]) -> tuple[dict, str, int]:
@@ -218,6 +224,8 @@ class Design:
                 *_opt("--scheduler", scheduler), *_opt("--plots", plots)]
         data, text, code = self._through_cli("robust", argv)
         data.setdefault("exit_code", code)
+        from hons_codegen.api.reports import RobustReport
+
         return RobustReport(data, text)
 
     def tune(self, output: str | Path, **options: Any) -> TuneReport:
@@ -227,6 +235,8 @@ class Design:
             argv += _opt("--" + key.replace("_", "-"), value)
         data, text, code = self._through_cli("tune", argv)
         data.setdefault("exit_code", code)
+        from hons_codegen.api.reports import TuneReport
+
         return TuneReport(data, text)
 
     def mappings(self, names: str | Sequence[str] | None = None, cases: bool = False) -> MappingsReport:
@@ -239,6 +249,8 @@ class Design:
         out = io.StringIO()
         with contextlib.redirect_stdout(out):
             mc.print_report(self.spec, doc)
+        from hons_codegen.api.reports import MappingsReport
+
         return MappingsReport(doc, out.getvalue())
 
     def compare(self, names: str | Sequence[str] | None = None, engine: str = "casadi",
@@ -253,4 +265,6 @@ class Design:
         out = io.StringIO()
         with contextlib.redirect_stdout(out):
             cc.print_report(self.spec, doc["mappings"], doc["engine"])
+        from hons_codegen.api.reports import CompareReport
+
         return CompareReport(doc, out.getvalue())
