@@ -78,7 +78,7 @@ def test_a_contract_can_fail(tmp_path, case):
     for fragment in expected:
         assert fragment in out, out
 
-BLOCKED = ("casadi", "scipy", "matplotlib")
+BLOCKED = ("casadi", "scipy", "matplotlib", "numpy", "distributed", "optuna", "fmpy")
 
 _PROBE = f"""
 import sys
