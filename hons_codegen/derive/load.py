@@ -71,7 +71,7 @@ def check_names(spec: Spec, add: Add) -> None:
     for nm in spec.plant_params:
         if nm in hits:
             add(("plant", "params", nm), f"'{nm}' is a name the generator uses itself (family "
-                                       f"{hits[nm]}, from the derivation's symbols); choose another parameter name")
+                                         f"{hits[nm]}, from the derivation's symbols); choose another parameter name")
     if hits:
         return
     try:
