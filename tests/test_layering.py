@@ -118,3 +118,14 @@ def test_python_dash_m_runs_the_command_line():
     proc = subprocess.run([sys.executable, "-m", "hons_codegen", "--version"], capture_output=True, text=True,
                           cwd=ROOT)
     assert proc.returncode == 0 and proc.stdout.startswith("hons-codegen "), proc.stderr
+
+
+def test_the_documented_layers_are_the_contract():
+    """docs/architecture.md lists the layers of pyproject.toml, in the same order."""
+    text = (ROOT / "pyproject.toml").read_text()
+    layers = re.findall(r'^    "(.*)",$', re.search(r"^layers = \[(.*?)^\]", text, flags=re.M | re.S).group(1),
+                        flags=re.M)
+    doc = (ROOT / "docs" / "architecture.md").read_text().split("## Dependencies point one way")[1]
+    block = doc.split("```text\n")[1].split("```")[0]
+    rows = [" | ".join(re.findall(r"[A-Za-z_]+", line.strip().split("  ")[0])) for line in block.strip().splitlines()]
+    assert rows == layers
