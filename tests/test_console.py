@@ -151,3 +151,13 @@ def test_robust_run_writes_no_bar_into_a_redirected_stderr(tmp_path):
     assert proc.returncode in (0, 1)
     text = err.read_text()
     assert "\r" not in text and "case/s" not in text and "it/s" not in text
+
+
+@pytest.mark.parametrize("command", ["generate", "verify", "simulate", "robust", "tune", "mappings", "fmu",
+                                     "compare"])
+def test_every_command_prints_its_help(command, capsys):
+    """A help text is printed by argparse's %-formatting: a literal '%' in it must be '%%'."""
+    with pytest.raises(SystemExit) as exc:
+        build_parser().parse_args([command, "--help"])
+    out = capsys.readouterr().out
+    assert exc.value.code == 0 and out.startswith(f"usage: hons-codegen {command}"), out

@@ -13,11 +13,11 @@ import pytest
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from hons_codegen.derive.load import load_spec  # noqa: E402
 from hons_codegen.derive.plant import columns  # noqa: E402
 from hons_codegen.simulate.plots import figures, saturated_spans  # noqa: E402
 from hons_codegen.simulate.trajectory import Trajectory  # noqa: E402
 from hons_codegen.spec.expressions import T  # noqa: E402
-from hons_codegen.spec.loader import load_spec  # noqa: E402
 from tests.ctools import EXAMPLES, ROOT  # noqa: E402
 
 POSITIVE = ROOT / "tests" / "specs" / "positive_band.yaml"  # x1 in (0.5, 1.6), x2 unbounded
@@ -145,8 +145,8 @@ def test_bad_units_are_located_spec_errors(tmp_path):
 def test_robust_histograms_count_on_integer_ticks_with_units(tmp_path):
     """robust's histograms: counts of cases on whole-number ticks (11 cases would give 0.5 steps by
     default), each measure's unit on its axis (the margin's only when the bounded states share one)."""
-    from hons_codegen.robust.evaluate import CaseResult
     from hons_codegen.robust.plots import histogram_figures
+    from hons_codegen.simulate.evaluate import CaseResult
 
     text = POSITIVE.read_text() + 'units: {u: "N m", x1: "rad", x2: "rad/s"}\n'
     path = tmp_path / "units.yaml"

@@ -96,8 +96,8 @@ def _time_at_limit(t: np.ndarray, u: np.ndarray, u_max: float) -> float:
 
 
 def test_the_saturated_fraction_is_the_time_at_u_max(tuned):
-    from hons_codegen.robust.cases import draw_case
-    from hons_codegen.robust.evaluate import Evaluator
+    from hons_codegen.simulate.cases import draw_case
+    from hons_codegen.simulate.evaluate import Evaluator
     from hons_codegen.tune.command import for_evaluation
     from hons_codegen.tune.space import Space
 
@@ -128,8 +128,8 @@ def test_the_saturated_fraction_is_the_time_at_u_max(tuned):
 
 def test_a_float_controller_at_its_limit_counts_as_saturated(tmp_path):
     """A float controller clamps to the float nearest u_max (0.7 is 0.69999999): still saturated."""
-    from hons_codegen.robust.cases import draw_case
-    from hons_codegen.robust.evaluate import Evaluator
+    from hons_codegen.simulate.cases import draw_case
+    from hons_codegen.simulate.evaluate import Evaluator
 
     text = SPEC_TEXT.replace("u_max: 1           # active in the transient", "u_max: 0.7") + \
         "codegen: {real: float}\n"

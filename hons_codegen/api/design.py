@@ -17,17 +17,19 @@ import tempfile
 import types
 from collections.abc import Iterator, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from hons_codegen import errors
-from hons_codegen.api.reports import (
-    CompareReport,
-    MappingsReport,
-    RobustReport,
-    SimulationRun,
-    TuneReport,
-    VerifyReport,
-)
+
+if TYPE_CHECKING:  # the report classes (and numpy with them) are imported by the calls that return them
+    from hons_codegen.api.reports import (
+        CompareReport,
+        MappingsReport,
+        RobustReport,
+        SimulationRun,
+        TuneReport,
+        VerifyReport,
+    )
 
 Problem = errors.SpecError
 """One problem of a spec: ``.file``, ``.line`` (the YAML line, or None), ``.field``, ``.message``;
@@ -58,7 +60,7 @@ def located() -> Iterator[None]:
 
 def _args(command: str, path: str, argv: Sequence[str]) -> Any:
     """The CLI's parsed arguments for ``command`` (its defaults, its checks), or SpecError."""
-    from hons_codegen.cli import build_parser
+    from hons_codegen.arguments import build_parser
 
     err = io.StringIO()
     try:
@@ -84,7 +86,7 @@ def _opt(flag: str, value: Any) -> list[str]:
 
 def load(path: str | Path) -> Design:
     """Read, validate and resolve a spec file (every problem at once, as ``SpecError``)."""
-    from hons_codegen.spec.loader import load_spec
+    from hons_codegen.derive.load import load_spec
 
     with located():
         return Design(str(path), load_spec(path))
@@ -116,11 +118,9 @@ class Design:
         ``templates``: a folder laid out like templates/ whose files replace the built-in ones)."""
         from hons_codegen import template_dirs
         from hons_codegen.codegen.backends import builtin
-        from hons_codegen.codegen.options import Options, parse_caller_signals
+        from hons_codegen.codegen.options import for_spec
 
         cs = ",".join(caller_signals) if isinstance(caller_signals, (list, tuple)) else caller_signals
-        if cs is None and self.spec.caller_signals:
-            cs = ",".join(self.spec.caller_signals)
         from_spec = templates is None and self.spec.templates is not None  # --templates overrides the spec's key
         if from_spec:
             templates = self.spec.templates_dir()
@@ -130,9 +130,8 @@ class Design:
             if bad:
                 raise SpecError([Problem(str(templates), "--templates", msg) for msg in bad[:5]])
         with located():
-            return Options(real=real, caller_signals=parse_caller_signals(cs, self.spec) if cs is not None else None,
-                           templates=None if templates is None else str(templates),
-                           templates_spec=self.spec.templates if from_spec else None)
+            return for_spec(self.spec, real, cs, None if templates is None else str(templates),
+                            self.spec.templates if from_spec else None)
 
     def render(self, real: str | None = None, caller_signals: str | Sequence[str] | None = None,
                templates: str | None = None):
@@ -190,6 +189,8 @@ class Design:
         with located():
             subject = _subject(self.spec, cs)
             rep = build_report(self.spec, strict=strict, subject=subject, budget=budget)
+        from hons_codegen.api.reports import VerifyReport
+
         return VerifyReport(rep, render_table(rep, verbose=True))
 
     def simulate(self, mode: str = "continuous", dt: float | None = None, engine: str | None = None,
@@ -206,6 +207,8 @@ class Design:
         out = io.StringIO()
         with contextlib.redirect_stdout(out):
             print_summary(doc)
+        from hons_codegen.api.reports import SimulationRun
+
         return SimulationRun(self.spec, tr, doc, viability, out.getvalue())
 
     def _through_cli(self, command: str, argv: list[str]) -> tuple[dict, str, int]:
@@ -228,6 +231,8 @@ class Design:
                 *_opt("--scheduler", scheduler), *_opt("--plots", plots)]
         data, text, code = self._through_cli("robust", argv)
         data.setdefault("exit_code", code)
+        from hons_codegen.api.reports import RobustReport
+
         return RobustReport(data, text)
 
     def tune(self, output: str | Path, **options: Any) -> TuneReport:
@@ -237,6 +242,8 @@ class Design:
             argv += _opt("--" + key.replace("_", "-"), value)
         data, text, code = self._through_cli("tune", argv)
         data.setdefault("exit_code", code)
+        from hons_codegen.api.reports import TuneReport
+
         return TuneReport(data, text)
 
     def mappings(self, names: str | Sequence[str] | None = None, cases: bool = False) -> MappingsReport:
@@ -249,6 +256,8 @@ class Design:
         out = io.StringIO()
         with contextlib.redirect_stdout(out):
             mc.print_report(self.spec, doc)
+        from hons_codegen.api.reports import MappingsReport
+
         return MappingsReport(doc, out.getvalue())
 
     def compare(self, names: str | Sequence[str] | None = None, engine: str | None = None,
@@ -265,4 +274,6 @@ class Design:
         out = io.StringIO()
         with contextlib.redirect_stdout(out):
             cc.print_report(self.spec, doc["mappings"], doc["engine"])
+        from hons_codegen.api.reports import CompareReport
+
         return CompareReport(doc, out.getvalue())

@@ -14,13 +14,14 @@ import sys
 import time
 from pathlib import Path
 
+from hons_codegen.derive.load import load_spec_bytes
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.reports import Report, fmt, percent
-from hons_codegen.robust.cases import Scale, draw_cases
 from hons_codegen.robust.margins import FACTORS, RESOLUTION, Level, margins, replay
 from hons_codegen.robust.report import aggregate, judge
 from hons_codegen.robust.runner import Runner
-from hons_codegen.spec.loader import load_spec_bytes, read_spec_file
+from hons_codegen.simulate.cases import Scale, draw_cases
+from hons_codegen.spec.loader import read_spec_file
 from hons_codegen.spec.model import Spec
 
 
@@ -89,8 +90,8 @@ def g_lower_warnings(spec: Spec, scale: Scale) -> list[str]:
     scales them): a g_lower above the least g_n found means some drawn plants are outside what the
     design assumes, so the paper's guarantees say nothing about those cases. Numeric evidence (the
     search verify's plant.g-lower and tune use), said as such."""
-    from hons_codegen.robust.cases import widened
-    from hons_codegen.verify.checks.spec import g_n_minimum
+    from hons_codegen.simulate.cases import widened
+    from hons_codegen.numeric.search import g_n_minimum
 
     dep = spec.deployment
     ranges = widened(dep, scale.uncertainty)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from hons_codegen.reports import json_safe
-from hons_codegen.robust.cases import Case
-from hons_codegen.robust.evaluate import CaseResult
+from hons_codegen.simulate.cases import Case
+from hons_codegen.simulate.evaluate import CaseResult
 from hons_codegen.spec.model import Spec
 
 

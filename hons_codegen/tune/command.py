@@ -15,12 +15,12 @@ import sys
 import time
 
 from hons_codegen import __version__
+from hons_codegen.derive.load import load_spec_bytes
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.reports import Report, percent, temp_names, write_report
 from hons_codegen.robust.command import read_spec
 from hons_codegen.robust.runner import Runner
 from hons_codegen.spec import yaml_source
-from hons_codegen.spec.loader import load_spec_bytes
 from hons_codegen.tune.search import MARGIN, MAX_SATURATION, MIN_MARGIN, Limits, SearchResult, Trial, evaluate, search
 from hons_codegen.tune.space import PER_STEP, Space
 from hons_codegen.tune.spec_text import replace_sections
@@ -191,8 +191,8 @@ def run(args: argparse.Namespace) -> int:
     # the costlier checks after the cheap ones (paths, scheduler): g_n over the widened ranges, the FMU
     g_floor = math.inf
     if margin > 1 and spec.deployment.uncertainty:  # type: ignore[union-attr]
-        from hons_codegen.robust.cases import widened
-        from hons_codegen.verify.checks.spec import g_n_minimum
+        from hons_codegen.simulate.cases import widened
+        from hons_codegen.numeric.search import g_n_minimum
 
         g_floor = g_n_minimum(spec, widened(spec.deployment, margin), 20230328)[0]
         if not g_floor > 0:

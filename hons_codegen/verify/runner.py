@@ -20,10 +20,10 @@ from dataclasses import dataclass, field
 
 from hons_codegen import __version__
 from hons_codegen.derive.fixedtime import least_settling_time, residual_set, settling_bound
+from hons_codegen.derive.load import load_spec
 from hons_codegen.errors import SpecErrors
 from hons_codegen.reports import Report as JsonReport
 from hons_codegen.reports import write_report
-from hons_codegen.spec.loader import load_spec
 from hons_codegen.spec.model import Spec
 from hons_codegen.verify.registry import (
     CONSTRAINTS,

@@ -8,8 +8,9 @@ import random
 
 import sympy as sp
 
+from hons_codegen.numeric.search import bounds_at  # noqa: F401  (the checks import it from here)
 from hons_codegen.spec.expressions import T
-from hons_codegen.spec.intervals import Positivity, Unsupported, compile_point, prove_positive
+from hons_codegen.spec.intervals import Positivity, Unsupported, prove_positive
 from hons_codegen.spec.model import Piece, Spec, State, window
 from hons_codegen.verify.checks.proofs import fmt
 from hons_codegen.verify.registry import FAIL, INTERVAL, PASS, Outcome
@@ -73,12 +74,6 @@ def sample_times(spec: Spec, piece: Piece, rng: random.Random, n: int) -> list[f
     a, b = ws[0]
     a = a + 1e-6 * max(1.0, b - a) if piece.start is not None else a
     return [rng.uniform(a, b) for _ in range(n)]
-
-
-def bounds_at(piece: Piece, t: float) -> tuple[float, float]:
-    lo = -math.inf if piece.lower is None else compile_point(piece.lower)(t)
-    hi = math.inf if piece.upper is None else compile_point(piece.upper)(t)
-    return lo, hi
 
 
 def point_inside(lo: float, hi: float, u: float) -> float:

@@ -9,19 +9,10 @@ never reported as a proof.
 from __future__ import annotations
 
 import math
-import random
-from collections.abc import Callable, Sequence
 
-import numpy as np
 import sympy as sp
 
-from hons_codegen.spec.expressions import AbsPow, OddPow
-
-
-def rewrite_powers(expr: sp.Expr) -> sp.Expr:
-    """oddpow/abspow as sign(x)|x|^r and |x|^r, so sympy can use the signs of positive symbols."""
-    expr = expr.replace(lambda z: isinstance(z, OddPow), lambda z: sp.sign(z.args[0]) * sp.Abs(z.args[0]) ** z.args[1])
-    return expr.replace(lambda z: isinstance(z, AbsPow), lambda z: sp.Abs(z.args[0]) ** z.args[1])
+from hons_codegen.numeric.search import _safe, log_uniform, rewrite_powers, search_max  # noqa: F401  (the checks' tools)
 
 
 def is_zero(expr: sp.Expr) -> bool:
@@ -52,42 +43,6 @@ def to_float(expr: sp.Expr) -> float:
         return float(sp.N(expr, 30))
     except (TypeError, ValueError):
         return math.nan
-
-
-def log_uniform(rng: random.Random, lo: float, hi: float) -> float:
-    return math.exp(rng.uniform(math.log(lo), math.log(hi)))
-
-
-def search_max(f: Callable[[np.ndarray], float], bounds: Sequence[tuple[float, float]], n: int = 400,
-               seed: int = 1, log: bool = True) -> tuple[float, np.ndarray]:
-    """Largest value of f found by log-uniform sampling and a local polish (numeric evidence only)."""
-    from scipy.optimize import minimize
-
-    rng = random.Random(seed)
-    best_v, best_x = -math.inf, np.array([lo for lo, _ in bounds], dtype=float)
-    pts = []
-    for _ in range(n):
-        x = np.array([log_uniform(rng, lo, hi) if log and lo > 0 else rng.uniform(lo, hi) for lo, hi in bounds])
-        v = _safe(f, x)
-        pts.append((v, x))
-        if v > best_v:
-            best_v, best_x = v, x
-    pts.sort(key=lambda p: -p[0] if math.isfinite(p[0]) else math.inf)
-    for _, x0 in pts[:3]:
-        res = minimize(lambda x: -_safe(f, x), x0, method="Nelder-Mead", bounds=list(bounds),
-                       options={"maxiter": 400, "xatol": 1e-12, "fatol": 1e-14})
-        v = _safe(f, res.x)
-        if v > best_v:
-            best_v, best_x = v, res.x
-    return best_v, best_x
-
-
-def _safe(f: Callable[[np.ndarray], float], x: np.ndarray) -> float:
-    try:
-        v = float(f(x))
-    except (OverflowError, ZeroDivisionError, ValueError):
-        return -math.inf
-    return v if math.isfinite(v) else -math.inf
 
 
 def fmt(v: float) -> str:

@@ -9,14 +9,14 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import sympy as sp
 
+from hons_codegen.numeric.search import g_n_minimum
 from hons_codegen.spec.expressions import T, is_odd_rational
 from hons_codegen.spec.intervals import Iv as _Iv
 from hons_codegen.spec.intervals import Unsupported, compile_interval
-from hons_codegen.verify.checks.common import bounds_at, piece_label, positivity_outcome
-from hons_codegen.verify.checks.proofs import fmt, rewrite_powers, search_max
+from hons_codegen.verify.checks.common import piece_label, positivity_outcome
+from hons_codegen.verify.checks.proofs import fmt
 from hons_codegen.verify.registry import CONSTRAINTS, EXACT, FAIL, INTERVAL, NUMERIC, PASS, Outcome, Subject, check
 
 
@@ -192,58 +192,3 @@ def g_lower(subj: Subject):
     detail = (f"g_lower = {spec.g_lower} <= min g_n = {fmt(gmin)}" if ok else
               f"g_n = {fmt(gmin)} < g_lower = {spec.g_lower}: (60) then does not dominate mu_n g_n u^p_n")
     yield Outcome(PASS if ok else FAIL, detail, NUMERIC, method, worst=where)
-
-
-def g_n_minimum(spec, uncertainty: dict[str, tuple[float, float]], seed: int) -> tuple[float, str, str]:
-    """The least g_n found over the closure of the constraint set and the parameter ranges
-    ``uncertainty`` (tune widens them by its margin): (minimum, where, method). Numeric evidence."""
-    psyms = spec.param_symbols()
-    unc = uncertainty
-    g = spec.plant_g_params[-1] if spec.plant_g_params else spec.plant_g[-1]
-    g = g.subs({psyms[k]: v for k, v in spec.plant_params.items() if k not in unc})
-    drawn = sorted(k for k in unc if psyms[k] in g.free_symbols)  # parameters g_n depends on
-    g = g.subs({psyms[k]: spec.plant_params[k] for k in unc if k not in drawn})
-    syms = [s.symbol for s in spec.states]
-    n = spec.n
-    h = float(spec.horizon)
-    f_num = sp.lambdify([T, *syms, *[psyms[k] for k in drawn]], rewrite_powers(g), modules="math")
-
-    def at(v: np.ndarray) -> tuple[float, list[float], list[float]]:
-        t = float(np.clip(v[0], 0.0, h))
-        xs = []
-        for st, u in zip(spec.states, v[1:1 + n], strict=True):
-            pc = st.piece_at(t)
-            if pc.start is not None and t <= float(pc.start) + 1e-3:
-                t = min(h, float(pc.start) + 1e-3)
-                pc = st.piece_at(t)
-            xs.append(_closure_point(*bounds_at(pc, t), float(np.clip(u, 0.0, 1.0))))
-        ps = [unc[k][0] + (unc[k][1] - unc[k][0]) * float(np.clip(w, 0.0, 1.0))
-              for k, w in zip(drawn, v[1 + n:], strict=True)]
-        return t, xs, ps
-
-    def neg_g(v: np.ndarray) -> float:
-        t, xs, ps = at(v)
-        return -float(f_num(t, *xs, *ps))
-
-    rng_bounds = [(0.0, h)] + [(0.0, 1.0)] * (n + len(drawn))
-    worst_neg, v = search_max(neg_g, rng_bounds, n=600 + 60 * (n + len(drawn)), seed=seed, log=False)
-    gmin = -worst_neg
-    t, xs, ps = at(v)
-    where = (f"min g_n found {fmt(gmin)} at t = {t:.6g}, x = [{', '.join(fmt(x) for x in xs)}]"
-             + (", " + ", ".join(f"{k} = {fmt(p)}" for k, p in zip(drawn, ps, strict=True)) if drawn else ""))
-    over = (f" and the parameters {', '.join(drawn)} over their ranges" if drawn else "")
-    method = (f"{600 + 60 * (n + len(drawn))} uniform samples of (t, x{', parameters' if drawn else ''}) over the "
-              f"closure of the constraint set on [0, {h:g}]{over} (one-sided and unbounded states over a 10-unit "
-              "band inside their bound / [-10, 10]), then Nelder-Mead from the 3 best; evidence, not a proof, and "
-              "only for the spec's model of g_n")
-    return gmin, where, method
-
-
-def _closure_point(lo: float, hi: float, u: float) -> float:
-    if math.isfinite(lo) and math.isfinite(hi):
-        return lo + u * (hi - lo)
-    if math.isfinite(lo):
-        return lo + 10.0 * u
-    if math.isfinite(hi):
-        return hi - 10.0 * u
-    return -10.0 + 20.0 * u
