@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from hons_codegen.spec.loader import load_spec
+from hons_codegen.derive.load import load_spec
 from tests.ctools import ROOT
 from tests.reference_law import ex1_bounds, ex1_params, ex1_yd, fuzzy_norm2, reference
 from tests.test_codegen import EX1, GENERAL, general_fns, rel_close, sample, spec_params

@@ -204,7 +204,7 @@ def test_library_owns_where_mu_nu_are_printed_and_their_special_case():
 def test_verify_reads_the_printed_equations_and_special_case_from_the_library(tmp_path):
     """map.printed on a spec with (25): labelled with the library's eq_printed, the derived nu passes
     with the library's note (the paper's (26) holds for constant L, H only)."""
-    from hons_codegen.spec.loader import load_spec
+    from hons_codegen.derive.load import load_spec
     from hons_codegen.verify.checks.mapping import printed_derivatives
     from hons_codegen.verify.registry import PASS, Subject
 

@@ -13,8 +13,8 @@ import pytest
 
 from hons_codegen.codegen.emit import generate
 from hons_codegen.codegen.options import Options, parse_caller_signals
+from hons_codegen.derive.load import load_spec
 from hons_codegen.numeric.inputs import expression_inputs
-from hons_codegen.spec.loader import load_spec
 from tests.ctools import EXAMPLES, ROOT, build_controller, import_module
 from tests.test_deploy_codegen import write_variant
 

@@ -12,7 +12,7 @@ import subprocess
 import pytest
 
 from hons_codegen.codegen.emit import generate
-from hons_codegen.spec.loader import load_spec
+from hons_codegen.derive.load import load_spec
 from tests.ctools import EXAMPLES, compile_c
 
 DRIVER = r"""

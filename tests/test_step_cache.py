@@ -10,8 +10,8 @@ import math
 
 import numpy as np
 
+from hons_codegen.derive.load import load_spec
 from hons_codegen.derive.params import default_values
-from hons_codegen.spec.loader import load_spec
 from tests.ctools import EXAMPLES, build_controller
 from tests.test_deploy_codegen import c_params, c_state_with, write_variant
 

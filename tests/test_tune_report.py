@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 
 from hons_codegen.derive.fixedtime import settling_bound
+from hons_codegen.derive.load import load_spec, load_spec_bytes
 from hons_codegen.spec import yaml_source
-from hons_codegen.spec.loader import load_spec, load_spec_bytes
 from hons_codegen.verify import runner as verify_runner
 from hons_codegen.verify.registry import FAIL, PASS
 from tests.test_robust import SPEC_TEXT, cli

@@ -243,29 +243,31 @@ int example1_sampled_control(const example1_sampled_state *s, example1_sampled_r
     return rc;
 }
 
-/* The factors of the exact step over dt (below), kept in the state: computed again only when dt
- * (or, with runtime parameters, a sigma_i) differs from the last call's, so they are always the
- * values a fresh computation gives. */
-static void example1_sampled_hold(example1_sampled_state *s, example1_sampled_real dt)
+/* The factors of the exact step over dt for the step below: the state's when dt (and, with
+ * runtime parameters, every sigma_i) is the last call's, else computed into decay/held; returns
+ * whether they were computed (the step stores them in the state only when it succeeds, so a
+ * failed step leaves the state as it was). */
+static int example1_sampled_factors(const example1_sampled_state *s, example1_sampled_real dt, example1_sampled_real decay[EXAMPLE1_SAMPLED_N],
+                            example1_sampled_real held[EXAMPLE1_SAMPLED_N])
 {
     int i;
     if (dt <= s->dt_last && dt >= s->dt_last) { /* == without -Wfloat-equal's complaint; NaN: not */
-        return;
+        return 0;
     }
     for (i = 0; i < EXAMPLE1_SAMPLED_N; ++i) {
         const example1_sampled_real z = example1_sampled_sigma[i] * dt;
-        s->decay[i] = exp(-z);
-        s->held[i] = !isfinite(z) ? 1.0 / example1_sampled_sigma[i]
-                     : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
+        decay[i] = exp(-z);
+        held[i] = !isfinite(z) ? 1.0 / example1_sampled_sigma[i]
+                  : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
     }
-    s->dt_last = dt;
+    return 1;
 }
 
 int example1_sampled_step_signals(example1_sampled_state *s, example1_sampled_real t, const example1_sampled_real x[EXAMPLE1_SAMPLED_N],
                             example1_sampled_real dt, example1_sampled_signals *out)
 {
-    int i, rc;
-    example1_sampled_real next[EXAMPLE1_SAMPLED_N];
+    int i, rc, fresh;
+    example1_sampled_real next[EXAMPLE1_SAMPLED_N], decay[EXAMPLE1_SAMPLED_N], held[EXAMPLE1_SAMPLED_N];
     if (!(dt > 0.0) || !isfinite(dt)) {
         return example1_sampled_fail(out, EXAMPLE1_SAMPLED_ERR_INPUT, 0);
     }
@@ -278,17 +280,24 @@ int example1_sampled_step_signals(example1_sampled_state *s, example1_sampled_re
      * (1 - e^{-sigma dt}) / sigma is written dt (1 - e^{-z}) / z with z = sigma dt and
      * (1 - e^{-z}) / z in (0, 1], so a small sigma cannot overflow it; a result that is not
      * finite all the same is an error, and theta advances only when every component is finite.
-     * e^{-z} and that factor depend on dt and sigma alone: example1_sampled_hold keeps them. */
-    example1_sampled_hold(s, dt);
+     * e^{-z} and that factor depend on dt and sigma alone: kept in the state (factors above). */
+    fresh = example1_sampled_factors(s, dt, decay, held);
     for (i = 0; i < EXAMPLE1_SAMPLED_N; ++i) {
         const example1_sampled_real drive = out->theta_dot[i] + example1_sampled_sigma[i] * s->theta[i];
-        next[i] = s->theta[i] * s->decay[i] + drive * s->held[i];
+        next[i] = s->theta[i] * (fresh ? decay[i] : s->decay[i]) + drive * (fresh ? held[i] : s->held[i]);
         if (!isfinite(next[i])) {
             return example1_sampled_fail(out, EXAMPLE1_SAMPLED_ERR_NONFINITE, 0);
         }
     }
     for (i = 0; i < EXAMPLE1_SAMPLED_N; ++i) {
         s->theta[i] = next[i] > 1e-09 ? next[i] : 1e-09;
+        if (fresh) {
+            s->decay[i] = decay[i];
+            s->held[i] = held[i];
+        }
+    }
+    if (fresh) {
+        s->dt_last = dt;
     }
     return EXAMPLE1_SAMPLED_OK;
 }

@@ -249,29 +249,31 @@ int example2_control(const example2_state *s, example2_real t, const example2_re
     return rc;
 }
 
-/* The factors of the exact step over dt (below), kept in the state: computed again only when dt
- * (or, with runtime parameters, a sigma_i) differs from the last call's, so they are always the
- * values a fresh computation gives. */
-static void example2_hold(example2_state *s, example2_real dt)
+/* The factors of the exact step over dt for the step below: the state's when dt (and, with
+ * runtime parameters, every sigma_i) is the last call's, else computed into decay/held; returns
+ * whether they were computed (the step stores them in the state only when it succeeds, so a
+ * failed step leaves the state as it was). */
+static int example2_factors(const example2_state *s, example2_real dt, example2_real decay[EXAMPLE2_N],
+                            example2_real held[EXAMPLE2_N])
 {
     int i;
     if (dt <= s->dt_last && dt >= s->dt_last) { /* == without -Wfloat-equal's complaint; NaN: not */
-        return;
+        return 0;
     }
     for (i = 0; i < EXAMPLE2_N; ++i) {
         const example2_real z = example2_sigma[i] * dt;
-        s->decay[i] = exp(-z);
-        s->held[i] = !isfinite(z) ? 1.0 / example2_sigma[i]
-                     : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
+        decay[i] = exp(-z);
+        held[i] = !isfinite(z) ? 1.0 / example2_sigma[i]
+                  : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
     }
-    s->dt_last = dt;
+    return 1;
 }
 
 int example2_step_signals(example2_state *s, example2_real t, const example2_real x[EXAMPLE2_N],
                             example2_real dt, example2_signals *out)
 {
-    int i, rc;
-    example2_real next[EXAMPLE2_N];
+    int i, rc, fresh;
+    example2_real next[EXAMPLE2_N], decay[EXAMPLE2_N], held[EXAMPLE2_N];
     if (!(dt > 0.0) || !isfinite(dt)) {
         return example2_fail(out, EXAMPLE2_ERR_INPUT, 0);
     }
@@ -284,17 +286,24 @@ int example2_step_signals(example2_state *s, example2_real t, const example2_rea
      * (1 - e^{-sigma dt}) / sigma is written dt (1 - e^{-z}) / z with z = sigma dt and
      * (1 - e^{-z}) / z in (0, 1], so a small sigma cannot overflow it; a result that is not
      * finite all the same is an error, and theta advances only when every component is finite.
-     * e^{-z} and that factor depend on dt and sigma alone: example2_hold keeps them. */
-    example2_hold(s, dt);
+     * e^{-z} and that factor depend on dt and sigma alone: kept in the state (factors above). */
+    fresh = example2_factors(s, dt, decay, held);
     for (i = 0; i < EXAMPLE2_N; ++i) {
         const example2_real drive = out->theta_dot[i] + example2_sigma[i] * s->theta[i];
-        next[i] = s->theta[i] * s->decay[i] + drive * s->held[i];
+        next[i] = s->theta[i] * (fresh ? decay[i] : s->decay[i]) + drive * (fresh ? held[i] : s->held[i]);
         if (!isfinite(next[i])) {
             return example2_fail(out, EXAMPLE2_ERR_NONFINITE, 0);
         }
     }
     for (i = 0; i < EXAMPLE2_N; ++i) {
         s->theta[i] = next[i] > 1e-09 ? next[i] : 1e-09;
+        if (fresh) {
+            s->decay[i] = decay[i];
+            s->held[i] = held[i];
+        }
+    }
+    if (fresh) {
+        s->dt_last = dt;
     }
     return EXAMPLE2_OK;
 }

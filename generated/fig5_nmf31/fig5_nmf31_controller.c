@@ -243,29 +243,31 @@ int fig5_nmf31_control(const fig5_nmf31_state *s, fig5_nmf31_real t, const fig5_
     return rc;
 }
 
-/* The factors of the exact step over dt (below), kept in the state: computed again only when dt
- * (or, with runtime parameters, a sigma_i) differs from the last call's, so they are always the
- * values a fresh computation gives. */
-static void fig5_nmf31_hold(fig5_nmf31_state *s, fig5_nmf31_real dt)
+/* The factors of the exact step over dt for the step below: the state's when dt (and, with
+ * runtime parameters, every sigma_i) is the last call's, else computed into decay/held; returns
+ * whether they were computed (the step stores them in the state only when it succeeds, so a
+ * failed step leaves the state as it was). */
+static int fig5_nmf31_factors(const fig5_nmf31_state *s, fig5_nmf31_real dt, fig5_nmf31_real decay[FIG5_NMF31_N],
+                            fig5_nmf31_real held[FIG5_NMF31_N])
 {
     int i;
     if (dt <= s->dt_last && dt >= s->dt_last) { /* == without -Wfloat-equal's complaint; NaN: not */
-        return;
+        return 0;
     }
     for (i = 0; i < FIG5_NMF31_N; ++i) {
         const fig5_nmf31_real z = fig5_nmf31_sigma[i] * dt;
-        s->decay[i] = exp(-z);
-        s->held[i] = !isfinite(z) ? 1.0 / fig5_nmf31_sigma[i]
-                     : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
+        decay[i] = exp(-z);
+        held[i] = !isfinite(z) ? 1.0 / fig5_nmf31_sigma[i]
+                  : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
     }
-    s->dt_last = dt;
+    return 1;
 }
 
 int fig5_nmf31_step_signals(fig5_nmf31_state *s, fig5_nmf31_real t, const fig5_nmf31_real x[FIG5_NMF31_N],
                             fig5_nmf31_real dt, fig5_nmf31_signals *out)
 {
-    int i, rc;
-    fig5_nmf31_real next[FIG5_NMF31_N];
+    int i, rc, fresh;
+    fig5_nmf31_real next[FIG5_NMF31_N], decay[FIG5_NMF31_N], held[FIG5_NMF31_N];
     if (!(dt > 0.0) || !isfinite(dt)) {
         return fig5_nmf31_fail(out, FIG5_NMF31_ERR_INPUT, 0);
     }
@@ -278,17 +280,24 @@ int fig5_nmf31_step_signals(fig5_nmf31_state *s, fig5_nmf31_real t, const fig5_n
      * (1 - e^{-sigma dt}) / sigma is written dt (1 - e^{-z}) / z with z = sigma dt and
      * (1 - e^{-z}) / z in (0, 1], so a small sigma cannot overflow it; a result that is not
      * finite all the same is an error, and theta advances only when every component is finite.
-     * e^{-z} and that factor depend on dt and sigma alone: fig5_nmf31_hold keeps them. */
-    fig5_nmf31_hold(s, dt);
+     * e^{-z} and that factor depend on dt and sigma alone: kept in the state (factors above). */
+    fresh = fig5_nmf31_factors(s, dt, decay, held);
     for (i = 0; i < FIG5_NMF31_N; ++i) {
         const fig5_nmf31_real drive = out->theta_dot[i] + fig5_nmf31_sigma[i] * s->theta[i];
-        next[i] = s->theta[i] * s->decay[i] + drive * s->held[i];
+        next[i] = s->theta[i] * (fresh ? decay[i] : s->decay[i]) + drive * (fresh ? held[i] : s->held[i]);
         if (!isfinite(next[i])) {
             return fig5_nmf31_fail(out, FIG5_NMF31_ERR_NONFINITE, 0);
         }
     }
     for (i = 0; i < FIG5_NMF31_N; ++i) {
         s->theta[i] = next[i] > 1e-09 ? next[i] : 1e-09;
+        if (fresh) {
+            s->decay[i] = decay[i];
+            s->held[i] = held[i];
+        }
+    }
+    if (fresh) {
+        s->dt_last = dt;
     }
     return FIG5_NMF31_OK;
 }

@@ -241,29 +241,31 @@ int fig7c_sign_changing_control(const fig7c_sign_changing_state *s, fig7c_sign_c
     return rc;
 }
 
-/* The factors of the exact step over dt (below), kept in the state: computed again only when dt
- * (or, with runtime parameters, a sigma_i) differs from the last call's, so they are always the
- * values a fresh computation gives. */
-static void fig7c_sign_changing_hold(fig7c_sign_changing_state *s, fig7c_sign_changing_real dt)
+/* The factors of the exact step over dt for the step below: the state's when dt (and, with
+ * runtime parameters, every sigma_i) is the last call's, else computed into decay/held; returns
+ * whether they were computed (the step stores them in the state only when it succeeds, so a
+ * failed step leaves the state as it was). */
+static int fig7c_sign_changing_factors(const fig7c_sign_changing_state *s, fig7c_sign_changing_real dt, fig7c_sign_changing_real decay[FIG7C_SIGN_CHANGING_N],
+                            fig7c_sign_changing_real held[FIG7C_SIGN_CHANGING_N])
 {
     int i;
     if (dt <= s->dt_last && dt >= s->dt_last) { /* == without -Wfloat-equal's complaint; NaN: not */
-        return;
+        return 0;
     }
     for (i = 0; i < FIG7C_SIGN_CHANGING_N; ++i) {
         const fig7c_sign_changing_real z = fig7c_sign_changing_sigma[i] * dt;
-        s->decay[i] = exp(-z);
-        s->held[i] = !isfinite(z) ? 1.0 / fig7c_sign_changing_sigma[i]
-                     : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
+        decay[i] = exp(-z);
+        held[i] = !isfinite(z) ? 1.0 / fig7c_sign_changing_sigma[i]
+                  : (z > 0.0 ? -expm1(-z) / z : 1.0) * dt;
     }
-    s->dt_last = dt;
+    return 1;
 }
 
 int fig7c_sign_changing_step_signals(fig7c_sign_changing_state *s, fig7c_sign_changing_real t, const fig7c_sign_changing_real x[FIG7C_SIGN_CHANGING_N],
                             fig7c_sign_changing_real dt, fig7c_sign_changing_signals *out)
 {
-    int i, rc;
-    fig7c_sign_changing_real next[FIG7C_SIGN_CHANGING_N];
+    int i, rc, fresh;
+    fig7c_sign_changing_real next[FIG7C_SIGN_CHANGING_N], decay[FIG7C_SIGN_CHANGING_N], held[FIG7C_SIGN_CHANGING_N];
     if (!(dt > 0.0) || !isfinite(dt)) {
         return fig7c_sign_changing_fail(out, FIG7C_SIGN_CHANGING_ERR_INPUT, 0);
     }
@@ -276,17 +278,24 @@ int fig7c_sign_changing_step_signals(fig7c_sign_changing_state *s, fig7c_sign_ch
      * (1 - e^{-sigma dt}) / sigma is written dt (1 - e^{-z}) / z with z = sigma dt and
      * (1 - e^{-z}) / z in (0, 1], so a small sigma cannot overflow it; a result that is not
      * finite all the same is an error, and theta advances only when every component is finite.
-     * e^{-z} and that factor depend on dt and sigma alone: fig7c_sign_changing_hold keeps them. */
-    fig7c_sign_changing_hold(s, dt);
+     * e^{-z} and that factor depend on dt and sigma alone: kept in the state (factors above). */
+    fresh = fig7c_sign_changing_factors(s, dt, decay, held);
     for (i = 0; i < FIG7C_SIGN_CHANGING_N; ++i) {
         const fig7c_sign_changing_real drive = out->theta_dot[i] + fig7c_sign_changing_sigma[i] * s->theta[i];
-        next[i] = s->theta[i] * s->decay[i] + drive * s->held[i];
+        next[i] = s->theta[i] * (fresh ? decay[i] : s->decay[i]) + drive * (fresh ? held[i] : s->held[i]);
         if (!isfinite(next[i])) {
             return fig7c_sign_changing_fail(out, FIG7C_SIGN_CHANGING_ERR_NONFINITE, 0);
         }
     }
     for (i = 0; i < FIG7C_SIGN_CHANGING_N; ++i) {
         s->theta[i] = next[i] > 1e-09 ? next[i] : 1e-09;
+        if (fresh) {
+            s->decay[i] = decay[i];
+            s->held[i] = held[i];
+        }
+    }
+    if (fresh) {
+        s->dt_last = dt;
     }
     return FIG7C_SIGN_CHANGING_OK;
 }
