@@ -90,8 +90,8 @@ def g_lower_warnings(spec: Spec, scale: Scale) -> list[str]:
     scales them): a g_lower above the least g_n found means some drawn plants are outside what the
     design assumes, so the paper's guarantees say nothing about those cases. Numeric evidence (the
     search verify's plant.g-lower and tune use), said as such."""
-    from hons_codegen.simulate.cases import widened
     from hons_codegen.numeric.search import g_n_minimum
+    from hons_codegen.simulate.cases import widened
 
     dep = spec.deployment
     ranges = widened(dep, scale.uncertainty)

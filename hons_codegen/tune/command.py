@@ -191,8 +191,8 @@ def run(args: argparse.Namespace) -> int:
     # the costlier checks after the cheap ones (paths, scheduler): g_n over the widened ranges, the FMU
     g_floor = math.inf
     if margin > 1 and spec.deployment.uncertainty:  # type: ignore[union-attr]
-        from hons_codegen.simulate.cases import widened
         from hons_codegen.numeric.search import g_n_minimum
+        from hons_codegen.simulate.cases import widened
 
         g_floor = g_n_minimum(spec, widened(spec.deployment, margin), 20230328)[0]
         if not g_floor > 0:

@@ -75,15 +75,6 @@ class BatchLang(PyLang):
         where = f"{self.piece} & ~({inside})" if self.piece else f"~({inside})"
         return f"{ind}_flag(out, {where}, {code}, {state})"
 
-    def assign(self, a: Assign, depth: int) -> list[str]:
-        ind = self.indent * depth
-        target = self.sym(a.target)
-        comment = f"  # {a.comment}" if a.comment else ""
-        out = [f"{ind}{target} = {self.p.expr(a.expr)}{comment}"]
-        if a.output:
-            out += self._store(a.output, target, ind)
-        return out
-
     def fuzzy(self, f: FuzzyCall, depth: int) -> list[str]:
         ind = self.indent * depth
         k = f.step + 1

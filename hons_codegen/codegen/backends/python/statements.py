@@ -43,8 +43,12 @@ class PyLang(StatementWriter):
         comment = f"  # {a.comment}" if a.comment else ""
         out = [f"{ind}{target} = {self.p.expr(a.expr)}{comment}"]
         if a.output:
-            out.append(f"{ind}out.{a.output} = {target}")
+            out += self._store(a.output, target, ind)
         return out
+
+    def _store(self, field: str, value: str, ind: str) -> list[str]:
+        """A signal written into the output record (the batch writer keeps it per time piece)."""
+        return [f"{ind}out.{field} = {value}"]
 
     def fuzzy(self, f: FuzzyCall, depth: int) -> list[str]:
         ind = self.indent * depth
