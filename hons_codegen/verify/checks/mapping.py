@@ -246,7 +246,7 @@ def _mu_sign_other(subj: Subject):
             "(xi decreasing: the law's sign convention assumes mu > 0)"
         yield Outcome(PASS if ok else FAIL, detail, INTERVAL if sign.status == "proven" else vanish.method,
                       "sign of mu on {L(t) < x < H(t)} by interval branch-and-bound over (t, s), x = L + s(H - L) "
-                      "(analysis.sets); a point of the other sign is located", _tag(subj, sb.index, inst),
+                      "(derive.mappings.sets); a point of the other sign is located", _tag(subj, sb.index, inst),
                       worst=", ".join(f"t = {p['t']}, x = {p['x']}" for p in vanish.where) or None)
 
 

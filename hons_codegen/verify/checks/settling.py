@@ -230,7 +230,8 @@ def _tracking_other(subj: Subject, pb, inst: str) -> Outcome:
     ok = vanish.verdict == NO and sign.status == "proven" and sign.sign > 0
     return Outcome(PASS if ok else FAIL, "e_1 = Q z_1 with Q a mean of mu_1 between y_d and x_1: " + (
         "Q > 0 since mu_1 > 0 on the whole set" if ok else f"Q may vanish or change sign ({vanish.detail}): e_1 = 0 "
-        "then does not imply y = y_d"), INTERVAL, "sign of mu_1 by interval branch-and-bound (analysis.sets)", tag)
+        "then does not imply y = y_d"), INTERVAL,
+        "sign of mu_1 by interval branch-and-bound (derive.mappings.sets)", tag)
 
 
 # ---------------------------------------------------------------- errata of the printed paper
