@@ -25,11 +25,11 @@ from hons_codegen.spec.interval_arithmetic import (
     Undefined,
     Unsupported,
     const,
+    fold_terms,
     hull,
     iabs,
     iabspow,
     iacos,
-    iadd,
     iasin,
     icos,
     icosh,
@@ -115,15 +115,7 @@ def _constant(e: sp.Expr) -> Iv:
 
 def _compile_node(e: sp.Expr, var: sp.Symbol) -> IvFn:
     if e.is_Add or e.is_Mul:
-        fs = [compile_raising(x, var) for x in e.args]
-        op = iadd if e.is_Add else imul
-
-        def fold(a: Iv) -> Iv:
-            acc = fs[0](a)
-            for f in fs[1:]:
-                acc = op(acc, f(a))
-            return acc
-        return fold
+        return fold_terms([compile_raising(x, var) for x in e.args], e.is_Add)
     if e.is_Pow:
         base, ex = e.args
         fb = compile_raising(base, var)

@@ -204,6 +204,19 @@ def iabspow(a: Iv, r: fmpq) -> Iv:
     return hull(_root_end(m.lo, r), _root_end(m.hi, r)) if r > 0 else hull(_root_end(m.hi, r), _root_end(m.lo, r))
 
 
+def fold_terms(fs: list[Callable], add: bool) -> Callable:
+    """The enclosure of a sum (``add``) or a product of the terms' enclosures ``fs``, each called
+    with the same argument (a time interval, or a box of intervals): one fold for every compiler."""
+    op = iadd if add else imul
+
+    def fold(arg: object) -> Iv:
+        acc = fs[0](arg)
+        for f in fs[1:]:
+            acc = op(acc, f(arg))
+        return acc
+    return fold
+
+
 def monotone(f: Callable[[arb], arb], a: Iv, increasing: bool = True) -> Iv:
     lo, hi = f(arb(a.lo)), f(arb(a.hi))
     return hull(lo, hi) if increasing else hull(hi, lo)

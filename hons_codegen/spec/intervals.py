@@ -40,6 +40,7 @@ from hons_codegen.spec.interval_arithmetic import (
     Unsupported,
     const,
     down,
+    fold_terms,
     iabs,
     iabspow,
     iacos,
@@ -64,7 +65,8 @@ from hons_codegen.spec.interval_arithmetic import (
 
 __all__ = [
     "DBL_MAX", "INF", "PREC", "WHOLE", "Iv", "IvFn", "Positivity", "PtFn", "Undefined", "Unsupported",
-    "compile_interval", "compile_point", "const", "enclose", "iabs", "iabspow", "iacos", "iadd", "iasin", "icos",
+    "compile_interval", "compile_point", "const", "enclose", "fold_terms", "iabs", "iabspow", "iacos", "iadd",
+    "iasin", "icos",
     "icosh", "icot", "iexp", "iinv", "ilog", "imul", "ineg", "ioddpow", "ipow_int", "ipow_rational", "isign", "isin",
     "itan", "prove_positive", "undefined_constant",
 ]

@@ -22,7 +22,15 @@ import numpy as np
 import sympy as sp
 
 from hons_codegen.derive.mappings.base import H, L, X
-from hons_codegen.spec.intervals import Iv, compile_interval, compile_point, iabs, iadd, iinv, imul, ipow_int
+from hons_codegen.spec.intervals import (
+    Iv,
+    compile_interval,
+    compile_point,
+    fold_terms,
+    iabs,
+    iinv,
+    ipow_int,
+)
 from hons_codegen.spec.model import Piece
 
 S, W = sp.Symbol("s_set", positive=True), sp.Symbol("W_set", positive=True)
@@ -60,15 +68,7 @@ def compile_box(e: sp.Expr) -> BoxFn:
         c = _const(float(e)) if not e.is_Integer else Iv(float(e), float(e))
         return lambda env: c
     if e.is_Add or e.is_Mul:
-        fs = [compile_box(a) for a in e.args]
-        op = iadd if e.is_Add else imul
-
-        def fold(env: dict) -> Iv:
-            acc = fs[0](env)
-            for f in fs[1:]:
-                acc = op(acc, f(env))
-            return acc
-        return fold
+        return fold_terms([compile_box(a) for a in e.args], e.is_Add)
     if e.is_Pow and e.exp.is_Integer:
         fb, n = compile_box(e.base), int(e.exp)
 
