@@ -100,6 +100,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SpecErrors as exc:
         for err in exc.errors:
             print(f"error: {err}", file=sys.stderr)
+        for note in exc.notes:
+            print(f"note: {note}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except SpecError as exc:
         print(f"error: {exc}", file=sys.stderr)

@@ -22,6 +22,7 @@ class SpecError(Exception):
 class SpecErrors(Exception):
     """Several problems found in one pass, so a user fixes them all at once."""
 
-    def __init__(self, errors: list[SpecError]) -> None:
-        super().__init__("\n".join(str(e) for e in errors))
+    def __init__(self, errors: list[SpecError], notes: tuple[str, ...] = ()) -> None:
+        super().__init__("\n".join([*(str(e) for e in errors), *notes]))
         self.errors = errors
+        self.notes = notes  # what was not checked because of these errors, printed after them

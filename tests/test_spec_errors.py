@@ -156,17 +156,83 @@ def test_a_misspelt_key_does_not_hide_the_other_problems(tmp_path, capsys):
     assert len(lines) == 4 and not out.exists()
 
 
-def test_an_unknown_key_alone_is_still_an_error_and_other_schema_errors_stop_first(tmp_path, capsys):
+def test_an_unknown_key_alone_is_still_an_error(tmp_path, capsys):
     spec = tmp_path / "bad.yaml"
     spec.write_text(BASE.replace("  lambda1: 15", "  lamda1: 15"))  # otherwise a good spec
     assert main(["generate", str(spec), "-o", str(tmp_path / "o")]) == 2
     assert "did you mean 'lambda1'" in capsys.readouterr().err
-    # a value of the wrong type cannot be read by the later checks: only the schema's messages
-    spec.write_text(BASE.replace("  lambda2: 5", "  lambda2: five").replace("x0: [0.1, -0.1]", "x0: [5, -0.1]")
-                    .replace("horizon: 20", "horizon: 20\ncolour: red"))
+
+
+def _errors(err: str) -> dict[str, int]:
+    """field -> line of every ``error:`` line the CLI printed."""
+    out = {}
+    for ln in err.splitlines():
+        m = re.match(r"error: [^:]+:(\d+): ([^:]+):", ln)
+        if m:
+            out[m.group(2)] = int(m.group(1))
+    return out
+
+
+# (field, its line in Example 1, the text it becomes): a value of the wrong type, or a leaf left out
+WRONG = [
+    ("design.lambda2", "  lambda2: 5", "  lambda2: five"),
+    ("design.gamma", "  gamma: [10, 30]", "  gamma: {a: 1}"),
+    ("horizon", "horizon: 20", "horizon: [20]"),
+    ("states[1].L_bar", "    L_bar: 0.1\n    H_under: -0.1\ndesign", "    L_bar: small\n    H_under: -0.1\ndesign"),
+    ("plant.x0", "  x0: [0.1, -0.1]", "  x0: 0.1"),
+    ("design.r2", "  r2: 3", "  r2: true"),
+]
+
+
+@pytest.mark.parametrize(("field", "old", "new"), WRONG, ids=[w[0] for w in WRONG])
+def test_a_value_of_the_wrong_type_does_not_hide_the_other_fields_problems(field, old, new, tmp_path, capsys):
+    """The wrong value is held (read as a placeholder, never judged), so every other field is still
+    read and its problems come in the same run, each on its own line; the conditions over the
+    horizon are not judged on a placeholder, and the output says so."""
+    assert BASE.count(old) == 1
+    others = {"states[0].p": ("  - name: x1\n    p: 3", "  - name: x1\n    p: 2", "    p: 2"),
+              "design.g_lower": ("  g_lower: 2", "  g_lower: -2", "  g_lower: -2"),
+              "colour": ("name: example1\n", "name: example1\ncolour: red\n", "colour: red")}
+    text = BASE.replace(old, new)
+    for _, (a, b, _) in others.items():
+        text = text.replace(a, b)
+    spec = tmp_path / "bad.yaml"
+    spec.write_text(text)
+    out = tmp_path / "o"
+    assert main(["generate", str(spec), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    got = _errors(err)
+    anchor = new.split("\n")[0]
+    want = {field: line_of(text, anchor), **{f: line_of(text, a) for f, (_, _, a) in others.items()}}
+    assert got == want, err
+    assert "Traceback" not in err and "note: the conditions over the horizon" in err and not out.exists()
+
+
+def test_a_held_value_is_not_judged_and_the_conditions_wait(tmp_path, capsys):
+    """x(0) outside its bound is a condition: with a value that cannot be read it is not judged
+    (it would be judged with a placeholder); with that value fixed it is."""
+    text = BASE.replace("  lambda2: 5", "  lambda2: five").replace("x0: [0.1, -0.1]", "x0: [5, -0.1]")
+    spec = tmp_path / "bad.yaml"
+    spec.write_text(text)
     assert main(["generate", str(spec), "-o", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
-    assert "design.lambda2" in err and "unknown key 'colour'" in err and "plant.x0" not in err
+    assert set(_errors(err)) == {"design.lambda2"} and "note:" in err
+    spec.write_text(text.replace("lambda2: five", "lambda2: 5"))
+    assert main(["generate", str(spec), "-o", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert set(_errors(err)) == {"plant.x0[0]"} and "note:" not in err
+
+
+def test_the_api_carries_the_held_problems(tmp_path):
+    import hons_codegen as hc
+
+    spec = tmp_path / "bad.yaml"
+    text = BASE.replace("  lambda2: 5", "  lambda2: five").replace("  g_lower: 2", "  g_lower: -2")
+    spec.write_text(text)
+    with pytest.raises(hc.SpecError) as exc:
+        hc.load(spec)
+    assert {(p.field, p.line) for p in exc.value.problems} == {
+        ("design.lambda2", line_of(text, "lambda2: five")), ("design.g_lower", line_of(text, "g_lower: -2"))}
 
 
 def test_missing_file_and_bad_arguments(tmp_path, capsys):

@@ -53,7 +53,7 @@ def located() -> Iterator[None]:
     except SpecError:
         raise
     except errors.SpecErrors as exc:
-        raise SpecError(list(exc.errors)) from None
+        raise SpecError(list(exc.errors), exc.notes) from None
     except errors.SpecError as exc:
         raise SpecError([exc]) from None
 

@@ -43,16 +43,26 @@ class _Collector:
         self.errors: list[SpecError] = []
 
         self.blocking = 0  # problems that leave a value the later checks cannot read
+        self.held: frozenset[tuple] = frozenset()  # fields read as a placeholder (schema_pass)
 
     def add(self, path: tuple, message: str, *, kept: bool = False) -> None:
         """``kept``: the value is still what the user wrote (an even p, a dropped unknown key), so
-        the checks after this one still run and report their own problems in the same pass."""
+        the checks after this one still run and report their own problems in the same pass. A
+        message about a held field (or a part of one) is not given: its schema message stands."""
+        if any(path[:len(h)] == h for h in self.held):
+            self.blocking += 1
+            return
         self.errors.append(SpecError(self.doc.file, yamlsource.field_name(path), message, self.doc.line(path)))
         self.blocking += not kept
 
-    def raise_if_blocking(self) -> None:
+    def raise_if_held(self) -> None:
+        """Stop before the checks that would judge a placeholder (the conditions, the law's)."""
+        if self.held:
+            raise SpecErrors(self.errors, (NOT_CHECKED,))
+
+    def raise_if_blocking(self, notes: tuple[str, ...] = ()) -> None:
         if self.blocking:
-            raise SpecErrors(self.errors)
+            raise SpecErrors(self.errors, notes)
 
     def raise_if_any(self) -> None:
         if self.errors:
@@ -118,11 +128,12 @@ def resolve(doc: yamlsource.Document, sha: str, real: str | None = None, *, fini
     if not isinstance(doc.data, dict):
         col.add((), "expected a mapping of spec fields at the top level")
         col.raise_if_any()
-    raw, problems = schema_pass(doc.data)
+    raw, problems, held = schema_pass(doc.data)
     for loc, msg in problems:
         col.add(loc, msg, kept=True)
     if raw is None:
         col.raise_if_any()
+    col.held = held  # after the schema's own messages, which are about exactly these fields
     if real is not None and real != raw.codegen.real:
         raw = raw.model_copy(update={"codegen": raw.codegen.model_copy(update={"real": real})})
     resolver = _Resolver(col, raw, finish)
@@ -140,6 +151,8 @@ def resolve(doc: yamlsource.Document, sha: str, real: str | None = None, *, fini
 
 
 
+NOT_CHECKED = ("the conditions over the horizon and the checks of the law were not run: they need the "
+               "values above; fix those and run again")
 HARD_GRACE = 5.0  # seconds past the budget before the hard timer interrupts non-cooperative work
 
 
@@ -229,7 +242,7 @@ class _Resolver(FieldReader):
         for key in ("r1", "eta"):
             if not analysis[key] < 1:
                 col.add(("analysis", key), f"expected a number in (0, 1), got {getattr(an, key)}")
-        col.raise_if_blocking()
+        col.raise_if_blocking((NOT_CHECKED,))  # every field was read: only the conditions are left
 
         spec = Spec(
             file=file, source_sha256=sha, name=raw.name, description=raw.description,
@@ -248,6 +261,7 @@ class _Resolver(FieldReader):
             templates=self.templates(cg.templates, file),
             units=self.units(raw.units, names),
         )
+        col.raise_if_held()
         self.phase = "proving the conditions over the horizon (bounds, y_d and their gaps)"
         check_conditions(spec, col.add)
         said = {e.field for e in col.errors}

@@ -6,12 +6,19 @@ So the schema pass also returns a repaired document where that is safe — unkno
 (they carry no value the loader reads), and an unknown key that is the near-miss of a missing
 required key in the same mapping moved to that key ("did you mean") — so the resolver can go on
 and report the problems that do not depend on the broken part, all in one pass.
+
+A value of the wrong type (``lambda2: five``) or a missing leaf cannot be read as written, so it
+is *held*: replaced by a placeholder of the expected type (the first of 1, "1", true, [] or an
+allowed literal that the schema accepts there). The loader then reads every field as usual but
+says nothing about a held one (its schema message stands) and stops before the conditions over
+the horizon and the law's checks, which would otherwise be judged on the placeholder.
 """
 
 from __future__ import annotations
 
 import copy
 import difflib
+import typing
 from typing import Any
 
 from pydantic import ValidationError
@@ -99,6 +106,12 @@ def _messages(exc: ValidationError) -> dict[tuple, str]:
 
 def _parent(data: Any, loc: tuple) -> dict | None:
     """The mapping that holds the last key of ``loc`` in the document, if the path leads to one."""
+    node = _container(data, loc)
+    return node if isinstance(node, dict) else None
+
+
+def _container(data: Any, loc: tuple) -> dict | list | None:
+    """The mapping or list that holds (or, for a mapping, would hold) the last part of ``loc``."""
     node = data
     for part in loc[:-1]:
         if isinstance(node, dict) and part in node:
@@ -107,15 +120,64 @@ def _parent(data: Any, loc: tuple) -> dict | None:
             node = node[part]
         else:
             return None
-    return node if isinstance(node, dict) else None
+    if isinstance(node, dict) or (isinstance(node, list) and isinstance(loc[-1], int) and 0 <= loc[-1] < len(node)):
+        return node
+    return None
 
 
-def schema_pass(data: Any) -> tuple[RawSpec | None, list[tuple[tuple, str]]]:
-    """The validated raw spec and no messages; or the messages and, when the only problems are
-    unknown keys (each dropped, or moved to the missing key it misspells), the raw spec of the
-    repaired document so the resolver can report the rest; else None."""
+def _literals(loc: tuple) -> list[Any]:
+    """The allowed values of a ``Literal`` field at ``loc`` (empty where the field is not one)."""
+    model: Any = RawSpec
+    ann: Any = None
+    for part in loc:
+        if isinstance(part, int) or model is None:
+            continue
+        field = model.model_fields.get(part)
+        if field is None:
+            return []
+        ann = field.annotation
+        model = next((m for m in _MODELS if m.__name__ in repr(ann)), None)
+    out: list[Any] = []
+    stack = [ann]
+    while stack:
+        a = stack.pop()
+        if typing.get_origin(a) is typing.Literal:
+            out.extend(typing.get_args(a))
+        else:
+            stack.extend(typing.get_args(a))
+    return out
+
+
+_PLACEHOLDERS: tuple[Any, ...] = (1, "1", True, [])
+
+
+def _errors_at(data: Any, loc: tuple) -> bool | None:
+    """Whether validating ``data`` still fails at or under ``loc`` (None: it validates)."""
     try:
-        return RawSpec.model_validate(data), []
+        RawSpec.model_validate(data)
+    except ValidationError as exc:
+        return any(clean_loc(e["loc"])[:len(loc)] == loc for e in exc.errors())
+    return None
+
+
+def _hold(data: Any, loc: tuple) -> bool:
+    """Put a placeholder the schema accepts at ``loc``; False where no leaf placeholder fits."""
+    box = _container(data, loc)
+    if box is None:
+        return False
+    for value in (*_literals(loc), *_PLACEHOLDERS):
+        box[loc[-1]] = copy.deepcopy(value)
+        if not _errors_at(data, loc):
+            return True
+    return False
+
+
+def schema_pass(data: Any) -> tuple[RawSpec | None, list[tuple[tuple, str]], frozenset[tuple]]:
+    """The validated raw spec, its messages and the held locations (see the module's note); the raw
+    spec is None where the document cannot be repaired (a whole section missing or of the wrong
+    kind), and then the messages are all there is."""
+    try:
+        return RawSpec.model_validate(data), [], frozenset()
     except ValidationError as exc:
         messages = _messages(exc)
     unknown = [loc for loc, msg in messages.items() if msg.startswith("unknown key")]
@@ -134,9 +196,11 @@ def schema_pass(data: Any) -> tuple[RawSpec | None, list[tuple[tuple, str]]]:
             messages.pop(loc[:-1] + (guess[0],), None)
             missing.discard(loc[:-1] + (guess[0],))
     out = list(messages.items())
-    if any(not msg.startswith("unknown key") for _, msg in out):
-        return None, out  # another kind of problem: the resolver would read a broken value
+    held = [loc for loc, msg in out if not msg.startswith("unknown key")]
+    for loc in sorted(held, key=len, reverse=True):  # the innermost first: a list's entry before the list
+        if _errors_at(repaired, loc) and not _hold(repaired, loc):
+            return None, out, frozenset()
     try:
-        return RawSpec.model_validate(repaired), out
+        return RawSpec.model_validate(repaired), out, frozenset(held)
     except ValidationError:
-        return None, out
+        return None, out, frozenset()
