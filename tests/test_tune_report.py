@@ -79,10 +79,36 @@ def test_tune_follows_a_mutated_verify_result(tuned, monkeypatch, tmp_path):
     assert "4242 s after tuning" in out
 
 
-def test_T76_before_and_after_are_derive_s_bounds(tuned):
+def _T76(path: Path) -> float:
+    """(76) in floats from the spec's YAML as written, the paper's formulas of Lemma 5, (70) and
+    (73) transcribed here (not derive's): P_i = p - p_i + 2, pi_i, lambda_1, lambda_2, then
+    T = 1/(lambda_1 eta (1 - r1)) + 1/(lambda_2 eta (r2 - 1))."""
+    from fractions import Fraction
+
+    import yaml
+
+    y = yaml.safe_load(path.read_text())
+    n = len(y["states"])
+    ps = [float(Fraction(str(st["p"]))) for st in y["states"]]
+    p = max(ps)
+    des, an = y["design"], y.get("analysis", {})
+    per = lambda v: [float(v)] * n if not isinstance(v, list) else [float(w) for w in v]  # noqa: E731
+    lam1, lam2, sig, r2 = per(des["lambda1"]), per(des["lambda2"]), per(des["sigma"]), float(des["r2"])
+    r1, eta, v = float(an.get("r1", 0.5)), float(an.get("eta", 0.5)), per(an.get("v", 1))
+    P = [p - pi + 2 for pi in ps]
+    pis = [(P[i] / (p + 1)) ** ((p + 1) / P[i]) * (((ps[i] - 1) / (P[i] * v[i])) ** ((ps[i] - 1) / P[i])
+                                                   if ps[i] != 1 else 1.0) for i in range(n)]
+    l1 = min([(lam1[j] * P[j] / pis[j]) ** r1 for j in range(n)] + [(sig[j] / 2) ** r1 for j in range(n)])
+    l2 = min([min(lam2) * P[j] ** r2 / n ** (r2 - 1) for j in range(n)]
+             + [(sig[j] / 2) ** r2 / n ** (r2 - 1) for j in range(n)]) / 2 ** (r2 - 1)
+    return 1 / (l1 * eta * (1 - r1)) + 1 / (l2 * eta * (r2 - 1))
+
+
+def test_T76_before_and_after_are_the_paper_s_bound(tuned):
     doc, d = tuned["doc"], tuned["dir"]
-    before = float(settling_bound(load_spec(str(tuned["src"]))).T)
-    after = float(settling_bound(load_spec(str(d / "tuned.yaml"))).T)
+    before, after = _T76(tuned["src"]), _T76(d / "tuned.yaml")
+    assert before != pytest.approx(after, rel=1e-6)  # the tuning changed the design, so T moved
+    assert float(settling_bound(load_spec(str(tuned["src"]))).T) == pytest.approx(before, rel=1e-12)
     assert doc["settling"]["before"]["T_paper_76"] == pytest.approx(before, rel=1e-12)
     assert doc["settling"]["after"]["T_paper_76"] == pytest.approx(after, rel=1e-12)
     line = next(ln for ln in tuned["out"].splitlines() if "fixed-time bound T (76)" in ln)
