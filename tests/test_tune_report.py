@@ -113,6 +113,9 @@ def test_T76_before_and_after_are_the_paper_s_bound(tuned):
     assert doc["settling"]["after"]["T_paper_76"] == pytest.approx(after, rel=1e-12)
     line = next(ln for ln in tuned["out"].splitlines() if "fixed-time bound T (76)" in ln)
     assert f"{before:.4g} s before" in line and f"{after:.4g} s after tuning" in line
+    head = next(ln for ln in (d / "tuned.yaml").read_text().splitlines() if ln.startswith("# fixed-time bound T (76)"))
+    got = [float(v) for v in re.findall(r"T \(76\): (\S+) s \(source design (\S+) s\)", head)[0]]
+    assert got == [pytest.approx(after, rel=1e-3), pytest.approx(before, rel=1e-3)], head
 
 
 def _time_at_limit(t: np.ndarray, u: np.ndarray, u_max: float) -> float:

@@ -17,7 +17,7 @@ import time
 from hons_codegen import __version__
 from hons_codegen.derive.load import load_spec_bytes
 from hons_codegen.errors import SpecError, SpecErrors
-from hons_codegen.reports import Report, percent, temp_names, write_report
+from hons_codegen.reports import Report, fmt, percent, temp_names, write_report
 from hons_codegen.robust.command import read_spec
 from hons_codegen.robust.runner import Runner
 from hons_codegen.spec import yaml_source
@@ -257,8 +257,14 @@ def run(args: argparse.Namespace) -> int:
                    if margin > 1 else "margin: none asked (--margin 1)"),
                   "Only the design section, the source design's performance expectations (dropped from",
                   "simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec."]
-        tuned = retarget_expectations(replace_sections(text, {"design": design_block(text, chosen.design)}, header))
-        load_spec_bytes(args.output, tuned.encode())
+        design = {"design": design_block(text, chosen.design)}
+        after = settling_times(load_spec_bytes(args.output, retarget_expectations(
+            replace_sections(text, design, header)).encode()))  # valid as written; a comment line more below
+        before = doc["settling"]["before"]
+        header.insert(3, f"fixed-time bound T (76): {fmt(after['T_paper_76'])} s (source design "
+                         f"{fmt(before['T_paper_76'])} s); least bound {fmt(after['T_least_aldana_lopez_2019'])} s "
+                         f"(source {fmt(before['T_least_aldana_lopez_2019'])} s)")
+        tuned = retarget_expectations(replace_sections(text, design, header))
         write_report(args.spec, "-o", args.output, tuned)
         doc["written"] = str(args.output)
         verified = _verify(str(args.output), quiet)
