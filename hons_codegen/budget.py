@@ -52,26 +52,57 @@ def checkpoint() -> None:
 
 @contextmanager
 def hard_deadline(seconds: float | None) -> Iterator[None]:
-    """Within the block, raise ``BudgetExceeded`` once ``seconds`` have passed, *anywhere* (a SIGALRM
-    timer): for work that never calls ``checkpoint``, like one large ``sympy.diff``. Only in the
-    main thread of a POSIX process and when no other timer is set; elsewhere the block runs
-    unbounded (callers there have their own timeouts, as ``verify.registry``)."""
+    """Within the block, raise ``BudgetExceeded`` once ``seconds`` have passed, *anywhere*: for work
+    that never calls ``checkpoint``, like one large ``sympy.diff``. In the main thread of a POSIX
+    process a SIGALRM timer raises it (when no other timer is set); in any other thread (a Dask
+    worker's, a notebook's) a watchdog thread raises it asynchronously in the working thread
+    (``PyThreadState_SetAsyncExc``). Either way it lands between two Python bytecodes, so a
+    single long call into C (a sleep, one flint operation) ends before it is raised."""
     import signal
 
-    usable = (seconds is not None and hasattr(signal, "setitimer")
-              and threading.current_thread() is threading.main_thread()
-              and signal.getitimer(signal.ITIMER_REAL)[0] == 0)
-    if not usable:
+    if seconds is None:
         yield
         return
+    if (hasattr(signal, "setitimer") and threading.current_thread() is threading.main_thread()
+            and signal.getitimer(signal.ITIMER_REAL)[0] == 0):
+        def ring(signum, frame):  # noqa: ARG001 - the signal handler's signature
+            raise BudgetExceeded("wall-clock budget exceeded")
 
-    def ring(signum, frame):  # noqa: ARG001 - the signal handler's signature
-        raise BudgetExceeded("wall-clock budget exceeded")
+        old = signal.signal(signal.SIGALRM, ring)
+        signal.setitimer(signal.ITIMER_REAL, max(float(seconds), 1e-3))
+        try:
+            yield
+        finally:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            signal.signal(signal.SIGALRM, old)
+        return
+    with _watchdog(threading.get_ident(), max(float(seconds), 1e-3)):
+        yield
 
-    old = signal.signal(signal.SIGALRM, ring)
-    signal.setitimer(signal.ITIMER_REAL, max(float(seconds), 1e-3))
+
+@contextmanager
+def _watchdog(ident: int, seconds: float) -> Iterator[None]:
+    """Raise ``BudgetExceeded`` in thread ``ident`` after ``seconds`` unless the block ended first;
+    an exception set but not yet delivered when the block ends is withdrawn, so it never lands
+    in the caller's code after the block."""
+    import ctypes
+
+    set_async = ctypes.pythonapi.PyThreadState_SetAsyncExc  # (thread id, exception or NULL to withdraw)
+    lock, state = threading.Lock(), {"active": True, "fired": False}
+
+    def fire() -> None:
+        with lock:
+            if state["active"]:
+                state["fired"] = set_async(ctypes.c_ulong(ident), ctypes.py_object(BudgetExceeded)) == 1
+
+    timer = threading.Timer(seconds, fire)
+    timer.daemon = True
+    timer.start()
     try:
         yield
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, old)
+        timer.cancel()
+        with lock:
+            state["active"] = False
+            if state["fired"]:
+                set_async(ctypes.c_ulong(ident), None)  # withdraw it, if still pending

@@ -73,6 +73,72 @@ def test_the_budget_bounds_work_without_checkpoints(tmp_path, capsys, monkeypatc
     assert not (tmp_path / "out").exists()
 
 
+def _spin(seconds: float) -> None:
+    """Pure Python work that never checkpoints, as a long sympy call is (a sleep is one C call)."""
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        sum(range(50))
+
+
+def test_the_budget_bounds_work_without_checkpoints_in_any_thread(tmp_path, monkeypatch):
+    """The same load through the API in a thread that is not the main one (a Dask worker's, a
+    notebook's): no signal timer there, so the watchdog raises the budget in that thread; the
+    thread goes on afterwards with no exception left pending."""
+    import threading
+
+    import hons_codegen as hc
+    from hons_codegen.derive import load, names
+    from hons_codegen.spec import limits, loader
+
+    monkeypatch.setattr(limits, "LOAD_BUDGET", 1.0)
+    monkeypatch.setattr(loader, "HARD_GRACE", 1.0)
+    monkeypatch.setattr(load, "_DERIVED_CACHE", {})
+    monkeypatch.setattr(names, "collisions", lambda spec, nms: _spin(60))
+    spec = tmp_path / "s.yaml"
+    spec.write_text(BASE)
+    seen: dict = {}
+
+    def work() -> None:
+        t0 = time.monotonic()
+        try:
+            hc.load(spec)
+        except hc.SpecError as exc:
+            seen["problems"] = [str(p) for p in exc.problems]
+        seen["took"] = time.monotonic() - t0
+        _spin(2.5)  # past the point where a withdrawn exception would have landed
+        seen["after"] = "clean"
+
+    th = threading.Thread(target=work)
+    th.start()
+    th.join(70)
+    assert not th.is_alive()
+    assert seen.get("after") == "clean", seen
+    (msg,) = seen["problems"]
+    assert "time budget ran out (1 s" in msg and "deriving the control law" in msg
+    assert seen["took"] < 15
+
+
+def test_a_budget_that_is_not_used_up_leaves_nothing_behind_in_a_thread():
+    """A block that ends before its budget: the watchdog never raises, then or later."""
+    import threading
+
+    from hons_codegen.budget import hard_deadline
+
+    seen: dict = {}
+
+    def work() -> None:
+        for _ in range(20):
+            with hard_deadline(0.05):
+                sum(range(100))
+        _spin(0.5)
+        seen["after"] = "clean"
+
+    th = threading.Thread(target=work)
+    th.start()
+    th.join(30)
+    assert seen.get("after") == "clean"
+
+
 def test_robust_reads_through_the_same_refusal(tmp_path, capsys):
     dep = tmp_path / "dep.yaml"
     dep.write_text(SPEC_TEXT)
