@@ -331,6 +331,113 @@ def _law(out: Signals, t: float, x: list, th: list) -> None:
     out.theta_dot[1] = theta_dot_2
 
 
+# ---------------------------------------------------------------- control: u alone, no record
+
+_SEQUENCES = (list, tuple)
+
+
+def _control(theta, t: float, x) -> tuple:
+    """(u, d theta_1/dt, ..., d theta_N/dt) with evaluate's values and codes, without its record:
+    plain inputs run _law_u; anything else, or a failed check, overflow or a sum that is not finite,
+    asks evaluate, whose code is raised as ControllerError."""
+    if type(x) in _SEQUENCES and type(theta) in _SEQUENCES and len(x) == N and len(theta) == N:
+        x0, x1 = x
+        th0, th1 = theta
+        if (type(t) is float and type(x0) is float and type(x1) is float and type(th0) is float and
+                type(th1) is float and
+                math.isfinite(t + x0 + x1 + th0 + th1) and
+                th0 > 0.0 and th1 > 0.0):
+            plain = t, (x0, x1), (th0, th1)
+        else:
+            plain = _plain(theta, t, x)
+    else:
+        plain = _plain(theta, t, x)
+    if plain is not None:
+        try:
+            r = _law_u(*plain)
+        except (OverflowError, ZeroDivisionError, ValueError):
+            r = None
+        if r is not None and math.isfinite(sum(r)):  # a finite sum has only finite terms
+            return r
+    sig = evaluate(theta, t, x)
+    if sig.code != OK:
+        raise ControllerError(sig.code, sig.fault_state)
+    return (sig.u, *sig.theta_dot)
+
+
+def control(theta, t: float, x) -> float:
+    """u at time t, state x, estimates theta: evaluate(...).u when its code is OK, else raises
+    ControllerError (.code and .state: evaluate's code and fault_state; .safe_u). Builds no Signals record,
+    so it is the cheaper call where only u is applied."""
+    return _control(theta, t, x)[0]
+
+
+def _law_u(t: float, x: list, th: list) -> tuple | None:
+    """_law's statements without the record: u and the d theta_i/dt, or None at a failed check."""
+
+    # ---- time-only terms, once per call: y_d and derivatives (Assumption 2), single-piece bounds (13) ----
+    tm_0 = math.sin(t)
+    tm_1 = 0.5*tm_0
+    tm_2 = math.cos(t)
+    tm_3 = 2.0**(-0.3*t)
+    yd_0 = tm_1  # A2 y_d
+    yd_1 = 0.5*tm_2  # A2 y_d^(1)
+    L_1 = 0.5*tm_0 - 0.2*tm_3 - 0.75  # (13) lower boundary L_1(t)
+    H_1 = tm_1 + 0.3*tm_3 + 0.5  # (13) upper boundary H_1(t)
+    L_2 = -0.056732437092645256*tm_0 + 0.1917848549326277*tm_2 - 1.0  # (13) lower boundary L_2(t)
+    H_2 = 1.5 - tm_3  # (13) upper boundary H_2(t)
+
+    # ---- x1: boundaries (13) and unified mapping (14) ----
+    # two-sided bounds
+    if not (x[0] > L_1 and x[0] < H_1):
+        return None
+    xi_1 = -(L_1*x[0] + 0.1)/(-2.0*L_1 + 2.0*x[0]) + (H_1*x[0] + 0.1)/(2.0*H_1 - 2.0*x[0])  # (14) unified mapping of x1
+    alpha_0 = -(L_1*yd_0 + 0.1)/(-2.0*L_1 + 2.0*yd_0) + (H_1*yd_0 + 0.1)/(2.0*H_1 - 2.0*yd_0)  # (36) alpha_0: (14) applied to y_d on x_1's boundaries
+
+    # ---- x2: boundaries (13) and unified mapping (14) ----
+    # two-sided bounds
+    if not (x[1] > L_2 and x[1] < H_2):
+        return None
+    inv2_0 = 1.0/(H_2 - x[1])
+    inv2_1 = 1.0/(-L_2 + x[1])
+    xi_2 = 0.5*inv2_0*(H_2*x[1] + 0.1) - 0.5*inv2_1*(L_2*x[1] + 0.1)  # (14) unified mapping of x2
+    mu_2 = 0.5*(inv2_0*inv2_0)*(H_2*H_2 + 0.1) + 0.5*(inv2_1*inv2_1)*(L_2*L_2 + 0.1)  # (33) mu_2 = d xi_2 / d x_2
+
+    # ---- step 1 of 2: virtual control ----
+    e_1 = -alpha_0 + xi_1  # (36) error e_1 = xi_1 - alpha_0
+    zsum_1 = th[0] + x[0] + xi_1 + yd_0  # sum of Z_1, all the recurrence needs (docs/mathematics.md §8)
+    # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1]
+    omega2_1, inv_omega2_1 = _fuzzy_diag(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127)
+    Psi_1 = 2.5*inv_omega2_1*math.sqrt(th[0]*th[0] + 1.0) + 0.1  # (40) Psi_1
+    phi_1 = 0.10546875*(Psi_1*Psi_1*Psi_1*Psi_1)  # (40) phi_1: tight Young constant, sup = delta_1
+    e2k_1 = e_1*e_1*e_1*e_1  # (44) |e_1|^(2 k_1), k_1 = 2
+    G_1 = 5.0*e2k_1/math.sqrt(e2k_1 + 0.01) + phi_1 + 15.0  # (53) G_1
+    Lambda_1 = G_1**(1.0/3.0)  # (53) Lambda_1 = G_1^(1/p_1)
+    alpha_1 = -Lambda_1*e_1  # (52) virtual control alpha_1
+    theta_dot_1 = 25.0*inv_omega2_1*abs(e_1) - th[0]  # (45) adaptive law d theta_1 / dt
+    _td0 = theta_dot_1
+
+    # ---- step 2 of 2: actual control ----
+    e_2 = -alpha_1 + xi_2  # (36) error e_2 = xi_2 - alpha_1
+    sx_2 = x[0] + x[1]
+    sy_2 = yd_0 + yd_1
+    zsum_2 = sx_2 + sy_2 + th[1] + xi_2  # sum of Z_2, all the recurrence needs (docs/mathematics.md §8)
+    # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2]
+    omega2_2, inv_omega2_2 = _fuzzy_diag(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944)
+    Psi_2 = 2.5*inv_omega2_2*math.sqrt(th[1]*th[1] + 1.0) + 0.1  # (50) Psi_2
+    phi_2 = 0.10546875*(Psi_2*Psi_2*Psi_2*Psi_2)  # (50) phi_2: tight Young constant, sup = delta_2
+    e2k_2 = e_2*e_2*e_2*e_2  # (44) |e_2|^(2 k_2), k_2 = 2
+    G_2 = 5.0*e2k_2/math.sqrt(e2k_2 + 0.01) + phi_2 + 15.0  # (60) G_2
+    gain_2 = 0.5*G_2/mu_2  # (60) G_2 / (mu_2 g_lower)
+    Lambda_2 = gain_2**(1.0/3.0)  # (60) Lambda_2 = (G_2 / (mu_2 g_lower))^(1/p_2)
+    u = -Lambda_2*e_2  # (59) control input u
+    _u = u
+    theta_dot_2 = 75.0*inv_omega2_2*abs(e_2) - th[1]  # (61) adaptive law d theta_2 / dt
+    _td1 = theta_dot_2
+
+    return (_u, _td0, _td1)
+
+
 # ---------------------------------------------------------------- evaluate_batch: K points at once
 
 class BatchSignals:
@@ -498,10 +605,8 @@ class Controller:
 
     def control(self, t: float, x) -> tuple[float, np.ndarray]:
         """u and d theta / dt at time t, state x (continuous-time law)."""
-        sig = evaluate(self.theta, t, x)
-        if sig.code != OK:
-            raise ControllerError(sig.code, sig.fault_state)
-        return sig.u, np.array(sig.theta_dot)
+        r = _control(self.theta, t, x)
+        return r[0], np.array(r[1:])
 
     def step(self, t: float, x, dt: float) -> float:
         """u at time t, then advance theta over dt exactly with the drive held (theta stays > 0)."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 from hons_codegen.codegen.backends.base import Backend, Output
 from hons_codegen.codegen.backends.python import NAME, RUNTIME_DIR, TEMPLATE_DIR
 from hons_codegen.codegen.backends.python.batch import batch_body
+from hons_codegen.codegen.backends.python.control_body import fast_entry, u_body
 from hons_codegen.codegen.backends.python.printer import PyPrinter
 from hons_codegen.codegen.backends.python.statements import PyLang
 from hons_codegen.codegen.context import law, shared
@@ -31,6 +32,8 @@ def context(backend: Backend, program: Program, spec: Spec) -> dict:
     return shared(program, spec) | law(backend.writer(program, spec), program, spec, py_docstring) | {
         "tiny": "1e-150", "in_param": ", inputs: Inputs" if on else "", "in_arg": ", inputs" if on else "",
         "batch_body": batch_body(program, spec),  # the same program over numpy arrays (evaluate_batch)
+        "u_body": u_body(program, spec),  # the same program without the signals record (control)
+        "u_entry": fast_entry(spec.n),  # control's test of plain inputs, unrolled
     } | sim_context(program.plant, spec)
 
 
