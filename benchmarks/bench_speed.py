@@ -11,8 +11,9 @@ peers must agree with the generated controller (relative 1e-9) at every input, a
 must succeed (no error path is timed).
 
 The generated Python controller of Example 1 is timed the same way: one scalar ``evaluate`` call
-(and, as its floor, the law alone: ``_law`` on plain floats), and ``evaluate_batch`` over the same
-4096 points, per point; the batch is first checked against the scalar calls (the same codes,
+(and, as its floor, the law alone: ``_law`` on plain floats), one ``control`` call (u alone, no
+record; its body ``_law_u`` alone as its floor), and ``evaluate_batch`` over the same 4096 points,
+per point; the batch is first checked against the scalar calls (the same codes,
 values to 1e-12). The machine's load (``os.getloadavg()``) is printed before and after.
 
 Run: .venv/bin/python benchmarks/bench_speed.py [--calls N] [--rounds R] [--specs LIST] [--python-rounds R]
@@ -194,7 +195,8 @@ def _load() -> str:
 
 
 def python_figures(rounds: int, points: int = 4096) -> dict[str, list[float]]:
-    """Per-round times (µs) of the scalar call, the law alone and the batch per point, Example 1."""
+    """Per-round times (µs) of evaluate, its law alone, control, its body alone and the batch per
+    point, Example 1."""
     import math
 
     import numpy as np
@@ -214,9 +216,13 @@ def python_figures(rounds: int, points: int = 4096) -> dict[str, list[float]]:
         sig = mod.evaluate(a, b, c)
         if sig.code != batch.code[k] or not math.isclose(sig.u, batch.u[k], rel_tol=1e-12, abs_tol=1e-300):
             raise SystemExit(f"evaluate_batch differs from evaluate at point {k}")
+        if sig.code == 0 and mod.control(a, b, c) != sig.u:
+            raise SystemExit(f"control differs from evaluate at point {k}")
     if not (batch.code == 0).any():
         raise SystemExit("no point is inside the constraint set: the benchmark would time the error path")
-    out: dict[str, list[float]] = {"scalar": [], "law": [], "batch": []}
+    out: dict[str, list[float]] = {"scalar": [], "law": [], "control": [], "law_u": [], "batch": []}
+    good = [p for k, p in enumerate(pts) if batch.code[k] == 0]  # control raises elsewhere
+    good_law = [(b, tuple(c), tuple(a)) for a, b, c in good]
     law_args = [(b, tuple(c), tuple(a)) for a, b, c in pts]
     for _ in range(rounds):
         t0 = time.perf_counter()
@@ -228,9 +234,17 @@ def python_figures(rounds: int, points: int = 4096) -> dict[str, list[float]]:
         t2 = time.perf_counter()
         mod.evaluate_batch(th, t, x)
         t3 = time.perf_counter()
+        for a, b, c in good:
+            mod.control(a, b, c)
+        t4 = time.perf_counter()
+        for b, c, a in good_law:
+            mod._law_u(b, c, a)
+        t5 = time.perf_counter()
         out["scalar"].append((t1 - t0) / points * 1e6)
         out["law"].append((t2 - t1) / points * 1e6)
         out["batch"].append((t3 - t2) / points * 1e6)
+        out["control"].append((t4 - t3) / len(good) * 1e6)
+        out["law_u"].append((t5 - t4) / len(good) * 1e6)
     return out
 
 
@@ -247,6 +261,9 @@ def main() -> None:
         per = statistics.median(s / b for s, b in zip(py["scalar"], py["batch"], strict=True))
         print(f"python example1: evaluate {min(py['scalar']):.2f} us/call (law alone {min(py['law']):.2f} us), "
               f"evaluate_batch {min(py['batch']):.3f} us/point on 4096 points   scalar/batch = {per:.1f}x")
+        ratio = statistics.median(c / s for c, s in zip(py["control"], py["scalar"], strict=True))
+        print(f"python example1: control {min(py['control']):.2f} us/call (_law_u alone {min(py['law_u']):.2f} us)"
+              f"   control/evaluate = {ratio:.2f}x")
     cc = find_cc() or "cc"
     for name in filter(None, args.specs.split(",")):
         ns = run(name, args.calls, args.rounds, cc)
