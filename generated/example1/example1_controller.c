@@ -18,8 +18,10 @@ static const example1_real example1_sigma[EXAMPLE1_N] = { 1.0, 1.0 };
  * (frexp/ldexp), this takes the seed from the bits. Seed: the exponent and mantissa bits divided
  * by 3 plus 2/3 of the bias (less 0.0331, which centres the error): within 3.2%. Two Halley steps
  * t <- t (t^3 + 2x) / (t^3 + t^3 + x) (the error cubes: 3.2% -> 1e-5 -> 1e-15), ratio first so
- * nothing overflows or underflows; one Newton step t + (x / t^2 - t) / 3 rounds it off: within
- * 1e-15 relative of libm's cbrt over every positive normal double (tests/test_seeded_cbrt.py).
+ * nothing overflows or underflows; one Newton step t + (x / t^2 - t) / 3 rounds it off, its
+ * correction (about 1e-15 t) multiplied by the double nearest 1/3 instead of divided by 3 (a
+ * difference near 1e-31 t, a division fewer on the path): within 1e-15 relative of libm's cbrt
+ * over every positive normal double (tests/test_seeded_cbrt.py).
  * Zero, subnormals, negatives, inf and NaN go to libm, as does a double that is not IEEE binary64. */
 static double example1_cbrt(double x)
 {
@@ -40,7 +42,7 @@ static double example1_cbrt(double x)
     t3 = t * t * t;
     t = t * ((t3 + 2.0 * x) / (t3 + t3 + x)); /* Halley */
     r = x / (t * t);
-    return t + (r - t) / 3.0; /* Newton */
+    return t + (r - t) * (1.0 / 3.0); /* Newton: the correction times the double nearest 1/3, no division */
 #else
     return cbrt(x);
 #endif
