@@ -10,6 +10,7 @@ check returns None (``control`` then asks ``evaluate`` for the code, so the code
 from __future__ import annotations
 
 from hons_codegen.codegen.backends.python.statements import PyLang
+from hons_codegen.codegen.printing import CodegenError
 from hons_codegen.derive.program import BoundCheck, FuzzyCall, Program, SignalCheck
 from hons_codegen.spec.model import Spec
 
@@ -49,7 +50,7 @@ def u_body(program: Program, spec: Spec) -> list[str]:
     w = ULang(program, spec)
     body = [ln for b in program.blocks for ln in ([""] + w.lines_block(b, 1))]
     if any("out." in ln.split("#")[0] for ln in body):
-        raise AssertionError("_law_u would store into the signals record")
+        raise CodegenError("_law_u would store into the signals record")  # a statement kind ULang misses
     return body + [""] + _wrap("    return (", ["_u"] + [f"_td{i}" for i in range(spec.n)], ", ", ")", " " * 12)
 
 
