@@ -81,6 +81,8 @@ class FieldReader:
         if why is not None:
             self.col.add(path, f"the expression is not a real number: {why}: {_clip(text)!r}")
             return sp.Integer(0)
+        if set(variables) == {"t"} and out not in (sp.oo, -sp.oo):  # the text as written, proven over its window later
+            self.__dict__.setdefault("timed", []).append((path, text, out))
         bad = unprintable_power(out) if out not in (sp.oo, -sp.oo) else None
         if bad is not None:  # reported after the proofs, unless they found what is wrong first (a pole, a domain)
             self.__dict__.setdefault("deferred", []).append((path, power_message(bad, text)))

@@ -68,7 +68,7 @@ __all__ = [
     "compile_interval", "compile_point", "const", "enclose", "fold_terms", "iabs", "iabspow", "iacos", "iadd",
     "iasin", "icos",
     "icosh", "icot", "iexp", "iinv", "ilog", "imul", "ineg", "ioddpow", "ipow_int", "ipow_rational", "isign", "isin",
-    "itan", "prove_positive", "undefined_constant",
+    "itan", "prove_positive", "prove_positive_fn", "undefined_constant",
 ]
 
 
@@ -88,6 +88,7 @@ class Positivity:
     undefined: str | None = None  # violated because f is undefined at worst_t: the reason
     reason: str | None = None  # inconclusive: why (cell budget, width limit)
     undecided_t: float | None = None  # inconclusive: the middle of the first cell left undecided
+    cell: tuple[float, float] | None = None  # violated: the cell whose point worst_t was found bad
 
 
 def prove_positive(expr: sp.Expr, a: float, b: float, var: sp.Symbol = T,
@@ -111,6 +112,14 @@ def prove_positive(expr: sp.Expr, a: float, b: float, var: sp.Symbol = T,
             return _bnb(natural, slope, float(a), float(b), max_cells, min_width)
         except (OverflowError, ZeroDivisionError) as exc:  # flint on extreme operands (arb.root of degree 1e20)
             raise Unsupported(f"an interval operation overflowed ({exc})") from None
+
+
+def prove_positive_fn(natural: IvFn, a: float, b: float, max_cells: int = 200_000,
+                      min_width: float = 1e-12) -> Positivity:
+    """The same branch-and-bound on a function given as its own enclosure (``natural``: an interval
+    of t to an ``Iv`` of f there, raising ``Undefined`` where f may be undefined), for an f that is
+    not one sympy expression (``spec.text_proof``: the text as written against sympy's form)."""
+    return _bnb(natural, None, float(a), float(b), max_cells, min_width)
 
 
 def _bnb(natural: IvFn, slope: IvFn | None, a: float, b: float, max_cells: int, min_width: float) -> Positivity:
@@ -143,15 +152,15 @@ def _bnb(natural: IvFn, slope: IvFn | None, a: float, b: float, max_cells: int, 
         return "unsure", v.hi, None
 
     worst_t, worst_v = a, INF
-    bad: tuple[float, float, str | None] | None = None
+    bad: tuple[float, float, str | None, float, float] | None = None
     undecided_why: str | None = None
     undecided_t: float | None = None
     for t0 in (a, b):
         kind, v, why = point(t0)
         if kind == "bad":
             if t0 == a:
-                return Positivity("violated", a, b, a, v, -INF, 0, why)
-            bad = (t0, v, why)
+                return Positivity("violated", a, b, a, v, -INF, 0, why, cell=(a, a))
+            bad = (t0, v, why, t0, t0)
         elif v < worst_v:
             worst_t, worst_v = t0, v
     if b <= a:
@@ -176,7 +185,7 @@ def _bnb(natural: IvFn, slope: IvFn | None, a: float, b: float, max_cells: int, 
             continue
         kind, v, why = point(mid)
         if kind == "bad":
-            bad = (mid, v, why)
+            bad = (mid, v, why, lo, hi)
             stack = [(lo, mid)]  # every other cell on the stack lies to the right of mid
             continue
         if v < worst_v:
@@ -192,7 +201,7 @@ def _bnb(natural: IvFn, slope: IvFn | None, a: float, b: float, max_cells: int, 
         stack.append((mid, hi))
         stack.append((lo, mid))
     if bad is not None:
-        return Positivity("violated", a, b, bad[0], bad[1], -INF, cells, bad[2])
+        return Positivity("violated", a, b, bad[0], bad[1], -INF, cells, bad[2], cell=(bad[3], bad[4]))
     if undecided_why is not None:
         return Positivity("inconclusive", a, b, worst_t, worst_v, -INF, cells, reason=undecided_why,
                           undecided_t=undecided_t)

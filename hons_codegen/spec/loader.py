@@ -31,10 +31,11 @@ from hons_codegen.spec.expressions import (
     parse_ratio,
 )
 from hons_codegen.spec.fields import FieldReader
-from hons_codegen.spec.model import Spec, State
+from hons_codegen.spec.model import Spec, State, window
 from hons_codegen.spec.schema import C_KEYWORDS, MAX_STATES, NAME_RE, STATE_RE, RawSpec
 from hons_codegen.spec.schema_pass import schema_pass
 from hons_codegen.spec.simulation_section import resolve_simulation
+from hons_codegen.spec.text_proof import check_text
 
 
 class _Collector:
@@ -138,6 +139,22 @@ def resolve(doc: yamlsource.Document, sha: str, real: str | None = None, *, fini
                                     "HONS_LOAD_BUDGET)")]) from None
 
 
+
+
+def _said(said: set[str], name: str) -> bool:
+    """Whether a problem was already reported at the field ``name``, inside it or around it."""
+    return any(f == name or f.startswith(name + ".") or name.startswith(f + ".") for f in said if f)
+
+
+def _window(spec: Spec, path: tuple) -> tuple[float, float]:
+    """Where an expression of t applies: its piece's window for a bound, else the whole horizon."""
+    horizon = float(spec.horizon)
+    if path[0] == "states":
+        pieces = spec.states[path[1]].pieces
+        k = path[3] if path[2] == "bounds" else 0
+        w = window(pieces[k], horizon) if k < len(pieces) else []
+        return w[0] if w else (1.0, 0.0)
+    return (0.0, horizon)
 
 
 HARD_GRACE = 5.0  # seconds past the budget before the hard timer interrupts non-cooperative work
@@ -253,8 +270,12 @@ class _Resolver(FieldReader):
         said = {e.field for e in col.errors}
         for path, message in getattr(self, "deferred", []):  # what the code could not evaluate, if not said yet
             name = yamlsource.field_name(path)
-            if not any(f == name or f.startswith(name + ".") or name.startswith(f + ".") for f in said if f):
+            if not _said(said, name):
                 col.add(path, message)
+        said = {e.field for e in col.errors}
+        self.phase = "proving that sympy's reading of each expression of t is the text as written"
+        check_text([(path, text, form, _window(spec, path)) for path, text, form in getattr(self, "timed", [])],
+                   spec.real, col.add, lambda path: _said(said, yamlsource.field_name(path)))
         spec = self.finish(spec, raw, self)  # the checks that need the law, by the stage that derives it
         col.raise_if_any()
         return spec

@@ -3,10 +3,11 @@
 sympy evaluates while it builds: ``atan(acos(tanh(16)))`` becomes exactly 0 (a numeric zero test
 at too low a precision), though the value is 2.25e-7. Every later proof works on sympy's form, so
 a spec whose text and form differ would be proven about an expression nobody wrote. Here each
-constant part of the text (every call and operation without a variable) and the whole expression
-at a few times is enclosed by Arb directly from the parsed source (``ast``, nothing of sympy) and
-compared with a rigorous enclosure of sympy's form; where the two cannot both hold, the
-expression is refused at the part that differs.
+constant part of the text (every call and operation without a variable) is enclosed by Arb
+directly from the parsed source (``ast``, nothing of sympy) and compared with a rigorous enclosure
+of sympy's form; where the two cannot both hold, the expression is refused at the part that
+differs. An expression of t is compared over its whole window once the loader knows it
+(``spec.text_proof``: a proof over every t, not samples).
 """
 
 from __future__ import annotations
@@ -18,7 +19,6 @@ import sympy as sp
 from flint import arb, ctx, fmpq
 
 SOURCE_PREC = 256  # bits for the source's own enclosures
-SAMPLE_T = ("0.375", "1.625", "4.8125", "13.5")  # the times a t-expression's two readings are compared at
 
 _ARB_FUN = {"sin": arb.sin, "cos": arb.cos, "tan": arb.tan, "asin": arb.asin, "acos": arb.acos, "atan": arb.atan,
             "sinh": arb.sinh, "cosh": arb.cosh, "tanh": arb.tanh, "exp": arb.exp, "log": arb.log, "sqrt": arb.sqrt,
@@ -104,8 +104,8 @@ def compare(text: str, tree: ast.AST, built: dict[int, sp.Expr], expr: sp.Expr,
     """Raise ``ExpressionError`` at the first part whose sympy form differs from the text as written.
 
     ``built`` maps ``id(node)`` of each call and operation to the sympy expression built for it."""
-    from hons_codegen.spec.enclosures import ArbPrecision, _constant, enclose
-    from hons_codegen.spec.expressions import ExpressionError, T
+    from hons_codegen.spec.enclosures import ArbPrecision, _constant
+    from hons_codegen.spec.expressions import ExpressionError
     from hons_codegen.spec.interval_arithmetic import Undefined, Unsupported
 
     old = ctx.prec
@@ -129,21 +129,5 @@ def compare(text: str, tree: ast.AST, built: dict[int, sp.Expr], expr: sp.Expr,
                     f"sympy reads {part!r} as {sp.sstr(form)} (in [{iv.lo:.6g}, {iv.hi:.6g}]), but its "
                     f"value as written is {float(src.mid()):.6g}; the proofs would be about another expression, so "
                     "write this part another way", getattr(node, "col_offset", None))
-        if expr.free_symbols - {T} or T not in expr.free_symbols or set(variables) - {"t"}:
-            return
-        for at in SAMPLE_T:
-            ctx.prec = SOURCE_PREC
-            src = source_ball(tree, arb(at))
-            if src is None:
-                continue
-            try:
-                iv = enclose(expr, float(at), float(at))
-            except (Undefined, Unsupported, ValueError, TypeError, OverflowError):
-                continue
-            if _disjoint(src, iv.lo, iv.hi):
-                raise ExpressionError(
-                    f"sympy's reading of this expression is {float(0.5 * iv.lo + 0.5 * iv.hi):.6g} at t = {at}, "
-                    f"but its value as written is {float(src.mid()):.6g}; the proofs would be about another "
-                    "expression, so write it another way", None)
     finally:
         ctx.prec = old
