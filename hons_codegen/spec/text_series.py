@@ -12,7 +12,9 @@ Clarke slope, so a kink is still bounded to first order.
 from __future__ import annotations
 
 import ast
+import functools
 from collections.abc import Callable
+from fractions import Fraction
 
 import sympy as sp
 from flint import arb, arb_series, ctx, fmpq
@@ -29,8 +31,10 @@ S = arb_series
 
 def coef(x: S, k: int) -> arb:
     """Coefficient k (0 past the stored length: Arb drops trailing zeros)."""
-    c = x.coeffs()
-    return c[k] if k < len(c) else arb(0)
+    try:
+        return x[k]
+    except IndexError:
+        return arb(0)
 
 
 def _c0(x: S) -> arb:
@@ -160,20 +164,20 @@ def _signed_pow(a: S, r: arb, n: int) -> S:
 
 # ---------------------------------------------------------------- the text as written (ast)
 
-def _num(value: float | int) -> arb:
-    from fractions import Fraction
-
+@functools.lru_cache(maxsize=4096)
+def _exact_num(value: float | int) -> fmpq:
     q = Fraction(repr(value)) if isinstance(value, float) else Fraction(value)
-    return arb(fmpq(q.numerator, q.denominator))
+    return fmpq(q.numerator, q.denominator)
+
+
+def _num(value: float | int) -> arb:
+    return arb(_exact_num(value))
 
 
 def _exact(node: ast.AST) -> fmpq | None:
     """The exact rational a literal exponent is written as (2, 0.5, -1, 1/3), else None."""
-    from fractions import Fraction
-
     if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
-        q = Fraction(repr(node.value)) if isinstance(node.value, float) else Fraction(node.value)
-        return fmpq(q.numerator, q.denominator)
+        return _exact_num(node.value)
     if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
         e = _exact(node.operand)
         return None if e is None else -e
@@ -248,17 +252,16 @@ _SYMPY_UNARY: dict[type, str] = {sp.sin: "sin", sp.cos: "cos", sp.tan: "tan", sp
 
 def form_series(expr: sp.Expr, var: sp.Symbol, t0: arb, n: int) -> S:
     """The series of sympy's form of the expression (its own tree; nothing of the text)."""
-    memo: dict[sp.Expr, S] = {}
+    memo: dict[int, S] = {}  # by identity: sympy shares equal subtrees, and hashing them costs more
 
     def go(e: sp.Expr) -> S:
-        if e in memo:
-            return memo[e]
-        out = _go(e)
-        memo[e] = out
-        return out
+        key = id(e)
+        if key not in memo:
+            memo[key] = _go(e)
+        return memo[key]
 
     def _go(e: sp.Expr) -> S:
-        if e == var:
+        if e.is_Symbol and e == var:
             return S([t0, 1], prec=n) if n > 1 else _const(t0, n)
         if e.is_Rational:
             return _const(arb(fmpq(int(e.p), int(e.q))), n)
