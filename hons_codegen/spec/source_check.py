@@ -13,86 +13,23 @@ differs. An expression of t is compared over its whole window once the loader kn
 from __future__ import annotations
 
 import ast
-from fractions import Fraction
 
 import sympy as sp
-from flint import arb, ctx, fmpq
+from flint import arb, ctx
+
+from hons_codegen.spec.text_series import NoSeries, coef, source_series
 
 SOURCE_PREC = 256  # bits for the source's own enclosures
 
-_ARB_FUN = {"sin": arb.sin, "cos": arb.cos, "tan": arb.tan, "asin": arb.asin, "acos": arb.acos, "atan": arb.atan,
-            "sinh": arb.sinh, "cosh": arb.cosh, "tanh": arb.tanh, "exp": arb.exp, "log": arb.log, "sqrt": arb.sqrt,
-            "abs": abs}
-
-
-def _num(value: float | int) -> arb:
-    q = Fraction(repr(value)) if isinstance(value, float) else Fraction(value)
-    return arb(fmpq(q.numerator, q.denominator))
-
-
 def source_ball(node: ast.AST, t: arb | None) -> arb | None:
     """An Arb ball of ``node`` as written at time ``t`` (None: no time), or None where it is not a
-    finite real there or depends on something else (a state)."""
+    finite real there or depends on something else (a state). The same evaluation of the ``ast``
+    as ``spec.text_series`` (its series of length 1)."""
     try:
-        v = _ball(node, t)
-    except (ValueError, ZeroDivisionError, OverflowError, TypeError, ArithmeticError):
+        v = coef(source_series(node, t, 1), 0)
+    except NoSeries:
         return None
-    return v if v is not None and v.is_finite() else None
-
-
-def _ball(node: ast.AST, t: arb | None) -> arb | None:
-    if isinstance(node, ast.Constant):
-        return _num(node.value)
-    if isinstance(node, ast.Name):
-        if node.id == "t":
-            return t
-        return arb.pi() if node.id == "pi" else (arb.const_e() if node.id == "E" else None)
-    if isinstance(node, ast.UnaryOp):
-        v = _ball(node.operand, t)
-        return None if v is None else (-v if isinstance(node.op, ast.USub) else v)
-    if isinstance(node, ast.BinOp):
-        a, b = _ball(node.left, t), _ball(node.right, t)
-        if a is None or b is None or not (a.is_finite() and b.is_finite()):
-            return None
-        op = node.op
-        if isinstance(op, ast.Add):
-            return a + b
-        if isinstance(op, ast.Sub):
-            return a - b
-        if isinstance(op, ast.Mult):
-            return a * b
-        if isinstance(op, ast.Div):
-            return None if 0 in b else a / b
-        if isinstance(op, ast.Pow):
-            return _pow(a, b, node.right)
-        return None
-    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
-        args = [_ball(x, t) for x in node.args]
-        if any(x is None or not x.is_finite() for x in args):
-            return None
-        if node.func.id == "oddpow":
-            x, r = args
-            if x > 0:
-                return _pow(x, r, None)
-            if x < 0:
-                return -_pow(-x, r, None)
-            return None
-        f = _ARB_FUN.get(node.func.id)
-        if f is None or (node.func.id == "log" and not args[0] > 0) or (node.func.id == "sqrt" and not args[0] >= 0):
-            return None
-        return f(args[0])
-    return None
-
-
-def _pow(a: arb, b: arb, exponent: ast.AST | None) -> arb | None:
-    if b.is_exact() and b.is_integer():
-        k = int(b.mid().floor().unique_fmpz())
-        if k < 0 and 0 in a:
-            return None
-        return a ** k
-    if a > 0:
-        return (b * a.log()).exp()
-    return None
+    return v if v.is_finite() else None
 
 
 def _disjoint(src: arb, lo: float, hi: float) -> bool:

@@ -199,13 +199,16 @@ def _capped(fn: Callable[[], S], n: int) -> S:
         ctx.cap = old
 
 
-def source_series(node: ast.AST, t0: arb, n: int) -> S:
-    """The series of the text as written (the parsed ``ast``; nothing of sympy)."""
+def source_series(node: ast.AST, t0: arb | None, n: int) -> S:
+    """The series of the text as written (the parsed ``ast``; nothing of sympy); ``t0`` None: the
+    text may not hold t (a constant part)."""
     def go(nd: ast.AST) -> S:
         if isinstance(nd, ast.Constant):
             return _const(_num(nd.value), n)
         if isinstance(nd, ast.Name):
             if nd.id == "t":
+                if t0 is None:
+                    raise NoSeries("t where no time is given")
                 return S([t0, 1], prec=n) if n > 1 else _const(t0, n)
             if nd.id in ("pi", "E"):
                 return _const(arb.pi() if nd.id == "pi" else arb.const_e(), n)
