@@ -361,7 +361,13 @@ def test_horizon_1e6(tmp_path, capsys):
     spec.write_text(patched(("horizon: 20", "horizon: 1000000")))
     rc, err = run_cli(capsys, ["generate", str(spec), "-o", str(tmp_path / "out")])
     assert_located(rc, err, str(spec), "simulation.output_dt", "samples")
-    spec.write_text(patched(("horizon: 20", "horizon: 1000000"), ("simulation:\n", "simulation:\n  output_dt: 1\n")))
+    # without the periodic terms: the proof of the text as written over 10^6 s of sin(t) would exceed the
+    # loader's budget (docs/hostile-input.md), and this is about simulate's refusal
+    spec.write_text(patched(("horizon: 20", "horizon: 1000000"), ("simulation:\n", "simulation:\n  output_dt: 1\n"),
+                            ('reference: "0.5*sin(t)"', 'reference: "0.2"'),
+                            ("-0.2*2**(-0.3*t) + 0.5*sin(t) - 0.75", "-0.2*2**(-0.3*t) - 0.75"),
+                            ("0.3*2**(-0.3*t) + 0.5*sin(t) + 0.5", "0.3*2**(-0.3*t) + 0.5"),
+                            ('"-1 - 0.2*sin(t + 5)"', '"-1"')))
     rc, err = run_cli(capsys, ["simulate", str(spec), "--mode", "sampled", "--quiet"])
     assert_located(rc, err, str(spec), "simulation.sampled.dt", "GiB")
 

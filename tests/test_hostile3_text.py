@@ -111,6 +111,15 @@ def test_when_the_proof_cannot_finish_the_spec_is_refused_saying_so(tmp_path, ca
     assert "could not prove that sympy's reading" in err and not (tmp_path / "out").exists()
 
 
+def test_a_horizon_too_long_to_prove_is_refused_saying_the_budget_ran_out(tmp_path, capsys):
+    spec = tmp_path / "s.yaml"
+    spec.write_text(patched(("horizon: 20", "horizon: 1000000"), ("simulation:\n", "simulation:\n  output_dt: 1\n")))
+    rc = main(["generate", str(spec), "-o", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert_located(rc, err, str(spec), "states[0].lower", "the proof's budget ran out")
+    assert "could not prove that sympy's reading" in err and not (tmp_path / "out").exists()
+
+
 def test_when_the_loaders_budget_runs_out_in_the_proof_the_message_says_so(tmp_path, capsys, monkeypatch):
     from hons_codegen.spec import text_proof
 

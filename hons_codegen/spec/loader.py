@@ -272,10 +272,10 @@ class _Resolver(FieldReader):
             name = yamlsource.field_name(path)
             if not _said(said, name):
                 col.add(path, message)
-        said = {e.field for e in col.errors}
-        self.phase = "proving that sympy's reading of each expression of t is the text as written"
-        check_text([(path, text, form, _window(spec, path)) for path, text, form in getattr(self, "timed", [])],
-                   spec.real, col.add, lambda path: _said(said, yamlsource.field_name(path)))
+        if not col.errors:  # the costliest proof, so last; a spec refused already is not made to wait for it
+            self.phase = "proving that sympy's reading of each expression of t is the text as written"
+            check_text([(path, text, form, _window(spec, path)) for path, text, form in getattr(self, "timed", [])],
+                       spec.real, col.add)
         spec = self.finish(spec, raw, self)  # the checks that need the law, by the stage that derives it
         col.raise_if_any()
         return spec

@@ -36,7 +36,7 @@ from hons_codegen.spec.text_series import NoSeries, coef, form_series, source_se
 
 ORDER = 32  # Taylor order of the difference on an interval
 PREC = 128  # bits of the Arb evaluations (a coefficient at a point is exact to far below TOL)
-MAX_CELLS = 20_000  # intervals one expression may take; past that the proof is refused as unfinished
+MAX_CELLS = 10_000  # intervals one expression may take; past that the proof is refused as unfinished
 TOL = {"double": (arb(2) ** -50, arb(2) ** -64), "float": (arb(2) ** -21, arb(2) ** -30)}
 
 Add = Callable[[tuple, str], None]
@@ -115,13 +115,12 @@ def prove_text(tree: ast.AST, form: sp.Expr, window: tuple[float, float], real: 
     return prove_positive_fn(_Margin(tree, form, real), window[0], window[1], max_cells=MAX_CELLS, min_width=0.0)
 
 
-def check_text(items: list[tuple[tuple, str, sp.Expr, tuple[float, float]]], real: str, add: Add,
-               skip: Callable[[tuple], bool]) -> None:
-    """Prove each (path, text, form, window); ``skip(path)`` for fields already refused."""
+def check_text(items: list[tuple[tuple, str, sp.Expr, tuple[float, float]]], real: str, add: Add) -> None:
+    """Prove each (path, text, form, window): the form agrees with the text over the window."""
     from hons_codegen.spec.yaml_source import field_name
 
     for path, text, form, window in items:
-        if skip(path) or not window[1] >= window[0]:
+        if not window[1] >= window[0]:
             continue
         tree = ast.parse(text.strip(), mode="eval").body
         if not any(isinstance(nd, ast.Name) and nd.id == "t" for nd in ast.walk(tree)):
@@ -144,7 +143,9 @@ def check_text(items: list[tuple[tuple, str, sp.Expr, tuple[float, float]]], rea
         else:
             add(path, f"could not prove that sympy's reading of {clip!r} is the text as written on t in "
                       f"[{window[0]:g}, {window[1]:g}]: the proof's budget ran out ({res.reason}, near t = "
-                      f"{res.undecided_t if res.undecided_t is not None else res.worst_t:.6g}); write it more simply")
+                      f"{res.undecided_t if res.undecided_t is not None else res.worst_t:.6g}); write it more simply "
+                      "or shorten the horizon")
+            return  # the spec is refused: the other expressions need not spend the same budget
 
 
 def _part(text: str, tree: ast.AST, t: float, real: str) -> str:
