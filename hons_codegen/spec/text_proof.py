@@ -32,7 +32,7 @@ from hons_codegen.budget import BudgetExceeded
 from hons_codegen.spec.expressions import T
 from hons_codegen.spec.interval_arithmetic import INF, Iv, Undefined, down, up
 from hons_codegen.spec.intervals import prove_positive_fn
-from hons_codegen.spec.text_series import NoSeries, coef, form_series, source_series
+from hons_codegen.spec.text_series import Kink, NoSeries, coef, form_series, source_series
 
 ORDER = 32  # Taylor order of the difference on an interval
 PREC = 128  # bits of the Arb evaluations (a coefficient at a point is exact to far below TOL)
@@ -80,7 +80,11 @@ class _Margin:
         for n in (ORDER, 2, 1):
             try:
                 bound, f_range = self._bound(c, whole, r, n)
+            except Kink:
+                continue  # a shorter model may hold across the kink
             except NoSeries:
+                break  # a pole or a domain's edge in the interval: no model holds, split it
+            if not bound.is_finite():
                 continue
             m = self.rel * _low_abs(f_range) + self.abs - bound
             return Iv(down(m), INF)
@@ -99,7 +103,7 @@ class _Margin:
             rk *= r
         total += abs(coef(sx, n - 1) - coef(fx, n - 1)) * rk
         if not total.is_finite():
-            raise NoSeries("the model's bound is not finite")
+            raise Kink("the model's bound is not finite")
         return total.upper(), coef(fx, 0)
 
 

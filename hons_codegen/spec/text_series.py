@@ -26,6 +26,10 @@ class NoSeries(Exception):
     """The expression has no series of this length on this ball (or it may be undefined there)."""
 
 
+class Kink(NoSeries):
+    """No series of this length because of a kink (abs, oddpow at 0): a shorter one may exist."""
+
+
 S = arb_series
 
 
@@ -83,7 +87,7 @@ def _kink(x: S, n: int, r: arb, odd: bool) -> S:
         grow = arb(1) if r == 1 else (arb(0).union(m ** (r - 1)) if m > 0 else arb(0))
         sign = arb(1) if odd else arb(0, 1)
         return S([rng, r * grow * sign * coef(x, 1)], prec=2)
-    raise NoSeries("a kink (abs or an odd power at 0) inside the interval")
+    raise Kink("a kink (abs or an odd power at 0) inside the interval")
 
 
 def _signed(x: S, n: int, r: arb, odd: bool) -> S:
@@ -109,7 +113,7 @@ def _unary(name: str, x: S, n: int) -> S:
             return x.sqrt()
         if n == 1 and c >= 0:
             return _const(c.sqrt(), 1)
-        raise NoSeries("sqrt of a value that may be <= 0")
+        raise (Kink if c >= 0 else NoSeries)("sqrt of a value that may be <= 0")
     if name in ("asin", "acos"):
         if not (c > -1 and c < 1):
             raise NoSeries(f"{name} at or beyond +-1")
@@ -134,7 +138,7 @@ def _unary(name: str, x: S, n: int) -> S:
             return _const(arb(1), n)
         if c < 0:
             return _const(arb(-1), n)
-        raise NoSeries("sign at 0")
+        raise Kink("sign at 0")
     raise NoSeries(f"no series rule for {name}")
 
 
@@ -158,7 +162,7 @@ def _signed_pow(a: S, r: arb, n: int) -> S:
     if not _c0(a) > 0:
         if n == 1 and _c0(a) >= 0 and r > 0:
             return _const(arb(0).union(abs(_c0(a)).upper() ** r.upper()), 1)
-        raise NoSeries("a fractional power of a base that may be <= 0")
+        raise (Kink if _c0(a) >= 0 else NoSeries)("a fractional power of a base that may be <= 0")
     return _powr(a, r, n)
 
 
