@@ -34,7 +34,7 @@ from hons_codegen.spec.interval_arithmetic import INF, Iv, Undefined, down, up
 from hons_codegen.spec.intervals import prove_positive_fn
 from hons_codegen.spec.text_series import Kink, NoSeries, coef, form_series, source_series
 
-ORDER = 32  # Taylor order of the difference on an interval
+ORDER = 40  # Taylor order of the difference on an interval
 PREC = 128  # bits of the Arb evaluations (a coefficient at a point is exact to far below TOL)
 MAX_CELLS = 10_000  # intervals one expression may take; past that the proof is refused as unfinished
 TOL = {"double": (arb(2) ** -50, arb(2) ** -64), "float": (arb(2) ** -21, arb(2) ** -30)}
