@@ -99,6 +99,29 @@ def test_a_difference_above_the_tolerance_is_refused(tmp_path, capsys):
     assert_located(rc, capsys.readouterr().err, str(spec), "states[1].upper", "differs from the text as written")
 
 
+def test_the_tolerance_is_the_real_types(tmp_path, capsys):
+    """2.25e-12·sin(t): 2500 times double's tolerance (2^-50·|v| + 2^-64) but below float's least one
+    (2^-30, 9.3e-10, 400 times as large): refused for double, loads with --real float."""
+    spec = tmp_path / "s.yaml"
+    spec.write_text(patched((X2_UPPER, 'upper: "1.5 - 2**(-0.3*t) + 1e-5*atan(acos(tanh(16 + 0*t)))*sin(t)"')))
+    rc = main(["generate", str(spec), "-o", str(tmp_path / "out"), "--real", "float"])
+    assert rc == 0, capsys.readouterr().err
+
+
+def test_the_disturbance_is_proven_over_the_horizon_too(tmp_path, capsys):
+    from tests.test_robust import SPEC_TEXT
+
+    text = SPEC_TEXT.replace("horizon: 1\n", "horizon: 20\n")
+    new = f'disturbance: "0.5*sin(3*t) + 0.1*{HIDDEN}*exp(-100*(t-10)**2)"'
+    spec = tmp_path / "d.yaml"
+    spec.write_text(text.replace('disturbance: "0.5*sin(3*t)"', new))
+    rc = main(["generate", str(spec), "-o", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert_located(rc, err, str(spec), "deployment.disturbance", "differs from the text as written")
+    spec.write_text(text.replace('disturbance: "0.5*sin(3*t)"', new.replace("t-10", "t-30")))  # beyond the horizon
+    assert main(["generate", str(spec), "-o", str(tmp_path / "out")]) == 0, capsys.readouterr().err
+
+
 def test_when_the_proof_cannot_finish_the_spec_is_refused_saying_so(tmp_path, capsys, monkeypatch):
     from hons_codegen.spec import text_proof
 
