@@ -61,6 +61,8 @@ def _powr(x: S, r: arb, n: int) -> S:
 
 
 def _ipow(x: S, k: int, n: int) -> S:
+    if abs(k) > 4096:  # the parser allows exponents up to 64: bounded work whatever reaches here
+        raise NoSeries("an integer power too large")
     if k < 0:
         if 0 in _c0(x):
             raise NoSeries("division by a value that may be 0")
@@ -179,15 +181,19 @@ def _num(value: float | int) -> arb:
 
 
 def _exact(node: ast.AST) -> fmpq | None:
-    """The exact rational a literal exponent is written as (2, 0.5, -1, 1/3), else None."""
+    """The exact rational an exponent written from numbers is (2, 0.5, -1, 1/3, 2*1), else None."""
     if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
         return _exact_num(node.value)
-    if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
         e = _exact(node.operand)
-        return None if e is None else -e
-    if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Div):
+        return None if e is None else (-e if isinstance(node.op, ast.USub) else e)
+    if isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Sub, ast.Mult, ast.Div)):
         a, b = _exact(node.left), _exact(node.right)
-        return None if a is None or b is None or b == 0 else a / b
+        if a is None or b is None or (isinstance(node.op, ast.Div) and b == 0):
+            return None
+        op = node.op
+        return a + b if isinstance(op, ast.Add) else a - b if isinstance(op, ast.Sub) else (
+            a * b if isinstance(op, ast.Mult) else a / b)
     return None
 
 
