@@ -68,6 +68,8 @@ int fig5_case6_sim_ncol(void);
 void fig5_case6_sim_plant(const fig5_case6_sim_options *o, double t, const double x[FIG5_CASE6_N], double u, double dx[FIG5_CASE6_N]);
 void fig5_case6_sim_bounds(double t, double lo[FIG5_CASE6_N], double hi[FIG5_CASE6_N]);
 double fig5_case6_sim_reference(double t);
+/* Both at one time (what the sampled loop measures against at every sample), common terms once. */
+void fig5_case6_sim_timed(double t, double lo[FIG5_CASE6_N], double hi[FIG5_CASE6_N], double *yd);
 /* How the run loop calls the controller: fig5_case6_evaluate and fig5_case6_step_signals at (double) t and dt,
  * and with caller-supplied signals (generate --caller-signals) the spec's y_d and bounds passed as
  * the fig5_case6_inputs a caller would pass. */
@@ -181,8 +183,12 @@ void fig5_case6_sim_plant(const fig5_case6_sim_options *o, double t, const doubl
     (void)o;
     (void)t;
     (void)u;
-    dx[0] = (x[1]*x[1]*x[1])*(x[0]*x[0] + 1.0) + exp(-0.5*x[1])*sin(x[0]);
-    dx[1] = (u*u*u)*(-cos(x[0])*cos(x[1]) + 3.0) + x[0]*(x[1]*x[1]);
+    /* every row before any store: dx may alias x, and so a sin and a cos of the same state
+     * can be one sincos */
+    const double d0 = (x[1]*x[1]*x[1])*(x[0]*x[0] + 1.0) + exp(-0.5*x[1])*sin(x[0]);
+    const double d1 = (u*u*u)*(-cos(x[0])*cos(x[1]) + 3.0) + x[0]*(x[1]*x[1]);
+    dx[0] = d0;
+    dx[1] = d1;
 }
 
 /* L_i(t), H_i(t) from the spec's pieces (printed here independently of the controller). */
@@ -199,6 +205,21 @@ double fig5_case6_sim_reference(double t)
 {
     (void)t;
     return 1.5*sin(0.5*t);
+}
+
+/* L_i(t), H_i(t) and y_d(t) together, as the sampled loop needs them at every sample: the terms they share taken once. */
+void fig5_case6_sim_timed(double t, double lo[FIG5_CASE6_N], double hi[FIG5_CASE6_N], double *yd)
+{
+    const double tm_0 = 0.5*t;
+    const double tm_1 = sin(tm_0);
+    const double tm_2 = 1.5*tm_1;
+    const double tm_3 = exp2(-0.3*t);
+    (void)t;
+    lo[0] = 1.5*tm_1 - 0.8 - 0.5*exp2(-tm_0);
+    hi[0] = tm_2 + 0.1*tm_3 + 1.2;
+    lo[1] = -0.2*sin(t + 5.0) - 1.4;
+    hi[1] = 1.5 - tm_3;
+    *yd = tm_2;
 }
 
 int fig5_case6_sim_evaluate(const fig5_case6_state *st, double t, const fig5_case6_real x[FIG5_CASE6_N], fig5_case6_signals *sig)
@@ -639,7 +660,7 @@ static double fig5_case6_sim_next_break(double t)
  * robust judges a run: the smallest distance to a finite bound, the points not strictly inside,
  * |x_1 - y_d| from error_after on, the largest |u| and, at samples, the time at the actuator limit. */
 static void fig5_case6_sim_measure(const fig5_case6_sim_options *o, fig5_case6_sim_result *r, double t, const double *x,
-                             const double *lo, const double *hi, double u, int sample)
+                             const double *lo, const double *hi, double yd, double u, int sample)
 {
     int i, outside = 0;
     for (i = 0; i < FIG5_CASE6_N; ++i) {
@@ -654,7 +675,7 @@ static void fig5_case6_sim_measure(const fig5_case6_sim_options *o, fig5_case6_s
     }
     r->m_outside += outside;
     if (t >= o->error_after - 1e-12) {
-        const double e = fabs(x[0] - fig5_case6_sim_reference(t));
+        const double e = fabs(x[0] - yd);
         r->m_err_max = e > r->m_err_max ? e : r->m_err_max;
         r->m_err_sq += e * e;
         r->m_err_n += 1;
@@ -748,8 +769,8 @@ int fig5_case6_sim_run(const fig5_case6_sim_options *o, fig5_case6_sim_sink sink
         long k = 0;
         long row_k = 0; /* the next row is at row_k * every (a product: no drift from summing) */
         double pending[FIG5_CASE6_SIM_MAX_DELAY]; /* the u of the last `delay` samples, oldest first */
-        double lo[FIG5_CASE6_N], hi[FIG5_CASE6_N];
-        int have_bounds = 0; /* lo, hi already hold the bounds at this sample (computed at the last step's end) */
+        double lo[FIG5_CASE6_N], hi[FIG5_CASE6_N], yd = 0.0;
+        int have_bounds = 0; /* lo, hi, yd already hold the bounds and y_d at this sample (from the last step's end) */
         const int fixed = o->method == FIG5_CASE6_SIM_RK4;
         for (i = 0; i < FIG5_CASE6_SIM_MAX_DELAY; ++i) {
             pending[i] = (double)FIG5_CASE6_SAFE_U; /* before the first u arrives the actuator holds the safe u */
@@ -772,7 +793,9 @@ int fig5_case6_sim_run(const fig5_case6_sim_options *o, fig5_case6_sim_sink sink
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * FIG5_CASE6_N + i] : 0.0;
                 xr[i] = (fig5_case6_real)(y[i] + o->noise_gain[i] * nz);
             }
-            rc = fig5_case6_sim_step(&lp.st, tk, xr, tk1 - tk, &sig);
+            /* the period as the firmware passes it (the controller's step factors then stay
+             * cached); the difference of the sample times only where the horizon cuts it */
+            rc = fig5_case6_sim_step(&lp.st, tk, xr, tk1 < o->horizon ? o->dt : tk1 - tk, &sig);
             ur = sig.u;
             if (rc != FIG5_CASE6_OK) {
                 r->code = rc;
@@ -790,9 +813,9 @@ int fig5_case6_sim_run(const fig5_case6_sim_options *o, fig5_case6_sim_sink sink
                 pending[o->delay - 1] = later;
             }
             if (!have_bounds) {
-                fig5_case6_sim_bounds(tk, lo, hi);
+                fig5_case6_sim_timed(tk, lo, hi, &yd);
             }
-            fig5_case6_sim_measure(o, r, tk, y, lo, hi, (double)ur, 1);
+            fig5_case6_sim_measure(o, r, tk, y, lo, hi, yd, (double)ur, 1);
             if (sink != NULL && tk >= (double)row_k * o->every - 1e-9 * o->dt) {
                 /* the row shows theta before this sample's update and the u held over it */
                 fig5_case6_state before = lp.st;
@@ -810,7 +833,7 @@ int fig5_case6_sim_run(const fig5_case6_sim_options *o, fig5_case6_sim_sink sink
                 status = fig5_case6_sim_rk4(&in, tk, tk1, y, o->substeps);
                 have_bounds = 0;
                 if (status == FIG5_CASE6_SIM_COMPLETED) {
-                    fig5_case6_sim_bounds(tk1, lo, hi);
+                    fig5_case6_sim_timed(tk1, lo, hi, &yd);
                     have_bounds = 1;
                     for (i = 0; i < FIG5_CASE6_N && status == FIG5_CASE6_SIM_COMPLETED; ++i) {
                         if (!(y[i] > lo[i] && y[i] < hi[i])) {
@@ -831,16 +854,16 @@ int fig5_case6_sim_run(const fig5_case6_sim_options *o, fig5_case6_sim_sink sink
         if (status == FIG5_CASE6_SIM_COMPLETED) {
             /* the final row at the horizon */
             if (!have_bounds) {
-                fig5_case6_sim_bounds(t, lo, hi);
+                fig5_case6_sim_timed(t, lo, hi, &yd);
             }
-            fig5_case6_sim_measure(o, r, t, y, lo, hi, lp.u, 0);
+            fig5_case6_sim_measure(o, r, t, y, lo, hi, yd, lp.u, 0);
             if (sink != NULL) {
                 fig5_case6_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
             }
         } else if (r->m_points == 0 || r->t > r->t_measured) {
             /* the point where the run stopped (its state may be outside) */
-            fig5_case6_sim_bounds(r->t, lo, hi);
-            fig5_case6_sim_measure(o, r, r->t, y, lo, hi, lp.u, 0);
+            fig5_case6_sim_timed(r->t, lo, hi, &yd);
+            fig5_case6_sim_measure(o, r, r->t, y, lo, hi, yd, lp.u, 0);
         }
     }
     r->t = status == FIG5_CASE6_SIM_COMPLETED ? o->horizon : r->t;

@@ -68,6 +68,8 @@ int fig7a_positive_sim_ncol(void);
 void fig7a_positive_sim_plant(const fig7a_positive_sim_options *o, double t, const double x[FIG7A_POSITIVE_N], double u, double dx[FIG7A_POSITIVE_N]);
 void fig7a_positive_sim_bounds(double t, double lo[FIG7A_POSITIVE_N], double hi[FIG7A_POSITIVE_N]);
 double fig7a_positive_sim_reference(double t);
+/* Both at one time (what the sampled loop measures against at every sample), common terms once. */
+void fig7a_positive_sim_timed(double t, double lo[FIG7A_POSITIVE_N], double hi[FIG7A_POSITIVE_N], double *yd);
 /* How the run loop calls the controller: fig7a_positive_evaluate and fig7a_positive_step_signals at (double) t and dt,
  * and with caller-supplied signals (generate --caller-signals) the spec's y_d and bounds passed as
  * the fig7a_positive_inputs a caller would pass. */
@@ -181,8 +183,12 @@ void fig7a_positive_sim_plant(const fig7a_positive_sim_options *o, double t, con
     (void)o;
     (void)t;
     (void)u;
-    dx[0] = (x[1]*x[1]*x[1])*(x[0]*x[0] + 1.0) + exp(-0.5*x[1])*sin(x[0]);
-    dx[1] = (u*u*u)*(-cos(x[0])*cos(x[1]) + 3.0) + x[0]*(x[1]*x[1]);
+    /* every row before any store: dx may alias x, and so a sin and a cos of the same state
+     * can be one sincos */
+    const double d0 = (x[1]*x[1]*x[1])*(x[0]*x[0] + 1.0) + exp(-0.5*x[1])*sin(x[0]);
+    const double d1 = (u*u*u)*(-cos(x[0])*cos(x[1]) + 3.0) + x[0]*(x[1]*x[1]);
+    dx[0] = d0;
+    dx[1] = d1;
 }
 
 /* L_i(t), H_i(t) from the spec's pieces (printed here independently of the controller). */
@@ -199,6 +205,20 @@ double fig7a_positive_sim_reference(double t)
 {
     (void)t;
     return 0.3*sin(t) + 0.5;
+}
+
+/* L_i(t), H_i(t) and y_d(t) together, as the sampled loop needs them at every sample: the terms they share taken once. */
+void fig7a_positive_sim_timed(double t, double lo[FIG7A_POSITIVE_N], double hi[FIG7A_POSITIVE_N], double *yd)
+{
+    const double tm_0 = sin(t);
+    const double tm_1 = exp2(-0.3*t);
+    const double tm_2 = 0.3*tm_0;
+    (void)t;
+    lo[0] = 0.2*tm_0 - 0.05*tm_1 + 0.3;
+    hi[0] = 0.1*tm_1 + tm_2 + 0.8;
+    lo[1] = -0.2*sin(t + 5.0) - 1.0;
+    hi[1] = 1.5 - tm_1;
+    *yd = tm_2 + 0.5;
 }
 
 int fig7a_positive_sim_evaluate(const fig7a_positive_state *st, double t, const fig7a_positive_real x[FIG7A_POSITIVE_N], fig7a_positive_signals *sig)
@@ -639,7 +659,7 @@ static double fig7a_positive_sim_next_break(double t)
  * robust judges a run: the smallest distance to a finite bound, the points not strictly inside,
  * |x_1 - y_d| from error_after on, the largest |u| and, at samples, the time at the actuator limit. */
 static void fig7a_positive_sim_measure(const fig7a_positive_sim_options *o, fig7a_positive_sim_result *r, double t, const double *x,
-                             const double *lo, const double *hi, double u, int sample)
+                             const double *lo, const double *hi, double yd, double u, int sample)
 {
     int i, outside = 0;
     for (i = 0; i < FIG7A_POSITIVE_N; ++i) {
@@ -654,7 +674,7 @@ static void fig7a_positive_sim_measure(const fig7a_positive_sim_options *o, fig7
     }
     r->m_outside += outside;
     if (t >= o->error_after - 1e-12) {
-        const double e = fabs(x[0] - fig7a_positive_sim_reference(t));
+        const double e = fabs(x[0] - yd);
         r->m_err_max = e > r->m_err_max ? e : r->m_err_max;
         r->m_err_sq += e * e;
         r->m_err_n += 1;
@@ -748,8 +768,8 @@ int fig7a_positive_sim_run(const fig7a_positive_sim_options *o, fig7a_positive_s
         long k = 0;
         long row_k = 0; /* the next row is at row_k * every (a product: no drift from summing) */
         double pending[FIG7A_POSITIVE_SIM_MAX_DELAY]; /* the u of the last `delay` samples, oldest first */
-        double lo[FIG7A_POSITIVE_N], hi[FIG7A_POSITIVE_N];
-        int have_bounds = 0; /* lo, hi already hold the bounds at this sample (computed at the last step's end) */
+        double lo[FIG7A_POSITIVE_N], hi[FIG7A_POSITIVE_N], yd = 0.0;
+        int have_bounds = 0; /* lo, hi, yd already hold the bounds and y_d at this sample (from the last step's end) */
         const int fixed = o->method == FIG7A_POSITIVE_SIM_RK4;
         for (i = 0; i < FIG7A_POSITIVE_SIM_MAX_DELAY; ++i) {
             pending[i] = (double)FIG7A_POSITIVE_SAFE_U; /* before the first u arrives the actuator holds the safe u */
@@ -772,7 +792,9 @@ int fig7a_positive_sim_run(const fig7a_positive_sim_options *o, fig7a_positive_s
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * FIG7A_POSITIVE_N + i] : 0.0;
                 xr[i] = (fig7a_positive_real)(y[i] + o->noise_gain[i] * nz);
             }
-            rc = fig7a_positive_sim_step(&lp.st, tk, xr, tk1 - tk, &sig);
+            /* the period as the firmware passes it (the controller's step factors then stay
+             * cached); the difference of the sample times only where the horizon cuts it */
+            rc = fig7a_positive_sim_step(&lp.st, tk, xr, tk1 < o->horizon ? o->dt : tk1 - tk, &sig);
             ur = sig.u;
             if (rc != FIG7A_POSITIVE_OK) {
                 r->code = rc;
@@ -790,9 +812,9 @@ int fig7a_positive_sim_run(const fig7a_positive_sim_options *o, fig7a_positive_s
                 pending[o->delay - 1] = later;
             }
             if (!have_bounds) {
-                fig7a_positive_sim_bounds(tk, lo, hi);
+                fig7a_positive_sim_timed(tk, lo, hi, &yd);
             }
-            fig7a_positive_sim_measure(o, r, tk, y, lo, hi, (double)ur, 1);
+            fig7a_positive_sim_measure(o, r, tk, y, lo, hi, yd, (double)ur, 1);
             if (sink != NULL && tk >= (double)row_k * o->every - 1e-9 * o->dt) {
                 /* the row shows theta before this sample's update and the u held over it */
                 fig7a_positive_state before = lp.st;
@@ -810,7 +832,7 @@ int fig7a_positive_sim_run(const fig7a_positive_sim_options *o, fig7a_positive_s
                 status = fig7a_positive_sim_rk4(&in, tk, tk1, y, o->substeps);
                 have_bounds = 0;
                 if (status == FIG7A_POSITIVE_SIM_COMPLETED) {
-                    fig7a_positive_sim_bounds(tk1, lo, hi);
+                    fig7a_positive_sim_timed(tk1, lo, hi, &yd);
                     have_bounds = 1;
                     for (i = 0; i < FIG7A_POSITIVE_N && status == FIG7A_POSITIVE_SIM_COMPLETED; ++i) {
                         if (!(y[i] > lo[i] && y[i] < hi[i])) {
@@ -831,16 +853,16 @@ int fig7a_positive_sim_run(const fig7a_positive_sim_options *o, fig7a_positive_s
         if (status == FIG7A_POSITIVE_SIM_COMPLETED) {
             /* the final row at the horizon */
             if (!have_bounds) {
-                fig7a_positive_sim_bounds(t, lo, hi);
+                fig7a_positive_sim_timed(t, lo, hi, &yd);
             }
-            fig7a_positive_sim_measure(o, r, t, y, lo, hi, lp.u, 0);
+            fig7a_positive_sim_measure(o, r, t, y, lo, hi, yd, lp.u, 0);
             if (sink != NULL) {
                 fig7a_positive_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
             }
         } else if (r->m_points == 0 || r->t > r->t_measured) {
             /* the point where the run stopped (its state may be outside) */
-            fig7a_positive_sim_bounds(r->t, lo, hi);
-            fig7a_positive_sim_measure(o, r, r->t, y, lo, hi, lp.u, 0);
+            fig7a_positive_sim_timed(r->t, lo, hi, &yd);
+            fig7a_positive_sim_measure(o, r, r->t, y, lo, hi, yd, lp.u, 0);
         }
     }
     r->t = status == FIG7A_POSITIVE_SIM_COMPLETED ? o->horizon : r->t;

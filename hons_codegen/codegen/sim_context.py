@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import sympy as sp
+
 from hons_codegen.codegen import runtime
 from hons_codegen.codegen.backends.c.sim_structs import c_declarations
 from hons_codegen.codegen.printing import Helper, SharedPrinter
@@ -34,6 +36,26 @@ def pieces_text(spec: Spec, pr: SharedPrinter, neg_inf: str, pos_inf: str) -> li
                          "hi": pos_inf if pc.upper is None else pr.expr(pc.upper)})  # type: ignore[attr-defined]
         out.append(rows)
     return out
+
+
+def timed_text(spec: Spec, reference: sp.Expr, pr: SharedPrinter, neg_inf: str, pos_inf: str) -> dict | None:
+    """The bounds and y_d at one time with their common terms taken once (sympy ``cse``: sin(t),
+    2^(-0.3 t) shared by L_i, H_i and y_d), for the sampled loop, which needs all three at every
+    sample; None when a bound has several pieces (the loop then calls bounds and reference)."""
+    if any(len(st.pieces) != 1 for st in spec.states):
+        return None
+    exprs = [e for st in spec.states for e in (st.pieces[0].lower, st.pieces[0].upper) if e is not None]
+    temps, reduced = sp.cse([*exprs, reference], symbols=sp.numbered_symbols("tm_"), optimizations=None)
+    for sym, _ in temps:
+        pr.symbol_names[sym] = str(sym)  # type: ignore[attr-defined]
+    out = iter(reduced)
+    lo, hi = [], []
+    for st in spec.states:
+        pc = st.pieces[0]
+        lo.append(neg_inf if pc.lower is None else pr.expr(next(out)))  # type: ignore[attr-defined]
+        hi.append(pos_inf if pc.upper is None else pr.expr(next(out)))  # type: ignore[attr-defined]
+    return {"temps": [(str(sym), pr.expr(e)) for sym, e in temps],  # type: ignore[attr-defined]
+            "lo": lo, "hi": hi, "yd": pr.expr(next(out))}  # type: ignore[attr-defined]
 
 
 def helpers_text(path: Path, used: set[Helper], name: str) -> str:

@@ -10,7 +10,7 @@ from hons_codegen.codegen.backends.c.printer import CPrinter
 from hons_codegen.codegen.backends.c.statements import CLang
 from hons_codegen.codegen.context import law, shared
 from hons_codegen.codegen.escape import c_comment
-from hons_codegen.codegen.sim_context import c_runtime, pieces_text
+from hons_codegen.codegen.sim_context import c_runtime, pieces_text, timed_text
 from hons_codegen.derive.program import Plant, Program, Role
 from hons_codegen.spec.model import Spec
 
@@ -26,7 +26,8 @@ def sim_context(plant: Plant, spec: Spec) -> dict:
     out = {"sim_rows": [pr.expr(r) for r in plant.param_rows],
            "sim_disturbance": None if plant.disturbance == 0 else pr.expr(plant.disturbance),
            "sim_bounds": pieces_text(spec, pr, "-HUGE_VAL", "HUGE_VAL"),
-           "sim_reference": pr.expr(plant.reference), "sim_yd": [pr.expr(e) for e in plant.reference_derivatives]}
+           "sim_reference": pr.expr(plant.reference), "sim_yd": [pr.expr(e) for e in plant.reference_derivatives],
+           "sim_timed": timed_text(spec, plant.reference, pr, "-HUGE_VAL", "HUGE_VAL")}
     return out | c_runtime(spec.name, pr.used_helpers, len(spec.plant_params))
 
 

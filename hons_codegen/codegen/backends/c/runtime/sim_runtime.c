@@ -188,7 +188,7 @@ static double hons_sim_next_break(double t)
  * robust judges a run: the smallest distance to a finite bound, the points not strictly inside,
  * |x_1 - y_d| from error_after on, the largest |u| and, at samples, the time at the actuator limit. */
 static void hons_sim_measure(const hons_sim_options *o, hons_sim_result *r, double t, const double *x,
-                             const double *lo, const double *hi, double u, int sample)
+                             const double *lo, const double *hi, double yd, double u, int sample)
 {
     int i, outside = 0;
     for (i = 0; i < HONS_N; ++i) {
@@ -203,7 +203,7 @@ static void hons_sim_measure(const hons_sim_options *o, hons_sim_result *r, doub
     }
     r->m_outside += outside;
     if (t >= o->error_after - 1e-12) {
-        const double e = fabs(x[0] - hons_sim_reference(t));
+        const double e = fabs(x[0] - yd);
         r->m_err_max = e > r->m_err_max ? e : r->m_err_max;
         r->m_err_sq += e * e;
         r->m_err_n += 1;
@@ -297,8 +297,8 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
         long k = 0;
         long row_k = 0; /* the next row is at row_k * every (a product: no drift from summing) */
         double pending[HONS_SIM_MAX_DELAY]; /* the u of the last `delay` samples, oldest first */
-        double lo[HONS_N], hi[HONS_N];
-        int have_bounds = 0; /* lo, hi already hold the bounds at this sample (computed at the last step's end) */
+        double lo[HONS_N], hi[HONS_N], yd = 0.0;
+        int have_bounds = 0; /* lo, hi, yd already hold the bounds and y_d at this sample (from the last step's end) */
         const int fixed = o->method == HONS_SIM_RK4;
         for (i = 0; i < HONS_SIM_MAX_DELAY; ++i) {
             pending[i] = (double)HONS_SAFE_U; /* before the first u arrives the actuator holds the safe u */
@@ -321,7 +321,9 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
                 const double nz = (o->noise != NULL && k < o->noise_rows) ? o->noise[k * HONS_N + i] : 0.0;
                 xr[i] = (hons_real)(y[i] + o->noise_gain[i] * nz);
             }
-            rc = hons_sim_step(&lp.st, tk, xr, tk1 - tk, &sig);
+            /* the period as the firmware passes it (the controller's step factors then stay
+             * cached); the difference of the sample times only where the horizon cuts it */
+            rc = hons_sim_step(&lp.st, tk, xr, tk1 < o->horizon ? o->dt : tk1 - tk, &sig);
             ur = sig.u;
             if (rc != HONS_OK) {
                 r->code = rc;
@@ -339,9 +341,9 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
                 pending[o->delay - 1] = later;
             }
             if (!have_bounds) {
-                hons_sim_bounds(tk, lo, hi);
+                hons_sim_timed(tk, lo, hi, &yd);
             }
-            hons_sim_measure(o, r, tk, y, lo, hi, (double)ur, 1);
+            hons_sim_measure(o, r, tk, y, lo, hi, yd, (double)ur, 1);
             if (sink != NULL && tk >= (double)row_k * o->every - 1e-9 * o->dt) {
                 /* the row shows theta before this sample's update and the u held over it */
                 hons_state before = lp.st;
@@ -359,7 +361,7 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
                 status = hons_sim_rk4(&in, tk, tk1, y, o->substeps);
                 have_bounds = 0;
                 if (status == HONS_SIM_COMPLETED) {
-                    hons_sim_bounds(tk1, lo, hi);
+                    hons_sim_timed(tk1, lo, hi, &yd);
                     have_bounds = 1;
                     for (i = 0; i < HONS_N && status == HONS_SIM_COMPLETED; ++i) {
                         if (!(y[i] > lo[i] && y[i] < hi[i])) {
@@ -380,16 +382,16 @@ int hons_sim_run(const hons_sim_options *o, hons_sim_sink sink, void *ctx, hons_
         if (status == HONS_SIM_COMPLETED) {
             /* the final row at the horizon */
             if (!have_bounds) {
-                hons_sim_bounds(t, lo, hi);
+                hons_sim_timed(t, lo, hi, &yd);
             }
-            hons_sim_measure(o, r, t, y, lo, hi, lp.u, 0);
+            hons_sim_measure(o, r, t, y, lo, hi, yd, lp.u, 0);
             if (sink != NULL) {
                 hons_sim_row(sink, ctx, t, y, &lp.st, lp.u, NULL, r);
             }
         } else if (r->m_points == 0 || r->t > r->t_measured) {
             /* the point where the run stopped (its state may be outside) */
-            hons_sim_bounds(r->t, lo, hi);
-            hons_sim_measure(o, r, r->t, y, lo, hi, lp.u, 0);
+            hons_sim_timed(r->t, lo, hi, &yd);
+            hons_sim_measure(o, r, r->t, y, lo, hi, yd, lp.u, 0);
         }
     }
     r->t = status == HONS_SIM_COMPLETED ? o->horizon : r->t;

@@ -64,6 +64,8 @@ int hons_sim_ncol(void);
 void hons_sim_plant(const hons_sim_options *o, double t, const double x[HONS_N], double u, double dx[HONS_N]);
 void hons_sim_bounds(double t, double lo[HONS_N], double hi[HONS_N]);
 double hons_sim_reference(double t);
+/* Both at one time (what the sampled loop measures against at every sample), common terms once. */
+void hons_sim_timed(double t, double lo[HONS_N], double hi[HONS_N], double *yd);
 /* How the run loop calls the controller: hons_evaluate and hons_step_signals at (double) t and dt,
  * and with caller-supplied signals (generate --caller-signals) the spec's y_d and bounds passed as
  * the hons_inputs a caller would pass. */
