@@ -130,6 +130,9 @@ class Evaluator:
         self._noise: tuple[tuple[int, int], np.ndarray | None] | None = None
         self.mode = integrator
         self.integrators: dict[tuple, dict] = {}
+        # the calibration's runs with the integrator it chose, by (key, case index): the same
+        # inputs run the same way, so a run of a calibration case is not made twice
+        self._calibrated: dict[tuple, dict] = {}
 
     def close(self) -> None:
         self.sim.close()
@@ -140,7 +143,7 @@ class Evaluator:
             return {"method": "fmu", "substeps": 1, "reason": "the plant FMU steps itself over each sample"}
         if self.mode != "auto":
             return {"method": self.mode, "substeps": 1, "reason": "chosen"}
-        key = (seed, scale, None if design is None else tuple(sorted((k, repr(v)) for k, v in design.items())))
+        key = _key(seed, design, scale)
         if key not in self.integrators:
             self.integrators[key] = self.calibrate(seed, design, scale)
         return self.integrators[key]
@@ -163,10 +166,14 @@ class Evaluator:
         cases = [draw_case(self.dep, nominal, seed, k) for k in range(CALIBRATION_CASES)]
         ref = [self._measure(c, seed, design, scale, "dopri5", 1) for c in cases]
         worst = math.inf
+        key = _key(seed, design, scale)
         for m in (1, 2, 4):
             got = [self._measure(c, seed, design, scale, "rk4", m) for c in cases]
             worst = max(_difference(a, b) for a, b in zip(ref, got, strict=True))
             if worst <= TOLERANCE:
+                if len(self._calibrated) > 64 * CALIBRATION_CASES:  # runs nobody asked for again
+                    self._calibrated.clear()
+                self._calibrated.update({(key, *_inputs(c)): g for c, g in zip(cases, got, strict=True)})
                 return {"method": "rk4", "substeps": m, "reason": f"agrees with adaptive DOPRI5 to {worst:.2g} "
                         f"(tolerance {TOLERANCE:g}) on {len(cases)} cases of seed {seed}"}
         return {"method": "dopri5", "substeps": 1, "reason": f"fixed RK4 steps differ from adaptive DOPRI5 by "
@@ -206,12 +213,22 @@ class Evaluator:
 
     def run(self, case: Case, seed: int, design: dict | None = None, scale: Scale = STATED) -> CaseResult:
         how = self.choice(seed, design, scale)
-        m = self._measure(case, seed, design, scale, how["method"], how["substeps"])
+        m = self._calibrated.pop((_key(seed, design, scale), *_inputs(case)), None)
+        if m is None:
+            m = self._measure(case, seed, design, scale, how["method"], how["substeps"])
         return CaseResult(index=case.index, **m)
 
     def run_index(self, index: int, seed: int, design: dict | None = None, scale: Scale = STATED) -> CaseResult:
         nominal = {k: float(v) for k, v in self.spec.plant_params.items()}
         return self.run(draw_case(self.dep, nominal, seed, index), seed, design, scale)
+
+
+def _key(seed: int, design: dict | None, scale: Scale) -> tuple:
+    return (seed, scale, None if design is None else tuple(sorted((k, repr(v)) for k, v in design.items())))
+
+
+def _inputs(case: Case) -> tuple:
+    return (case.index, case.x0, tuple(sorted(case.params.items())))
 
 
 def _difference(a: dict, b: dict) -> float:
