@@ -42,7 +42,7 @@ def ev(spec):
 
 
 def test_timed_equals_the_bounds_and_reference(ev):
-    timed = getattr(ev.sim.lib, "example1_sim_timed")
+    timed = ev.sim.lib.example1_sim_timed
     timed.argtypes = [ctypes.c_double, ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_double),
                       ctypes.POINTER(ctypes.c_double)]
     timed.restype = None
