@@ -2,7 +2,8 @@
 
 Run: .venv/bin/python benchmarks/bench_robust.py [--tune]   (prints figures; asserts nothing)
 
-  1. Closed-loop runs per second on one core: Example 1 tuned for 1 kHz
+  1. Closed-loop runs per second on one core (wall, and CPU time of the thread: what one core
+     gives when other work shares the machine): Example 1 tuned for 1 kHz
      (examples/tuned/example1.yaml), 20 s at dt = 1 ms through the generated C, each run a drawn
      case (x(0), actuator gain, noise), measured as robust measures it: the integrator robust
      chooses (fixed RK4 after its calibration) against the adaptive DOPRI5 with the table written
@@ -19,6 +20,8 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
+import resource
 import statistics
 import subprocess
 import sys
@@ -45,11 +48,12 @@ def runs_per_second(count: int = 60) -> dict:
     how = ev.choice(1)
     nominal = {k: float(v) for k, v in spec.plant_params.items()}
     ev.run_index(0, 1)  # warm up
-    fast, old, diff = [], [], 0.0
+    fast, fast_cpu, old, diff = [], [], [], 0.0
     for k in range(count):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         a = ev.run_index(k, 1)
         fast.append(time.perf_counter() - t0)
+        fast_cpu.append(time.thread_time() - c0)
         t0 = time.perf_counter()
         case = draw_case(ev.dep, nominal, 1, k)
         tr = ev.trajectory(case, 1, rows=True, method="dopri5")
@@ -61,7 +65,8 @@ def runs_per_second(count: int = 60) -> dict:
         if a.violated != b["violated"]:
             diff = float("inf")
     ev.close()
-    return {"fast": 1.0 / statistics.median(fast), "old": 1.0 / statistics.median(old),
+    return {"fast": 1.0 / statistics.median(fast), "fast_cpu": 1.0 / statistics.median(fast_cpu),
+            "old": 1.0 / statistics.median(old),
             "ratio": statistics.median(o / f for o, f in zip(old, fast, strict=True)), "diff": diff, "how": how}
 
 
@@ -89,8 +94,10 @@ def main() -> None:
     args = ap.parse_args()
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     r = runs_per_second()
-    print(f"1. closed-loop runs on one core (Example 1 tuned, 20 s at 1 ms, generated C): {r['fast']:.1f} runs/s "
-          f"({r['how']['method']} x{r['how']['substeps']}, measured in C); adaptive DOPRI5 with the table measured "
+    print("1. closed-loop runs on one core (Example 1 tuned, 20 s at 1 ms, generated C): "
+          f"{r['fast']:.1f} runs/s "
+          f"(CPU time {r['fast_cpu']:.1f} runs/s; {r['how']['method']} x{r['how']['substeps']}, measured in C); "
+          "adaptive DOPRI5 with the table measured "
           f"in Python {r['old']:.1f} runs/s; same-run ratio {r['ratio']:.2f}x; largest difference of error, "
           f"margin, max|u| between the two on the same 60 cases {r['diff']:.2g}")
     d = dask_scaling(args.cases)
@@ -98,13 +105,20 @@ def main() -> None:
           f"2 workers {d[2]:.2f} s: 2 vs 1 workers {d[1] / d[2]:.2f}x; results equal to serial: "
           f"{d['equal_1'] and d['equal_2']}")
     if args.tune:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), resource.getrusage(resource.RUSAGE_CHILDREN)
         proc = subprocess.run([sys.executable, "-m", "hons_codegen", "tune", str(DEPLOY), "-o", "/tmp/bench_tuned.yaml",
                                "--budget", "100", "--cases", "20", "--validate", "0", "--workers", "0", "--quiet",
                                "--margin", "1"], capture_output=True, text=True)
         wall = time.perf_counter() - t0
+        c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (c1.ru_utime - c0.ru_utime) + (c1.ru_stime - c0.ru_stime)
         print(f"3. tune --budget 100 --cases 20 (Example 1, serial, verify included): {wall:.1f} s, "
-              f"{100 / wall:.2f} trials/s overall, exit {proc.returncode}")
+              f"{100 / wall:.2f} trials/s overall, exit {proc.returncode}; CPU time {cpu:.1f} s")
+        found = re.search(r"x 20 cases \(seed \d+, \d+ worker\(s\), ([0-9.]+) s\)", proc.stdout)
+        if found:  # the search's own wall time, as tune prints it: the rest is the fixed cost
+            searched = float(found.group(1))
+            print(f"   the search {searched:.1f} s ({100 / searched:.2f} trials/s), the rest (start, load, build, "
+                  f"closing verify, writing) {wall - searched:.1f} s")
         print("   " + "\n   ".join(proc.stdout.strip().splitlines()[:3]))
 
 
