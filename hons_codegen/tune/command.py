@@ -222,7 +222,8 @@ def run(args: argparse.Namespace) -> int:
     budget = args.budget or 100
     validate = args.validate if args.validate is not None else max(4 * cases, 200)
     text = with_deployment(raw.decode(), dt=args.dt, u_max=args.u_max)
-    load_spec_bytes(args.spec, text.encode())  # the overrides must leave a valid spec (exit 2 otherwise)
+    if text != raw.decode():  # the overrides must leave a valid spec (exit 2 otherwise); none: loaded above
+        load_spec_bytes(args.spec, text.encode())
     started = time.perf_counter()
     run1 = _tune_once(args, text, seed, cases, budget, validate, quiet)
     chosen: Trial | None = run1["chosen"]
