@@ -117,3 +117,20 @@ def test_calibration_runs_are_reused(spec, monkeypatch):
     finally:
         a.close()
         b.close()
+
+
+def test_kept_noise_gives_the_same_runs(spec):
+    """Cases run again (a tune trial, a margin level) with their kept noise equal a fresh evaluator's
+    runs in another order; the kept draws are numpy's own draws of the case, read only."""
+    a, b = Evaluator(spec), Evaluator(spec)
+    try:
+        first = [a.run_index(k, 2) for k in range(4)]
+        again = [a.run_index(k, 2) for k in range(4)]
+        other = [b.run_index(k, 2) for k in (3, 1, 0, 2)]
+        assert first == again == [other[2], other[1], other[3], other[0]]
+        kept = a._noise[(2, 1)]
+        want = np.random.default_rng(np.random.SeedSequence([2, 1, 1])).standard_normal((a.samples + 1, 2))
+        assert kept is not None and not kept.flags.writeable and np.array_equal(kept, want)
+    finally:
+        a.close()
+        b.close()

@@ -9,6 +9,7 @@ controller's own signals, like ``simulate``.
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -94,6 +95,7 @@ def from_measures(tr: Trajectory, u_max: float | None) -> dict:
 # max |u|), with the same verdicts
 TOLERANCE = 1e-6
 CALIBRATION_CASES = 3
+NOISE_BYTES = 32 << 20  # the noise kept for runs of the same cases again (about 100 cases of 20 000 samples)
 
 
 class Evaluator:
@@ -127,7 +129,9 @@ class Evaluator:
         t = np.arange(self.samples) * self.dep.dt
         lo, hi = bounds_on_grid(spec, t)
         self.grid = (t, lo, hi, reference_on_grid(spec, t))
-        self._noise: tuple[tuple[int, int], np.ndarray | None] | None = None
+        # the cases' noise by (seed, case), the oldest dropped first: a tune trial or a margin level
+        # runs the same cases again, and the draws are the same every time (read only: shared)
+        self._noise: OrderedDict[tuple[int, int], np.ndarray | None] = OrderedDict()
         self.mode = integrator
         self.integrators: dict[tuple, dict] = {}
         # the calibration's runs with the integrator it chose, by (key, case index): the same
@@ -182,9 +186,16 @@ class Evaluator:
     def _noise_of(self, case: Case, seed: int) -> np.ndarray | None:
         """The stated noise of a case, kept for the next run of the same case (margin searches)."""
         key = (seed, case.index)
-        if self._noise is None or self._noise[0] != key:
-            self._noise = (key, noise_for(self.dep, seed, case.index, self.samples + 1, scaled=False))
-        return self._noise[1]
+        if key in self._noise:
+            self._noise.move_to_end(key)
+            return self._noise[key]
+        arr = noise_for(self.dep, seed, case.index, self.samples + 1, scaled=False)
+        if arr is not None:
+            arr.flags.writeable = False
+        self._noise[key] = arr
+        while len(self._noise) > max(1, NOISE_BYTES // max(1, 0 if arr is None else arr.nbytes)):
+            self._noise.popitem(last=False)
+        return arr
 
     def trajectory(self, case: Case, seed: int, design: dict | None = None, scale: Scale = STATED, *,
                    rows: bool = True, method: str = "dopri5", substeps: int = 1) -> Trajectory:
