@@ -115,10 +115,10 @@ def main() -> None:
         print(f"3. tune --budget 100 --cases 20 (Example 1, serial, verify included): {wall:.1f} s, "
               f"{100 / wall:.2f} trials/s overall, exit {proc.returncode}; CPU time {cpu:.1f} s")
         found = re.search(r"x 20 cases \(seed \d+, \d+ worker\(s\), ([0-9.]+) s\)", proc.stdout)
-        if found:  # the search's own wall time, as tune prints it: the rest is the fixed cost
-            searched = float(found.group(1))
-            print(f"   the search {searched:.1f} s ({100 / searched:.2f} trials/s), the rest (start, load, build, "
-                  f"closing verify, writing) {wall - searched:.1f} s")
+        if found:  # tune's own wall_s: from the evaluation spec's load to the closing verify
+            inside = float(found.group(1))
+            print(f"   tune's own time (load for evaluation, build, the 100 trials, write, closing verify) "
+                  f"{inside:.1f} s; before it (interpreter, imports, reading and loading the spec) {wall - inside:.1f} s")
         print("   " + "\n   ".join(proc.stdout.strip().splitlines()[:3]))
 
 
