@@ -118,7 +118,8 @@ def main() -> None:
         if found:  # tune's own wall_s: from the evaluation spec's load to the closing verify
             inside = float(found.group(1))
             print(f"   tune's own time (load for evaluation, build, the 100 trials, write, closing verify) "
-                  f"{inside:.1f} s; before it (interpreter, imports, reading and loading the spec) {wall - inside:.1f} s")
+                  f"{inside:.1f} s; before it (interpreter, imports, reading and loading the spec) "
+                  f"{wall - inside:.1f} s")
         print("   " + "\n   ".join(proc.stdout.strip().splitlines()[:3]))
 
 
