@@ -10,11 +10,12 @@ import sys
 import tempfile
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 import sympy as sp
 
 from hons_codegen.derive.derivation import Derivation, Fuzzy, Quantity
-from hons_codegen.numeric.casadi_bridge import law_function
+from hons_codegen.numeric.casadi_bridge import law_expressions, law_function
 from hons_codegen.numeric.cbinding import CController
 from hons_codegen.numeric.cbuild import BuildError, build_shared, find_cc
 from hons_codegen.numeric.inputs import expression_inputs
@@ -57,20 +58,28 @@ def _points(subj: Subject, n: int, salt: int) -> list[tuple[float, list[float], 
     closed-loop run. Far from it alpha_i grows with each step and u overflows for large n, which the
     code must then report (see _random_points)."""
     rng = random.Random(subj.seed + salt)
-    law = law_function(subj.derivation)
+    law, xi = _alpha_xi(subj.derivation)
     out = []
     for t, x, th in _random_points(subj, n, salt):
         x = list(x)
         for i, st in enumerate(subj.spec.states):
-            target = float(law(t, x, th)[4][i]) + rng.uniform(-0.3, 0.3)  # alpha_(i) + e_(i+1)
+            target = float(law(t, x, th)[i]) + rng.uniform(-0.3, 0.3)  # alpha_(i) + e_(i+1)
 
             def xi_of(v: float, i: int = i, t: float = t, x: list = x, th: list = th) -> float:
                 x[i] = v
-                return float(law(t, x, th)[2][i])
+                return float(xi(t, x, th)[i])
 
             x[i] = _bisect(xi_of, target, *bounds_at(st.piece_at(t), t))
         out.append((t, x, th))
     return out
+
+
+def _alpha_xi(d: Derivation) -> tuple[ca.Function, ca.Function]:
+    """alpha and xi of the CasADi reading, each its own Function: the bisection evaluates xi alone
+    (xi_i depends on t and x_i only), not the whole law, whose cost grows as n^2 (the fuzzy inputs)."""
+    t, x, th = ca.SX.sym("t"), ca.SX.sym("x", d.spec.n), ca.SX.sym("theta", d.spec.n)
+    out = law_expressions(d, t, x, th)
+    return ca.Function("alpha", [t, x, th], [out["alpha"]]), ca.Function("xi", [t, x, th], [out["xi"]])
 
 
 def _random_points(subj: Subject, n: int, salt: int) -> list[tuple[float, list[float], list[float]]]:
@@ -103,8 +112,9 @@ def sympy_law(d: Derivation, t: float, x: list[float], th: list[float]) -> tuple
         env[d.x[i]] = sp.Float(x[i], 30)
         env[d.theta[i]] = sp.Float(th[i], 30)
 
-    def ev(expr: sp.Expr) -> sp.Expr:
-        return sp.N(sp.sympify(expr).subs(env), 30)
+    def ev(expr: sp.Expr) -> sp.Expr:  # only the expression's own symbols: subs with all of env is O(n^2)
+        e = sp.sympify(expr)
+        return sp.N(e.subs({s: env[s] for s in e.free_symbols}), 30)
 
     for q in d.reference:
         env[q.symbol] = ev(q.expr)
@@ -118,8 +128,9 @@ def sympy_law(d: Derivation, t: float, x: list[float], th: list[float]) -> tuple
         for item in blk.items:
             if isinstance(item, Fuzzy):
                 z = [float(ev(zk)) for zk in item.inputs]
-                w = [math.exp(-sum((zk - float(ck)) ** 2 for zk, ck in zip(z, row, strict=True)) / float(s) ** 2)
-                     for row, s in zip(item.layout.centers, item.layout.spreads, strict=True)]
+                dist = [sum((zk - float(ck)) ** 2 for zk, ck in zip(z, row, strict=True)) / float(s) ** 2
+                        for row, s in zip(item.layout.centers, item.layout.spreads, strict=True)]
+                w = [math.exp(min(dist) - dj) for dj in dist]  # shifted: the ratio is unchanged, never 0/0
                 env[item.symbol] = sp.Float(sum(v * v for v in w) / sum(w) ** 2, 30)
             else:
                 assert isinstance(item, Quantity)
@@ -137,9 +148,32 @@ def _finite(u: float, td: list[float]) -> bool:
     return all(math.isfinite(v) and abs(v) < 1e300 for v in [u, *td])
 
 
-def _compare(points, ref, other, what: str) -> Outcome | tuple[float, str, int, int]:
-    """Largest relative difference where the reference is finite; where it overflows, the
-    implementation must refuse (a nonzero code / an exception), never return a number."""
+_UNIT_ROUNDOFF = {"double": 2.0**-53, "float": 2.0**-24}
+_ROUNDING_SLACK = 1e3  # the tolerance's floor: this many unit roundoffs times the cascade's amplification
+_FLOOR_CAP = 1e-2  # a floor above this would no longer test the law; the point is then held to it
+
+
+def amplification(d: Derivation):
+    """(t, x, theta) -> A = prod_i max(1, Lambda_i), read off the CasADi law as |alpha_i / e_i| and
+    |u / e_n|: a rounding of xi_1 reaches u multiplied by about A (alpha_(i+1) = -Lambda_i e_i and
+    e_(i+1) = xi_(i+1) - alpha_(i+1)), so double agrees with the exact law only to a few eps A
+    (docs/spec.md, 'How many states'). A factor with e_i = 0 counts as 1 (the smaller tolerance)."""
+    f = law_function(d)
+
+    def at(t: float, x: list[float], th: list[float]) -> float:
+        out = f(t, x, th)
+        e, a, u = np.array(out[3]).ravel(), np.array(out[4]).ravel(), float(out[0])
+        lam = [abs(a[i + 1] / e[i]) if e[i] != 0 else 1.0 for i in range(len(e) - 1)]
+        lam.append(abs(u / e[-1]) if e[-1] != 0 else 1.0)
+        return math.prod(max(1.0, v) for v in lam if math.isfinite(v))
+
+    return at
+
+
+def _compare(points, ref, other, what: str, tol: float = 0.0, floor=None) -> Outcome | tuple[float, str, int, int]:
+    """Largest relative difference where the reference is finite, as a multiple of the point's
+    tolerance max(tol, floor(t, x, theta)) (``floor``: the law's own rounding there, None: 0); where
+    the reference overflows, the implementation must refuse (a nonzero code / an exception)."""
     worst, where, compared, refused = 0.0, "", 0, 0
     for t, x, th in points:
         got = other(t, x, th)
@@ -154,29 +188,41 @@ def _compare(points, ref, other, what: str) -> Outcome | tuple[float, str, int, 
             return Outcome(FAIL, f"{what} refused a point inside the constraint set: {got} at t = {t:.6g}, "
                            f"x = {[fmt(v) for v in x]} (the law gives u = {fmt(u_ref)})", NUMERIC, "-")
         compared += 1
+        allowed = max(tol, min(floor(t, x, th), _FLOOR_CAP)) if floor is not None else tol
         for name, a, b in [("u", got[0], u_ref)] + [(f"theta_dot[{i}]", a, b) for i, (a, b) in
                                                       enumerate(zip(got[1], td_ref, strict=True))]:
-            e = _err(a, b)
+            e = _err(a, b) / allowed if allowed > 0 else _err(a, b)
             if e >= worst:
-                worst, where = e, f"{name} at t = {t:.6g}, x = [{', '.join(fmt(v) for v in x)}]: {fmt(a)} vs {fmt(b)}"
+                worst, where = e, (f"{name} at t = {t:.6g}, x = [{', '.join(fmt(v) for v in x)}]: {fmt(a)} vs "
+                                   f"{fmt(b)} (relative {fmt(_err(a, b))}, tolerance there {fmt(allowed)})")
     return worst, where, compared, refused
+
+
+def _floor(d: Derivation, real: str):
+    """The tolerance's floor at a point: _ROUNDING_SLACK unit roundoffs of ``real`` times the amplification."""
+    amp = amplification(d)
+    return lambda t, x, th: _ROUNDING_SLACK * _UNIT_ROUNDOFF[real] * amp(t, x, th)
 
 
 def _verdict(res, tol: float, what: str, method: str) -> Outcome:
     if isinstance(res, Outcome):
         return Outcome(res.status, res.detail, NUMERIC, method)
     worst, where, compared, refused = res
-    ok = worst <= tol and compared > 0
+    ok = worst <= 1.0 and compared > 0
     extra = f"; {refused} points where the law overflows were refused, as they must be" if refused else ""
-    return Outcome(PASS if ok else FAIL, f"{what}: largest relative difference {fmt(worst)} over {compared} points"
-                   + extra + ("" if ok else f" (tolerance {tol:g})" if compared else " (nothing compared)"),
-                   NUMERIC, method, worst=where)
+    return Outcome(PASS if ok else FAIL, f"{what}: largest relative difference {fmt(worst)} times the point's "
+                   f"tolerance over {compared} points" + extra + ("" if ok else f" (tolerance max({tol:g}, "
+                                                        f"{_ROUNDING_SLACK:g} eps A))" if compared
+                                                        else " (nothing compared)"),
+                   NUMERIC, method + f"; tolerance per point max({tol:g}, {_ROUNDING_SLACK:g} eps A, capped at "
+                   f"{_FLOOR_CAP:g}), A = prod max(1, Lambda_i) there", worst=where)
 
 
 @check("impl.casadi-law", "(36)-(61)", "CasADi's reading of the law equals a direct sympy evaluation", CONSTRAINTS)
 def casadi_law(subj: Subject):
     pts = _points(subj, 3, 1)
-    res = _compare(pts, lambda t, x, th: sympy_law(subj.derivation, t, x, th), _casadi(subj.derivation), "CasADi")
+    res = _compare(pts, lambda t, x, th: sympy_law(subj.derivation, t, x, th), _casadi(subj.derivation), "CasADi",
+                   1e-10, _floor(subj.derivation, "double"))
     yield _verdict(res, 1e-10, "CasADi law vs sympy", "3 random (t, theta) with x inside the constraint set and "
                    "|e_i| <= 0.3; sympy substitution at 30 digits vs casadi_bridge.law_function in double")
 
@@ -212,7 +258,7 @@ def c_law(subj: Subject):
 
         tol = 1e-3 if spec.real == "float" else 1e-9
         pts = _points(subj, subj.samples, 2) + _random_points(subj, subj.samples // 2, 4)
-        res = _compare(pts, _casadi(subj.derivation, clamp=True), other, "C")
+        res = _compare(pts, _casadi(subj.derivation, clamp=True), other, "C", tol, _floor(subj.derivation, spec.real))
         theta0 = claw.initial_theta()
         ok0 = all(abs(a - float(b)) <= 1e-6 * max(1.0, abs(float(b))) for a, b in zip(theta0, spec.theta0, strict=True))
         out = _verdict(res, tol, f"C ({cc}, {spec.real})", method)
@@ -262,6 +308,6 @@ def python_law(subj: Subject):
         return float(u), [float(v) for v in td]
 
     pts = _points(subj, subj.samples, 3) + _random_points(subj, subj.samples // 2, 5)
-    res = _compare(pts, _casadi(subj.derivation, clamp=True), other, "Python")
+    res = _compare(pts, _casadi(subj.derivation, clamp=True), other, "Python", 1e-9, _floor(subj.derivation, "double"))
     yield _verdict(res, 1e-9, "Python", method)
 
