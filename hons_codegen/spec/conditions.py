@@ -21,6 +21,7 @@ from hons_codegen.spec.fields import power_message
 from hons_codegen.spec.intervals import Unsupported, compile_point, prove_positive
 from hons_codegen.spec.limits import (
     LOAD_BUDGET,
+    check_cascade,
     check_expression_numbers,
     check_numbers,
     check_powers,
@@ -49,6 +50,7 @@ def _check_conditions(spec: Spec, add: Add) -> None:
                     f"(p = {p}, P_{i + 1} = {P}), so that 2k_{i + 1} > 1")
             break
     check_powers(spec, add)
+    check_cascade(spec, add)
     _check_constants(spec, add)
     horizon = float(spec.horizon)
     ref_ok = _check_reference(spec, horizon, add)

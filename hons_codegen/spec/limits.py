@@ -161,6 +161,47 @@ def check_powers(spec, add: Add) -> None:
                 return
 
 
+# significand bits of each real type: a rounding is amplified A times, and at A >= 2^bits nothing is left
+SIGNIFICAND_BITS = {"double": 53, "float": 24}
+
+
+def step_gain_floor(spec, i: int) -> float:
+    """The least Lambda_i of step i < n (53) anywhere: G_i >= lambda1_i + phi_i and phi_i grows with
+    Psi_i = a_i + sqrt(1 + theta_i^2)/(4 a_i ||Omega_i||^2) > a_i + 1/(4 a_i) (theta_i > 0, ||Omega||^2 <= 1)."""
+    p, p_i, P = float(spec.p), float(spec.states[i].p), float(spec.P(i))
+    a, delta = float(spec.a[i]), float(spec.delta[i])
+    psi = a + 1.0 / (4.0 * a)
+    phi = ((P - 1) * psi / (p + 1)) ** ((p + 1) / (P - 1)) * (p_i / ((P - 1) * delta)) ** (p_i / (P - 1))
+    return (float(spec.lambda1[i]) + phi) ** (1.0 / p_i)
+
+
+def cascade_bits(spec) -> list[float]:
+    """log2 of the least rounding amplification after each virtual-control step: entry k is
+    log2 prod_(i <= k) max(1, Lambda_i floor). alpha_(i+1) = -Lambda_i e_i and e_(i+1) = xi_(i+1) -
+    alpha_(i+1), so a rounding of xi_1 reaches e_n multiplied by prod_(i < n) Lambda_i."""
+    out, acc = [], 0.0
+    for i in range(spec.n - 1):
+        acc += math.log2(max(1.0, step_gain_floor(spec, i)))
+        out.append(acc)
+    return out
+
+
+def check_cascade(spec, add: Add) -> None:
+    """The number of states is bounded by what the real type can carry through the cascade: once the
+    least amplification prod_(i < n) Lambda_i reaches 2^bits (1/eps), u has no correct bit anywhere,
+    even on the law's manifold (docs/spec.md, 'How many states')."""
+    bits = SIGNIFICAND_BITS[spec.real]
+    acc = cascade_bits(spec)
+    if not acc or acc[-1] < bits:
+        return
+    most = 1 + next(k for k, v in enumerate(acc) if v >= bits)  # the most states whose amplification fits
+    add(("states",), f"{spec.n} states are more than {spec.real} can carry through the backstepping cascade: a "
+        f"rounding of xi_1 reaches u multiplied by at least prod_(i<n) Lambda_i >= 2^{acc[-1]:.1f} (each "
+        f"Lambda_i >= (lambda1_i + phi_i)^(1/p_i) with Psi_i > a_i + 1/(4 a_i)), beyond 2^{bits} = 1/eps of "
+        f"{spec.real}, so u would be rounding noise; with these design constants at most {most} states fit "
+        f"(a smaller lambda1, a larger delta{', or codegen.real: double' if spec.real == 'float' else ''})")
+
+
 def time_function_problem(expr: sp.Expr, w: tuple[float, float], real: str) -> str | None:
     """Why ``expr`` is not defined and within the real type's safe range on all of ``w`` (None: it is)."""
     from hons_codegen.spec.intervals import Unsupported, prove_positive

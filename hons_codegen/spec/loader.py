@@ -32,7 +32,7 @@ from hons_codegen.spec.expressions import (
 )
 from hons_codegen.spec.fields import FieldReader
 from hons_codegen.spec.model import Spec, State
-from hons_codegen.spec.schema import C_KEYWORDS, MAX_STATES, NAME_RE, STATE_RE, RawSpec
+from hons_codegen.spec.schema import C_KEYWORDS, NAME_RE, STATE_RE, RawSpec
 from hons_codegen.spec.schema_pass import schema_pass
 from hons_codegen.spec.simulation_section import resolve_simulation
 
@@ -168,8 +168,8 @@ class _Resolver(FieldReader):
         if horizon is not None and horizon > 10**6:
             col.add(("horizon",), "horizon longer than 1e6 s")
         n = len(raw.states)
-        if n < 1 or n > MAX_STATES:
-            col.add(("states",), f"expected between 1 and {MAX_STATES} states, got {n}")
+        if n < 1:  # how many at most is what the real type carries through the cascade (limits.check_cascade)
+            col.add(("states",), "expected at least 1 state, got 0")
             col.raise_if_blocking()
         names = []
         for i, st in enumerate(raw.states):

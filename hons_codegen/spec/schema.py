@@ -25,7 +25,6 @@ C_KEYWORDS = {
 }
 NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,39}\Z")  # fullmatch; \Z, since $ matches before a final newline
 STATE_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,15}\Z")
-MAX_STATES = 24
 
 
 class _Raw(BaseModel):
