@@ -1,14 +1,20 @@
 """Benchmark of `hons-codegen verify`: its wall time (printed, not a timed test).
 
-Targets: Example 1 < 10 s, the synthetic n = 10 spec with rational powers < 60 s.
-Run: .venv/bin/python benchmarks/bench_verify.py   (prints figures; asserts nothing)
+Targets: Example 1 < 10 s, the synthetic n = 10 spec with rational powers < 60 s; with ``--n50`` the
+synthetic n = 50 spec of make_synthetic.py (one run) < 300 s, with its CPU time and the load average,
+since the machine may be shared.
+Run: .venv/bin/python benchmarks/bench_verify.py [--n50]   (prints figures; asserts nothing)
 """
 
 from __future__ import annotations
 
+import argparse
+import os
+import resource
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -40,11 +46,44 @@ def slowest_checks(spec: Path, k: int = 5) -> list[tuple[str, float]]:
     return sorted(per.items(), key=lambda kv: -kv[1])[:k]
 
 
+def n50() -> None:
+    """One cold `verify` of the n = 50 synthetic spec: wall, the child's CPU, load before and after,
+    and the slowest checks from the run's own report (--json), not from a second run."""
+    import json
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from make_synthetic import synthetic_spec
+
+    with tempfile.TemporaryDirectory() as tmp:
+        spec, report = Path(tmp) / "synth50.yaml", Path(tmp) / "report.json"
+        spec.write_text(synthetic_spec(50))
+        load0 = os.getloadavg()[0]
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.perf_counter()
+        cmd = [str(ROOT / ".venv" / "bin" / "hons-codegen"), "verify", str(spec), "--json", str(report)]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        wall = time.perf_counter() - t0
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        print(f"verify synthetic n = 50: {wall:.1f} s wall, {cpu:.1f} s CPU (target < 300 s wall), exit "
+              f"{proc.returncode}; load average {load0:.2f} before, {os.getloadavg()[0]:.2f} after")
+        per: dict[str, float] = {}
+        for r in json.loads(report.read_text()).get("results", []):
+            per[r["id"]] = per.get(r["id"], 0.0) + r["seconds"]
+        top = sorted(per.items(), key=lambda kv: -kv[1])[:8]
+        print("  slowest checks (wall): " + ", ".join(f"{cid} {sec:.2f} s" for cid, sec in top))
+
+
 def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n50", action="store_true", help="also the n = 50 synthetic spec (minutes)")
+    args = ap.parse_args()
     for spec, target in SPECS:
         wall, rc = wall_verify(spec, repeats=3)
         print(f"verify {spec.relative_to(ROOT)}: {wall:.2f} s wall (median of 3, target < {target:g} s), exit {rc}")
         print("  slowest checks: " + ", ".join(f"{cid} {sec:.2f} s" for cid, sec in slowest_checks(spec)))
+    if args.n50:
+        n50()
 
 
 if __name__ == "__main__":
