@@ -68,7 +68,7 @@ def n50() -> None:
         print(f"verify synthetic n = 50: {wall:.1f} s wall, {cpu:.1f} s CPU (target < 300 s wall), exit "
               f"{proc.returncode}; load average {load0:.2f} before, {os.getloadavg()[0]:.2f} after")
         per: dict[str, float] = {}
-        for r in json.loads(report.read_text()).get("results", []):
+        for r in json.loads(report.read_text()).get("checks", []):
             per[r["id"]] = per.get(r["id"], 0.0) + r["seconds"]
         top = sorted(per.items(), key=lambda kv: -kv[1])[:8]
         print("  slowest checks (wall): " + ", ".join(f"{cid} {sec:.2f} s" for cid, sec in top))

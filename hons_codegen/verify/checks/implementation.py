@@ -65,21 +65,22 @@ def _points(subj: Subject, n: int, salt: int) -> list[tuple[float, list[float], 
         for i, st in enumerate(subj.spec.states):
             target = float(law(t, x, th)[i]) + rng.uniform(-0.3, 0.3)  # alpha_(i) + e_(i+1)
 
-            def xi_of(v: float, i: int = i, t: float = t, x: list = x, th: list = th) -> float:
-                x[i] = v
-                return float(xi(t, x, th)[i])
+            def xi_of(v: float, i: int = i, t: float = t) -> float:
+                return float(xi[i](t, v))
 
             x[i] = _bisect(xi_of, target, *bounds_at(st.piece_at(t), t))
         out.append((t, x, th))
     return out
 
 
-def _alpha_xi(d: Derivation) -> tuple[ca.Function, ca.Function]:
-    """alpha and xi of the CasADi reading, each its own Function: the bisection evaluates xi alone
-    (xi_i depends on t and x_i only), not the whole law, whose cost grows as n^2 (the fuzzy inputs)."""
+def _alpha_xi(d: Derivation) -> tuple[ca.Function, list[ca.Function]]:
+    """alpha, and each xi_i as a Function of (t, x_i) alone, from the CasADi reading: the bisection
+    evaluates one xi_i, not the whole law, whose cost grows as n^2 (the fuzzy inputs). xi_i depending
+    on anything else would make CasADi refuse the Function (free variables), not pass silently."""
     t, x, th = ca.SX.sym("t"), ca.SX.sym("x", d.spec.n), ca.SX.sym("theta", d.spec.n)
     out = law_expressions(d, t, x, th)
-    return ca.Function("alpha", [t, x, th], [out["alpha"]]), ca.Function("xi", [t, x, th], [out["xi"]])
+    return (ca.Function("alpha", [t, x, th], [out["alpha"]]),
+            [ca.Function(f"xi_{i + 1}", [t, x[i]], [out["xi"][i]]) for i in range(d.spec.n)])
 
 
 def _random_points(subj: Subject, n: int, salt: int) -> list[tuple[float, list[float], list[float]]]:
