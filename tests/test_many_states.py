@@ -46,7 +46,7 @@ def floor_bits(n: int) -> float:
 @pytest.mark.parametrize("real, bits", [("double", 53), ("float", 24)])
 def test_the_cap_is_where_the_amplification_reaches_one_over_eps(real, bits):
     most = max(n for n in range(2, 40) if floor_bits(n) < bits)  # from the formula, not from the loader
-    assert floor_bits(most + 1) >= bits
+    assert floor_bits(most) < bits - 0.5 and floor_bits(most + 1) > bits + 0.5  # no knife edge: 1/2 bit either side
     load_spec_bytes(f"ok{most}.yaml", high_gain(most, real))  # the most that fit loads
     with pytest.raises(SpecErrors) as ei:
         load_spec_bytes(f"over{most + 1}.yaml", high_gain(most + 1, real))
