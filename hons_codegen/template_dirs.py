@@ -14,6 +14,8 @@ from pathlib import Path
 
 import jinja2
 
+from hons_codegen.cache import jinja_cache
+
 _PACKAGE = Path(__file__).resolve().parent
 MAX_ENTRIES = 1000  # what user_problems looks at in a user's folder before it refuses it
 GENERATED = ("c", "python")  # the folders of generate's backends (fmu's are the fmu command's)
@@ -37,8 +39,9 @@ def environment(name: str, user: str | Path | None = None, folder: Path | None =
     loaders: list[jinja2.BaseLoader] = [builtin]
     if user is not None:
         loaders = [jinja2.FileSystemLoader(str(Path(user) / name)), jinja2.PrefixLoader({"hons": builtin}), builtin]
+    options = {"keep_trailing_newline": True, "trim_blocks": True, "lstrip_blocks": True, "autoescape": False}
     return jinja2.Environment(loader=jinja2.ChoiceLoader(loaders), undefined=jinja2.StrictUndefined,
-                              keep_trailing_newline=True, trim_blocks=True, lstrip_blocks=True, autoescape=False)
+                              bytecode_cache=jinja_cache(tuple(sorted(options.items()))), **options)
 
 
 def record(name: str, template: str, user: str | Path | None = None, folder: Path | None = None) -> dict:

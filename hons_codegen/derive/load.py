@@ -13,6 +13,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from hons_codegen import cache
 from hons_codegen.budget import BudgetExceeded
 from hons_codegen.derive.literals import constant_problems
 from hons_codegen.derive.mappings.applicability import resolve_mappings
@@ -21,7 +22,8 @@ from hons_codegen.spec.model import Spec
 
 Add = Callable[[tuple, str], None]
 
-# (sha256 of the spec's bytes, file, real) -> what the derivation-based checks found: the same bytes derive the same law
+# (sha256 of the spec's bytes, file, real) -> what the derivation-based checks found: the same bytes derive the same
+# law; kept on disk too (hons_codegen.cache, keyed also by the sources), so a new process does not derive it again
 _DERIVED_CACHE: dict[tuple, object] = {}
 
 
@@ -57,7 +59,8 @@ def check_names(spec: Spec, add: Add) -> None:
         _DERIVED_CACHE.clear()
     try:
         if key not in _DERIVED_CACHE:
-            _DERIVED_CACHE[key] = collisions(spec, [st.name for st in spec.states] + list(spec.plant_params))
+            names = [st.name for st in spec.states] + list(spec.plant_params)
+            _DERIVED_CACHE[key] = cache.cached("names", key + (names,), lambda: collisions(spec, names))
         hits = _DERIVED_CACHE[key]
     except BudgetExceeded:
         raise
@@ -76,7 +79,7 @@ def check_names(spec: Spec, add: Add) -> None:
         return
     try:
         if ("constants",) + key not in _DERIVED_CACHE:
-            _DERIVED_CACHE[("constants",) + key] = constant_problems(spec)
+            _DERIVED_CACHE[("constants",) + key] = cache.cached("constants", key, lambda: constant_problems(spec))
         problems = _DERIVED_CACHE[("constants",) + key]
     except BudgetExceeded:
         raise

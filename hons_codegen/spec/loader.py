@@ -17,6 +17,7 @@ from typing import Any, Protocol
 
 import sympy as sp
 
+from hons_codegen import cache
 from hons_codegen.budget import BudgetExceeded, deadline, hard_deadline
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.spec import limits
@@ -249,7 +250,12 @@ class _Resolver(FieldReader):
             units=self.units(raw.units, names),
         )
         self.phase = "proving the conditions over the horizon (bounds, y_d and their gaps)"
-        check_conditions(spec, col.add)
+        proved_key = (spec.source_sha256, spec.file, spec.real)
+        if cache.get("conditions", proved_key) is not True:  # proved before for these exact bytes and sources
+            found: list[tuple] = []
+            check_conditions(spec, lambda path, message: (found.append(path), col.add(path, message)))
+            if not found:
+                cache.put("conditions", proved_key, True)  # only a complete proof is kept, never a failure
         said = {e.field for e in col.errors}
         for path, message in getattr(self, "deferred", []):  # what the code could not evaluate, if not said yet
             name = yamlsource.field_name(path)

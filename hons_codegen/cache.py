@@ -1,0 +1,174 @@
+"""A small on-disk cache of derived results, keyed by a hash of their exact inputs.
+
+What ``generate`` derives for a spec before it can write anything (the names the derivation
+uses, the law's constants checked against the real type, the proofs of the conditions over the
+horizon) is a pure function of the spec's bytes, its file, the real type, the tool's own sources
+and sympy's version. Each process used to derive them again; the cache keeps them in
+``$HONS_CODEGEN_CACHE`` (else ``$XDG_CACHE_HOME/hons-codegen``, else ``~/.cache/hons-codegen``;
+``HONS_CODEGEN_CACHE=off`` turns it off). The key holds the SHA-256 of every ``.py`` source of the
+package, so an edited tool never reads an entry of another; an entry records its whole key and a
+checksum of its value, and one that does not match (stale, cut short, edited) is ignored and
+recomputed. Writes are atomic (a temporary file renamed into place); a cache that cannot be
+written (read-only home) only means the result is computed again next time.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sys
+import tempfile
+from collections.abc import Callable
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+_PACKAGE = Path(__file__).resolve().parent
+OFF = "off"
+
+
+def folder() -> Path | None:
+    """The cache folder, or None when the cache is turned off."""
+    own = os.environ.get("HONS_CODEGEN_CACHE")
+    if own is not None:
+        return None if own.strip().lower() in (OFF, "", "0", "no") else Path(own)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "hons-codegen"
+
+
+@cache
+def code_key() -> str:
+    """SHA-256 of what a derived result is a function of besides its own inputs: every ``.py``
+    source of the package (by relative path), sympy's and Python's versions."""
+    import sympy
+
+    h = hashlib.sha256()
+    for path in sorted(_PACKAGE.rglob("*.py")):
+        h.update(str(path.relative_to(_PACKAGE)).encode() + b"\0")
+        h.update(path.read_bytes() + b"\0")
+    h.update(f"sympy {sympy.__version__}; python {sys.version}".encode())
+    return h.hexdigest()
+
+
+def _key_text(namespace: str, parts: tuple) -> str:
+    return json.dumps([code_key(), namespace, list(parts)], sort_keys=True)
+
+
+def _path(root: Path, key: str) -> Path:
+    return root / "derived" / f"{hashlib.sha256(key.encode()).hexdigest()}.json"
+
+
+def _checksum(value_text: str) -> str:
+    return hashlib.sha256(value_text.encode()).hexdigest()
+
+
+def get(namespace: str, parts: tuple) -> Any | None:
+    """The stored value of ``(namespace, parts)``, or None when there is none that matches its key
+    and checksum (a value of None is therefore never stored)."""
+    root = folder()
+    if root is None:
+        return None
+    key = _key_text(namespace, parts)
+    try:
+        entry = json.loads(_path(root, key).read_text(encoding="utf-8"))
+        value_text = entry["value"]
+        if entry["key"] != key or entry["sha256"] != _checksum(value_text):
+            return None
+        return json.loads(value_text)
+    except (OSError, ValueError, KeyError, TypeError):  # absent, unreadable, cut short, not our format
+        return None
+
+
+def put(namespace: str, parts: tuple, value: Any) -> None:
+    """Store a JSON-representable ``value`` under ``(namespace, parts)`` atomically; errors ignored."""
+    root = folder()
+    if root is None or value is None:
+        return
+    key = _key_text(namespace, parts)
+    value_text = json.dumps(value, sort_keys=True)
+    target = _path(root, key)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".tmp-", suffix=".json")
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                json.dump({"key": key, "sha256": _checksum(value_text), "value": value_text}, fh)
+            os.replace(tmp, target)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+    except OSError:
+        return
+
+
+def cached(namespace: str, parts: tuple, compute: Callable[[], Any]) -> Any:
+    """``get``, else ``compute()`` stored with ``put``: the value JSON gives back either way, so a
+    cached and a fresh call return equal values."""
+    hit = get(namespace, parts)
+    if hit is not None:
+        return hit
+    value = compute()
+    put(namespace, parts, value)
+    return json.loads(json.dumps(value, sort_keys=True))
+
+
+def jinja_folder() -> Path | None:
+    """Where jinja2 keeps the compiled templates (``FileSystemBytecodeCache``), or None when off."""
+    root = folder()
+    return None if root is None else root / "jinja2"
+
+
+def _jinja_cache_class() -> type:
+    import jinja2
+
+    class CompiledTemplates(jinja2.BytecodeCache):
+        """jinja2's compiled templates on disk: keyed by the template's name, file, jinja2's version
+        and the environment's options (jinja2 itself also keys by the source's checksum), each file
+        carrying the SHA-256 of its bytes, so a cut-short or edited entry is compiled afresh."""
+
+        def __init__(self, directory: Path, salt: str) -> None:
+            self.directory, self.salt = directory, salt
+
+        def get_cache_key(self, name: str, filename: str | None = None) -> str:
+            return hashlib.sha256(f"{self.salt}\0{name}\0{filename}".encode()).hexdigest()
+
+        def _file(self, bucket: jinja2.bccache.Bucket) -> Path:
+            return self.directory / f"{bucket.key}.j2c"
+
+        def load_bytecode(self, bucket: jinja2.bccache.Bucket) -> None:
+            try:
+                data = self._file(bucket).read_bytes()
+                digest, body = data[:32], data[32:]
+                if hashlib.sha256(body).digest() == digest:
+                    bucket.bytecode_from_string(body)
+            except Exception:  # noqa: BLE001 - absent or unusable: compiled afresh
+                bucket.reset()
+
+        def dump_bytecode(self, bucket: jinja2.bccache.Bucket) -> None:
+            body = bucket.bytecode_to_string()
+            target = self._file(bucket)
+            try:
+                target.parent.mkdir(parents=True, exist_ok=True)
+                fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".tmp-", suffix=".j2c")
+                try:
+                    with os.fdopen(fd, "wb") as fh:
+                        fh.write(hashlib.sha256(body).digest() + body)
+                    os.replace(tmp, target)
+                except BaseException:
+                    Path(tmp).unlink(missing_ok=True)
+                    raise
+            except OSError:
+                return
+
+    return CompiledTemplates
+
+
+def jinja_cache(options: tuple) -> Any | None:
+    """A ``jinja2.BytecodeCache`` for an environment of these ``options`` (None when the cache is off)."""
+    where = jinja_folder()
+    if where is None:
+        return None
+    import jinja2
+
+    return _jinja_cache_class()(where, f"jinja2 {jinja2.__version__}; {sys.version}; {options!r}")
