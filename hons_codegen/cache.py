@@ -2,11 +2,12 @@
 
 What ``generate`` derives for a spec before it can write anything (the names the derivation
 uses, the law's constants checked against the real type, the proofs of the conditions over the
-horizon) is a pure function of the spec's bytes, its file, the real type, the tool's own sources
-and sympy's version. Each process used to derive them again; the cache keeps them in
+horizon, the generated files) is a pure function of the resolved spec, the tool's own files and
+sympy's version. Each process used to derive them again; the cache keeps them in
 ``$HONS_CODEGEN_CACHE`` (else ``$XDG_CACHE_HOME/hons-codegen``, else ``~/.cache/hons-codegen``;
-``HONS_CODEGEN_CACHE=off`` turns it off). The key holds the SHA-256 of every ``.py`` source of the
-package, so an edited tool never reads an entry of another; an entry records its whole key and a
+``HONS_CODEGEN_CACHE=off`` turns it off). The key holds the spec's ``fingerprint`` (its exact
+content) and the SHA-256 of every file of the package and its templates, so an edited tool or spec
+never reads an entry of another; an entry records its whole key and a
 checksum of its value, and one that does not match (stale, cut short, edited) is ignored and
 recomputed. Writes are atomic (a temporary file renamed into place); a cache that cannot be
 written (read-only home) only means the result is computed again next time.
@@ -39,14 +40,18 @@ def folder() -> Path | None:
 
 @cache
 def code_key() -> str:
-    """SHA-256 of what a derived result is a function of besides its own inputs: every ``.py``
-    source of the package (by relative path), sympy's and Python's versions."""
+    """SHA-256 of what a derived result is a function of besides its own inputs: every file of the
+    package (sources, the forms table, the runtime's C) and the templates, by relative path, and
+    sympy's and Python's versions."""
     import sympy
 
+    shipped = _PACKAGE / "_templates"
+    roots = [_PACKAGE] + ([] if shipped.is_dir() else [_PACKAGE.parent / "templates"])
     h = hashlib.sha256()
-    for path in sorted(_PACKAGE.rglob("*.py")):
-        h.update(str(path.relative_to(_PACKAGE)).encode() + b"\0")
-        h.update(path.read_bytes() + b"\0")
+    for root in roots:
+        for path in sorted(p for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts):
+            h.update(str(path.relative_to(root.parent)).encode() + b"\0")
+            h.update(path.read_bytes() + b"\0")
     h.update(f"sympy {sympy.__version__}; python {sys.version}".encode())
     return h.hexdigest()
 
@@ -172,3 +177,46 @@ def jinja_cache(options: tuple) -> Any | None:
     import jinja2
 
     return _jinja_cache_class()(where, f"jinja2 {jinja2.__version__}; {sys.version}; {options!r}")
+
+
+def fingerprint(value: Any) -> str:
+    """SHA-256 of a value's exact content: dataclasses field by field, sympy objects by ``srepr``
+    (which spells assumptions and classes, where ``str`` may not), containers in their order. The
+    key of a result derived from a ``Spec`` is the spec's fingerprint, so a spec changed after loading
+    (``dataclasses.replace``) is another key, never its file's entry."""
+    h = hashlib.sha256()
+    _feed(h, value)
+    return h.hexdigest()
+
+
+def _feed(h: Any, value: Any) -> None:
+    import dataclasses as dc
+
+    import sympy as sp
+
+    if isinstance(value, sp.Basic):
+        h.update(b"S" + sp.srepr(value).encode() + b"\0")
+    elif dc.is_dataclass(value) and not isinstance(value, type):
+        h.update(b"D" + type(value).__qualname__.encode() + b"(")
+        for f in dc.fields(value):
+            h.update(f.name.encode() + b"=")
+            _feed(h, getattr(value, f.name))
+        h.update(b")")
+    elif isinstance(value, dict):
+        h.update(b"{")
+        for k, v in value.items():
+            _feed(h, k)
+            _feed(h, v)
+        h.update(b"}")
+    elif isinstance(value, (tuple, list)):
+        h.update(b"T(" if isinstance(value, tuple) else b"L(")
+        for v in value:
+            _feed(h, v)
+        h.update(b")")
+    elif isinstance(value, (frozenset, set)):
+        h.update(b"F(")
+        for text in sorted(repr(v) for v in value):
+            h.update(text.encode() + b",")
+        h.update(b")")
+    else:
+        h.update(b"R" + type(value).__qualname__.encode() + b":" + repr(value).encode() + b"\0")

@@ -29,7 +29,7 @@ def fresh_cache(tmp_path, monkeypatch):
 
 def _counting(monkeypatch):
     """Count the fresh derivations of the name check and of the constants check."""
-    from hons_codegen.derive import literals, load, names
+    from hons_codegen.derive import literals, names
 
     calls = {"names": 0, "constants": 0}
     collisions, constants = names.collisions, literals.constant_problems
@@ -43,12 +43,26 @@ def _counting(monkeypatch):
         return constants(spec)
 
     monkeypatch.setattr(names, "collisions", count_names)
-    monkeypatch.setattr(load, "constant_problems", count_constants)
+    monkeypatch.setattr(literals, "constant_problems", count_constants)
     return calls
 
 
-def _key(spec):
-    return (spec.source_sha256, spec.file, spec.real)
+def _names_key(spec):
+    return (cache.fingerprint(spec), [st.name for st in spec.states] + list(spec.plant_params))
+
+
+def _constants_key(spec):
+    return (cache.fingerprint(spec),)
+
+
+def _stored(folder: Path, namespace: str) -> list:
+    """The values stored under ``namespace`` (read through the entries' own keys)."""
+    out = []
+    for f in sorted((folder / "derived").glob("*.json")):
+        key = json.loads(json.loads(f.read_text())["key"])
+        if key[1] == namespace:
+            out.append(cache.get(namespace, tuple(key[2])))
+    return out
 
 
 def test_cached_equals_fresh(fresh_cache, monkeypatch):
@@ -59,11 +73,10 @@ def test_cached_equals_fresh(fresh_cache, monkeypatch):
     calls = _counting(monkeypatch)
     spec = load.load_spec(EXAMPLE)
     assert calls == {"names": 1, "constants": 1}
-    names = [st.name for st in spec.states] + list(spec.plant_params)
-    stored = cache.get("names", _key(spec) + (names,))
-    assert stored == collisions(spec, names) == {}
-    assert cache.get("constants", _key(spec)) == [list(p) for p in constant_problems(spec)]
-    assert cache.get("conditions", _key(spec)) is True
+    key = _names_key(spec)
+    assert cache.get("names", key) == collisions(spec, key[1]) == {}
+    assert cache.get("constants", _constants_key(spec)) == [list(p) for p in constant_problems(spec)]
+    assert _stored(fresh_cache, "conditions") == [True]
     # a name the generator uses, asked fresh: the same families as the cached check would find
     assert "L_<k>" in reserved_families(spec) and collisions(spec, ["L_7"]) == {"L_7": "L_<k>"}
     monkeypatch.setattr(load, "_DERIVED_CACHE", {})
@@ -78,8 +91,8 @@ def test_a_planted_entry_is_read(fresh_cache, monkeypatch):
     from hons_codegen.errors import SpecErrors
 
     spec = load.load_spec(EXAMPLE)
-    names = [st.name for st in spec.states] + list(spec.plant_params)
-    cache.put("names", _key(spec) + (names,), {names[0]: "planted_<k>"})
+    key = _names_key(spec)
+    cache.put("names", key, {key[1][0]: "planted_<k>"})
     monkeypatch.setattr(load, "_DERIVED_CACHE", {})
     with pytest.raises(SpecErrors) as err:
         load.load_spec(EXAMPLE)
@@ -111,10 +124,14 @@ def test_a_corrupt_entry_is_not_used(fresh_cache, monkeypatch, damage):
             f.write_text("")
         else:
             f.write_text("[1, 2, 3]")
-    names = [st.name for st in spec.states] + list(spec.plant_params)
-    assert cache.get("names", _key(spec) + (names,)) is None
-    assert cache.get("constants", _key(spec)) is None
-    assert cache.get("conditions", _key(spec)) is None
+    assert cache.get("names", _names_key(spec)) is None
+    assert cache.get("constants", _constants_key(spec)) is None
+    assert len(_entries(fresh_cache)) == 3
+    for f in _entries(fresh_cache):  # none of the damaged entries reads as a value
+        with pytest.raises((ValueError, KeyError, TypeError)):
+            entry = json.loads(f.read_text())
+            if cache.hashlib.sha256(entry["value"].encode()).hexdigest() != entry["sha256"]:
+                raise ValueError("checksum")
     calls = _counting(monkeypatch)
     monkeypatch.setattr(load, "_DERIVED_CACHE", {})
     assert load.load_spec(EXAMPLE) == spec
@@ -126,8 +143,8 @@ def test_a_stale_entry_is_not_used(fresh_cache, monkeypatch):
     from hons_codegen.derive import load
 
     spec = load.load_spec(EXAMPLE)
-    names = [st.name for st in spec.states] + list(spec.plant_params)
-    key = _key(spec) + (names,)
+    key = _names_key(spec)
+    names = key[1]
     current = cache._path(fresh_cache, cache._key_text("names", key))
     assert cache.get("names", key) == {} and current.is_file()
     real_code_key = cache.code_key
@@ -165,8 +182,8 @@ def test_failed_conditions_are_not_kept(fresh_cache, tmp_path):
     text = EXAMPLE.read_text()
     assert "theta0" in text
     bad.write_text(text.replace("horizon: 20", "horizon: 20\n# edited"))
-    spec = load.load_spec(bad)  # a valid copy: its proofs are kept
-    assert cache.get("conditions", _key(spec)) is True
+    load.load_spec(bad)  # a valid copy: its proofs are kept
+    assert _stored(fresh_cache, "conditions") == [True]
     import re
 
     lower = re.search(r'lower: "([^"]*)"', text).group(0)
@@ -226,3 +243,38 @@ def test_compiled_template_follows_an_edited_template(fresh_cache, tmp_path):
     assert template_dirs.environment("c", tmp_path).get_template("x.j2").render(v=1) == "first 1\n"
     tpl.write_text("second {{ v }}\n")
     assert template_dirs.environment("c", tmp_path).get_template("x.j2").render(v=1) == "second 1\n"
+
+
+def test_rendered_files_cached_equal_fresh(fresh_cache, monkeypatch):
+    """The files read back equal a rendering with the cache off; a damaged entry is rendered afresh;
+    a spec changed after loading is another key (its own files, not its file's)."""
+    import dataclasses as dc
+
+    import sympy as sp
+
+    from hons_codegen.codegen import emit
+    from hons_codegen.derive import load
+
+    spec = load.load_spec(EXAMPLE)
+    monkeypatch.setenv("HONS_CODEGEN_CACHE", "off")
+    fresh = emit.render(spec).files
+    monkeypatch.setenv("HONS_CODEGEN_CACHE", str(fresh_cache))
+    assert emit.render(spec).files == fresh
+    entry, = _stored(fresh_cache, "render")
+    assert dict(entry) == fresh and [n for n, _ in entry] == list(fresh)  # the files' order kept
+
+    calls = []
+    real_render = emit._render
+    monkeypatch.setattr(emit, "_render", lambda *a: calls.append(1) or real_render(*a))
+    read = emit.render(spec).files
+    assert read == fresh and list(read) == list(fresh) and calls == []  # read back, not rendered
+    for f in _entries(fresh_cache):
+        if '"render"' in json.loads(f.read_text())["key"]:
+            f.write_text(f.read_text().replace("example1_control", "example1_kontrol"))
+    assert emit.render(spec).files == fresh and calls == [1]  # the checksum fails: rendered afresh
+
+    other = dc.replace(spec, lambda1=(sp.Integer(16), sp.Integer(15)))  # same file, same bytes, another law
+    monkeypatch.setenv("HONS_CODEGEN_CACHE", "off")
+    other_fresh = emit.render(other).files
+    monkeypatch.setenv("HONS_CODEGEN_CACHE", str(fresh_cache))
+    assert other_fresh != fresh and emit.render(other).files == other_fresh

@@ -116,15 +116,16 @@ class Design:
                 templates: str | None = None):
         """generate's options as the CLI forms them (the spec's codegen.caller_signals unless given;
         ``templates``: a folder laid out like templates/ whose files replace the built-in ones)."""
-        from hons_codegen import template_dirs
-        from hons_codegen.codegen.backends import builtin
         from hons_codegen.codegen.options import for_spec
 
         cs = ",".join(caller_signals) if isinstance(caller_signals, (list, tuple)) else caller_signals
         from_spec = templates is None and self.spec.templates is not None  # --templates overrides the spec's key
         if from_spec:
             templates = self.spec.templates_dir()
-        if templates is not None:
+        if templates is not None:  # the backends and jinja2 are imported only when something is rendered
+            from hons_codegen import template_dirs
+            from hons_codegen.codegen.backends import builtin
+
             known = {b.name: set(b.templates.values()) for b in builtin()}
             bad = template_dirs.user_problems(templates, known)
             if bad:
@@ -136,17 +137,20 @@ class Design:
     def render(self, real: str | None = None, caller_signals: str | Sequence[str] | None = None,
                templates: str | None = None):
         """Every generated file in memory (``.files``: name -> text), nothing written."""
-        import jinja2
-
         from hons_codegen.codegen.emit import render
-        from hons_codegen.codegen.printing import CodegenError
 
         opts = self.options(real, caller_signals, templates)
         try:
             return render(self.spec, opts)
-        except CodegenError as exc:
-            raise SpecError([Problem(self.path, "", f"cannot generate code: {exc}")]) from None
-        except jinja2.TemplateError as exc:  # a user's template that does not render
+        except Exception as exc:  # noqa: BLE001 - sorted below; what is neither is raised as it was
+            import jinja2
+
+            from hons_codegen.codegen.printing import CodegenError
+
+            if isinstance(exc, CodegenError):
+                raise SpecError([Problem(self.path, "", f"cannot generate code: {exc}")]) from None
+            if not isinstance(exc, jinja2.TemplateError):
+                raise
             where = getattr(exc, "filename", None) or str(opts.templates)
             line = getattr(exc, "lineno", None)
             key = "codegen.templates" if opts.templates_spec is not None else "--templates"

@@ -11,23 +11,48 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from hons_codegen.codegen import backends as registry
-from hons_codegen.codegen.backends.base import Backend
-from hons_codegen.codegen.context import header_lines as _header_lines  # the FMU wrappers' header too
+from hons_codegen import cache
 from hons_codegen.codegen.files import Rendered, write_atomic
-from hons_codegen.codegen.manifest import manifest_name, manifest_text
 from hons_codegen.codegen.options import Options
-from hons_codegen.derive.program import program_of
 from hons_codegen.spec.model import Spec
+
+if TYPE_CHECKING:  # the backends, their printers and jinja2 are imported when files are rendered, not read back
+    from hons_codegen.codegen.backends.base import Backend
 
 __all__ = ["_header_lines", "generate", "render"]
 
 
 def render(spec: Spec, options: Options | None = None, backends: Sequence[Backend] | None = None) -> Rendered:
     """Every file of ``spec`` (with ``options`` applied) from each backend (the built-in ones unless
-    given), listed by the outputs' rank, then the manifest that lists them."""
+    given), listed by the outputs' rank, then the manifest that lists them. With the built-in backends
+    and templates the files are kept in ``hons_codegen.cache`` under the spec's fingerprint and the
+    options: the same spec renders the same bytes, so a later process reads them instead."""
     options = options or Options()
+    if backends is None and options.templates is None:  # the built-in backends and templates: in the tool's key
+        key = (cache.fingerprint(spec), options.as_dict(spec))
+        hit = cache.get("render", key)
+        if isinstance(hit, list) and all(isinstance(f, list) and len(f) == 2 for f in hit):
+            return Rendered({name: text for name, text in hit})
+        rendered = _render(spec, options, None)
+        cache.put("render", key, list(rendered.files.items()))  # pairs: the files' order is kept
+        return rendered
+    return _render(spec, options, backends)
+
+
+def _header_lines(spec: Spec) -> list[str]:
+    """The generated files' header lines (the FMU wrappers' header too)."""
+    from hons_codegen.codegen.context import header_lines
+
+    return header_lines(spec)
+
+
+def _render(spec: Spec, options: Options, backends: Sequence[Backend] | None) -> Rendered:
+    from hons_codegen.codegen import backends as registry
+    from hons_codegen.codegen.manifest import manifest_name, manifest_text
+    from hons_codegen.derive.program import program_of
+
     spec_g = options.apply(spec)
     program = program_of(spec_g, options.caller_signals)
     made: list[tuple[int, str, str]] = []

@@ -15,7 +15,6 @@ from typing import Any
 
 from hons_codegen import cache
 from hons_codegen.budget import BudgetExceeded
-from hons_codegen.derive.literals import constant_problems
 from hons_codegen.derive.mappings.applicability import resolve_mappings
 from hons_codegen.spec import loader
 from hons_codegen.spec.model import Spec
@@ -50,17 +49,28 @@ def finish(spec: Spec, raw: Any, loading: Any) -> Spec:
     return spec
 
 
+def _fresh_collisions(spec: Spec, names: list[str]) -> dict[str, str]:
+    from hons_codegen.derive.names import collisions  # the derivation's modules: imported only when not cached
+
+    return collisions(spec, names)
+
+
+def _fresh_constants(spec: Spec) -> list[tuple[str, str]]:
+    from hons_codegen.derive.literals import constant_problems
+
+    return constant_problems(spec)
+
+
 def check_names(spec: Spec, add: Add) -> None:
     """State and parameter names must not be names the generator itself uses (``derive.names``)."""
-    from hons_codegen.derive.names import collisions
-
     key = (spec.source_sha256, spec.file, spec.real)
     if len(_DERIVED_CACHE) > 512:
         _DERIVED_CACHE.clear()
     try:
         if key not in _DERIVED_CACHE:
             names = [st.name for st in spec.states] + list(spec.plant_params)
-            _DERIVED_CACHE[key] = cache.cached("names", key + (names,), lambda: collisions(spec, names))
+            _DERIVED_CACHE[key] = cache.cached("names", (cache.fingerprint(spec), names),
+                                               lambda: _fresh_collisions(spec, names))
         hits = _DERIVED_CACHE[key]
     except BudgetExceeded:
         raise
@@ -79,7 +89,8 @@ def check_names(spec: Spec, add: Add) -> None:
         return
     try:
         if ("constants",) + key not in _DERIVED_CACHE:
-            _DERIVED_CACHE[("constants",) + key] = cache.cached("constants", key, lambda: constant_problems(spec))
+            _DERIVED_CACHE[("constants",) + key] = cache.cached("constants", (cache.fingerprint(spec),),
+                                                                          lambda: _fresh_constants(spec))
         problems = _DERIVED_CACHE[("constants",) + key]
     except BudgetExceeded:
         raise

@@ -250,7 +250,7 @@ class _Resolver(FieldReader):
             units=self.units(raw.units, names),
         )
         self.phase = "proving the conditions over the horizon (bounds, y_d and their gaps)"
-        proved_key = (spec.source_sha256, spec.file, spec.real)
+        proved_key = (cache.fingerprint(spec),)
         if cache.get("conditions", proved_key) is not True:  # proved before for these exact bytes and sources
             found: list[tuple] = []
             check_conditions(spec, lambda path, message: (found.append(path), col.add(path, message)))
