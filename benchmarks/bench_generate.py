@@ -55,29 +55,36 @@ int main(void)
 _GENERATE = "import sys; from hons_codegen.cli import main; raise SystemExit(main(sys.argv[1:]))"
 
 
-def _child(argv: list[str]) -> tuple[float, float, subprocess.CompletedProcess]:
-    """One cold process: its wall seconds, its CPU seconds (user + system, from the kernel) and its result."""
+def _child(argv: list[str], cache: str | None = None) -> tuple[float, float, subprocess.CompletedProcess]:
+    """One cold process: its wall seconds, its CPU seconds (user + system, from the kernel) and its
+    result; ``cache`` is its HONS_CODEGEN_CACHE folder (hons_codegen.cache), None: a new empty one."""
+    env = {**os.environ, "HONS_CODEGEN_CACHE": cache or tempfile.mkdtemp(prefix="bench-cache-")}
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    proc = subprocess.run(argv, check=True, capture_output=True, text=True, cwd=ROOT)
+    proc = subprocess.run(argv, check=True, capture_output=True, text=True, cwd=ROOT, env=env)
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), proc
 
 
-def generate_figures(spec: Path, repeats: int = 7) -> dict[str, float]:
-    """``generate`` in cold processes (imports included): the median wall and CPU seconds; then the
-    imports' share, twice: of the wall by ``-X importtime`` (the top-level imports' cumulative time
-    in one run of generate), and of the CPU by a process that only imports the modules that run loaded."""
+def generate_figures(spec: Path, repeats: int = 7, warm: bool = True) -> dict[str, float]:
+    """``generate`` in cold processes (imports included): the median wall and CPU seconds, with the
+    derived-results cache filled by an earlier run (``warm``: every later run of the same spec) or
+    empty (the first run); then the imports' share, twice: of the wall by ``-X importtime`` (the
+    top-level imports' cumulative time in one run of generate), and of the CPU by a process that only
+    imports the modules that run loaded."""
     py = str(ROOT / ".venv" / "bin" / "python")
     walls, cpus = [], []
     with tempfile.TemporaryDirectory() as tmp:
+        cache = f"{tmp}/cache" if warm else None
+        if warm:
+            _child([py, "-c", _GENERATE, "generate", str(spec), "-o", f"{tmp}/fill"], cache)
         for k in range(repeats):
-            wall, cpu, _ = _child([py, "-c", _GENERATE, "generate", str(spec), "-o", f"{tmp}/out{k}"])
+            wall, cpu, _ = _child([py, "-c", _GENERATE, "generate", str(spec), "-o", f"{tmp}/out{k}"], cache)
             walls.append(wall)
             cpus.append(cpu)
         wall_t, cpu_t, proc = _child([py, "-X", "importtime", "-c", _GENERATE, "generate", str(spec), "-o",
-                                      f"{tmp}/timed"])
+                                      f"{tmp}/timed"], cache)
     top = [line.split("|") for line in proc.stderr.splitlines() if line.startswith("import time:")]
     top = [(int(cum), name.strip()) for _, cum, name in (t for t in top if len(t) == 3)
            if cum.strip().isdigit() and not name.startswith("  ")]  # the first-level imports only
@@ -146,12 +153,13 @@ def main() -> None:
     syn = ROOT / "benchmarks" / "synthetic_n10.yaml"
     load = os.getloadavg()
     print(f"machine: {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} (1, 5, 15 min)")
-    g = generate_figures(ex1)
-    print(f"generate example1, cold process, imports included (median of 7): wall {g['wall']:.2f} s "
-          f"(min {g['wall_min']:.2f} s), CPU {g['cpu']:.2f} s   (target: wall <= 1.0 s on an idle machine)")
-    print(f"  imports: {100 * g['import_share_wall']:.0f}% of the wall (-X importtime, top-level imports); "
-          f"{g['cpu_imports']:.2f} s CPU = {100 * g['cpu_imports'] / g['cpu']:.0f}% of the CPU "
-          f"(importing the same modules alone; the bare interpreter's {g['cpu_interpreter']:.2f} s subtracted)")
+    for warm, what in ((True, "cache filled (every run after the first)"), (False, "cache empty (a first run)")):
+        g = generate_figures(ex1, warm=warm)
+        print(f"generate example1, cold process, imports included, {what} (median of 7): wall {g['wall']:.2f} s "
+              f"(min {g['wall_min']:.2f} s), CPU {g['cpu']:.2f} s   (target: wall <= 1.0 s on an idle machine)")
+        print(f"  imports: {100 * g['import_share_wall']:.0f}% of the wall (-X importtime, top-level imports); "
+              f"{g['cpu_imports']:.2f} s CPU = {100 * g['cpu_imports'] / g['cpu']:.0f}% of the CPU "
+              f"(importing the same modules alone; the bare interpreter's {g['cpu_interpreter']:.2f} s subtracted)")
     print(f"generate synthetic n=10 rational powers (median of 5): {wall_generate(syn):.2f} s   (target < 20 s)")
     print(f"C  example1_control, gcc -O2:   {c_ns_per_call(ex1, 'example1', 2):.0f} ns/call   (target < 500 ns)")
     print(f"C  synth10_control,  gcc -O2:   {c_ns_per_call(syn, 'synth10', 10):.0f} ns/call")
