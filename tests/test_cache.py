@@ -257,24 +257,25 @@ def test_rendered_files_cached_equal_fresh(fresh_cache, monkeypatch):
 
     spec = load.load_spec(EXAMPLE)
     monkeypatch.setenv("HONS_CODEGEN_CACHE", "off")
-    fresh = emit.render(spec).files
+    fresh = emit.render(spec, cached=True).files
     monkeypatch.setenv("HONS_CODEGEN_CACHE", str(fresh_cache))
-    assert emit.render(spec).files == fresh
+    assert emit.render(spec).files == fresh and _stored(fresh_cache, "render") == []  # not asked: not kept
+    assert emit.render(spec, cached=True).files == fresh
     entry, = _stored(fresh_cache, "render")
     assert dict(entry) == fresh and [n for n, _ in entry] == list(fresh)  # the files' order kept
 
     calls = []
     real_render = emit._render
     monkeypatch.setattr(emit, "_render", lambda *a: calls.append(1) or real_render(*a))
-    read = emit.render(spec).files
+    read = emit.render(spec, cached=True).files
     assert read == fresh and list(read) == list(fresh) and calls == []  # read back, not rendered
     for f in _entries(fresh_cache):
         if '"render"' in json.loads(f.read_text())["key"]:
             f.write_text(f.read_text().replace("example1_control", "example1_kontrol"))
-    assert emit.render(spec).files == fresh and calls == [1]  # the checksum fails: rendered afresh
+    assert emit.render(spec, cached=True).files == fresh and calls == [1]  # the checksum fails: rendered afresh
 
     other = dc.replace(spec, lambda1=(sp.Integer(16), sp.Integer(15)))  # same file, same bytes, another law
     monkeypatch.setenv("HONS_CODEGEN_CACHE", "off")
-    other_fresh = emit.render(other).files
+    other_fresh = emit.render(other, cached=True).files
     monkeypatch.setenv("HONS_CODEGEN_CACHE", str(fresh_cache))
-    assert other_fresh != fresh and emit.render(other).files == other_fresh
+    assert other_fresh != fresh and emit.render(other, cached=True).files == other_fresh

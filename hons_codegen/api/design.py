@@ -141,7 +141,7 @@ class Design:
 
         opts = self.options(real, caller_signals, templates)
         try:
-            return render(self.spec, opts)
+            return render(self.spec, opts, cached=True)  # generate's files: read back when rendered before
         except Exception as exc:  # noqa: BLE001 - sorted below; what is neither is raised as it was
             import jinja2
 

@@ -24,13 +24,16 @@ if TYPE_CHECKING:  # the backends, their printers and jinja2 are imported when f
 __all__ = ["_header_lines", "generate", "render"]
 
 
-def render(spec: Spec, options: Options | None = None, backends: Sequence[Backend] | None = None) -> Rendered:
+def render(spec: Spec, options: Options | None = None, backends: Sequence[Backend] | None = None,
+           cached: bool = False) -> Rendered:
     """Every file of ``spec`` (with ``options`` applied) from each backend (the built-in ones unless
-    given), listed by the outputs' rank, then the manifest that lists them. With the built-in backends
-    and templates the files are kept in ``hons_codegen.cache`` under the spec's fingerprint and the
-    options: the same spec renders the same bytes, so a later process reads them instead."""
+    given), listed by the outputs' rank, then the manifest that lists them. ``cached`` (what
+    ``generate`` asks, through the API's ``Design``), with the built-in backends and templates: the
+    files are kept in ``hons_codegen.cache`` under the spec's fingerprint and the options (the same
+    spec renders the same bytes), so a later process reads them instead. The other callers (verify,
+    the simulations) render afresh, so what they compare is always this process's rendering."""
     options = options or Options()
-    if backends is None and options.templates is None:  # the built-in backends and templates: in the tool's key
+    if cached and backends is None and options.templates is None:  # built-in backends and templates: in the key
         key = (cache.fingerprint(spec), options.as_dict(spec))
         hit = cache.get("render", key)
         if isinstance(hit, list) and all(isinstance(f, list) and len(f) == 2 for f in hit):
