@@ -27,6 +27,7 @@ from typing import Any
 
 _PACKAGE = Path(__file__).resolve().parent
 OFF = "off"
+MAX_ENTRIES = 2000  # per folder (derived results, compiled templates); beyond it the oldest go first
 
 
 def folder() -> Path | None:
@@ -93,18 +94,37 @@ def put(namespace: str, parts: tuple, value: Any) -> None:
     key = _key_text(namespace, parts)
     value_text = json.dumps(value, sort_keys=True)
     target = _path(root, key)
+    entry = json.dumps({"key": key, "sha256": _checksum(value_text), "value": value_text})
+    write_atomic(target, entry.encode("utf-8"))
+
+
+def write_atomic(target: Path, data: bytes) -> None:
+    """``data`` into ``target`` through a temporary file renamed into place (a reader sees the old
+    entry or the new one, never a part); then the folder pruned to ``MAX_ENTRIES``. Errors ignored."""
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".tmp-", suffix=".json")
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".tmp-", suffix=target.suffix)
         try:
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                json.dump({"key": key, "sha256": _checksum(value_text), "value": value_text}, fh)
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(data)
             os.replace(tmp, target)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
             raise
+        _prune(target.parent)
     except OSError:
         return
+
+
+def _prune(where: Path) -> None:
+    """Keep the folder bounded: past ``MAX_ENTRIES`` files, the least recently written go down to 80%."""
+    with os.scandir(where) as it:
+        entries = [e for e in it if e.is_file()]
+    if len(entries) <= MAX_ENTRIES:
+        return
+    entries.sort(key=lambda e: e.stat().st_mtime)
+    for e in entries[: len(entries) - int(0.8 * MAX_ENTRIES)]:
+        Path(e.path).unlink(missing_ok=True)
 
 
 def cached(namespace: str, parts: tuple, compute: Callable[[], Any]) -> Any:
@@ -152,19 +172,7 @@ def _jinja_cache_class() -> type:
 
         def dump_bytecode(self, bucket: jinja2.bccache.Bucket) -> None:
             body = bucket.bytecode_to_string()
-            target = self._file(bucket)
-            try:
-                target.parent.mkdir(parents=True, exist_ok=True)
-                fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".tmp-", suffix=".j2c")
-                try:
-                    with os.fdopen(fd, "wb") as fh:
-                        fh.write(hashlib.sha256(body).digest() + body)
-                    os.replace(tmp, target)
-                except BaseException:
-                    Path(tmp).unlink(missing_ok=True)
-                    raise
-            except OSError:
-                return
+            write_atomic(self._file(bucket), hashlib.sha256(body).digest() + body)
 
     return CompiledTemplates
 

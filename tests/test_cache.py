@@ -279,3 +279,14 @@ def test_rendered_files_cached_equal_fresh(fresh_cache, monkeypatch):
     other_fresh = emit.render(other, cached=True).files
     monkeypatch.setenv("HONS_CODEGEN_CACHE", str(fresh_cache))
     assert other_fresh != fresh and emit.render(other, cached=True).files == other_fresh
+
+
+def test_the_folder_stays_bounded(fresh_cache, monkeypatch):
+    """Past MAX_ENTRIES the least recently written entries go; the newest is kept and read."""
+    monkeypatch.setattr(cache, "MAX_ENTRIES", 10)
+    for k in range(25):
+        cache.put("test", (k,), {"k": k})
+        os.utime(cache._path(fresh_cache, cache._key_text("test", (k,))), (k, k))  # written in order k
+    left = _entries(fresh_cache)
+    assert 8 <= len(left) <= 10
+    assert cache.get("test", (24,)) == {"k": 24} and cache.get("test", (0,)) is None

@@ -251,7 +251,7 @@ class _Resolver(FieldReader):
         )
         self.phase = "proving the conditions over the horizon (bounds, y_d and their gaps)"
         proved_key = (cache.fingerprint(spec),)
-        if cache.get("conditions", proved_key) is not True:  # proved before for these exact bytes and sources
+        if cache.get("conditions", proved_key) is not True:  # proved before: this exact spec, these sources
             found: list[tuple] = []
             check_conditions(spec, lambda path, message: (found.append(path), col.add(path, message)))
             if not found:
