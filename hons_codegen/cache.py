@@ -82,7 +82,7 @@ def get(namespace: str, parts: tuple) -> Any | None:
         if entry["key"] != key or entry["sha256"] != _checksum(value_text):
             return None
         return json.loads(value_text)
-    except (OSError, ValueError, KeyError, TypeError):  # absent, unreadable, cut short, not our format
+    except (OSError, ValueError, KeyError, TypeError, RecursionError):  # absent, unreadable, cut short, not ours
         return None
 
 

@@ -103,7 +103,7 @@ def _entries(folder: Path) -> list[Path]:
     return sorted((folder / "derived").glob("*.json"))
 
 
-@pytest.mark.parametrize("damage", ["garbage", "truncated", "value-edited", "empty", "wrong-type"])
+@pytest.mark.parametrize("damage", ["garbage", "truncated", "value-edited", "empty", "wrong-type", "deep"])
 def test_a_corrupt_entry_is_not_used(fresh_cache, monkeypatch, damage):
     from hons_codegen.derive import load
 
@@ -122,13 +122,15 @@ def test_a_corrupt_entry_is_not_used(fresh_cache, monkeypatch, damage):
             f.write_text(json.dumps(entry))
         elif damage == "empty":
             f.write_text("")
+        elif damage == "deep":  # nested past the parser's recursion limit
+            f.write_text("[" * 200_000 + "]" * 200_000)
         else:
             f.write_text("[1, 2, 3]")
     assert cache.get("names", _names_key(spec)) is None
     assert cache.get("constants", _constants_key(spec)) is None
     assert len(_entries(fresh_cache)) == 3
     for f in _entries(fresh_cache):  # none of the damaged entries reads as a value
-        with pytest.raises((ValueError, KeyError, TypeError)):
+        with pytest.raises((ValueError, KeyError, TypeError, RecursionError)):
             entry = json.loads(f.read_text())
             if cache.hashlib.sha256(entry["value"].encode()).hexdigest() != entry["sha256"]:
                 raise ValueError("checksum")
