@@ -13,15 +13,16 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from hons_codegen import cache
 from hons_codegen.budget import BudgetExceeded
-from hons_codegen.derive.literals import constant_problems
 from hons_codegen.derive.mappings.applicability import resolve_mappings
 from hons_codegen.spec import loader
 from hons_codegen.spec.model import Spec
 
 Add = Callable[[tuple, str], None]
 
-# (sha256 of the spec's bytes, file, real) -> what the derivation-based checks found: the same bytes derive the same law
+# (sha256 of the spec's bytes, file, real) -> what the derivation-based checks found: the same bytes derive the same
+# law; kept on disk too (hons_codegen.cache, keyed also by the sources), so a new process does not derive it again
 _DERIVED_CACHE: dict[tuple, object] = {}
 
 
@@ -48,16 +49,28 @@ def finish(spec: Spec, raw: Any, loading: Any) -> Spec:
     return spec
 
 
+def _fresh_collisions(spec: Spec, names: list[str]) -> dict[str, str]:
+    from hons_codegen.derive.names import collisions  # the derivation's modules: imported only when not cached
+
+    return collisions(spec, names)
+
+
+def _fresh_constants(spec: Spec) -> list[tuple[str, str]]:
+    from hons_codegen.derive.literals import constant_problems
+
+    return constant_problems(spec)
+
+
 def check_names(spec: Spec, add: Add) -> None:
     """State and parameter names must not be names the generator itself uses (``derive.names``)."""
-    from hons_codegen.derive.names import collisions
-
     key = (spec.source_sha256, spec.file, spec.real)
     if len(_DERIVED_CACHE) > 512:
         _DERIVED_CACHE.clear()
     try:
         if key not in _DERIVED_CACHE:
-            _DERIVED_CACHE[key] = collisions(spec, [st.name for st in spec.states] + list(spec.plant_params))
+            names = [st.name for st in spec.states] + list(spec.plant_params)
+            _DERIVED_CACHE[key] = cache.cached("names", (cache.fingerprint(spec), names),
+                                               lambda: _fresh_collisions(spec, names))
         hits = _DERIVED_CACHE[key]
     except BudgetExceeded:
         raise
@@ -76,7 +89,8 @@ def check_names(spec: Spec, add: Add) -> None:
         return
     try:
         if ("constants",) + key not in _DERIVED_CACHE:
-            _DERIVED_CACHE[("constants",) + key] = constant_problems(spec)
+            _DERIVED_CACHE[("constants",) + key] = cache.cached("constants", (cache.fingerprint(spec),),
+                                                                          lambda: _fresh_constants(spec))
         problems = _DERIVED_CACHE[("constants",) + key]
     except BudgetExceeded:
         raise

@@ -17,6 +17,7 @@ from typing import Any, Protocol
 
 import sympy as sp
 
+from hons_codegen import cache
 from hons_codegen.budget import BudgetExceeded, deadline, hard_deadline
 from hons_codegen.errors import SpecError, SpecErrors
 from hons_codegen.spec import limits
@@ -280,7 +281,12 @@ class _Resolver(FieldReader):
         )
         col.raise_if_held()
         self.phase = "proving the conditions over the horizon (bounds, y_d and their gaps)"
-        check_conditions(spec, col.add)
+        proved_key = (cache.fingerprint(spec),)
+        if cache.get("conditions", proved_key) is not True:  # proved before: this exact spec, these sources
+            found: list[tuple] = []
+            check_conditions(spec, lambda path, message: (found.append(path), col.add(path, message)))
+            if not found:
+                cache.put("conditions", proved_key, True)  # only a complete proof is kept, never a failure
         said = {e.field for e in col.errors}
         for path, message in getattr(self, "deferred", []):  # what the code could not evaluate, if not said yet
             name = yamlsource.field_name(path)
