@@ -46,6 +46,7 @@ def timed_text(spec: Spec, reference: sp.Expr, pr: SharedPrinter, neg_inf: str, 
         return None
     exprs = [e for st in spec.states for e in (st.pieces[0].lower, st.pieces[0].upper) if e is not None]
     temps, reduced = sp.cse([*exprs, reference], symbols=sp.numbered_symbols("tm_"), optimizations=None)
+    temps, reduced = _with_signs(temps, reduced)
     for sym, _ in temps:
         pr.symbol_names[sym] = str(sym)  # type: ignore[attr-defined]
     out = iter(reduced)
@@ -56,6 +57,19 @@ def timed_text(spec: Spec, reference: sp.Expr, pr: SharedPrinter, neg_inf: str, 
         hi.append(pos_inf if pc.upper is None else pr.expr(next(out)))  # type: ignore[attr-defined]
     return {"temps": [(str(sym), pr.expr(e)) for sym, e in temps],  # type: ignore[attr-defined]
             "lo": lo, "hi": hi, "yd": pr.expr(next(out))}  # type: ignore[attr-defined]
+
+
+def _with_signs(temps: list, reduced: list) -> tuple[list, list]:
+    """The temporaries as real symbols that carry what their definitions are known to be (sin(t)**2
+    is nonnegative), so a power of a temporary is printed as the power of what it stands for."""
+    out, sub = [], {}
+    for sym, e in temps:
+        e = e.xreplace(sub)
+        known = {k: True for k in ("positive", "nonnegative") if getattr(e, f"is_{k}")}
+        new = sp.Symbol(str(sym), real=True, **known)
+        sub[sym] = new
+        out.append((new, e))
+    return out, [r.xreplace(sub) for r in reduced]
 
 
 def helpers_text(path: Path, used: set[Helper], name: str) -> str:

@@ -163,16 +163,26 @@ def check_powers(spec, add: Add) -> None:
 
 # significand bits of each real type: a rounding is amplified A times, and at A >= 2^bits nothing is left
 SIGNIFICAND_BITS = {"double": 53, "float": 24}
+MAX_EXPONENT = {"double": 1024, "float": 128}  # log2 of the first power of two past the type's range
 
 
-def step_gain_floor(spec, i: int) -> float:
-    """The least Lambda_i of step i < n (53) anywhere: G_i >= lambda1_i + phi_i and phi_i grows with
-    Psi_i = a_i + sqrt(1 + theta_i^2)/(4 a_i ||Omega_i||^2) > a_i + 1/(4 a_i) (theta_i > 0, ||Omega||^2 <= 1)."""
+def step_gain_floor_log2(spec, i: int) -> float:
+    """log2 of the least Lambda_i of step i < n (53) anywhere: G_i >= lambda1_i + phi_i and phi_i grows
+    with Psi_i = a_i + sqrt(1 + theta_i^2)/(4 a_i ||Omega_i||^2) > a_i + 1/(4 a_i) (theta_i > 0,
+    ||Omega||^2 <= 1). In logarithms, so a design constant like a_i = 1e-300 gives a huge floor, not
+    an overflow."""
     p, p_i, P = float(spec.p), float(spec.states[i].p), float(spec.P(i))
     a, delta = float(spec.a[i]), float(spec.delta[i])
-    psi = a + 1.0 / (4.0 * a)
-    phi = ((P - 1) * psi / (p + 1)) ** ((p + 1) / (P - 1)) * (p_i / ((P - 1) * delta)) ** (p_i / (P - 1))
-    return (float(spec.lambda1[i]) + phi) ** (1.0 / p_i)
+    log_psi = _log2_sum(math.log2(a), math.log2(0.25) - math.log2(a))
+    log_phi = ((p + 1) / (P - 1)) * (math.log2((P - 1) / (p + 1)) + log_psi) \
+        + (p_i / (P - 1)) * math.log2(p_i / ((P - 1) * delta))
+    return _log2_sum(math.log2(float(spec.lambda1[i])), log_phi) / p_i
+
+
+def _log2_sum(x: float, y: float) -> float:
+    """log2(2^x + 2^y) without forming either power."""
+    hi, lo = max(x, y), min(x, y)
+    return hi + math.log2(1.0 + 2.0 ** (lo - hi))
 
 
 def cascade_bits(spec) -> list[float]:
@@ -181,7 +191,7 @@ def cascade_bits(spec) -> list[float]:
     alpha_(i+1), so a rounding of xi_1 reaches e_n multiplied by prod_(i < n) Lambda_i."""
     out, acc = [], 0.0
     for i in range(spec.n - 1):
-        acc += math.log2(max(1.0, step_gain_floor(spec, i)))
+        acc += max(0.0, step_gain_floor_log2(spec, i))
         out.append(acc)
     return out
 
@@ -191,6 +201,8 @@ def check_cascade(spec, add: Add) -> None:
     least amplification prod_(i < n) Lambda_i reaches 2^bits (1/eps), u has no correct bit anywhere,
     even on the law's manifold (docs/spec.md, 'How many states')."""
     bits = SIGNIFICAND_BITS[spec.real]
+    if any(step_gain_floor_log2(spec, i) >= MAX_EXPONENT[spec.real] for i in range(spec.n - 1)):
+        return  # a gain past the type's range: the law's own check refuses the design constants, at design
     acc = cascade_bits(spec)
     if not acc or acc[-1] < bits:
         return
