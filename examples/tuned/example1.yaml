@@ -1,6 +1,7 @@
 # Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/example1.yaml -o /tmp/tunes/example1_m15.yaml --seed 1 --workers 0 --cases 60 --budget 120 --validate 1000 --margin 1.5 --json /tmp/tunes/example1_m15.json --plots /tmp/tunes/plots --quiet
-# seed 1; searched on 60 cases x 120 trials; checked on 1000 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.1338 (t >= 5), max|u| 2.154, saturated 0.0% of samples at dt = 0.001 s
+# seed 1; searched on 60 cases x 120 trials; checked on 1000 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.1338 (t >= 5), max|u| 2.154, saturated 0% of the time at dt = 0.001 s
 # margin: no violating case of the 1000 with noise, uncertainty, x(0) box and disturbance all 1.5x; joint margin on the 60 search cases 2.59x (passes at 2.59x, fails at 2.71x)
+# fixed-time bound T (76): 1.235e+05 s (source design 133.7 s); least bound 147.1 s (source 14.89 s)
 # (written to the -o path above, then copied to examples/tuned/example1.yaml)
 # Only the design section, the source design's performance expectations (dropped from
 # simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec.
@@ -36,9 +37,9 @@ design:
   a: 0.0440916
   epsilon: 0.1
   delta: 25.5685
-  r2: 3.0
+  r2: 3
   g_lower: 1.6
-  theta0: [3.0, 4.0]
+  theta0: [3, 4]
 plant:
   params: {k: 1.0}   # actuator gain of x2' (1 in the paper)
   f: ["sin(x1)*exp(-0.5*x2)", "x1*x2**2"]

@@ -1,6 +1,7 @@
 # Tuned by hons-codegen 0.1.0: hons-codegen tune /tmp/retune/example1.yaml -o /tmp/retune/out_example1_10ms.yaml --dt 0.01 --seed 1 --workers 0 --cases 30 --budget 60 --validate 300 --margin 1.5 --json /tmp/retune/out_example1_10ms.json --quiet
-# seed 1; searched on 30 cases x 60 trials; checked on 300 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.263 (t >= 5), max|u| 1.672, saturated 0.0% of samples at dt = 0.01 s
+# seed 1; searched on 30 cases x 60 trials; checked on 300 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.263 (t >= 5), max|u| 1.672, saturated 0% of the time at dt = 0.01 s
 # margin: no violating case of the 300 with noise, uncertainty, x(0) box and disturbance all 1.5x; joint margin on the 30 search cases 1.68x (passes at 1.68x, fails at 1.76x)
+# fixed-time bound T (76): 110.8 s (source design 133.7 s); least bound 13.95 s (source 14.89 s)
 # (run on a copy of examples/deploy/example1.yaml; written to the -o path above, then copied to examples/tuned/example1_10ms.yaml)
 # Only the design section, the source design's performance expectations (dropped from
 # simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec.
@@ -36,9 +37,9 @@ design:
   a: 0.0237889
   epsilon: 0.1
   delta: 47.0369
-  r2: 3.0
+  r2: 3
   g_lower: 1.6
-  theta0: [3.0, 4.0]
+  theta0: [3, 4]
 plant:
   params: {k: 1.0}   # actuator gain of x2' (1 in the paper)
   f: ["sin(x1)*exp(-0.5*x2)", "x1*x2**2"]

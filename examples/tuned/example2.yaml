@@ -1,6 +1,7 @@
 # Tuned by hons-codegen 0.1.0: hons-codegen tune /tmp/retune/example2.yaml -o /tmp/retune/out_example2.yaml --seed 1 --workers 0 --cases 30 --budget 60 --validate 300 --margin 1.5 --json /tmp/retune/out_example2.json --quiet
-# seed 1; searched on 30 cases x 60 trials; checked on 300 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.04518 (t >= 5), max|u| 20, saturated 0.7% of samples at dt = 0.001 s
+# seed 1; searched on 30 cases x 60 trials; checked on 300 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.04518 (t >= 5), max|u| 20, saturated 0.74% of the time at dt = 0.001 s
 # margin: no violating case of the 300 with noise, uncertainty, x(0) box and disturbance all 1.5x; joint margin on the 30 search cases 8x (passes up to the largest factor tried (8): the margin is at least that)
+# fixed-time bound T (76): 1.43e+05 s (source design 133.7 s); least bound 154.5 s (source 14.89 s)
 # (run on a copy of examples/deploy/example2.yaml; written to the -o path above, then copied to examples/tuned/example2.yaml)
 # Only the design section, the source design's performance expectations (dropped from
 # simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec.
@@ -36,9 +37,9 @@ design:
   a: 0.0224855
   epsilon: 0.1
   delta: 21.1101
-  r2: 3.0
+  r2: 3
   g_lower: 0.8
-  theta0: [3.0, 4.0]
+  theta0: [3, 4]
 plant:
   params: {k: 1.0}   # actuator gain of the last row (1 in the paper)
   f: ["0", "x1**2/(1 + x2**2)"]

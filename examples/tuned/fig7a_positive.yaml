@@ -1,6 +1,7 @@
 # Tuned by hons-codegen 0.1.0: hons-codegen tune /tmp/retune/fig7a_positive.yaml -o /tmp/retune/out_fig7a_positive.yaml --seed 1 --workers 0 --cases 30 --budget 60 --validate 300 --margin 1.5 --json /tmp/retune/out_fig7a_positive.json --quiet
-# seed 1; searched on 30 cases x 60 trials; checked on 300 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.1406 (t >= 1), max|u| 5.543, saturated 0.0% of samples at dt = 0.001 s
+# seed 1; searched on 30 cases x 60 trials; checked on 300 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.1406 (t >= 1), max|u| 5.543, saturated 0% of the time at dt = 0.001 s
 # margin: no violating case of the 300 with noise, uncertainty, x(0) box and disturbance all 1.5x; joint margin on the 30 search cases 1.61x (passes at 1.61x, fails at 1.68x)
+# fixed-time bound T (76): 6.958e+04 s (source design 133.7 s); least bound 121.5 s (source 14.89 s)
 # (run on a copy of examples/deploy/fig7a_positive.yaml; written to the -o path above, then copied to examples/tuned/fig7a_positive.yaml)
 # Only the design section, the source design's performance expectations (dropped from
 # simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec.
@@ -34,9 +35,9 @@ design:
   a: 0.0322135
   epsilon: 0.1
   delta: 41.1241
-  r2: 3.0
+  r2: 3
   g_lower: 1.6
-  theta0: [3.0, 4.0]
+  theta0: [3, 4]
 plant:
   params: {k: 1.0}   # actuator gain of the last row (1 in the paper)
   f: ["sin(x1)*exp(-0.5*x2)", "x1*x2**2"]
