@@ -44,18 +44,23 @@ class ControllerError(ArithmeticError):
         self.safe_u = SAFE_U
 
 
+_ZEROS = (0.0,) * N
+_NO_LOWER = (-math.inf,) * N
+_NO_UPPER = (math.inf,) * N
+
+
 class Signals:
     """Every intermediate signal of one evaluation (the C example2_printed_signals)."""
 
     def __init__(self) -> None:
         self.u = SAFE_U
-        self.theta_dot = [0.0] * N
-        self.xi = [0.0] * N
-        self.e = [0.0] * N
-        self.alpha = [0.0] * N
-        self.omega2 = [0.0] * N
-        self.lower = [-math.inf] * N
-        self.upper = [math.inf] * N
+        self.theta_dot = [*_ZEROS]  # a fresh list from a tuple: cheaper than [0.0] * N
+        self.xi = [*_ZEROS]
+        self.e = [*_ZEROS]
+        self.alpha = [*_ZEROS]
+        self.omega2 = [*_ZEROS]
+        self.lower = [*_NO_LOWER]
+        self.upper = [*_NO_UPPER]
         self.mu_n = 0.0
         self.fault_state = 0
         self.code = OK
@@ -129,6 +134,116 @@ def _fuzzy_diag_batch(s, dim: float, inv_dim: float, c0: float, h: float, inv_h:
     return sw2 / (sw * sw), (sw * sw) / sw2
 
 
+def _fuzzy_diag_1(s: float) -> tuple[float, float]:
+    """_fuzzy_diag(s, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127) of step 1: the same
+    operations with the constants in place and the centres unrolled (see _fuzzy_diag)."""
+    jv = s * 0.25 + 2.0
+    if not jv > 0.0:
+        jv = 0.0
+    if jv > 4.0:
+        jv = 4.0
+    J = int(jv + 0.5)
+    b = 2.0 * ((-8.0, -4.0, 0.0, 4.0, 8.0)[J] - s) * 0.25
+    fwd = math.exp(-(b + 1.0)) if J < 4 else 0.0
+    bwd = 0.0 if J == 0 else (0.1353352832366127 / fwd if fwd > 1e-150 else math.exp(b - 1.0))
+    sw = sw2 = 1.0
+    if J < 4:
+        w = fwd
+        sw += w
+        sw2 += w * w
+    if J < 3:
+        fwd *= 0.1353352832366127
+        w *= fwd
+        sw += w
+        sw2 += w * w
+    if J < 2:
+        fwd *= 0.1353352832366127
+        w *= fwd
+        sw += w
+        sw2 += w * w
+    if J < 1:
+        fwd *= 0.1353352832366127
+        w *= fwd
+        sw += w
+        sw2 += w * w
+    if J > 0:
+        w = bwd
+        sw += w
+        sw2 += w * w
+    if J > 1:
+        bwd *= 0.1353352832366127
+        w *= bwd
+        sw += w
+        sw2 += w * w
+    if J > 2:
+        bwd *= 0.1353352832366127
+        w *= bwd
+        sw += w
+        sw2 += w * w
+    if J > 3:
+        bwd *= 0.1353352832366127
+        w *= bwd
+        sw += w
+        sw2 += w * w
+    ss = sw * sw
+    return sw2 / ss, ss / sw2
+
+
+def _fuzzy_diag_2(s: float) -> tuple[float, float]:
+    """_fuzzy_diag(s, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944) of step 2: the same
+    operations with the constants in place and the centres unrolled (see _fuzzy_diag)."""
+    jv = s * 0.16666666666666666 + 2.0
+    if not jv > 0.0:
+        jv = 0.0
+    if jv > 4.0:
+        jv = 4.0
+    J = int(jv + 0.5)
+    b = 2.0 * ((-12.0, -6.0, 0.0, 6.0, 12.0)[J] - s) * 0.25
+    fwd = math.exp(-(b + 1.5)) if J < 4 else 0.0
+    bwd = 0.0 if J == 0 else (0.049787068367863944 / fwd if fwd > 1e-150 else math.exp(b - 1.5))
+    sw = sw2 = 1.0
+    if J < 4:
+        w = fwd
+        sw += w
+        sw2 += w * w
+    if J < 3:
+        fwd *= 0.049787068367863944
+        w *= fwd
+        sw += w
+        sw2 += w * w
+    if J < 2:
+        fwd *= 0.049787068367863944
+        w *= fwd
+        sw += w
+        sw2 += w * w
+    if J < 1:
+        fwd *= 0.049787068367863944
+        w *= fwd
+        sw += w
+        sw2 += w * w
+    if J > 0:
+        w = bwd
+        sw += w
+        sw2 += w * w
+    if J > 1:
+        bwd *= 0.049787068367863944
+        w *= bwd
+        sw += w
+        sw2 += w * w
+    if J > 2:
+        bwd *= 0.049787068367863944
+        w *= bwd
+        sw += w
+        sw2 += w * w
+    if J > 3:
+        bwd *= 0.049787068367863944
+        w *= bwd
+        sw += w
+        sw2 += w * w
+    ss = sw * sw
+    return sw2 / ss, ss / sw2
+
+
 def _real(v, what: str) -> float:
     """A real number as the C receives it: an int beyond double range is +-inf (as the conversion
     in C would give); text, bytes and bool are refused (the C takes no such thing)."""
@@ -196,7 +311,8 @@ def _ieee_law(out: Signals, t: float, *args) -> None:
     if not _IEEE_FUNCTIONS:
         g = dict(globals())
         g["math"] = _IEEEMath
-        for fname in ("_oddpow", "_fuzzy_norm2", "_fuzzy_diag", "_law"):
+        steps = tuple(f"_fuzzy_diag_{k}" for k in range(1, N + 1))  # the unrolled recurrences
+        for fname in ("_oddpow", "_fuzzy_norm2", "_fuzzy_diag", *steps, "_law"):
             if fname in g:
                 g[fname] = types.FunctionType(g[fname].__code__, g, fname)
         _IEEE_FUNCTIONS["_law"] = g["_law"]
@@ -225,7 +341,18 @@ def _fail(out: Signals, code: int, state: int = 0) -> Signals:
 def evaluate(theta, t: float, x) -> Signals:
     """All signals at time t, state x, estimates theta; ``code`` tells success (OK)."""
     out = Signals()
-    plain = _plain(theta, t, x)
+    if type(x) in _SEQUENCES and type(theta) in _SEQUENCES and len(x) == N and len(theta) == N:
+        x0, x1 = x
+        th0, th1 = theta
+        if (type(t) is float and type(x0) is float and type(x1) is float and type(th0) is float and
+                type(th1) is float and
+                math.isfinite(t + x0 + x1 + th0 + th1) and
+                th0 > 0.0 and th1 > 0.0):
+            plain = t, (x0, x1), (th0, th1)
+        else:
+            plain = _plain(theta, t, x)
+    else:
+        plain = _plain(theta, t, x)
     if plain is None:
         t, x, th = _real(t, "t"), _reals(x, "x"), _reals(theta, "theta")
     else:
@@ -304,7 +431,7 @@ def _law(out: Signals, t: float, x: list, th: list) -> None:
     out.e[0] = e_1
     zsum_1 = th[0] + x[0] + xi_1 + yd_0  # sum of Z_1, all the recurrence needs (docs/mathematics.md §8)
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1]
-    omega2_1, inv_omega2_1 = _fuzzy_diag(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127)
+    omega2_1, inv_omega2_1 = _fuzzy_diag_1(zsum_1)
     out.omega2[0] = omega2_1
     Psi_1 = 2.5*inv_omega2_1*math.sqrt(th[0]*th[0] + 1.0) + 0.1  # (40) Psi_1
     phi_1 = 0.10546875*(Psi_1*Psi_1*Psi_1*Psi_1)  # (40) phi_1: tight Young constant, sup = delta_1
@@ -323,7 +450,7 @@ def _law(out: Signals, t: float, x: list, th: list) -> None:
     sy_2 = yd_0 + yd_1
     zsum_2 = sx_2 + sy_2 + th[1] + xi_2  # sum of Z_2, all the recurrence needs (docs/mathematics.md §8)
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2]
-    omega2_2, inv_omega2_2 = _fuzzy_diag(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944)
+    omega2_2, inv_omega2_2 = _fuzzy_diag_2(zsum_2)
     out.omega2[1] = omega2_2
     Psi_2 = 2.5*inv_omega2_2*math.sqrt(th[1]*th[1] + 1.0) + 0.1  # (50) Psi_2
     phi_2 = 0.4724703937105774*Psi_2**(4.0/3.0)  # (50) phi_2: tight Young constant, sup = delta_2
@@ -417,7 +544,7 @@ def _law_u(t: float, x: list, th: list) -> tuple | None:
     e_1 = -alpha_0 + xi_1  # (36) error e_1 = xi_1 - alpha_0
     zsum_1 = th[0] + x[0] + xi_1 + yd_0  # sum of Z_1, all the recurrence needs (docs/mathematics.md §8)
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1]
-    omega2_1, inv_omega2_1 = _fuzzy_diag(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127)
+    omega2_1, inv_omega2_1 = _fuzzy_diag_1(zsum_1)
     Psi_1 = 2.5*inv_omega2_1*math.sqrt(th[0]*th[0] + 1.0) + 0.1  # (40) Psi_1
     phi_1 = 0.10546875*(Psi_1*Psi_1*Psi_1*Psi_1)  # (40) phi_1: tight Young constant, sup = delta_1
     e2k_1 = e_1*e_1*e_1*e_1  # (44) |e_1|^(2 k_1), k_1 = 2
@@ -433,7 +560,7 @@ def _law_u(t: float, x: list, th: list) -> tuple | None:
     sy_2 = yd_0 + yd_1
     zsum_2 = sx_2 + sy_2 + th[1] + xi_2  # sum of Z_2, all the recurrence needs (docs/mathematics.md §8)
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2]
-    omega2_2, inv_omega2_2 = _fuzzy_diag(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944)
+    omega2_2, inv_omega2_2 = _fuzzy_diag_2(zsum_2)
     Psi_2 = 2.5*inv_omega2_2*math.sqrt(th[1]*th[1] + 1.0) + 0.1  # (50) Psi_2
     phi_2 = 0.4724703937105774*Psi_2**(4.0/3.0)  # (50) phi_2: tight Young constant, sup = delta_2
     e2k_2 = e_2**(16.0)  # (44) |e_2|^(2 k_2), k_2 = 8

@@ -57,13 +57,18 @@ class StatementWriter:
         return conds, stores
 
     def diag_args(self, f: FuzzyCall) -> str:
-        """Arguments of the recurrence helper: sum of Z, dim, 1/dim, c0, h, 1/h, m, 1/spread^2, C, q
-        (program.Diagonal); the reciprocals are constants, so the helper divides only where it must."""
+        """Arguments of the recurrence helper: sum of Z, then ``diag_constants``."""
+        assert f.zsum is not None
+        return ", ".join([self.p.expr(f.zsum), *self.diag_constants(f)])
+
+    def diag_constants(self, f: FuzzyCall) -> list[str]:
+        """dim, 1/dim, c0, h, 1/h, m, 1/spread^2, C, q (program.Diagonal) as the helper takes them;
+        the reciprocals are constants, so the helper divides only where it must."""
         g = f.diag
-        assert g is not None and f.zsum is not None
+        assert g is not None
         lit = self.p.lit
-        return ", ".join([self.p.expr(f.zsum), lit(sp.Integer(g.dim)), lit(sp.Rational(1, g.dim)), lit(g.c0), lit(g.h),
-                          lit(1 / g.h), str(g.m), lit(g.inv2), lit(g.curv), self.p.expr(g.q)])
+        return [lit(sp.Integer(g.dim)), lit(sp.Rational(1, g.dim)), lit(g.c0), lit(g.h), lit(1 / g.h), str(g.m),
+                lit(g.inv2), lit(g.curv), self.p.expr(g.q)]
 
     def signal_conds(self, c: SignalCheck) -> list[str]:
         """The conditions of a caller-signal check: each value finite, each pair ordered."""

@@ -29,7 +29,9 @@ def sim_context(plant: Plant, spec: Spec) -> dict:
 
 def context(backend: Backend, program: Program, spec: Spec) -> dict:
     on = program.caller.any
+    helpers = PyLang(program, spec).fuzzy_helpers()
     return shared(program, spec) | law(backend.writer(program, spec), program, spec, py_docstring) | {
+        "fuzzy_helpers": helpers,  # each unrolled step's _fuzzy_diag_K (fuzzy.py)
         "tiny": "1e-150", "in_param": ", inputs: Inputs" if on else "", "in_arg": ", inputs" if on else "",
         "batch_body": batch_body(program, spec),  # the same program over numpy arrays (evaluate_batch)
         "u_body": u_body(program, spec),  # the same program without the signals record (control)

@@ -67,9 +67,10 @@ def _wrap(head: str, parts: list[str], sep: str, tail: str, cont: str) -> list[s
 
 
 def fast_entry(n: int) -> list[str]:
-    """``_control``'s first test, unrolled for N: lists or tuples of N plain finite floats with every
-    θ̂_i > 0 (the common case) pass with one type test per value, one sum and N comparisons; anything
-    else goes to ``_plain`` (ints, numpy scalars and arrays), and what that refuses to ``evaluate``."""
+    """The first test of ``_control`` and of ``evaluate``, unrolled for N: lists or tuples of N plain
+    finite floats with every θ̂_i > 0 (the common case) pass with one type test per value, one sum
+    and N comparisons; anything else goes to ``_plain`` (ints, numpy scalars and arrays), and what
+    that refuses to ``evaluate``'s checks of the C."""
     xs, ths = [f"x{i}" for i in range(n)], [f"th{i}" for i in range(n)]
     one = "," if n == 1 else ""
     types = ["type(t) is float"] + [f"type({v}) is float" for v in xs + ths]

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import sympy as sp
 
+from hons_codegen.codegen.backends.python.fuzzy import helper, helper_name, unrolled
 from hons_codegen.codegen.backends.python.printer import PyPrinter
+from hons_codegen.codegen.printing import CodegenError
 from hons_codegen.codegen.statements import StatementWriter
 from hons_codegen.derive.program import Assign, Block, BoundCheck, Branch, FuzzyCall, Program, Role, SignalCheck, Sym
 from hons_codegen.spec.model import Spec
@@ -56,6 +58,9 @@ class PyLang(StatementWriter):
         zs = ", ".join(self.p.expr(z) for z in f.inputs)
         target = self.sym(f.target)
         head = f"{ind}# {f.comment}; input Z_{k} = [x_1..x_{k}, xi_{k}, y_d..y_d^({k - 1}), theta_{k}]"
+        if f.diag is not None and unrolled(f):  # the step's own helper, its constants in place
+            return [head, f"{ind}{target}, {self.sym(f.inverse)} = {helper_name(f)}({self.p.expr(f.zsum)})",
+                    f"{ind}out.omega2[{f.step}] = {target}"]
         if f.diag is not None:
             return [head, f"{ind}{target}, {self.sym(f.inverse)} = _fuzzy_diag({self.diag_args(f)})",
                     f"{ind}out.omega2[{f.step}] = {target}"]
@@ -73,6 +78,17 @@ class PyLang(StatementWriter):
         conds, stores = self.bound_parts(b)
         return [f"{ind}if not ({' and '.join(conds)}):",
                 f"{ind}    return _fail(out, ERR_CONSTRAINT, {b.state})"] + [ind + st for st in stores]
+
+    def fuzzy_helpers(self) -> list[list[str]]:
+        """The lines of each unrolled step's ``_fuzzy_diag_K`` (fuzzy.py)."""
+        out: dict[str, list[str]] = {}
+        for b in self.program.blocks:
+            for st in (*b.body, *(s for br in b.branches for s in br.body), *b.after):
+                if isinstance(st, FuzzyCall) and unrolled(st):
+                    lines = helper(st, self.diag_constants(st), "1e-150")
+                    if out.setdefault(helper_name(st), lines) != lines:
+                        raise CodegenError(f"two layouts of step {st.step + 1}")
+        return list(out.values())
 
     def scoped(self, br: Branch, depth: int) -> list[str]:
         return [self.comment(br.comment, depth)] + self.lines_stmts(br.body, depth)
