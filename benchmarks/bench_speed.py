@@ -14,7 +14,9 @@ The generated Python controller of Example 1 is timed the same way: one scalar `
 (and, as its floor, the law alone: ``_law`` on plain floats), one ``control`` call (u alone, no
 record; its body ``_law_u`` alone as its floor), and ``evaluate_batch`` over the same 4096 points,
 per point; the batch is first checked against the scalar calls (the same codes,
-values to 1e-12). The machine's load (``os.getloadavg()``) is printed before and after.
+values to 1e-12). The Python figures are the thread's CPU time (``time.thread_time``), which
+time slices given to other processes on a shared machine do not add to (caches shared with them
+still can); the machine's load (``os.getloadavg()``) is printed before and after.
 
 Run: .venv/bin/python benchmarks/bench_speed.py [--calls N] [--rounds R] [--specs LIST] [--python-rounds R]
 """
@@ -195,7 +197,7 @@ def _load() -> str:
 
 
 def python_figures(rounds: int, points: int = 4096) -> dict[str, list[float]]:
-    """Per-round times (µs) of evaluate, its law alone, control, its body alone and the batch per
+    """Per-round CPU times (µs) of evaluate, its law alone, control, its body alone and the batch per
     point, Example 1."""
     import math
 
@@ -224,22 +226,23 @@ def python_figures(rounds: int, points: int = 4096) -> dict[str, list[float]]:
     good = [p for k, p in enumerate(pts) if batch.code[k] == 0]  # control raises elsewhere
     good_law = [(b, tuple(c), tuple(a)) for a, b, c in good]
     law_args = [(b, tuple(c), tuple(a)) for a, b, c in pts]
+    clock = time.thread_time  # CPU time of this thread: not the slices other processes get
     for _ in range(rounds):
-        t0 = time.perf_counter()
+        t0 = clock()
         for a, b, c in pts:
             mod.evaluate(a, b, c)
-        t1 = time.perf_counter()
+        t1 = clock()
         for b, c, a in law_args:
             mod._law(mod.Signals(), b, c, a)
-        t2 = time.perf_counter()
+        t2 = clock()
         mod.evaluate_batch(th, t, x)
-        t3 = time.perf_counter()
+        t3 = clock()
         for a, b, c in good:
             mod.control(a, b, c)
-        t4 = time.perf_counter()
+        t4 = clock()
         for b, c, a in good_law:
             mod._law_u(b, c, a)
-        t5 = time.perf_counter()
+        t5 = clock()
         out["scalar"].append((t1 - t0) / points * 1e6)
         out["law"].append((t2 - t1) / points * 1e6)
         out["batch"].append((t3 - t2) / points * 1e6)

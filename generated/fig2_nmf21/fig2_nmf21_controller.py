@@ -115,23 +115,30 @@ def _fuzzy_diag_batch(s, dim: float, inv_dim: float, c0: float, h: float, inv_h:
     tiny = (J > 0) & ~(fwd > 1e-150)  # a second exp only where the scalar takes one
     if tiny.any():
         bwd[tiny] = np.exp(b[tiny] - curv)
-    sw = np.ones(np.shape(s))
-    sw2 = np.ones(np.shape(s))
-    w = np.ones(np.shape(s))
-    for j in range(1, m):  # the j-th center above J; past a point's last one its ratio is 0, so w is 0
+    # the scalar's w = 1 * fwd, sw = 1 + w, sw2 = 1 + w * w, then the same products and sums in
+    # place (fwd and bwd are this call's own arrays; w2 holds w * w)
+    w = fwd.copy()  # the first center above J; past a point's last one its ratio is 0, so w is 0
+    w2 = w * w
+    sw = w + 1.0
+    sw2 = w2 + 1.0
+    for j in range(2, m):  # the j-th center above J
+        fwd *= q * (J < m - j)
         w *= fwd
         sw += w
-        sw2 += w * w
-        if j < m - 1:
-            fwd = fwd * (q * (J < m - 1 - j))
-    w = np.ones(np.shape(s))
-    for j in range(1, m):  # the j-th center below J, likewise
+        np.multiply(w, w, out=w2)
+        sw2 += w2
+    np.copyto(w, bwd)  # the first center below J, likewise
+    sw += w
+    np.multiply(w, w, out=w2)
+    sw2 += w2
+    for j in range(2, m):  # the j-th center below J
+        bwd *= q * (J >= j)
         w *= bwd
         sw += w
-        sw2 += w * w
-        if j < m - 1:
-            bwd = bwd * (q * (J > j))
-    return sw2 / (sw * sw), (sw * sw) / sw2
+        np.multiply(w, w, out=w2)
+        sw2 += w2
+    ss = sw * sw
+    return sw2 / ss, ss / sw2
 
 
 def _fuzzy_diag_1(s: float) -> tuple[float, float]:
