@@ -596,8 +596,10 @@ class BatchSignals:
     def _finish(self) -> BatchSignals:
         """The safe values at every failed point; the per-state signals as (K, N) (views)."""
         bad = self.code != OK
-        self.u = np.array(np.broadcast_to(self.u, bad.shape), dtype=float)  # the law may leave a shared array
-        self.mu_n = np.array(np.broadcast_to(self.mu_n, bad.shape), dtype=float)
+        self.u = _own(self.u, bad.shape)  # the law may leave a shared array
+        self.mu_n = _own(self.mu_n, bad.shape)
+        if self.mu_n is self.u:
+            self.mu_n = self.u.copy()
         if bad.any():
             self.u[bad] = SAFE_U
             self.mu_n[bad] = 0.0
@@ -610,12 +612,41 @@ class BatchSignals:
         return self
 
 
+def _own(v, shape: tuple) -> np.ndarray:
+    """``v`` as a float array of ``shape`` that owns its data (so _finish may write it): as it is
+    when it already is one (a fresh result of the law), else a copy."""
+    if type(v) is np.ndarray and v.shape == shape and v.dtype == np.float64 and v.flags.owndata and v.flags.writeable:
+        return v
+    return np.array(np.broadcast_to(v, shape), dtype=float)
+
+
 def _flag(out: BatchSignals, mask, code: int, state: int) -> None:
     """``code`` (and the 1-based state) at the points of ``mask`` that no earlier check failed:
     each point keeps the first code, as the scalar call returns at the first."""
+    if not mask.any():  # nothing fails here (the common case): no indexing
+        return
     new = mask & (out.code == OK)
     out.code[new] = code
     out.fault_state[new] = state
+
+
+_HEAP_HINT = [0]  # the largest block _heap_hint has freed (bytes)
+
+
+def _heap_hint(k: int) -> None:
+    """Keep the batch's temporaries (K doubles each, one per operation) on a heap that stays.
+
+    glibc gives freed heap memory back to the system once 128 KB are free at its top and takes it
+    back with page faults at the next allocation: at K = 4096 that cost about a quarter of the
+    batch. Freeing a block it had mapped raises that threshold to twice the block's size
+    (mallopt(3): the dynamic mmap threshold), as in any process that once freed a large array; so
+    one block of 32 temporaries (2 MB to 32 MB) is allocated untouched and freed, once per size.
+    The values are not affected; elsewhere this is one allocation."""
+    size = min(32 << 20, max(2 << 20, 256 * k))
+    if size > _HEAP_HINT[0]:
+        _HEAP_HINT[0] = size
+        block = np.empty(size // 8)
+        del block
 
 
 def _batch_reals(v, what: str, shapes: tuple) -> np.ndarray:
@@ -640,11 +671,14 @@ def evaluate_batch(theta, t, x) -> BatchSignals:
     t = np.broadcast_to(_batch_reals(t, "t", ((), (k,))), (k,))
     th = np.broadcast_to(_batch_reals(theta, "theta", ((N,), (k, N))), (k, N))
     xt, tht = np.ascontiguousarray(x.T), np.ascontiguousarray(th.T)  # rows: x[i] is state i at every point
+    _heap_hint(k)
     out = BatchSignals(k)
-    out.code[~np.isfinite(t)] = ERR_INPUT  # the checks of the C, in its order
-    for i in range(N):
-        _flag(out, ~np.isfinite(xt[i]), ERR_INPUT, 0)
-        _flag(out, ~((tht[i] > 0.0) & np.isfinite(tht[i])), ERR_STATE, 0)
+    # the common case first: every input finite and every theta > 0 (three tests over all values)
+    if not (np.isfinite(t).all() and np.isfinite(xt).all() and (tht > 0.0).all() and np.isfinite(tht).all()):
+        out.code[~np.isfinite(t)] = ERR_INPUT  # the checks of the C, in its order
+        for i in range(N):
+            _flag(out, ~np.isfinite(xt[i]), ERR_INPUT, 0)
+            _flag(out, ~((tht[i] > 0.0) & np.isfinite(tht[i])), ERR_STATE, 0)
     with np.errstate(all="ignore"):  # C's IEEE results; a point that is not finite gets its code below
         _law_batch(out, t, xt, tht)
         # ---- the result must be finite, else ERR_NONFINITE ----
