@@ -2,13 +2,15 @@
 fuzzy.py) are the generic ``_fuzzy_diag`` with the step's constants, bit for bit: at random sums near
 and far from the centres, at the clamps, at ±0, ±inf, NaN and where exp overflows (the same
 OverflowError), for layouts of 2 to 8 centres with negative, zero and positive first centres and
-spacings that are not 1; a layout of 9 centres keeps the generic loop."""
+spacings that are not 1; a layout of 9 centres keeps the generic loop. The batch recurrence is the
+scalar one bit for bit, also where the points share their nearest centres."""
 
 from __future__ import annotations
 
 import math
 import random
 
+import numpy as np
 import pytest
 import sympy as sp
 
@@ -60,6 +62,34 @@ def test_unrolled_recurrence_is_the_generic_one_bit_for_bit(rules, centre_range,
         for s in _sums(rng, lay):
             assert _call(fast, s) == _call(mod._fuzzy_diag, s, *args), (k, s)
     assert "= _fuzzy_diag(" not in text  # every step of these layouts is unrolled
+
+
+@pytest.mark.parametrize("rules,centre_range,spread", LAYOUTS[:4])
+def test_batch_recurrence_is_the_scalar_one_bit_for_bit(rules, centre_range, spread, tmp_path):
+    """_fuzzy_diag_batch over arrays against _fuzzy_diag point by point: all the sums at once, and
+    sums that share one nearest centre or a few (so the centres no point has are left out)."""
+    src = write_variant(EXAMPLES / "example1.yaml", tmp_path / "v.yaml",
+                        design={"fuzzy": {"rules": rules, "center_range": centre_range, "spread": spread}})
+    spec = load_spec(src)
+    mod = _module(spec, tmp_path / "out")
+    rng = random.Random(100 + rules)
+    for lay in spec.fuzzy:
+        args = _generic_args(lay)
+        sums = _sums(rng, lay)
+        dim, c0, cm = len(lay.centers[0]), float(lay.centers[0][0]), float(lay.centers[-1][0])
+        groups = [sums, sums[:1], sums[:0]] + [[dim * float(r[0]) + rng.uniform(-0.1, 0.1) for _ in range(50)]
+                                               for r in lay.centers]
+        groups += [[rng.uniform(dim * c0, dim * (c0 + cm) / 2) for _ in range(50)],
+                   [rng.uniform(dim * (c0 + cm) / 2, dim * cm) for _ in range(50)]]
+        for group in groups:
+            with np.errstate(all="ignore"):
+                got = mod._fuzzy_diag_batch(np.array(group, dtype=float), *args)
+            for k, s in enumerate(group):
+                try:
+                    want = mod._fuzzy_diag(s, *args)
+                except OverflowError:
+                    continue  # the scalar call re-evaluates with IEEE arithmetic (test_python_batch)
+                assert repr((float(got[0][k]), float(got[1][k]))) == repr(want), (s, got[0][k], want)
 
 
 def test_nine_centres_keep_the_generic_loop(tmp_path):

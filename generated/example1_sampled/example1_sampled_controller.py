@@ -116,12 +116,16 @@ def _fuzzy_diag_batch(s, dim: float, inv_dim: float, c0: float, h: float, inv_h:
     if tiny.any():
         bwd[tiny] = np.exp(b[tiny] - curv)
     # the scalar's w = 1 * fwd, sw = 1 + w, sw2 = 1 + w * w, then the same products and sums in
-    # place (fwd and bwd are this call's own arrays; w2 holds w * w)
+    # place (fwd and bwd are this call's own arrays; w2 holds w * w). A center no point has (above
+    # m - 1 - min J, below max J) would add 0 * w = 0 at every point (every ratio is at most 1, so
+    # w is finite or NaN already): those iterations are left out
+    above = m - 1 - int(J.min()) if J.size else 0
+    below = int(J.max()) if J.size else 0
     w = fwd.copy()  # the first center above J; past a point's last one its ratio is 0, so w is 0
     w2 = w * w
     sw = w + 1.0
     sw2 = w2 + 1.0
-    for j in range(2, m):  # the j-th center above J
+    for j in range(2, above + 1):  # the j-th center above J
         fwd *= q * (J < m - j)
         w *= fwd
         sw += w
@@ -131,7 +135,7 @@ def _fuzzy_diag_batch(s, dim: float, inv_dim: float, c0: float, h: float, inv_h:
     sw += w
     np.multiply(w, w, out=w2)
     sw2 += w2
-    for j in range(2, m):  # the j-th center below J
+    for j in range(2, below + 1):  # the j-th center below J
         bwd *= q * (J >= j)
         w *= bwd
         sw += w
