@@ -44,18 +44,23 @@ class ControllerError(ArithmeticError):
         self.safe_u = SAFE_U
 
 
+_ZEROS = (0.0,) * N
+_NO_LOWER = (-math.inf,) * N
+_NO_UPPER = (math.inf,) * N
+
+
 class Signals:
     """Every intermediate signal of one evaluation (the C example2_printed_signals)."""
 
     def __init__(self) -> None:
         self.u = SAFE_U
-        self.theta_dot = [0.0] * N
-        self.xi = [0.0] * N
-        self.e = [0.0] * N
-        self.alpha = [0.0] * N
-        self.omega2 = [0.0] * N
-        self.lower = [-math.inf] * N
-        self.upper = [math.inf] * N
+        self.theta_dot = [*_ZEROS]  # a fresh list from a tuple: cheaper than [0.0] * N
+        self.xi = [*_ZEROS]
+        self.e = [*_ZEROS]
+        self.alpha = [*_ZEROS]
+        self.omega2 = [*_ZEROS]
+        self.lower = [*_NO_LOWER]
+        self.upper = [*_NO_UPPER]
         self.mu_n = 0.0
         self.fault_state = 0
         self.code = OK
@@ -110,23 +115,144 @@ def _fuzzy_diag_batch(s, dim: float, inv_dim: float, c0: float, h: float, inv_h:
     tiny = (J > 0) & ~(fwd > 1e-150)  # a second exp only where the scalar takes one
     if tiny.any():
         bwd[tiny] = np.exp(b[tiny] - curv)
-    sw = np.ones(np.shape(s))
-    sw2 = np.ones(np.shape(s))
-    w = np.ones(np.shape(s))
-    for j in range(1, m):  # the j-th center above J; past a point's last one its ratio is 0, so w is 0
+    # the scalar's w = 1 * fwd, sw = 1 + w, sw2 = 1 + w * w, then the same products and sums in
+    # place (fwd and bwd are this call's own arrays; w2 holds w * w). A center no point has (above
+    # m - 1 - min J, below max J) would add 0 * w = 0 at every point (every ratio is at most 1, so
+    # w is finite or NaN already): those iterations are left out
+    above = m - 1 - int(J.min()) if J.size else 0
+    below = int(J.max()) if J.size else 0
+    w = fwd.copy()  # the first center above J; past a point's last one its ratio is 0, so w is 0
+    w2 = w * w
+    sw = w + 1.0
+    sw2 = w2 + 1.0
+    for j in range(2, above + 1):  # the j-th center above J
+        fwd *= q * (J < m - j)
+        w *= fwd
+        sw += w
+        np.multiply(w, w, out=w2)
+        sw2 += w2
+    np.copyto(w, bwd)  # the first center below J, likewise
+    sw += w
+    np.multiply(w, w, out=w2)
+    sw2 += w2
+    for j in range(2, below + 1):  # the j-th center below J
+        bwd *= q * (J >= j)
+        w *= bwd
+        sw += w
+        np.multiply(w, w, out=w2)
+        sw2 += w2
+    ss = sw * sw
+    return sw2 / ss, ss / sw2
+
+
+def _fuzzy_diag_1(s: float) -> tuple[float, float]:
+    """_fuzzy_diag(s, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127) of step 1: the same
+    operations with the constants in place and the centres unrolled (see _fuzzy_diag)."""
+    jv = s * 0.25 + 2.0
+    if not jv > 0.0:
+        jv = 0.0
+    if jv > 4.0:
+        jv = 4.0
+    J = int(jv + 0.5)
+    b = 2.0 * ((-8.0, -4.0, 0.0, 4.0, 8.0)[J] - s) * 0.25
+    fwd = math.exp(-(b + 1.0)) if J < 4 else 0.0
+    bwd = 0.0 if J == 0 else (0.1353352832366127 / fwd if fwd > 1e-150 else math.exp(b - 1.0))
+    sw = sw2 = 1.0
+    if J < 4:
+        w = fwd
+        sw += w
+        sw2 += w * w
+    if J < 3:
+        fwd *= 0.1353352832366127
         w *= fwd
         sw += w
         sw2 += w * w
-        if j < m - 1:
-            fwd = fwd * (q * (J < m - 1 - j))
-    w = np.ones(np.shape(s))
-    for j in range(1, m):  # the j-th center below J, likewise
+    if J < 2:
+        fwd *= 0.1353352832366127
+        w *= fwd
+        sw += w
+        sw2 += w * w
+    if J < 1:
+        fwd *= 0.1353352832366127
+        w *= fwd
+        sw += w
+        sw2 += w * w
+    if J > 0:
+        w = bwd
+        sw += w
+        sw2 += w * w
+    if J > 1:
+        bwd *= 0.1353352832366127
         w *= bwd
         sw += w
         sw2 += w * w
-        if j < m - 1:
-            bwd = bwd * (q * (J > j))
-    return sw2 / (sw * sw), (sw * sw) / sw2
+    if J > 2:
+        bwd *= 0.1353352832366127
+        w *= bwd
+        sw += w
+        sw2 += w * w
+    if J > 3:
+        bwd *= 0.1353352832366127
+        w *= bwd
+        sw += w
+        sw2 += w * w
+    ss = sw * sw
+    return sw2 / ss, ss / sw2
+
+
+def _fuzzy_diag_2(s: float) -> tuple[float, float]:
+    """_fuzzy_diag(s, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944) of step 2: the same
+    operations with the constants in place and the centres unrolled (see _fuzzy_diag)."""
+    jv = s * 0.16666666666666666 + 2.0
+    if not jv > 0.0:
+        jv = 0.0
+    if jv > 4.0:
+        jv = 4.0
+    J = int(jv + 0.5)
+    b = 2.0 * ((-12.0, -6.0, 0.0, 6.0, 12.0)[J] - s) * 0.25
+    fwd = math.exp(-(b + 1.5)) if J < 4 else 0.0
+    bwd = 0.0 if J == 0 else (0.049787068367863944 / fwd if fwd > 1e-150 else math.exp(b - 1.5))
+    sw = sw2 = 1.0
+    if J < 4:
+        w = fwd
+        sw += w
+        sw2 += w * w
+    if J < 3:
+        fwd *= 0.049787068367863944
+        w *= fwd
+        sw += w
+        sw2 += w * w
+    if J < 2:
+        fwd *= 0.049787068367863944
+        w *= fwd
+        sw += w
+        sw2 += w * w
+    if J < 1:
+        fwd *= 0.049787068367863944
+        w *= fwd
+        sw += w
+        sw2 += w * w
+    if J > 0:
+        w = bwd
+        sw += w
+        sw2 += w * w
+    if J > 1:
+        bwd *= 0.049787068367863944
+        w *= bwd
+        sw += w
+        sw2 += w * w
+    if J > 2:
+        bwd *= 0.049787068367863944
+        w *= bwd
+        sw += w
+        sw2 += w * w
+    if J > 3:
+        bwd *= 0.049787068367863944
+        w *= bwd
+        sw += w
+        sw2 += w * w
+    ss = sw * sw
+    return sw2 / ss, ss / sw2
 
 
 def _real(v, what: str) -> float:
@@ -196,7 +322,8 @@ def _ieee_law(out: Signals, t: float, *args) -> None:
     if not _IEEE_FUNCTIONS:
         g = dict(globals())
         g["math"] = _IEEEMath
-        for fname in ("_oddpow", "_fuzzy_norm2", "_fuzzy_diag", "_law"):
+        steps = tuple(f"_fuzzy_diag_{k}" for k in range(1, N + 1))  # the unrolled recurrences
+        for fname in ("_oddpow", "_fuzzy_norm2", "_fuzzy_diag", *steps, "_law"):
             if fname in g:
                 g[fname] = types.FunctionType(g[fname].__code__, g, fname)
         _IEEE_FUNCTIONS["_law"] = g["_law"]
@@ -225,7 +352,18 @@ def _fail(out: Signals, code: int, state: int = 0) -> Signals:
 def evaluate(theta, t: float, x) -> Signals:
     """All signals at time t, state x, estimates theta; ``code`` tells success (OK)."""
     out = Signals()
-    plain = _plain(theta, t, x)
+    if type(x) in _SEQUENCES and type(theta) in _SEQUENCES and len(x) == N and len(theta) == N:
+        x0, x1 = x
+        th0, th1 = theta
+        if (type(t) is float and type(x0) is float and type(x1) is float and type(th0) is float and
+                type(th1) is float and
+                math.isfinite(t + x0 + x1 + th0 + th1) and
+                th0 > 0.0 and th1 > 0.0):
+            plain = t, (x0, x1), (th0, th1)
+        else:
+            plain = _plain(theta, t, x)
+    else:
+        plain = _plain(theta, t, x)
     if plain is None:
         t, x, th = _real(t, "t"), _reals(x, "x"), _reals(theta, "theta")
     else:
@@ -304,7 +442,7 @@ def _law(out: Signals, t: float, x: list, th: list) -> None:
     out.e[0] = e_1
     zsum_1 = th[0] + x[0] + xi_1 + yd_0  # sum of Z_1, all the recurrence needs (docs/mathematics.md §8)
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1]
-    omega2_1, inv_omega2_1 = _fuzzy_diag(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127)
+    omega2_1, inv_omega2_1 = _fuzzy_diag_1(zsum_1)
     out.omega2[0] = omega2_1
     Psi_1 = 2.5*inv_omega2_1*math.sqrt(th[0]*th[0] + 1.0) + 0.1  # (40) Psi_1
     phi_1 = 0.10546875*(Psi_1*Psi_1*Psi_1*Psi_1)  # (40) phi_1: tight Young constant, sup = delta_1
@@ -323,7 +461,7 @@ def _law(out: Signals, t: float, x: list, th: list) -> None:
     sy_2 = yd_0 + yd_1
     zsum_2 = sx_2 + sy_2 + th[1] + xi_2  # sum of Z_2, all the recurrence needs (docs/mathematics.md §8)
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2]
-    omega2_2, inv_omega2_2 = _fuzzy_diag(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944)
+    omega2_2, inv_omega2_2 = _fuzzy_diag_2(zsum_2)
     out.omega2[1] = omega2_2
     Psi_2 = 2.5*inv_omega2_2*math.sqrt(th[1]*th[1] + 1.0) + 0.1  # (50) Psi_2
     phi_2 = 0.4724703937105774*Psi_2**(4.0/3.0)  # (50) phi_2: tight Young constant, sup = delta_2
@@ -417,7 +555,7 @@ def _law_u(t: float, x: list, th: list) -> tuple | None:
     e_1 = -alpha_0 + xi_1  # (36) error e_1 = xi_1 - alpha_0
     zsum_1 = th[0] + x[0] + xi_1 + yd_0  # sum of Z_1, all the recurrence needs (docs/mathematics.md §8)
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1]
-    omega2_1, inv_omega2_1 = _fuzzy_diag(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127)
+    omega2_1, inv_omega2_1 = _fuzzy_diag_1(zsum_1)
     Psi_1 = 2.5*inv_omega2_1*math.sqrt(th[0]*th[0] + 1.0) + 0.1  # (40) Psi_1
     phi_1 = 0.10546875*(Psi_1*Psi_1*Psi_1*Psi_1)  # (40) phi_1: tight Young constant, sup = delta_1
     e2k_1 = e_1*e_1*e_1*e_1  # (44) |e_1|^(2 k_1), k_1 = 2
@@ -433,7 +571,7 @@ def _law_u(t: float, x: list, th: list) -> tuple | None:
     sy_2 = yd_0 + yd_1
     zsum_2 = sx_2 + sy_2 + th[1] + xi_2  # sum of Z_2, all the recurrence needs (docs/mathematics.md §8)
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2]
-    omega2_2, inv_omega2_2 = _fuzzy_diag(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944)
+    omega2_2, inv_omega2_2 = _fuzzy_diag_2(zsum_2)
     Psi_2 = 2.5*inv_omega2_2*math.sqrt(th[1]*th[1] + 1.0) + 0.1  # (50) Psi_2
     phi_2 = 0.4724703937105774*Psi_2**(4.0/3.0)  # (50) phi_2: tight Young constant, sup = delta_2
     e2k_2 = e_2**(16.0)  # (44) |e_2|^(2 k_2), k_2 = 8
@@ -472,8 +610,10 @@ class BatchSignals:
     def _finish(self) -> BatchSignals:
         """The safe values at every failed point; the per-state signals as (K, N) (views)."""
         bad = self.code != OK
-        self.u = np.array(np.broadcast_to(self.u, bad.shape), dtype=float)  # the law may leave a shared array
-        self.mu_n = np.array(np.broadcast_to(self.mu_n, bad.shape), dtype=float)
+        self.u = _own(self.u, bad.shape)  # the law may leave a shared array
+        self.mu_n = _own(self.mu_n, bad.shape)
+        if self.mu_n is self.u:
+            self.mu_n = self.u.copy()
         if bad.any():
             self.u[bad] = SAFE_U
             self.mu_n[bad] = 0.0
@@ -486,12 +626,41 @@ class BatchSignals:
         return self
 
 
+def _own(v, shape: tuple) -> np.ndarray:
+    """``v`` as a float array of ``shape`` that owns its data (so _finish may write it): as it is
+    when it already is one (a fresh result of the law), else a copy."""
+    if type(v) is np.ndarray and v.shape == shape and v.dtype == np.float64 and v.flags.owndata and v.flags.writeable:
+        return v
+    return np.array(np.broadcast_to(v, shape), dtype=float)
+
+
 def _flag(out: BatchSignals, mask, code: int, state: int) -> None:
     """``code`` (and the 1-based state) at the points of ``mask`` that no earlier check failed:
     each point keeps the first code, as the scalar call returns at the first."""
+    if not mask.any():  # nothing fails here (the common case): no indexing
+        return
     new = mask & (out.code == OK)
     out.code[new] = code
     out.fault_state[new] = state
+
+
+_HEAP_HINT = [0]  # the largest block _heap_hint has freed (bytes)
+
+
+def _heap_hint(k: int) -> None:
+    """Keep the batch's temporaries (K doubles each, one per operation) on a heap that stays.
+
+    glibc gives freed heap memory back to the system once 128 KB are free at its top and takes it
+    back with page faults at the next allocation: at K = 4096 that cost about a quarter of the
+    batch. Freeing a block it had mapped raises that threshold to twice the block's size
+    (mallopt(3): the dynamic mmap threshold), as in any process that once freed a large array; so
+    one block of 32 temporaries (2 MB to 32 MB) is allocated untouched and freed, once per size.
+    The values are not affected; elsewhere this is one allocation."""
+    size = min(32 << 20, max(2 << 20, 256 * k))
+    if size > _HEAP_HINT[0]:
+        _HEAP_HINT[0] = size
+        block = np.empty(size // 8)
+        del block
 
 
 def _batch_reals(v, what: str, shapes: tuple) -> np.ndarray:
@@ -516,11 +685,14 @@ def evaluate_batch(theta, t, x) -> BatchSignals:
     t = np.broadcast_to(_batch_reals(t, "t", ((), (k,))), (k,))
     th = np.broadcast_to(_batch_reals(theta, "theta", ((N,), (k, N))), (k, N))
     xt, tht = np.ascontiguousarray(x.T), np.ascontiguousarray(th.T)  # rows: x[i] is state i at every point
+    _heap_hint(k)
     out = BatchSignals(k)
-    out.code[~np.isfinite(t)] = ERR_INPUT  # the checks of the C, in its order
-    for i in range(N):
-        _flag(out, ~np.isfinite(xt[i]), ERR_INPUT, 0)
-        _flag(out, ~((tht[i] > 0.0) & np.isfinite(tht[i])), ERR_STATE, 0)
+    # the common case first: every input finite and every theta > 0 (three tests over all values)
+    if not (np.isfinite(t).all() and np.isfinite(xt).all() and (tht > 0.0).all() and np.isfinite(tht).all()):
+        out.code[~np.isfinite(t)] = ERR_INPUT  # the checks of the C, in its order
+        for i in range(N):
+            _flag(out, ~np.isfinite(xt[i]), ERR_INPUT, 0)
+            _flag(out, ~((tht[i] > 0.0) & np.isfinite(tht[i])), ERR_STATE, 0)
     with np.errstate(all="ignore"):  # C's IEEE results; a point that is not finite gets its code below
         _law_batch(out, t, xt, tht)
         # ---- the result must be finite, else ERR_NONFINITE ----
