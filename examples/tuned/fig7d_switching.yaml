@@ -1,5 +1,7 @@
-# Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/fig7d_switching.yaml -o /tmp/tunes/fig7d_100us.yaml --seed 1 --workers 2 --json /tmp/tunes/fig7d_switching--dt.json --quiet --dt 0.0001 --cases 12 --budget 40 --validate 100
-# seed 1; searched on 12 cases x 40 trials; checked on 100 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.3676 (t >= 10), max|u| 4.501, saturated 0.0% of samples at dt = 0.0001 s
+# Tuned by hons-codegen 0.1.0: hons-codegen tune examples/deploy/fig7d_switching.yaml -o /tmp/tunes/fig7d_100us.yaml --seed 1 --workers 2 --json /tmp/tunes/fig7d_switching--dt.json --quiet --dt 0.0001 --cases 12 --budget 40 --validate 100 --margin 1
+# seed 1; searched on 12 cases x 40 trials; checked on 100 fresh cases (seed 2): 0 violating, worst max|y - y_d| 0.3669 (t >= 10), max|u| 4.681, saturated 0% of the time at dt = 0.0001 s
+# margin: none asked (--margin 1)
+# fixed-time bound T (76): 217.2 s (source design 133.7 s); least bound 17.59 s (source 14.89 s)
 # At 1 ms no design met every case (80 trials x 30 cases, u_max 20 and 100): this one is for a 10 kHz loop.
 # Only the design section, the source design's performance expectations (dropped from
 # simulation.expect) and, for --dt/--u-max, the deployment differ from the source spec.
@@ -35,9 +37,9 @@ design:
   a: 1.71564
   epsilon: 0.1
   delta: 7.9565
-  r2: 3.0
-  g_lower: 1.8
-  theta0: [3.0, 4.0]
+  r2: 3
+  g_lower: 1.6
+  theta0: [3, 4]
 plant:
   params: {k: 1.0}   # actuator gain of the last row (1 in the paper)
   f: ["sin(x1)*exp(-0.5*x2)", "x1*x2**2"]
