@@ -19,6 +19,7 @@ from hons_codegen.reports import fmt as report_fmt
 from hons_codegen.spec.expressions import AbsPow, OddPow, T
 from hons_codegen.spec.intervals import compile_point
 from hons_codegen.spec.model import Piece
+from hons_codegen.spec.plant_proof import closure_point
 
 
 def fmt(v: float) -> str:
@@ -119,10 +120,5 @@ def g_n_minimum(spec, uncertainty: dict[str, tuple[float, float]], seed: int) ->
 
 
 def _closure_point(lo: float, hi: float, u: float) -> float:
-    if math.isfinite(lo) and math.isfinite(hi):
-        return lo + u * (hi - lo)
-    if math.isfinite(lo):
-        return lo + 10.0 * u
-    if math.isfinite(hi):
-        return hi - 10.0 * u
-    return -10.0 + 20.0 * u
+    """The one closure of the constraint set (``spec.plant_proof`` proves f and g over its hull)."""
+    return closure_point(lo, hi, u)

@@ -33,6 +33,7 @@ from hons_codegen.spec.expressions import (
 )
 from hons_codegen.spec.fields import FieldReader
 from hons_codegen.spec.model import Spec, State, window
+from hons_codegen.spec.plant_proof import check_plant
 from hons_codegen.spec.schema import C_KEYWORDS, NAME_RE, STATE_RE, RawSpec
 from hons_codegen.spec.schema_pass import schema_pass
 from hons_codegen.spec.simulation_section import resolve_simulation
@@ -296,6 +297,11 @@ class _Resolver(FieldReader):
             self.phase = "proving that sympy's reading of each expression of t is the text as written"
             check_text([(path, text, form, _window(spec, path)) for path, text, form in getattr(self, "timed", [])],
                        spec.real, col.add)
+        if not col.errors:
+            self.phase = "proving that sympy's reading of the plant's f and g is the text as written over the state box"
+            check_plant(spec, [(("plant", key, j), e if isinstance(e, str) else repr(e))
+                               for key, seq in (("f", pl.f), ("g", pl.g)) for j, e in enumerate(seq)],
+                        plant_vars, col.add)
         spec = self.finish(spec, raw, self)  # the checks that need the law, by the stage that derives it
         col.raise_if_any()
         return spec

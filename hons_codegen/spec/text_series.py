@@ -20,6 +20,7 @@ import sympy as sp
 from flint import arb, arb_series, ctx, fmpq
 
 from hons_codegen.spec.expressions import AbsPow, OddPow
+from hons_codegen.spec.multiseries import MSeries
 
 
 class NoSeries(Exception):
@@ -45,7 +46,10 @@ def _c0(x: S) -> arb:
     return coef(x, 0)
 
 
-def _const(v: arb, n: int) -> S:
+def _const(v: arb, n: int, like: S | MSeries | None = None) -> S:
+    """A constant of the series type of ``like`` (a one-variable ``arb_series`` without it)."""
+    if isinstance(like, MSeries):
+        return like.like(v)  # type: ignore[return-value]
     return S([v], prec=n)
 
 
@@ -67,7 +71,7 @@ def _ipow(x: S, k: int, n: int) -> S:
         if 0 in _c0(x):
             raise NoSeries("division by a value that may be 0")
         return _ipow(x, -k, n).inv() if hasattr(x, "inv") else 1 / _ipow(x, -k, n)
-    out, base = _const(arb(1), n), x
+    out, base = _const(arb(1), n, x), x
     while k:
         if k & 1:
             out = out * base
@@ -84,8 +88,8 @@ def _kink(x: S, n: int, r: arb, odd: bool) -> S:
     top = (m ** r) if m > 0 else arb(0)
     rng = arb(0, top.upper()) if odd else arb(0).union(top)
     if n == 1:
-        return _const(rng, 1)
-    if n == 2 and r >= 1:
+        return _const(rng, 1, x)
+    if n == 2 and r >= 1 and not isinstance(x, MSeries):
         grow = arb(1) if r == 1 else (arb(0).union(m ** (r - 1)) if m > 0 else arb(0))
         sign = arb(1) if odd else arb(0, 1)
         return S([rng, r * grow * sign * coef(x, 1)], prec=2)
@@ -114,7 +118,7 @@ def _unary(name: str, x: S, n: int) -> S:
         if c > 0:
             return x.sqrt()
         if n == 1 and c >= 0:
-            return _const(c.sqrt(), 1)
+            return _const(c.sqrt(), 1, x)
         raise (Kink if c >= 0 else NoSeries)("sqrt of a value that may be <= 0")
     if name in ("asin", "acos"):
         if not (c > -1 and c < 1):
@@ -137,9 +141,9 @@ def _unary(name: str, x: S, n: int) -> S:
         return _signed(x, n, arb(1), odd=False)
     if name == "sign":
         if c > 0:
-            return _const(arb(1), n)
+            return _const(arb(1), n, x)
         if c < 0:
-            return _const(arb(-1), n)
+            return _const(arb(-1), n, x)
         raise Kink("sign at 0")
     raise NoSeries(f"no series rule for {name}")
 
@@ -163,7 +167,7 @@ def _pow(a: S, b: S, n: int, exact: fmpq | None) -> S:
 def _signed_pow(a: S, r: arb, n: int) -> S:
     if not _c0(a) > 0:
         if n == 1 and _c0(a) >= 0 and r > 0:
-            return _const(arb(0).union(abs(_c0(a)).upper() ** r.upper()), 1)
+            return _const(arb(0).union(abs(_c0(a)).upper() ** r.upper()), 1, a)
         raise (Kink if _c0(a) >= 0 else NoSeries)("a fractional power of a base that may be <= 0")
     return _powr(a, r, n)
 
@@ -209,19 +213,24 @@ def _capped(fn: Callable[[], S], n: int) -> S:
         ctx.cap = old
 
 
-def source_series(node: ast.AST, t0: arb | None, n: int) -> S:
+def source_series(node: ast.AST, t0: arb | None, n: int, env: dict[str, S | MSeries] | None = None) -> S:
     """The series of the text as written (the parsed ``ast``; nothing of sympy); ``t0`` None: the
-    text may not hold t (a constant part)."""
+    text may not hold t (a constant part). ``env`` gives the series of other names (the states and
+    parameters of the plant's f and g; ``MSeries`` for several variables)."""
+    like = next((v for v in env.values() if isinstance(v, MSeries)), None) if env else None
+
     def go(nd: ast.AST) -> S:
         if isinstance(nd, ast.Constant):
-            return _const(_num(nd.value), n)
+            return _const(_num(nd.value), n, like)
         if isinstance(nd, ast.Name):
+            if env is not None and nd.id in env:
+                return env[nd.id]  # type: ignore[return-value]
             if nd.id == "t":
                 if t0 is None:
                     raise NoSeries("t where no time is given")
                 return S([t0, 1], prec=n) if n > 1 else _const(t0, n)
             if nd.id in ("pi", "E"):
-                return _const(arb.pi() if nd.id == "pi" else arb.const_e(), n)
+                return _const(arb.pi() if nd.id == "pi" else arb.const_e(), n, like)
             raise NoSeries(f"the name {nd.id}")
         if isinstance(nd, ast.UnaryOp):
             v = go(nd.operand)
@@ -263,9 +272,12 @@ _SYMPY_UNARY: dict[type, str] = {sp.sin: "sin", sp.cos: "cos", sp.tan: "tan", sp
                                  sp.tanh: "tanh", sp.exp: "exp", sp.log: "log", sp.Abs: "abs", sp.sign: "sign"}
 
 
-def form_series(expr: sp.Expr, var: sp.Symbol, t0: arb, n: int) -> S:
-    """The series of sympy's form of the expression (its own tree; nothing of the text)."""
+def form_series(expr: sp.Expr, var: sp.Symbol | None, t0: arb | None, n: int,
+                env: dict[sp.Symbol, S | MSeries] | None = None) -> S:
+    """The series of sympy's form of the expression (its own tree; nothing of the text); ``env`` as
+    in ``source_series``, by symbol."""
     memo: dict[int, S] = {}  # by identity: sympy shares equal subtrees, and hashing them costs more
+    like = next((v for v in env.values() if isinstance(v, MSeries)), None) if env else None
 
     def go(e: sp.Expr) -> S:
         key = id(e)
@@ -274,14 +286,16 @@ def form_series(expr: sp.Expr, var: sp.Symbol, t0: arb, n: int) -> S:
         return memo[key]
 
     def _go(e: sp.Expr) -> S:
-        if e.is_Symbol and e == var:
+        if e.is_Symbol and env is not None and e in env:
+            return env[e]  # type: ignore[return-value]
+        if e.is_Symbol and e == var and t0 is not None:
             return S([t0, 1], prec=n) if n > 1 else _const(t0, n)
         if e.is_Rational:
-            return _const(arb(fmpq(int(e.p), int(e.q))), n)
+            return _const(arb(fmpq(int(e.p), int(e.q))), n, like)
         if e is sp.pi:
-            return _const(arb.pi(), n)
+            return _const(arb.pi(), n, like)
         if e is sp.E:
-            return _const(arb.const_e(), n)
+            return _const(arb.const_e(), n, like)
         if e.is_Add or e.is_Mul:
             vals = [go(a) for a in e.args]
             out = vals[0]
