@@ -352,6 +352,9 @@ def check_plant(spec: Spec, items: list[tuple[tuple, str]], symbols: dict[str, s
                            spec.real)
             part = ast.get_source_segment(stripped, node) or ast.unparse(node)
             try:
+                if len(names) > 1 and _reduced(node, form, builder.built, symbols, set(states) | {"t"}, consts,
+                                               box_of, spec.real):
+                    continue
                 res = prove_node(prover, box)
             except BudgetExceeded:
                 raise BudgetExceeded(f"proving that sympy's reading of {field_name(path)} is the text as written "
@@ -372,6 +375,24 @@ def check_plant(spec: Spec, items: list[tuple[tuple, str]], symbols: dict[str, s
                           f"the text as written over the box {where}: {res.reason}"
                           + (f", near {at}" if res.point else "") + "; write it more simply")
             return
+
+
+def _reduced(node: ast.AST, form: sp.Expr, built: dict[int, sp.Expr], symbols: dict[str, sp.Symbol],
+             variables: set[str], consts: dict[str, arb], box_of: Callable[[str], tuple[float, float]],
+             real: str) -> bool:
+    """Whether the node is proven in one variable (``spec.plant_reduce``); False: prove it in k."""
+    from hons_codegen.spec.plant_reduce import U_NAME, U, reductions, u_range
+
+    psyms = {symbols[nm]: v for nm, v in consts.items() if nm in symbols}
+    for tau, g, form_w, xs in reductions(node, form, built, symbols, variables):
+        rng = u_range(form_w, xs, [box_of(x.name) for x in xs], psyms)
+        if rng is None:
+            continue
+        used = _variables(tau)
+        prover = _Node(tau, g, [U_NAME], {**symbols, U_NAME: U}, {k: v for k, v in consts.items() if k in used}, real)
+        if prove_node(prover, [rng]).status == "proven":
+            return True
+    return False
 
 
 def _clip(text: str) -> str:
