@@ -38,22 +38,18 @@ from __future__ import annotations
 import ast
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import sympy as sp
-from flint import arb, arb_series, ctx, fmpq
+from flint import arb, fmpq
 
 from hons_codegen.budget import BudgetExceeded, checkpoint
+from hons_codegen.spec import plant_cells
 from hons_codegen.spec.expressions import CONSTANTS, FUNCTIONS, _Builder, parse_number_literal
 from hons_codegen.spec.intervals import Undefined, Unsupported, enclose
 from hons_codegen.spec.model import Spec, window
-from hons_codegen.spec.multiseries import MSeries
-from hons_codegen.spec.text_proof import PREC, TOL
-from hons_codegen.spec.text_series import Kink, NoSeries, coef, form_series, source_series
+from hons_codegen.spec.plant_cells import Outcome, _Node
 
 BAND = 10.0  # a one-sided state's box reaches this far inside its bound; an unbounded one is [-BAND, BAND]
-ORDER = {1: 40, 2: 12, 3: 8, 4: 6}  # Taylor order by the number of variables; 5 past 4
-MAX_CELLS = 2_000  # cells one node may take; past that it is refused as unproven
 BOX_CELLS = 64  # time intervals each bound is enclosed on for the state box
 
 Add = Callable[[tuple, str], None]
@@ -176,153 +172,6 @@ def _variables(node: ast.AST) -> set[str]:
     return {nd.id for nd in ast.walk(node) if isinstance(nd, ast.Name)}
 
 
-# ---------------------------------------------------------------- the proof over a box
-
-@dataclass(frozen=True)
-class Outcome:
-    status: str  # "proven", "violated", "inconclusive"
-    point: tuple[float, ...] = ()
-    reason: str = ""
-    cells: int = 0
-
-
-class _Node:
-    """tol − |text − form| on cells of the box of ``names`` (parameters fixed at ``consts``)."""
-
-    def __init__(self, node: ast.AST, form: sp.Expr, names: list[str], symbols: dict[str, sp.Symbol],
-                 consts: dict[str, arb], real: str) -> None:
-        self.node, self.form, self.names = node, form, names
-        self.syms = [symbols[nm] for nm in names]
-        self.psyms = {symbols[nm]: v for nm, v in consts.items() if nm in symbols}
-        self.consts = consts
-        self.rel, self.abs = TOL[real]
-
-    def _env(self, make: Callable[[int, arb], object], const: Callable[[arb], object]):
-        src = {nm: make(i, c) for i, (nm, c) in enumerate(self._c)}
-        src.update({nm: const(v) for nm, v in self.consts.items()})
-        frm = {s: src[nm] for s, nm in zip(self.syms, self.names, strict=True)}
-        frm.update({s: const(v) for s, v in self.psyms.items()})
-        return src, frm
-
-    def readings(self, at: list[arb], n: int) -> tuple[object, object]:
-        """Both readings' series of length n with each variable's constant term ``at``."""
-        k = len(at)
-        self._c = list(zip(self.names, at, strict=True))
-        if n == 1 or k == 1:
-            def make(i: int, c: arb):
-                return arb_series([c, 1], prec=n) if n > 1 else arb_series([c], prec=1)
-            src, frm = self._env(make, lambda v: arb_series([v], prec=n))
-        else:
-            src, frm = self._env(lambda i, c: MSeries.var(i, c, k, n), lambda v: MSeries.const(v, k, n))
-        return source_series(self.node, None, n, src), form_series(self.form, None, None, n, frm)
-
-    def point(self, x: list[float]) -> tuple[arb, arb]:
-        old = ctx.prec
-        ctx.prec = PREC
-        try:
-            s, f = self.readings([arb(v) for v in x], 1)
-            return coef(s, 0), coef(f, 0)
-        finally:
-            ctx.prec = old
-
-    def far_apart(self, x: list[float]) -> bool:
-        s, f = self.point(x)
-        return bool(abs(s - f) - (self.rel * abs(f) + self.abs) > 0)
-
-    def proves(self, cell: Box) -> bool:
-        c = [(arb(a) + arb(b)) / 2 for a, b in cell]
-        r = [((arb(b) - arb(a)) / 2).upper() for a, b in cell]
-        whole = [ci + arb(0, ri) for ci, ri in zip(c, r, strict=True)]
-        orders = (ORDER.get(len(cell), 5), 1)
-        for n in orders:
-            try:
-                bound, f_range = self._bound(c, whole, r, n)
-            except NoSeries:  # a kink, a pole or a domain's edge: a shorter model, or a split
-                continue
-            if bound.is_finite() and bool(self.rel * _low_abs(f_range) + self.abs - bound > 0):
-                return True
-        return False
-
-    def _bound(self, c: list[arb], whole: list[arb], r: list[arb], n: int) -> tuple[arb, arb]:
-        sx, fx = self.readings(whole, n)
-        if n == 1:
-            return abs(coef(sx, 0) - coef(fx, 0)).upper(), coef(fx, 0)
-        sc, fc = self.readings(c, n - 1)
-        total = arb(0)
-        for alpha, v in _diff_terms(sc, fc):
-            total += abs(v) * _mono(r, alpha)
-        for alpha, v in _diff_terms(sx, fx):
-            if sum(alpha) == n - 1:
-                total += abs(v) * _mono(r, alpha)
-        if not total.is_finite():
-            raise Kink("the model's bound is not finite")
-        return total.upper(), coef(fx, 0)
-
-
-def _terms(x: object) -> dict[tuple[int, ...], arb]:
-    if isinstance(x, MSeries):
-        return dict(x.terms())
-    return {(j,): c for j, c in enumerate(x.coeffs())}  # type: ignore[attr-defined]
-
-
-def _diff_terms(a: object, b: object):
-    ta, tb = _terms(a), _terms(b)
-    for alpha in set(ta) | set(tb):
-        yield alpha, ta.get(alpha, arb(0)) - tb.get(alpha, arb(0))
-
-
-def _mono(r: list[arb], alpha: tuple[int, ...]) -> arb:
-    out = arb(1)
-    for ri, e in zip(r, alpha, strict=True):
-        if e:
-            out *= ri ** e
-    return out
-
-
-def _low_abs(x: arb) -> arb:
-    return arb(0) if 0 in x else abs(x).lower()
-
-
-def prove_node(prover: _Node, box: Box) -> Outcome:
-    """Branch-and-bound over the box: every cell proven, or a point found too far apart."""
-    old = ctx.prec
-    ctx.prec = PREC
-    try:
-        return _bnb(prover, box)
-    finally:
-        ctx.prec = old
-
-
-def _bnb(prover: _Node, box: Box) -> Outcome:
-    if not all(math.isfinite(a) and math.isfinite(b) for a, b in box):
-        return Outcome("inconclusive", reason="the box of a state it uses is not finite")
-    stack = [list(box)]
-    cells = 0
-    while stack:
-        checkpoint()
-        cell = stack.pop()
-        cells += 1
-        mid = [0.5 * (a + b) for a, b in cell]
-        try:
-            if prover.far_apart(mid):
-                return Outcome("violated", tuple(mid), cells=cells)
-        except NoSeries as exc:
-            return Outcome("inconclusive", tuple(mid), f"a reading is undefined or not decidable there ({exc})",
-                           cells)
-        if prover.proves(cell):
-            continue
-        if cells >= MAX_CELLS:
-            return Outcome("inconclusive", tuple(mid), f"the cell budget ({MAX_CELLS}) ran out", cells)
-        j = max(range(len(cell)), key=lambda i: cell[i][1] - cell[i][0])
-        a, b = cell[j]
-        m = 0.5 * (a + b)
-        if not a < m < b:
-            return Outcome("inconclusive", tuple(mid), "cells at float resolution", cells)
-        stack.append(cell[:j] + [(m, b)] + cell[j + 1:])
-        stack.append(cell[:j] + [(a, m)] + cell[j + 1:])
-    return Outcome("proven", cells=cells)
-
-
 # ---------------------------------------------------------------- the loader's entry
 
 def check_plant(spec: Spec, items: list[tuple[tuple, str]], symbols: dict[str, sp.Symbol], add: Add) -> None:
@@ -331,6 +180,7 @@ def check_plant(spec: Spec, items: list[tuple[tuple, str]], symbols: dict[str, s
     from hons_codegen.spec.yaml_source import field_name
 
     states = {st.name: i for i, st in enumerate(spec.states)}
+    variables = set(states) | {"t"}
     consts = {nm: arb(fmpq(int(v.p), int(v.q))) for nm, v in spec.plant_params.items()}
     boxes: dict[str, tuple[float, float]] = {}
 
@@ -344,55 +194,74 @@ def check_plant(spec: Spec, items: list[tuple[tuple, str]], symbols: dict[str, s
         tree = ast.parse(stripped, mode="eval").body
         builder = _Builder(symbols)
         builder.build(tree, 0)
-        for node in nodes_to_prove(tree, builder.built, symbols, set(states) | {"t"}):
-            names = sorted(_variables(node) & (set(states) | {"t"}), key=lambda nm: (nm != "t", states.get(nm, -1)))
-            box = [box_of(nm) for nm in names]
-            form = builder.built[id(node)]
-            prover = _Node(node, form, names, symbols, {k: v for k, v in consts.items() if k in _variables(node)},
-                           spec.real)
-            part = ast.get_source_segment(stripped, node) or ast.unparse(node)
+        proof = _Proof(builder.built, symbols, variables, consts, box_of, spec.real)
+        for node in nodes_to_prove(tree, builder.built, symbols, variables):
             try:
-                if len(names) > 1 and _reduced(node, form, builder.built, symbols, set(states) | {"t"}, consts,
-                                               box_of, spec.real):
-                    continue
-                res = prove_node(prover, box)
+                res, prover, names = proof(node)
+                if res.status == "violated" and node is not tree:  # within tolerance as a whole field?
+                    whole, whole_prover, whole_names = proof(tree)
+                    if whole.status == "proven":
+                        break
+                    if whole.status == "violated":
+                        res, prover, names = whole, whole_prover, whole_names
             except BudgetExceeded:
                 raise BudgetExceeded(f"proving that sympy's reading of {field_name(path)} is the text as written "
                                      "over the state box") from None
-            if res.status == "proven":
+            if res.status != "proven":
+                add(path, _message(res, prover, names, [box_of(nm) for nm in names],
+                                   ast.get_source_segment(stripped, node) or ast.unparse(node),
+                                   builder.built[id(node)], spec.real))
+                return
+
+
+class _Proof:
+    """One node's proof: in one variable where ``spec.plant_reduce`` finds one, else in its k."""
+
+    def __init__(self, built: dict[int, sp.Expr], symbols: dict[str, sp.Symbol], variables: set[str],
+                 consts: dict[str, arb], box_of: Callable[[str], tuple[float, float]], real: str) -> None:
+        self.built, self.symbols, self.variables = built, symbols, variables
+        self.consts, self.box_of, self.real = consts, box_of, real
+
+    def __call__(self, node: ast.AST) -> tuple[Outcome, _Node, list[str]]:
+        order = {"t": -1, **{nm: i for i, nm in enumerate(self.symbols)}}
+        names = sorted(_variables(node) & self.variables, key=lambda nm: order.get(nm, 0))
+        form = self.built[id(node)] if id(node) in self.built else _form_of(node, self.built, self.symbols)
+        used = _variables(node)
+        prover = _Node(node, form, names, self.symbols, {k: v for k, v in self.consts.items() if k in used},
+                       self.real)
+        if len(names) > 1 and self._reduced(node, form):
+            return Outcome("proven"), prover, names
+        return plant_cells.prove_node(prover, [self.box_of(nm) for nm in names]), prover, names
+
+    def _reduced(self, node: ast.AST, form: sp.Expr) -> bool:
+        from hons_codegen.spec.plant_reduce import U_NAME, U, reductions, u_range
+
+        psyms = {self.symbols[nm]: v for nm, v in self.consts.items() if nm in self.symbols}
+        for tau, g, form_w, xs in reductions(node, form, self.built, self.symbols, self.variables):
+            rng = u_range(form_w, xs, [self.box_of(x.name) for x in xs], psyms)
+            if rng is None:
                 continue
-            where = ", ".join(f"{nm} in [{a:.6g}, {b:.6g}]" for nm, (a, b) in zip(names, box, strict=True))
-            at = ", ".join(f"{nm} = {v!r}" for nm, v in zip(names, res.point, strict=True))
-            if res.status == "violated":
-                s, f = prover.point(list(res.point))
-                add(path, f"sympy reads {_clip(part)} as {_clip(sp.sstr(form))}, which differs from the text as "
-                          f"written at {at} (the box {where}): the text is {float(s.mid()):.17g} and sympy's "
-                          f"reading {float(f.mid()):.17g} (they differ by {float(abs(s - f).mid()):.3g}, more than "
-                          f"{spec.real}'s tolerance of 4 units in the last place); the part that differs is "
-                          f"{_clip(part)}; the proofs would be about another expression, so write it another way")
-            else:
-                add(path, f"could not prove that sympy's reading of {_clip(part)} (as {_clip(sp.sstr(form))}) is "
-                          f"the text as written over the box {where}: {res.reason}"
-                          + (f", near {at}" if res.point else "") + "; write it more simply")
-            return
+            used = _variables(tau)
+            prover = _Node(tau, g, [U_NAME], {**self.symbols, U_NAME: U},
+                           {k: v for k, v in self.consts.items() if k in used}, self.real)
+            if plant_cells.prove_node(prover, [rng]).status == "proven":
+                return True
+        return False
 
 
-def _reduced(node: ast.AST, form: sp.Expr, built: dict[int, sp.Expr], symbols: dict[str, sp.Symbol],
-             variables: set[str], consts: dict[str, arb], box_of: Callable[[str], tuple[float, float]],
-             real: str) -> bool:
-    """Whether the node is proven in one variable (``spec.plant_reduce``); False: prove it in k."""
-    from hons_codegen.spec.plant_reduce import U_NAME, U, reductions, u_range
-
-    psyms = {symbols[nm]: v for nm, v in consts.items() if nm in symbols}
-    for tau, g, form_w, xs in reductions(node, form, built, symbols, variables):
-        rng = u_range(form_w, xs, [box_of(x.name) for x in xs], psyms)
-        if rng is None:
-            continue
-        used = _variables(tau)
-        prover = _Node(tau, g, [U_NAME], {**symbols, U_NAME: U}, {k: v for k, v in consts.items() if k in used}, real)
-        if prove_node(prover, [rng]).status == "proven":
-            return True
-    return False
+def _message(res: Outcome, prover: _Node, names: list[str], box: list[tuple[float, float]], part: str,
+             form: sp.Expr, real: str) -> str:
+    where = ", ".join(f"{nm} in [{a:.6g}, {b:.6g}]" for nm, (a, b) in zip(names, box, strict=True))
+    at = ", ".join(f"{nm} = {v!r}" for nm, v in zip(names, res.point, strict=True))
+    if res.status == "violated":
+        s, f = prover.point(list(res.point))
+        return (f"sympy reads {_clip(part)} as {_clip(sp.sstr(form))}, which differs from the text as written at {at} "
+                f"(the box {where}): the text is {float(s.mid()):.17g} and sympy's reading {float(f.mid()):.17g} (they "
+                f"differ by {float(abs(s - f).mid()):.3g}, more than {real}'s tolerance of 4 units in the last place); "
+                f"the part that differs is {_clip(part)}; the proofs would be about another expression, so write it "
+                "another way")
+    return (f"could not prove that sympy's reading of {_clip(part)} (as {_clip(sp.sstr(form))}) is the text as written "
+            f"over the box {where}: {res.reason}" + (f", near {at}" if res.point else "") + "; write it more simply")
 
 
 def _clip(text: str) -> str:
