@@ -91,7 +91,7 @@ def test_a_misread_part_with_states_is_refused_at_its_field_with_a_point(tmp_pat
     assert_located(rc, err, str(spec), field, "differs from the text as written")
     assert not (tmp_path / "out").exists()
     line = [ln for ln in err.splitlines() if f" {field}:" in ln][0]
-    assert f"the part that differs is {part!r}" in line and re.search(r"s\.yaml:\d+: ", line)
+    assert f"the part that differs is {part!r}, which sympy reads as '0'" in line and re.search(r"s\.yaml:\d+: ", line)
     point = reported_point(line)
     assert differs(part, point), (part, point)  # mpmath, from the text itself, at the reported point
     whole = re.search(r'\["(.*?)", "(.*?)"\]', patch[1]).groups()[int(field[-2])]

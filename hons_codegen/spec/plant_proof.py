@@ -196,6 +196,7 @@ def check_plant(spec: Spec, items: list[tuple[tuple, str]], symbols: dict[str, s
         builder.build(tree, 0)
         proof = _Proof(builder.built, symbols, variables, consts, box_of, spec.real)
         for node in nodes_to_prove(tree, builder.built, symbols, variables):
+            subject = node
             try:
                 res, prover, names = proof(node)
                 if res.status == "violated" and node is not tree:  # within tolerance as a whole field?
@@ -203,15 +204,18 @@ def check_plant(spec: Spec, items: list[tuple[tuple, str]], symbols: dict[str, s
                     if whole.status == "proven":
                         break
                     if whole.status == "violated":
-                        res, prover, names = whole, whole_prover, whole_names
+                        res, prover, names, subject = whole, whole_prover, whole_names, tree
             except BudgetExceeded:
                 raise BudgetExceeded(f"proving that sympy's reading of {field_name(path)} is the text as written "
                                      "over the state box") from None
             if res.status != "proven":
-                add(path, _message(res, prover, names, [box_of(nm) for nm in names],
-                                   ast.get_source_segment(stripped, node) or ast.unparse(node),
-                                   builder.built[id(node)], spec.real))
+                add(path, _message(res, prover, names, [box_of(nm) for nm in names], _seg(stripped, subject),
+                                   prover.form, (_seg(stripped, node), builder.built[id(node)]), spec.real))
                 return
+
+
+def _seg(text: str, node: ast.AST) -> str:
+    return ast.get_source_segment(text, node) or ast.unparse(node)
 
 
 class _Proof:
@@ -249,19 +253,21 @@ class _Proof:
         return False
 
 
-def _message(res: Outcome, prover: _Node, names: list[str], box: list[tuple[float, float]], part: str,
-             form: sp.Expr, real: str) -> str:
+def _message(res: Outcome, prover: _Node, names: list[str], box: list[tuple[float, float]], subject: str,
+             form: sp.Expr, part: tuple[str, sp.Expr], real: str) -> str:
+    """What differs (``subject``, the part or the whole field, and its form), where, and the part."""
     where = ", ".join(f"{nm} in [{a:.6g}, {b:.6g}]" for nm, (a, b) in zip(names, box, strict=True))
     at = ", ".join(f"{nm} = {v!r}" for nm, v in zip(names, res.point, strict=True))
     if res.status == "violated":
         s, f = prover.point(list(res.point))
-        return (f"sympy reads {_clip(part)} as {_clip(sp.sstr(form))}, which differs from the text as written at {at} "
-                f"(the box {where}): the text is {float(s.mid()):.17g} and sympy's reading {float(f.mid()):.17g} (they "
-                f"differ by {float(abs(s - f).mid()):.3g}, more than {real}'s tolerance of 4 units in the last place); "
-                f"the part that differs is {_clip(part)}; the proofs would be about another expression, so write it "
-                "another way")
-    return (f"could not prove that sympy's reading of {_clip(part)} (as {_clip(sp.sstr(form))}) is the text as written "
-            f"over the box {where}: {res.reason}" + (f", near {at}" if res.point else "") + "; write it more simply")
+        return (f"sympy reads {_clip(subject)} as {_clip(sp.sstr(form))}, which differs from the text as written at "
+                f"{at} (the box {where}): the text is {float(s.mid()):.17g} and sympy's reading {float(f.mid()):.17g} "
+                f"(they differ by {float(abs(s - f).mid()):.3g}, more than {real}'s tolerance of 4 units in the last "
+                f"place); the part that differs is {_clip(part[0])}, which sympy reads as {_clip(sp.sstr(part[1]))}; "
+                "the proofs would be about another expression, so write it another way")
+    return (f"could not prove that sympy's reading of {_clip(subject)} (as {_clip(sp.sstr(form))}) is the text as "
+            f"written over the box {where}: {res.reason}" + (f", near {at}" if res.point else "")
+            + f" (the part sympy rewrote: {_clip(part[0])}); write it more simply")
 
 
 def _clip(text: str) -> str:
