@@ -147,15 +147,22 @@ def test_close_variants_load(patch, row, proven, monkeypatch):
 
 
 def test_an_unfinished_proof_is_refused_saying_so(tmp_path, capsys, monkeypatch):
-    """sqrt(exp(x1)*exp(x2)) is exp(x1/2 + x2/2) to sympy, with no inner part holding both states
-    linearly: the proof in two variables runs; with a budget of 3 cells it cannot finish."""
-    monkeypatch.setattr(plant_cells, "MAX_CELLS", 3)
+    """sqrt(exp(x1)*exp(x2)) is exp(x1/2)*exp(x2/2) to sympy, with no inner part holding both states
+    linearly: the proof in two variables runs out of its cells, and the field is refused, saying so
+    (and how to write it); written as sympy reads it, it needs no proof and loads."""
     spec = tmp_path / "s.yaml"
     spec.write_text(patched((F, 'f: ["sqrt(exp(x1)*exp(x2))", "x1*x2**2"]')))
     rc = main(["generate", str(spec), "-o", str(tmp_path / "out")])
     err = capsys.readouterr().err
     assert_located(rc, err, str(spec), "plant.f[0]", "could not prove that sympy's reading of")
-    assert "the cell budget (3) ran out" in err and not (tmp_path / "out").exists()
+    assert f"the cell budget ({plant_cells.MAX_CELLS_K}) ran out" in err and not (tmp_path / "out").exists()
+    assert "write that part as sympy reads it" in err and "'exp(x1/2)*exp(x2/2)'" in err
+    load_spec_bytes("ok.yaml", patched((F, 'f: ["exp(x1/2)*exp(x2/2)", "x1*x2**2"]')).encode())
+    monkeypatch.setattr(plant_cells, "MAX_CELLS", 3)  # one variable: its own budget
+    spec.write_text(patched((F, 'f: ["sqrt(exp(x1))", "x1*x2**2"]')))
+    rc = main(["generate", str(spec), "-o", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert_located(rc, err, str(spec), "plant.f[0]", "the cell budget (3) ran out")
 
 
 def test_the_state_box_is_the_hull_of_the_constraint_set_over_the_horizon():

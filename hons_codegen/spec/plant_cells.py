@@ -25,7 +25,8 @@ from hons_codegen.spec.text_proof import PREC, TOL
 from hons_codegen.spec.text_series import Kink, NoSeries, coef, form_series, source_series
 
 ORDER = {1: 40, 2: 12, 3: 8, 4: 6}  # Taylor order by the number of variables; 5 past 4
-MAX_CELLS = 2_000  # cells one node may take; past that it is refused as unproven
+MAX_CELLS = 2_000  # cells one node of one variable may take; past that it is refused as unproven
+MAX_CELLS_K = 64  # for k >= 2: a cell costs 10-100 ms there, so a node that needs more is refused quickly
 GRID_POINTS = 1024  # points of the search before the cells, for k >= 2
 
 Box = list[tuple[float, float]]
@@ -43,8 +44,8 @@ class _Node:
     """tol − |text − form| on cells of the box of ``names`` (parameters fixed at ``consts``)."""
 
     def __init__(self, node: ast.AST, form: sp.Expr, names: list[str], symbols: dict[str, sp.Symbol],
-                 consts: dict[str, arb], real: str) -> None:
-        self.node, self.form, self.names = node, form, names
+                 consts: dict[str, arb], real: str, inner: tuple[str, sp.Expr] | None = None) -> None:
+        self.node, self.form, self.names, self.inner = node, form, names, inner
         self.syms = [symbols[nm] for nm in names]
         self.psyms = {symbols[nm]: v for nm, v in consts.items() if nm in symbols}
         self.consts = consts
@@ -55,12 +56,15 @@ class _Node:
         src.update({nm: const(v) for nm, v in self.consts.items()})
         frm = {s: src[nm] for s, nm in zip(self.syms, self.names, strict=True)}
         frm.update({s: const(v) for s, v in self.psyms.items()})
+        if self.inner is not None:  # the text's name is an inner form H(U) of the variable (spec.plant_reduce)
+            name, h = self.inner
+            src[name] = form_series(h, None, None, self._n, frm)
         return src, frm
 
     def readings(self, at: list[arb], n: int) -> tuple[object, object]:
         """Both readings' series of length n with each variable's constant term ``at``."""
         k = len(at)
-        self._c = list(zip(self.names, at, strict=True))
+        self._c, self._n = list(zip(self.names, at, strict=True)), n
         if n == 1 or k == 1:
             def make(i: int, c: arb):
                 return arb_series([c, 1], prec=n) if n > 1 else arb_series([c], prec=1)
@@ -168,8 +172,9 @@ def _bnb(prover: _Node, box: Box) -> Outcome:
                            cells)
         if prover.proves(cell):
             continue
-        if cells >= MAX_CELLS:
-            return Outcome("inconclusive", tuple(mid), f"the cell budget ({MAX_CELLS}) ran out", cells)
+        budget = MAX_CELLS if len(box) == 1 else MAX_CELLS_K
+        if cells >= budget:
+            return Outcome("inconclusive", tuple(mid), f"the cell budget ({budget}) ran out", cells)
         j = max(range(len(cell)), key=lambda i: cell[i][1] - cell[i][0])
         a, b = cell[j]
         m = 0.5 * (a + b)
@@ -178,8 +183,6 @@ def _bnb(prover: _Node, box: Box) -> Outcome:
         stack.append(cell[:j] + [(m, b)] + cell[j + 1:])
         stack.append(cell[:j] + [(a, m)] + cell[j + 1:])
     return Outcome("proven", cells=cells)
-
-
 
 
 def _search(prover: _Node, box: Box) -> Outcome | None:

@@ -241,13 +241,14 @@ class _Proof:
         from hons_codegen.spec.plant_reduce import U_NAME, U, reductions, u_range
 
         psyms = {self.symbols[nm]: v for nm, v in self.consts.items() if nm in self.symbols}
-        for tau, g, form_w, xs in reductions(node, form, self.built, self.symbols, self.variables):
-            rng = u_range(form_w, xs, [self.box_of(x.name) for x in xs], psyms)
+        for tau, g, lin, xs, h in reductions(node, form, self.built, self.symbols, self.variables):
+            rng = u_range(lin, xs, [self.box_of(x.name) for x in xs], psyms)
             if rng is None:
                 continue
             used = _variables(tau)
             prover = _Node(tau, g, [U_NAME], {**self.symbols, U_NAME: U},
-                           {k: v for k, v in self.consts.items() if k in used}, self.real)
+                           {k: v for k, v in self.consts.items() if k in used}, self.real,
+                           None if h is None else (U_NAME, h))
             if plant_cells.prove_node(prover, [rng]).status == "proven":
                 return True
         return False
@@ -267,7 +268,8 @@ def _message(res: Outcome, prover: _Node, names: list[str], box: list[tuple[floa
                 "the proofs would be about another expression, so write it another way")
     return (f"could not prove that sympy's reading of {_clip(subject)} (as {_clip(sp.sstr(form))}) is the text as "
             f"written over the box {where}: {res.reason}" + (f", near {at}" if res.point else "")
-            + f" (the part sympy rewrote: {_clip(part[0])}); write it more simply")
+            + f" (the part sympy rewrote: {_clip(part[0])}, as {_clip(sp.sstr(part[1]))}); write that part as sympy "
+            "reads it, if that is what is meant, or more simply")
 
 
 def _clip(text: str) -> str:

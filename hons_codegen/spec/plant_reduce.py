@@ -3,12 +3,14 @@
 sympy's rewrites of a call usually act on its argument as a whole: ``log(exp(x1*x2))`` is ``x1*x2``,
 ``sqrt(exp(x1 + x2))`` is ``exp(x1/2 + x2/2)``, ``sin(atan(x1*x2))`` is ``x1*x2/sqrt(x1**2*x2**2 + 1)``.
 If an inner node w holds every occurrence of the states in the node v, the text as written is
-T_v = τ(T_w) with τ the text above w (w replaced by a variable U), and T_w is F_w (exact algebra or
-proven below). If sympy's form is F_v = G(F_w) for an expression G of U alone, then T_v ≡ F_v on the
-box as soon as τ(U) ≡ G(U) for every U in an enclosure of F_w over the box: a proof in one variable
-(order 40, Arb series), far cheaper than one in k. G comes from writing one state x_j, in which F_w
-is linear with a coefficient a free of x_j, as x_j = (U − rest)/a: exact algebra (valid where a ≠ 0,
-and by continuity on the whole box, since G then does not depend on the other states). The
+T_v = τ(T_w) with τ the text above w (w replaced by a variable W), and T_w is F_w (exact algebra or
+proven below). Let L be a part of F_w holding all its states with F_w = H(L) (L = F_w, H(U) = U
+first; else ``exp(x1 + x2)`` is H(x1 + x2) with H = exp; checked structurally), and G an expression
+of U alone with F_v = G(L). Then T_v ≡ F_v on the box as soon as τ(H(U)) ≡ G(U) for every U in an
+enclosure of L over the box: a proof in one variable (order 40, Arb series), far cheaper than one
+in k. G comes from writing one state x_j, in which L is linear with a coefficient a free of x_j, as
+x_j = (U − rest)/a: exact algebra (valid where a ≠ 0, and by continuity on the whole box, since G
+then does not depend on the other states). The
 reduction only proves; a difference it finds is located by the proof in the k states themselves.
 """
 
@@ -58,20 +60,37 @@ def replaced(v: ast.AST, w: ast.AST) -> ast.AST:
     return new
 
 
-def as_function_of(form_v: sp.Expr, form_w: sp.Expr, xs: list[sp.Symbol]) -> sp.Expr | None:
-    """G with form_v = G(form_w) by solving form_w = U for one state it is linear in, or None."""
+def _solved(form_v: sp.Expr, lin: sp.Expr, xs: list[sp.Symbol]) -> sp.Expr | None:
+    """G with form_v = G(lin), by writing one state lin is linear in as x_j = (U − rest)/a, or None."""
     for x in xs:
-        if x not in form_w.free_symbols:
+        if x not in lin.free_symbols:
             continue
-        a = sp.diff(form_w, x)
+        a = sp.diff(lin, x)
         if a == 0 or x in a.free_symbols:
             continue
-        rest = form_w.subs(x, 0)
-        if sp.expand(a * x + rest - form_w) != 0:
+        rest = lin.subs(x, 0)
+        if sp.expand(a * x + rest - lin) != 0:
             continue
         g = form_v.subs(x, (U - rest) / a)
         if not (g.free_symbols & set(xs)) and not g.has(sp.nan, sp.zoo):
             return g
+    return None
+
+
+def as_function_of(form_v: sp.Expr, form_w: sp.Expr, xs: list[sp.Symbol]) -> tuple[sp.Expr, sp.Expr, sp.Expr] | None:
+    """(G, L, H) with form_v = G(L) and form_w = H(L) for a part L of form_w holding all its states
+    (form_w itself first, H = U; else a part such as x1 + x2 in exp(x1 + x2)), or None. form_w = H(L)
+    is checked structurally: H with L put back for U is form_w as built."""
+    held = form_w.free_symbols & set(xs)
+    for lin in sp.preorder_traversal(form_w):
+        if not isinstance(lin, sp.Expr) or not held <= lin.free_symbols:
+            continue
+        h = U if lin is form_w else form_w.xreplace({lin: U})
+        if h.free_symbols & set(xs) or h.xreplace({U: lin}) != form_w:
+            continue
+        g = _solved(form_v, lin, xs)
+        if g is not None:
+            return g, lin, h
     return None
 
 
@@ -106,7 +125,8 @@ def u_range(form_w: sp.Expr, xs: list[sp.Symbol], box: list[tuple[float, float]]
 
 def reductions(v: ast.AST, form_v: sp.Expr, built: dict[int, sp.Expr], names: dict[str, sp.Symbol],
                states: set[str]):
-    """Each (text τ of U, form G of U, form_w) that reduces v to one variable, deepest w first."""
+    """Each (text τ of W, form G of U, L, the states, H) that reduces v to one variable U = L(x), deepest
+    w first: the text above w is τ, w's form is H(L) (None: L itself)."""
     from hons_codegen.spec.plant_proof import _form_of
 
     occ = [nd for nd in ast.walk(v) if isinstance(nd, ast.Name) and nd.id in states]
@@ -115,6 +135,7 @@ def reductions(v: ast.AST, form_v: sp.Expr, built: dict[int, sp.Expr], names: di
         form_w = _form_of(w, built, names)
         if form_w is None or not form_w.free_symbols & set(xs):
             continue
-        g = as_function_of(form_v, form_w, xs)
-        if g is not None:
-            yield replaced(v, w), g, form_w, xs
+        found = as_function_of(form_v, form_w, xs)
+        if found is not None:
+            g, lin, h = found
+            yield replaced(v, w), g, lin, xs, (None if h == U else h)
