@@ -211,3 +211,26 @@ def test_a_refusal_is_not_cached_as_a_load(tmp_path):
     for _ in range(2):
         with pytest.raises(SpecErrors, match=r"plant\.f\[0\]"):
             load_spec_bytes("s.yaml", text.encode())
+
+
+def test_the_reduction_through_a_part_of_the_inner_form():
+    """sqrt(W) with W's form exp(x1 + x2): L = x1 + x2, H = exp, G = exp(U/2); proven over L's range
+    in one variable; a G off by 1e-12 (relative) is found to differ there."""
+    from hons_codegen.spec.plant_cells import _Node, prove_node
+    from hons_codegen.spec.plant_reduce import U_NAME, U, as_function_of, replaced, u_range
+
+    g, lin, h = as_function_of(sp.exp(X1 / 2 + X2 / 2), sp.exp(X1 + X2), [X1, X2])
+    assert (g, lin, h) == (sp.exp(U / 2), X1 + X2, sp.exp(U))
+    rng = u_range(lin, [X1, X2], [(-1.0, 1.0), (-2.0, 0.5)], {})
+    assert rng[0] <= -3.0 and rng[1] >= 1.5 and rng[1] - rng[0] <= 4.5 * 1.01  # against the exact [-3, 1.5]
+    call = ast.parse("sqrt(exp(x1)*exp(x2))", mode="eval").body
+    tau = replaced(call, call.args[0])
+    assert ast.unparse(tau) == f"sqrt({U_NAME})" and ast.unparse(call) == "sqrt(exp(x1) * exp(x2))"
+    syms = {U_NAME: U}
+    assert prove_node(_Node(tau, g, [U_NAME], syms, {}, "double", (U_NAME, h)), [rng]).status == "proven"
+    off = _Node(tau, g * (1 + sp.Rational(1, 10**12)), [U_NAME], syms, {}, "double", (U_NAME, h))
+    res = prove_node(off, [rng])
+    assert res.status == "violated"
+    with mpmath.workdps(50):  # sqrt(exp(u)) against exp(u/2)·(1 + 1e-12) at the point found
+        u = mpmath.mpf(repr(res.point[0]))
+        assert abs(mpmath.sqrt(mpmath.exp(u)) - mpmath.exp(u / 2) * (1 + mpmath.mpf(10) ** -12)) > 2 ** -50 * mpmath.exp(u / 2)
