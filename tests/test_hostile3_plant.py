@@ -234,3 +234,24 @@ def test_the_reduction_through_a_part_of_the_inner_form():
     with mpmath.workdps(50):  # sqrt(exp(u)) against exp(u/2)·(1 + 1e-12) at the point found
         u = mpmath.mpf(repr(res.point[0]))
         assert abs(mpmath.sqrt(mpmath.exp(u)) - mpmath.exp(u / 2) * (1 + mpmath.mpf(10) ** -12)) > 2 ** -50 * mpmath.exp(u / 2)
+
+
+def test_the_parameters_enter_at_their_values_as_written(tmp_path, capsys):
+    """plant.params (k = 1.0 in the deployment example) in a misread part and in an exact rewrite."""
+    src = (ROOT / "examples" / "deploy" / "example1.yaml").read_text()
+    row = '"k*(3 - cos(x1)*cos(x2))"'
+    assert row in src
+    load_spec_bytes("ok.yaml", src.replace(row, '"k*sqrt(exp(k*x1 + x2)) + 2"').encode())
+    bad = "k*(3 - cos(x1)*cos(x2)) + 1e7*k*atan(acos(tanh(16 + 0*x1))*exp(-10000*(x1 - 0.5)**2))"
+    spec = tmp_path / "s.yaml"
+    spec.write_text(src.replace(row, f'"{bad}"'))
+    rc = main(["generate", str(spec), "-o", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert_located(rc, err, str(spec), "plant.g[1]", "differs from the text as written")
+    point = reported_point([ln for ln in err.splitlines() if " plant.g[1]:" in ln][0])
+    with mpmath.workdps(50):
+        at = {**point, "k": "1.0"}
+        v = mp_text(bad, at)
+        form = parse(bad, {**VARS, "k": sp.Symbol("k", real=True)}).subs(sp.Symbol("k", real=True), 1)
+        f = mpmath.mpf(str(sp.N(form.subs({VARS[n]: sp.Rational(p) for n, p in point.items()}), 50)))
+        assert abs(v - f) > mpmath.mpf(2) ** -50 * abs(f)
