@@ -255,3 +255,18 @@ def test_the_parameters_enter_at_their_values_as_written(tmp_path, capsys):
         form = parse(bad, {**VARS, "k": sp.Symbol("k", real=True)}).subs(sp.Symbol("k", real=True), 1)
         f = mpmath.mpf(str(sp.N(form.subs({VARS[n]: sp.Rational(p) for n, p in point.items()}), 50)))
         assert abs(v - f) > mpmath.mpf(2) ** -50 * abs(f)
+
+
+def test_a_parameter_hides_no_misread_constant(tmp_path, capsys):
+    """atan(acos(tanh(16 + 0*k))): no state, no t, and k keeps it out of the constant check."""
+    src = (ROOT / "examples" / "deploy" / "example1.yaml").read_text()
+    part = "atan(acos(tanh(16 + 0*k)))"
+    spec = tmp_path / "s.yaml"
+    spec.write_text(src.replace('"k*(3 - cos(x1)*cos(x2))"', f'"k*(3 - cos(x1)*cos(x2)) + 1e-30*{part}"'))
+    rc = main(["generate", str(spec), "-o", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert_located(rc, err, str(spec), "plant.g[1]", f"the part that differs is {part!r}")
+    assert "for the parameters as written" in err
+    with mpmath.workdps(50):
+        assert abs(mp_text(part, {"k": "1.0"})) > 2 ** -64  # sympy's form is exactly 0
+    assert parse(part, {**VARS, "k": sp.Symbol("k", real=True)}) == 0

@@ -153,6 +153,15 @@ def prove_node(prover: _Node, box: Box) -> Outcome:
 def _bnb(prover: _Node, box: Box) -> Outcome:
     if not all(math.isfinite(a) and math.isfinite(b) for a, b in box):
         return Outcome("inconclusive", reason="the box of a state it uses is not finite")
+    if not box:  # no state or t: a constant, given the parameters
+        try:
+            if prover.far_apart([]):
+                return Outcome("violated", ())
+            s, f = prover.point([])
+        except NoSeries as exc:
+            return Outcome("inconclusive", (), f"a reading is undefined or not decidable ({exc})")
+        ok = bool(prover.rel * _low_abs(f) + prover.abs - abs(s - f) > 0)
+        return Outcome("proven" if ok else "inconclusive", (), "" if ok else "the two readings are not decided")
     if len(box) > 1:
         found = _search(prover, box)
         if found is not None:

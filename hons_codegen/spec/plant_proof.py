@@ -195,7 +195,7 @@ def check_plant(spec: Spec, items: list[tuple[tuple, str]], symbols: dict[str, s
         builder = _Builder(symbols)
         builder.build(tree, 0)
         proof = _Proof(builder.built, symbols, variables, consts, box_of, spec.real)
-        for node in nodes_to_prove(tree, builder.built, symbols, variables):
+        for node in nodes_to_prove(tree, builder.built, symbols, variables | set(consts)):  # params hide constants too
             subject = node
             try:
                 res, prover, names = proof(node)
@@ -259,15 +259,17 @@ def _message(res: Outcome, prover: _Node, names: list[str], box: list[tuple[floa
     """What differs (``subject``, the part or the whole field, and its form), where, and the part."""
     where = ", ".join(f"{nm} in [{a:.6g}, {b:.6g}]" for nm, (a, b) in zip(names, box, strict=True))
     at = ", ".join(f"{nm} = {v!r}" for nm, v in zip(names, res.point, strict=True))
+    place = f"at {at} (the box {where})" if names else "for the parameters as written (it holds no state and no t)"
     if res.status == "violated":
         s, f = prover.point(list(res.point))
-        return (f"sympy reads {_clip(subject)} as {_clip(sp.sstr(form))}, which differs from the text as written at "
-                f"{at} (the box {where}): the text is {float(s.mid()):.17g} and sympy's reading {float(f.mid()):.17g} "
+        return (f"sympy reads {_clip(subject)} as {_clip(sp.sstr(form))}, which differs from the text as written "
+                f"{place}: the text is {float(s.mid()):.17g} and sympy's reading {float(f.mid()):.17g} "
                 f"(they differ by {float(abs(s - f).mid()):.3g}, more than {real}'s tolerance of 4 units in the last "
                 f"place); the part that differs is {_clip(part[0])}, which sympy reads as {_clip(sp.sstr(part[1]))}; "
                 "the proofs would be about another expression, so write it another way")
     return (f"could not prove that sympy's reading of {_clip(subject)} (as {_clip(sp.sstr(form))}) is the text as "
-            f"written over the box {where}: {res.reason}" + (f", near {at}" if res.point else "")
+            f"written {'over the box ' + where if names else place}: {res.reason}"
+            + (f", near {at}" if res.point else "")
             + f" (the part sympy rewrote: {_clip(part[0])}, as {_clip(sp.sstr(part[1]))}); write that part as sympy "
             "reads it, if that is what is meant, or more simply")
 
