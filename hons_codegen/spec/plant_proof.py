@@ -12,21 +12,21 @@ F ≡ T at the root by induction. That holds without a proof where sympy only di
 - +, −, ×, / and integer powers: sympy flattens with exact rational arithmetic and exact identities
   (collecting like terms, x·x⁻¹ = 1); it evaluates no transcendental constant numerically there;
 - a call or a fractional power that sympy left as it was written (``sin(F_child)``): structurally
-  the same function of the same (already proven) argument.
+  the same function of the same (already proven) argument; or f(−u) written ±f(u) for an even or
+  odd f (sympy takes the sign out structurally).
 
 Everything else is a rewrite by one of sympy's eval rules, which may decide a sign or a zero
 numerically at too low a precision (``atan(acos(tanh(16)))`` is 0, ``abs(...)`` dropped on a sign
 it misjudged): at such a node the text as written of the whole subtree is proven against F_v
 over the box of the k variables the subtree holds, innermost first (so the part reported is the
 smallest that differs). Constant subtrees are already ``source_check``'s; a subtree whose form is
-constant but whose text holds states is proven here like any other (its text is evaluated, not
-trusted to be constant). The proof is ``text_proof``'s, in k variables: on a cell c ± r, both
-readings as Taylor models (``spec.multiseries``; Arb's own series for k = 1), the coefficients of
-order < N at the point c, those of order N at the whole cell (the multivariate Lagrange remainder:
-they enclose ∂^α(T − F)(ξ)/α! for every ξ there); a cell that does not prove is split at its
-widest side; a point where the two readings lie further apart than TOL refuses the field with
-the point x. Order N falls with k (cost ~ C(N+k, k)²). A proven node differs from its form by at
-most TOL, 4 units in the last place: what rounding that subexpression once in the real type does.
+constant but whose text holds states or parameters is proven here like any other (its text is
+evaluated, not trusted to be constant). The proof is in one variable where the rewrite is a
+function of one linear inner part (``spec.plant_reduce``), else ``text_proof``'s in k variables
+(``spec.plant_cells``). A proven node differs from its form by at most TOL, 4 units in the last
+place: what rounding that subexpression once in the real type does. A node found to differ is
+judged again as the whole field (a part scaled far below the field's tolerance is no difference
+of the field); the field is refused where the whole differs, or where its proof cannot finish.
 
 Not covered: where sympy's exact algebra is exact only on a smaller domain than the text's
 (``sqrt(x1)*sqrt(x1)`` read as ``x1`` for x1 < 0), and the parameters at values other than
