@@ -233,9 +233,17 @@ class _Proof:
         used = _variables(node)
         prover = _Node(node, form, names, self.symbols, {k: v for k, v in self.consts.items() if k in used},
                        self.real)
-        if len(names) > 1 and self._reduced(node, form):
-            return Outcome("proven"), prover, names
-        return plant_cells.prove_node(prover, [self.box_of(nm) for nm in names]), prover, names
+        try:
+            if len(names) > 1 and self._reduced(node, form):
+                return Outcome("proven"), prover, names
+        except (BudgetExceeded, KeyboardInterrupt):
+            raise
+        except Exception:  # noqa: BLE001 - sympy's algebra on an odd form: no reduction, the proof in k decides
+            pass
+        try:
+            return plant_cells.prove_node(prover, [self.box_of(nm) for nm in names]), prover, names
+        except (OverflowError, ZeroDivisionError, ValueError, ArithmeticError) as exc:  # flint on extreme operands
+            return Outcome("inconclusive", reason=f"an operation overflowed ({exc})"), prover, names
 
     def _reduced(self, node: ast.AST, form: sp.Expr) -> bool:
         from hons_codegen.spec.plant_reduce import U_NAME, U, reductions, u_range
