@@ -189,15 +189,32 @@ EXAMPLES = sorted(p for p in (ROOT / "examples").rglob("*.yaml") if "rejected" n
 
 @pytest.mark.parametrize("path", EXAMPLES + [ROOT / "benchmarks" / "synthetic_n20.yaml"],
                          ids=lambda p: str(p.relative_to(ROOT)))
-def test_every_example_is_proven(path):
+def test_every_example_is_proven(path, monkeypatch):
+    """Each row proven; none of the examples' nodes is a rewrite of sympy's (docs/hostile-input.md), and
+    sympy's form of each row agrees with mpmath's value of its text at the box's corners."""
     spec = load_spec_bytes(str(path), path.read_bytes())
+    rewritten: list = []
+    real = plant_proof.nodes_to_prove
+    monkeypatch.setattr(plant_proof, "nodes_to_prove", lambda *a: rewritten.extend(real(*a)) or real(*a))
     found: list[tuple] = []
     syms = {"t": T, **{st.name: st.symbol for st in spec.states}, **spec.param_symbols()}
     items = [(("plant", "f", j), str(e)) for j, e in enumerate(_texts(path, "f"))]
     items += [(("plant", "g", j), str(e)) for j, e in enumerate(_texts(path, "g"))]
     assert len(items) == 2 * spec.n
     plant_proof.check_plant(spec, items, syms, lambda p, m: found.append((p, m)))
-    assert found == []
+    assert found == [] and rewritten == []
+    corners = [plant_proof.state_box(spec, i) for i in range(min(spec.n, 2))]
+    for (_, key, j), text in items[:: max(1, spec.n // 2)]:
+        form = (spec.plant_f if key == "f" else spec.plant_g)[j]
+        for a in corners[0]:
+            for b in corners[-1]:
+                pt = {spec.states[0].name: repr(a), spec.states[min(spec.n, 2) - 1].name: repr(b)}
+                for st in spec.states[2:]:
+                    pt[st.name] = "0.25"
+                values = {st.symbol: sp.Rational(pt[st.name]) for st in spec.states}
+                v = mp_text(text, {**pt, "t": "1.5", **{k: repr(float(x)) for k, x in spec.plant_params.items()}})
+                f = sp.N(form.subs({**values, T: sp.Rational(3, 2)}), 30)
+                assert v is not None and abs(v - mpmath.mpf(str(f))) <= 1e-14 * (1 + abs(v)), (text, pt)
 
 
 def _texts(path: Path, key: str) -> list:
