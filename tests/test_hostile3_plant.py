@@ -120,6 +120,8 @@ ACCEPTED = [  # (patch, row, proven: a rewritten node was proven) sympy's exact 
     ((G, 'g: ["1 + x1**2 + 1e-30*atan(acos(tanh(16 + 0*x2)))", "3 - cos(x1)*cos(x2)"]'), ("g", 0), True),
     ((F, 'f: ["sin(-x1)*exp(-0.5*x2) + sqrt(exp(x1 + x2 + 0*t))", "x1*x2**2"]'), ("f", 0), True),
     ((F, 'f: ["sin(-x1)*exp(-0.5*x2)", "x1*abs(-x2)**2"]'), ("f", 0), False),  # parity: sin(-u) = -sin(u)
+    ((F, 'f: ["oddpow(sin(x1), 3)*exp(-0.5*x2)", "x1*x2**2"]'), ("f", 0), False),  # an odd integer power
+    ((F, 'f: ["oddpow(exp(x1), 5/3)*exp(-0.5*x2)", "x1*x2**2"]'), ("f", 0), True),  # exp(5*x1/3), proven
 ]
 
 

@@ -144,6 +144,8 @@ def _rewritten(node: ast.AST, built: dict[int, sp.Expr], names: dict[str, sp.Sym
             plain = func(*args, evaluate=False)  # type: ignore[operator]
             if form == plain:
                 return False
+            if node.func.id == "oddpow" and args[1].is_Integer:  # an odd integer power: x**r, exact algebra
+                return form != args[0] ** args[1]
             if len(args) == 1 and node.func.id in _PARITY:  # sympy took the sign out: f(-u) = ±f(u), exact
                 flipped = func(-args[0], evaluate=False)  # type: ignore[operator]
                 return form != (flipped if _PARITY[node.func.id] else -flipped)
