@@ -289,3 +289,17 @@ def test_a_parameter_hides_no_misread_constant(tmp_path, capsys):
     with mpmath.workdps(50):
         assert abs(mp_text(part, {"k": "1.0"})) > 2 ** -64  # sympy's form is exactly 0
     assert parse(part, {**VARS, "k": sp.Symbol("k", real=True)}) == 0
+
+
+def test_the_tolerance_is_the_real_types():
+    """A difference of 2.25e-9 on a row of about 1 to 3.5: beyond double's 2^-50 relative, within
+    float's 2^-21 (generate --real float proves everything in float)."""
+    text = patched((G, 'g: ["1 + x1**2 + 0.01*atan(acos(tanh(16 + 0*x2)))", "3 - cos(x1)*cos(x2)"]')).encode()
+    load_spec_bytes("f.yaml", text, real="float")
+    with pytest.raises(SpecErrors, match=r"plant\.g\[0\]: .*differs from the text as written") as exc:
+        load_spec_bytes("d.yaml", text, real="double")
+    point = reported_point(str(exc.value))
+    assert differs("1 + x1**2 + 0.01*atan(acos(tanh(16 + 0*x2)))", point)
+    with mpmath.workdps(50):
+        d = abs(mp_text("0.01*atan(acos(tanh(16 + 0*x2)))", point))
+        assert 2 ** -50 * 3.5 < d < 2 ** -21 / 4  # the margins on both sides
