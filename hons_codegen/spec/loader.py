@@ -33,7 +33,8 @@ from hons_codegen.spec.expressions import (
 )
 from hons_codegen.spec.fields import FieldReader
 from hons_codegen.spec.model import Spec, State, window
-from hons_codegen.spec.plant_proof import check_plant
+from hons_codegen.spec.plant_domain import check_defined
+from hons_codegen.spec.plant_proof import box_function, check_plant, plant_constants
 from hons_codegen.spec.schema import C_KEYWORDS, NAME_RE, STATE_RE, RawSpec
 from hons_codegen.spec.schema_pass import schema_pass
 from hons_codegen.spec.simulation_section import resolve_simulation
@@ -298,10 +299,14 @@ class _Resolver(FieldReader):
             check_text([(path, text, form, _window(spec, path)) for path, text, form in getattr(self, "timed", [])],
                        spec.real, col.add)
         if not col.errors:
-            self.phase = "proving that sympy's reading of the plant's f and g is the text as written over the state box"
-            check_plant(spec, [(("plant", key, j), e if isinstance(e, str) else repr(e))
-                               for key, seq in (("f", pl.f), ("g", pl.g)) for j, e in enumerate(seq)],
-                        plant_vars, col.add)
+            rows = [(("plant", key, j), e if isinstance(e, str) else repr(e))
+                    for key, seq in (("f", pl.f), ("g", pl.g)) for j, e in enumerate(seq)]
+            self.phase = "proving that the plant's f and g are defined and finite over the state box"
+            check_defined(rows, box_function(spec), {st.name for st in spec.states} | {"t"},
+                          plant_constants(spec), col.add)
+            if not col.errors:
+                self.phase = "proving that sympy's reading of the plant's f and g is the text as written"
+                check_plant(spec, rows, plant_vars, col.add)
         spec = self.finish(spec, raw, self)  # the checks that need the law, by the stage that derives it
         col.raise_if_any()
         return spec

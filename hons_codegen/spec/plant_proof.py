@@ -176,21 +176,31 @@ def _variables(node: ast.AST) -> set[str]:
 
 # ---------------------------------------------------------------- the loader's entry
 
-def check_plant(spec: Spec, items: list[tuple[tuple, str]], symbols: dict[str, sp.Symbol], add: Add) -> None:
-    """Prove each (path, text) of plant.f and plant.g; ``symbols`` maps t, the states and the
-    parameters to the symbols their forms use. The first refusal ends the proof (the spec is refused)."""
-    from hons_codegen.spec.yaml_source import field_name
+def plant_constants(spec: Spec) -> dict[str, arb]:
+    """plant.params as exact Arb balls, at their values as written."""
+    return {nm: arb(fmpq(int(v.p), int(v.q))) for nm, v in spec.plant_params.items()}
 
+
+def box_function(spec: Spec) -> Callable[[str], tuple[float, float]]:
+    """name -> its box: t over the horizon, a state its ``state_box`` (each computed once)."""
     states = {st.name: i for i, st in enumerate(spec.states)}
-    variables = set(states) | {"t"}
-    consts = {nm: arb(fmpq(int(v.p), int(v.q))) for nm, v in spec.plant_params.items()}
     boxes: dict[str, tuple[float, float]] = {}
 
     def box_of(name: str) -> tuple[float, float]:
         if name not in boxes:
             boxes[name] = (0.0, float(spec.horizon)) if name == "t" else state_box(spec, states[name])
         return boxes[name]
+    return box_of
 
+
+def check_plant(spec: Spec, items: list[tuple[tuple, str]], symbols: dict[str, sp.Symbol], add: Add) -> None:
+    """Prove each (path, text) of plant.f and plant.g; ``symbols`` maps t, the states and the
+    parameters to the symbols their forms use. The first refusal ends the proof (the spec is refused)."""
+    from hons_codegen.spec.yaml_source import field_name
+
+    variables = {st.name for st in spec.states} | {"t"}
+    consts = plant_constants(spec)
+    box_of = box_function(spec)
     for path, text in items:
         stripped = text.strip()
         tree = ast.parse(stripped, mode="eval").body
