@@ -77,3 +77,30 @@ def test_seeded_cbrt_is_libm_cbrt_to_1e_15(cc, opt, tmp_path):
         assert float(worst_libm) < 1e-15, (cc, opt, env, out.stdout)
         assert float(worst_exact) < 4e-16, (cc, opt, env, out.stdout)
         assert int(special) == 0, (cc, opt, env, out.stdout)
+
+
+def test_seeded_cbrt_first_stage_as_its_comment_says(tmp_path):
+    """The seed and the polynomial stage, recomputed in numpy from the constants in the generated C:
+    r = t^3/x in [0.9, 1.1] over whole binades (the seed within 3.2%), t P(r) within 1e-7 of the
+    root (the comment claims 6e-8), so the third-order last step leaves < 0.2 (3e-7)^3 = 6e-21."""
+    import re
+
+    import numpy as np
+
+    generate(load_spec(EXAMPLES / "example1.yaml"), tmp_path)
+    src = (tmp_path / "example1_controller.c").read_text()
+    body = src[src.index("static double example1_cbrt"):]
+    magic = int(re.search(r"/ 3u \+ (0x[0-9A-F]+)ull", body).group(1), 16)
+    c0, c1, c2 = map(float, re.search(r"\(([-0-9.e]+) \+ r \* \(([-0-9.e]+) \+ r \* ([-0-9.e]+)\)\)", body).groups())
+    c3, c4 = map(float, re.search(r"\(r \* r \* r\) \* \(([-0-9.e]+) \+ r \* ([-0-9.e]+)\)", body).groups())
+    x = np.exp2(np.linspace(-30.0, 30.0, 3_000_001))  # 60 binades: every exponent residue mod 3, densely
+    t = (x.view(np.uint64) // np.uint64(3) + np.uint64(magic)).view(np.float64)
+    root = np.cbrt(x)
+    assert np.max(np.abs(t / root - 1.0)) < 0.033
+    r = t**3 / x
+    assert 0.9 < r.min() and r.max() < 1.1
+    t1 = t * ((c0 + r * (c1 + r * c2)) + r**3 * (c3 + r * c4))
+    first = np.max(np.abs(t1 / root - 1.0))
+    assert first < 1e-7, first
+    d = 3.0 * first + 1e-15  # |d| = |1 - (t1/root)^3| <= 3 |t1/root - 1| and then some
+    assert 0.2 * d**3 < 1e-20

@@ -15,13 +15,16 @@ static const example2_printed_real example2_printed_theta0[EXAMPLE2_PRINTED_N] =
 static const example2_printed_real example2_printed_sigma[EXAMPLE2_PRINTED_N] = { 1.0, 1.0 };
 
 /* x^(1/3) for the law's (53)/(60) Lambda_i: libm's cbrt spends most of its time taking x apart
- * (frexp/ldexp), this takes the seed from the bits. Seed: the exponent and mantissa bits divided
- * by 3 plus 2/3 of the bias (less 0.0331, which centres the error): within 3.2%. Two Halley steps
- * t <- t (t^3 + 2x) / (t^3 + t^3 + x) (the error cubes: 3.2% -> 1e-5 -> 1e-15), ratio first so
- * nothing overflows or underflows; one Newton step t + (x / t^2 - t) / 3 rounds it off, its
- * correction (about 1e-15 t) multiplied by the double nearest 1/3 instead of divided by 3 (a
- * difference near 1e-31 t, a division fewer on the path): within 1e-15 relative of libm's cbrt
- * over every positive normal double (tests/test_seeded_cbrt.py).
+ * (frexp/ldexp), this takes the seed from the bits and divides once, off the critical path (1/x,
+ * beside the seed). Seed: the exponent and mantissa bits divided by 3 plus 2/3 of the bias (less
+ * 0.0331, which centres the error): within 3.2%, so r = t^3/x is in [0.9097, 1.0992]. Then t P(r),
+ * P the degree-4 polynomial fitted to r^(-1/3) there (weighted least squares towards the minimax,
+ * within 6e-8 relative; its two halves overlap): t within 6e-8. Last, with d = (x - t^3)/x (x - t^3
+ * is exact, its product with 1/x within 1e-16 relative of a value below 2e-7),
+ * cbrt(x) = t (1 - d)^(-1/3) = t + t (d/3 + 2 d^2/9) to 0.2 d^3 (< 1e-20): only the final addition
+ * rounds at the last bit. Within 1e-15 relative of libm's cbrt (2.3e-16 of the exact root) over
+ * every positive normal double (tests/test_seeded_cbrt.py), with no division on the path where two
+ * Halley steps and a Newton step took three.
  * Zero, subnormals, negatives, inf and NaN go to libm, as does a double that is not IEEE binary64. */
 static double example2_printed_cbrt(double x)
 {
@@ -30,19 +33,19 @@ static double example2_printed_cbrt(double x)
         double d;
         unsigned long long bits;
     } seed;
-    double t, t3, r;
+    double w, t, r, d;
     if (!(x >= 0x1p-1022 && x <= 0x1p1020)) {
         return cbrt(x);
     }
+    w = 1.0 / x;
     seed.d = x;
     seed.bits = seed.bits / 3u + 0x2A9F78939B40FA00ull; /* (1023 - 1023/3 - 0.0331) * 2^52 */
     t = seed.d;
-    t3 = t * t * t;
-    t = t * ((t3 + 2.0 * x) / (t3 + t3 + x)); /* Halley */
-    t3 = t * t * t;
-    t = t * ((t3 + 2.0 * x) / (t3 + t3 + x)); /* Halley */
-    r = x / (t * t);
-    return t + (r - t) * (1.0 / 3.0); /* Newton: the correction times the double nearest 1/3, no division */
+    r = t * t * t * w; /* within 10% of 1 */
+    t = t * ((1.8725895123766219 + r * (-1.8716746582647603 + r * 1.6017129035625395))
+             + (r * r * r) * (-0.7454296687292733 + r * 0.14280190026324954)); /* t P(r): 6e-8 */
+    d = (x - t * t * t) * w;
+    return t + t * (d * (1.0 / 3.0 + d * (2.0 / 9.0))); /* t (1 - d)^(-1/3) to third order */
 #else
     return cbrt(x);
 #endif
