@@ -89,7 +89,7 @@ def test_seeded_cbrt_first_stage_as_its_comment_says(tmp_path):
 
     generate(load_spec(EXAMPLES / "example1.yaml"), tmp_path)
     src = (tmp_path / "example1_controller.c").read_text()
-    body = src[src.index("static double example1_cbrt"):]
+    body = src[src.index("double example1_cbrt(double x)"):]
     magic = int(re.search(r"/ 3u \+ (0x[0-9A-F]+)ull", body).group(1), 16)
     c0, c1, c2 = map(float, re.search(r"\(([-0-9.e]+) \+ r \* \(([-0-9.e]+) \+ r \* ([-0-9.e]+)\)\)", body).groups())
     c3, c4 = map(float, re.search(r"\(r \* r \* r\) \* \(([-0-9.e]+) \+ r \* ([-0-9.e]+)\)", body).groups())

@@ -25,8 +25,9 @@ static const example1_real example1_sigma[EXAMPLE1_N] = { 1.0, 1.0 };
  * rounds at the last bit. Within 1e-15 relative of libm's cbrt (2.3e-16 of the exact root) over
  * every positive normal double (tests/test_seeded_cbrt.py), with no division on the path where two
  * Halley steps and a Newton step took three.
- * Zero, subnormals, negatives, inf and NaN go to libm, as does a double that is not IEEE binary64. */
-static double example1_cbrt(double x)
+ * Zero, subnormals, negatives, inf and NaN go to libm, as does a double that is not IEEE binary64.
+ * inline: a few dozen instructions, which the law's statements around it can overlap. */
+static inline double example1_cbrt(double x)
 {
 #if defined(__STDC_IEC_559__) && defined(__SIZEOF_LONG_LONG__) && __SIZEOF_LONG_LONG__ == 8
     union {
@@ -56,10 +57,11 @@ static double example1_cbrt(double x)
  * spread. With s = sum_k z_k, |z - c_j 1|^2 - |z - c_J 1|^2 = 2 (j - J) h (dim c_J - s) + C' (j - J)^2
  * (C' = dim h^2) exactly, so around the nearest center J the shifted weights
  * w_{J+k} = exp(-(b k + curv k^2)) follow w_{J+k+1} = w_{J+k} r q^k, q = exp(-2 curv): one exp instead
- * of m, and no |z|^2 that would cancel (docs/mathematics.md §8). */
-static example1_real example1_fuzzy_diag(example1_real s, example1_real dim, example1_real inv_dim,
-                                  example1_real c0, example1_real h, example1_real inv_h, int m,
-                                  example1_real inv2, example1_real curv, example1_real q, example1_real *inverse)
+ * of m, and no |z|^2 that would cancel (docs/mathematics.md §8). inline: each call passes constants
+ * (dim, the centres, q), which then fold, and no arguments move. */
+static inline example1_real example1_fuzzy_diag(example1_real s, example1_real dim, example1_real inv_dim,
+                                         example1_real c0, example1_real h, example1_real inv_h, int m,
+                                         example1_real inv2, example1_real curv, example1_real q, example1_real *inverse)
 {
     example1_real jv = (s * inv_dim - c0) * inv_h; /* the real vertex of the parabola in j */
     example1_real b, fwd, bwd, w;
@@ -121,8 +123,14 @@ void example1_init(example1_state *s)
     }
 }
 
-int example1_evaluate(const example1_state *s, example1_real t, const example1_real x[EXAMPLE1_N],
-                        example1_signals *out)
+/* The law into a record: example1_evaluate's body, inlined into it and into example1_control,
+ * so that in example1_control, whose record is local, the compiler drops the stores nothing reads
+ * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline int example1_law(const example1_state *s, example1_real t, const example1_real x[EXAMPLE1_N],
+                          example1_signals *out)
 {
     int i;
     if (!isfinite(t)) {
@@ -235,12 +243,18 @@ int example1_evaluate(const example1_state *s, example1_real t, const example1_r
     return EXAMPLE1_OK;
 }
 
+int example1_evaluate(const example1_state *s, example1_real t, const example1_real x[EXAMPLE1_N],
+                        example1_signals *out)
+{
+    return example1_law(s, t, x, out);
+}
+
 int example1_control(const example1_state *s, example1_real t, const example1_real x[EXAMPLE1_N],
                        example1_real *u, example1_real theta_dot[EXAMPLE1_N])
 {
     example1_signals sig;
     int i;
-    const int rc = example1_evaluate(s, t, x, &sig);
+    const int rc = example1_law(s, t, x, &sig);
     *u = sig.u;
     for (i = 0; i < EXAMPLE1_N; ++i) {
         theta_dot[i] = sig.theta_dot[i];

@@ -25,8 +25,9 @@ static const example1_sampled_real example1_sampled_sigma[EXAMPLE1_SAMPLED_N] = 
  * rounds at the last bit. Within 1e-15 relative of libm's cbrt (2.3e-16 of the exact root) over
  * every positive normal double (tests/test_seeded_cbrt.py), with no division on the path where two
  * Halley steps and a Newton step took three.
- * Zero, subnormals, negatives, inf and NaN go to libm, as does a double that is not IEEE binary64. */
-static double example1_sampled_cbrt(double x)
+ * Zero, subnormals, negatives, inf and NaN go to libm, as does a double that is not IEEE binary64.
+ * inline: a few dozen instructions, which the law's statements around it can overlap. */
+static inline double example1_sampled_cbrt(double x)
 {
 #if defined(__STDC_IEC_559__) && defined(__SIZEOF_LONG_LONG__) && __SIZEOF_LONG_LONG__ == 8
     union {
@@ -56,10 +57,11 @@ static double example1_sampled_cbrt(double x)
  * spread. With s = sum_k z_k, |z - c_j 1|^2 - |z - c_J 1|^2 = 2 (j - J) h (dim c_J - s) + C' (j - J)^2
  * (C' = dim h^2) exactly, so around the nearest center J the shifted weights
  * w_{J+k} = exp(-(b k + curv k^2)) follow w_{J+k+1} = w_{J+k} r q^k, q = exp(-2 curv): one exp instead
- * of m, and no |z|^2 that would cancel (docs/mathematics.md §8). */
-static example1_sampled_real example1_sampled_fuzzy_diag(example1_sampled_real s, example1_sampled_real dim, example1_sampled_real inv_dim,
-                                  example1_sampled_real c0, example1_sampled_real h, example1_sampled_real inv_h, int m,
-                                  example1_sampled_real inv2, example1_sampled_real curv, example1_sampled_real q, example1_sampled_real *inverse)
+ * of m, and no |z|^2 that would cancel (docs/mathematics.md §8). inline: each call passes constants
+ * (dim, the centres, q), which then fold, and no arguments move. */
+static inline example1_sampled_real example1_sampled_fuzzy_diag(example1_sampled_real s, example1_sampled_real dim, example1_sampled_real inv_dim,
+                                         example1_sampled_real c0, example1_sampled_real h, example1_sampled_real inv_h, int m,
+                                         example1_sampled_real inv2, example1_sampled_real curv, example1_sampled_real q, example1_sampled_real *inverse)
 {
     example1_sampled_real jv = (s * inv_dim - c0) * inv_h; /* the real vertex of the parabola in j */
     example1_sampled_real b, fwd, bwd, w;
@@ -121,8 +123,14 @@ void example1_sampled_init(example1_sampled_state *s)
     }
 }
 
-int example1_sampled_evaluate(const example1_sampled_state *s, example1_sampled_real t, const example1_sampled_real x[EXAMPLE1_SAMPLED_N],
-                        example1_sampled_signals *out)
+/* The law into a record: example1_sampled_evaluate's body, inlined into it and into example1_sampled_control,
+ * so that in example1_sampled_control, whose record is local, the compiler drops the stores nothing reads
+ * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline int example1_sampled_law(const example1_sampled_state *s, example1_sampled_real t, const example1_sampled_real x[EXAMPLE1_SAMPLED_N],
+                          example1_sampled_signals *out)
 {
     int i;
     if (!isfinite(t)) {
@@ -235,12 +243,18 @@ int example1_sampled_evaluate(const example1_sampled_state *s, example1_sampled_
     return EXAMPLE1_SAMPLED_OK;
 }
 
+int example1_sampled_evaluate(const example1_sampled_state *s, example1_sampled_real t, const example1_sampled_real x[EXAMPLE1_SAMPLED_N],
+                        example1_sampled_signals *out)
+{
+    return example1_sampled_law(s, t, x, out);
+}
+
 int example1_sampled_control(const example1_sampled_state *s, example1_sampled_real t, const example1_sampled_real x[EXAMPLE1_SAMPLED_N],
                        example1_sampled_real *u, example1_sampled_real theta_dot[EXAMPLE1_SAMPLED_N])
 {
     example1_sampled_signals sig;
     int i;
-    const int rc = example1_sampled_evaluate(s, t, x, &sig);
+    const int rc = example1_sampled_law(s, t, x, &sig);
     *u = sig.u;
     for (i = 0; i < EXAMPLE1_SAMPLED_N; ++i) {
         theta_dot[i] = sig.theta_dot[i];

@@ -25,8 +25,9 @@ static const fig5_case6_real fig5_case6_sigma[FIG5_CASE6_N] = { 1.0, 1.0 };
  * rounds at the last bit. Within 1e-15 relative of libm's cbrt (2.3e-16 of the exact root) over
  * every positive normal double (tests/test_seeded_cbrt.py), with no division on the path where two
  * Halley steps and a Newton step took three.
- * Zero, subnormals, negatives, inf and NaN go to libm, as does a double that is not IEEE binary64. */
-static double fig5_case6_cbrt(double x)
+ * Zero, subnormals, negatives, inf and NaN go to libm, as does a double that is not IEEE binary64.
+ * inline: a few dozen instructions, which the law's statements around it can overlap. */
+static inline double fig5_case6_cbrt(double x)
 {
 #if defined(__STDC_IEC_559__) && defined(__SIZEOF_LONG_LONG__) && __SIZEOF_LONG_LONG__ == 8
     union {
@@ -56,10 +57,11 @@ static double fig5_case6_cbrt(double x)
  * spread. With s = sum_k z_k, |z - c_j 1|^2 - |z - c_J 1|^2 = 2 (j - J) h (dim c_J - s) + C' (j - J)^2
  * (C' = dim h^2) exactly, so around the nearest center J the shifted weights
  * w_{J+k} = exp(-(b k + curv k^2)) follow w_{J+k+1} = w_{J+k} r q^k, q = exp(-2 curv): one exp instead
- * of m, and no |z|^2 that would cancel (docs/mathematics.md §8). */
-static fig5_case6_real fig5_case6_fuzzy_diag(fig5_case6_real s, fig5_case6_real dim, fig5_case6_real inv_dim,
-                                  fig5_case6_real c0, fig5_case6_real h, fig5_case6_real inv_h, int m,
-                                  fig5_case6_real inv2, fig5_case6_real curv, fig5_case6_real q, fig5_case6_real *inverse)
+ * of m, and no |z|^2 that would cancel (docs/mathematics.md §8). inline: each call passes constants
+ * (dim, the centres, q), which then fold, and no arguments move. */
+static inline fig5_case6_real fig5_case6_fuzzy_diag(fig5_case6_real s, fig5_case6_real dim, fig5_case6_real inv_dim,
+                                         fig5_case6_real c0, fig5_case6_real h, fig5_case6_real inv_h, int m,
+                                         fig5_case6_real inv2, fig5_case6_real curv, fig5_case6_real q, fig5_case6_real *inverse)
 {
     fig5_case6_real jv = (s * inv_dim - c0) * inv_h; /* the real vertex of the parabola in j */
     fig5_case6_real b, fwd, bwd, w;
@@ -121,8 +123,14 @@ void fig5_case6_init(fig5_case6_state *s)
     }
 }
 
-int fig5_case6_evaluate(const fig5_case6_state *s, fig5_case6_real t, const fig5_case6_real x[FIG5_CASE6_N],
-                        fig5_case6_signals *out)
+/* The law into a record: fig5_case6_evaluate's body, inlined into it and into fig5_case6_control,
+ * so that in fig5_case6_control, whose record is local, the compiler drops the stores nothing reads
+ * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline int fig5_case6_law(const fig5_case6_state *s, fig5_case6_real t, const fig5_case6_real x[FIG5_CASE6_N],
+                          fig5_case6_signals *out)
 {
     int i;
     if (!isfinite(t)) {
@@ -235,12 +243,18 @@ int fig5_case6_evaluate(const fig5_case6_state *s, fig5_case6_real t, const fig5
     return FIG5_CASE6_OK;
 }
 
+int fig5_case6_evaluate(const fig5_case6_state *s, fig5_case6_real t, const fig5_case6_real x[FIG5_CASE6_N],
+                        fig5_case6_signals *out)
+{
+    return fig5_case6_law(s, t, x, out);
+}
+
 int fig5_case6_control(const fig5_case6_state *s, fig5_case6_real t, const fig5_case6_real x[FIG5_CASE6_N],
                        fig5_case6_real *u, fig5_case6_real theta_dot[FIG5_CASE6_N])
 {
     fig5_case6_signals sig;
     int i;
-    const int rc = fig5_case6_evaluate(s, t, x, &sig);
+    const int rc = fig5_case6_law(s, t, x, &sig);
     *u = sig.u;
     for (i = 0; i < FIG5_CASE6_N; ++i) {
         theta_dot[i] = sig.theta_dot[i];

@@ -25,8 +25,9 @@ static const fig7d_switching_real fig7d_switching_sigma[FIG7D_SWITCHING_N] = { 1
  * rounds at the last bit. Within 1e-15 relative of libm's cbrt (2.3e-16 of the exact root) over
  * every positive normal double (tests/test_seeded_cbrt.py), with no division on the path where two
  * Halley steps and a Newton step took three.
- * Zero, subnormals, negatives, inf and NaN go to libm, as does a double that is not IEEE binary64. */
-static double fig7d_switching_cbrt(double x)
+ * Zero, subnormals, negatives, inf and NaN go to libm, as does a double that is not IEEE binary64.
+ * inline: a few dozen instructions, which the law's statements around it can overlap. */
+static inline double fig7d_switching_cbrt(double x)
 {
 #if defined(__STDC_IEC_559__) && defined(__SIZEOF_LONG_LONG__) && __SIZEOF_LONG_LONG__ == 8
     union {
@@ -56,10 +57,11 @@ static double fig7d_switching_cbrt(double x)
  * spread. With s = sum_k z_k, |z - c_j 1|^2 - |z - c_J 1|^2 = 2 (j - J) h (dim c_J - s) + C' (j - J)^2
  * (C' = dim h^2) exactly, so around the nearest center J the shifted weights
  * w_{J+k} = exp(-(b k + curv k^2)) follow w_{J+k+1} = w_{J+k} r q^k, q = exp(-2 curv): one exp instead
- * of m, and no |z|^2 that would cancel (docs/mathematics.md §8). */
-static fig7d_switching_real fig7d_switching_fuzzy_diag(fig7d_switching_real s, fig7d_switching_real dim, fig7d_switching_real inv_dim,
-                                  fig7d_switching_real c0, fig7d_switching_real h, fig7d_switching_real inv_h, int m,
-                                  fig7d_switching_real inv2, fig7d_switching_real curv, fig7d_switching_real q, fig7d_switching_real *inverse)
+ * of m, and no |z|^2 that would cancel (docs/mathematics.md §8). inline: each call passes constants
+ * (dim, the centres, q), which then fold, and no arguments move. */
+static inline fig7d_switching_real fig7d_switching_fuzzy_diag(fig7d_switching_real s, fig7d_switching_real dim, fig7d_switching_real inv_dim,
+                                         fig7d_switching_real c0, fig7d_switching_real h, fig7d_switching_real inv_h, int m,
+                                         fig7d_switching_real inv2, fig7d_switching_real curv, fig7d_switching_real q, fig7d_switching_real *inverse)
 {
     fig7d_switching_real jv = (s * inv_dim - c0) * inv_h; /* the real vertex of the parabola in j */
     fig7d_switching_real b, fwd, bwd, w;
@@ -121,8 +123,14 @@ void fig7d_switching_init(fig7d_switching_state *s)
     }
 }
 
-int fig7d_switching_evaluate(const fig7d_switching_state *s, fig7d_switching_real t, const fig7d_switching_real x[FIG7D_SWITCHING_N],
-                        fig7d_switching_signals *out)
+/* The law into a record: fig7d_switching_evaluate's body, inlined into it and into fig7d_switching_control,
+ * so that in fig7d_switching_control, whose record is local, the compiler drops the stores nothing reads
+ * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline int fig7d_switching_law(const fig7d_switching_state *s, fig7d_switching_real t, const fig7d_switching_real x[FIG7D_SWITCHING_N],
+                          fig7d_switching_signals *out)
 {
     int i;
     if (!isfinite(t)) {
@@ -241,12 +249,18 @@ int fig7d_switching_evaluate(const fig7d_switching_state *s, fig7d_switching_rea
     return FIG7D_SWITCHING_OK;
 }
 
+int fig7d_switching_evaluate(const fig7d_switching_state *s, fig7d_switching_real t, const fig7d_switching_real x[FIG7D_SWITCHING_N],
+                        fig7d_switching_signals *out)
+{
+    return fig7d_switching_law(s, t, x, out);
+}
+
 int fig7d_switching_control(const fig7d_switching_state *s, fig7d_switching_real t, const fig7d_switching_real x[FIG7D_SWITCHING_N],
                        fig7d_switching_real *u, fig7d_switching_real theta_dot[FIG7D_SWITCHING_N])
 {
     fig7d_switching_signals sig;
     int i;
-    const int rc = fig7d_switching_evaluate(s, t, x, &sig);
+    const int rc = fig7d_switching_law(s, t, x, &sig);
     *u = sig.u;
     for (i = 0; i < FIG7D_SWITCHING_N; ++i) {
         theta_dot[i] = sig.theta_dot[i];

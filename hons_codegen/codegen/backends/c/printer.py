@@ -13,7 +13,7 @@ class CPrinter(SharedPrinter, C99CodePrinter):
 
     def __init__(self, prefix: str, real: str, symbol_names: dict[sp.Symbol, str], seeded_cbrt: bool = False) -> None:
         super().__init__({"strict": False})
-        # the controller's own cube root (NAME_cbrt: a seeded Halley iteration within 1e-15 of
+        # the controller's own cube root (NAME_cbrt: seeded, one polynomial, one third-order step; within 1e-15 of
         # libm's, without its frexp/ldexp; docs/speed.md has what it gains); only for double
         self.seeded_cbrt = seeded_cbrt and real == "double"
         self.prefix = prefix
