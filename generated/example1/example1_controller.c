@@ -125,8 +125,9 @@ void example1_init(example1_state *s)
 
 /* The law into a record: example1_evaluate's body, inlined into it and into example1_control,
  * so that in example1_control, whose record is local, the compiler drops the stores nothing reads
- * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions. */
-#if defined(__GNUC__)
+ * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions.
+ * Not forced where the build optimises for size (-Os: firmware keeps one copy of the law). */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 __attribute__((always_inline))
 #endif
 static inline int example1_law(const example1_state *s, example1_real t, const example1_real x[EXAMPLE1_N],

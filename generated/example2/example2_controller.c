@@ -125,8 +125,9 @@ void example2_init(example2_state *s)
 
 /* The law into a record: example2_evaluate's body, inlined into it and into example2_control,
  * so that in example2_control, whose record is local, the compiler drops the stores nothing reads
- * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions. */
-#if defined(__GNUC__)
+ * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions.
+ * Not forced where the build optimises for size (-Os: firmware keeps one copy of the law). */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 __attribute__((always_inline))
 #endif
 static inline int example2_law(const example2_state *s, example2_real t, const example2_real x[EXAMPLE2_N],

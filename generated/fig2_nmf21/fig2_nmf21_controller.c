@@ -125,8 +125,9 @@ void fig2_nmf21_init(fig2_nmf21_state *s)
 
 /* The law into a record: fig2_nmf21_evaluate's body, inlined into it and into fig2_nmf21_control,
  * so that in fig2_nmf21_control, whose record is local, the compiler drops the stores nothing reads
- * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions. */
-#if defined(__GNUC__)
+ * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions.
+ * Not forced where the build optimises for size (-Os: firmware keeps one copy of the law). */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 __attribute__((always_inline))
 #endif
 static inline int fig2_nmf21_law(const fig2_nmf21_state *s, fig2_nmf21_real t, const fig2_nmf21_real x[FIG2_NMF21_N],

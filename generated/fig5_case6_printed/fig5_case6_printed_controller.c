@@ -125,8 +125,9 @@ void fig5_case6_printed_init(fig5_case6_printed_state *s)
 
 /* The law into a record: fig5_case6_printed_evaluate's body, inlined into it and into fig5_case6_printed_control,
  * so that in fig5_case6_printed_control, whose record is local, the compiler drops the stores nothing reads
- * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions. */
-#if defined(__GNUC__)
+ * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions.
+ * Not forced where the build optimises for size (-Os: firmware keeps one copy of the law). */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 __attribute__((always_inline))
 #endif
 static inline int fig5_case6_printed_law(const fig5_case6_printed_state *s, fig5_case6_printed_real t, const fig5_case6_printed_real x[FIG5_CASE6_PRINTED_N],

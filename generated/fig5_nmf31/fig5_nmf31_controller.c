@@ -125,8 +125,9 @@ void fig5_nmf31_init(fig5_nmf31_state *s)
 
 /* The law into a record: fig5_nmf31_evaluate's body, inlined into it and into fig5_nmf31_control,
  * so that in fig5_nmf31_control, whose record is local, the compiler drops the stores nothing reads
- * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions. */
-#if defined(__GNUC__)
+ * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions.
+ * Not forced where the build optimises for size (-Os: firmware keeps one copy of the law). */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 __attribute__((always_inline))
 #endif
 static inline int fig5_nmf31_law(const fig5_nmf31_state *s, fig5_nmf31_real t, const fig5_nmf31_real x[FIG5_NMF31_N],

@@ -125,8 +125,9 @@ void fig7a_positive_init(fig7a_positive_state *s)
 
 /* The law into a record: fig7a_positive_evaluate's body, inlined into it and into fig7a_positive_control,
  * so that in fig7a_positive_control, whose record is local, the compiler drops the stores nothing reads
- * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions. */
-#if defined(__GNUC__)
+ * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions.
+ * Not forced where the build optimises for size (-Os: firmware keeps one copy of the law). */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 __attribute__((always_inline))
 #endif
 static inline int fig7a_positive_law(const fig7a_positive_state *s, fig7a_positive_real t, const fig7a_positive_real x[FIG7A_POSITIVE_N],

@@ -125,8 +125,9 @@ void fig7b_negative_init(fig7b_negative_state *s)
 
 /* The law into a record: fig7b_negative_evaluate's body, inlined into it and into fig7b_negative_control,
  * so that in fig7b_negative_control, whose record is local, the compiler drops the stores nothing reads
- * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions. */
-#if defined(__GNUC__)
+ * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions.
+ * Not forced where the build optimises for size (-Os: firmware keeps one copy of the law). */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 __attribute__((always_inline))
 #endif
 static inline int fig7b_negative_law(const fig7b_negative_state *s, fig7b_negative_real t, const fig7b_negative_real x[FIG7B_NEGATIVE_N],
