@@ -112,6 +112,21 @@ def test_example1_init_and_known_point():
     assert list(checked.py.Controller().theta) == [3.0, 4.0]
 
 
+@pytest.mark.parametrize("theta1", [0.0, -0.0, -1.0, -1e-300, float("nan"), float("inf"), float("-inf")])
+def test_estimate_not_positive_and_finite_is_err_state(ex1, theta1):
+    """The estimates' entry test (theta_i > 0 and at most the largest double, one comparison pair)
+    refuses exactly what "> 0 and isfinite" refused, in NAME_evaluate and NAME_control alike, and the
+    Python controller gives the same code; the largest finite double passes the entry test."""
+    _, c, py = ex1
+    for th in ([theta1, 4.0], [3.0, theta1]):
+        assert c.evaluate(c.state(th), 0.0, [0.1, -0.1])[0] == 2
+        assert c.control(c.state(th), 0.0, [0.1, -0.1])[0] == 2
+        assert py.evaluate(th, 0.0, [0.1, -0.1]).code == 2
+    big = [3.0, 1.7976931348623157e308]
+    rc = c.evaluate(c.state(big), 0.0, [0.1, -0.1])[0]
+    assert rc != 2 and rc == py.evaluate(big, 0.0, [0.1, -0.1]).code
+
+
 def test_errors_give_safe_outputs(ex1):
     _, c, py = ex1
     s = c.state()

@@ -9,6 +9,7 @@
  */
 #include "example1_controller.h"
 
+#include <float.h>
 #include <math.h>
 
 static const example1_real example1_theta0[EXAMPLE1_N] = { 3.0, 4.0 };
@@ -141,7 +142,7 @@ static inline int example1_law(const example1_state *s, example1_real t, const e
         if (!isfinite(x[i])) {
             return example1_fail(out, EXAMPLE1_ERR_INPUT, 0);
         }
-        if (!(s->theta[i] > 0.0) || !isfinite(s->theta[i])) {
+        if (!(s->theta[i] > 0.0 && s->theta[i] <= DBL_MAX)) { /* > 0 and finite, one test; NaN fails */
             return example1_fail(out, EXAMPLE1_ERR_STATE, 0);
         }
         out->lower[i] = -HUGE_VAL;

@@ -9,6 +9,7 @@
  */
 #include "example2_controller.h"
 
+#include <float.h>
 #include <math.h>
 
 static const example2_real example2_theta0[EXAMPLE2_N] = { 3.0, 4.0 };
@@ -141,7 +142,7 @@ static inline int example2_law(const example2_state *s, example2_real t, const e
         if (!isfinite(x[i])) {
             return example2_fail(out, EXAMPLE2_ERR_INPUT, 0);
         }
-        if (!(s->theta[i] > 0.0) || !isfinite(s->theta[i])) {
+        if (!(s->theta[i] > 0.0 && s->theta[i] <= DBL_MAX)) { /* > 0 and finite, one test; NaN fails */
             return example2_fail(out, EXAMPLE2_ERR_STATE, 0);
         }
         out->lower[i] = -HUGE_VAL;

@@ -9,6 +9,7 @@
  */
 #include "example2_printed_controller.h"
 
+#include <float.h>
 #include <math.h>
 
 static const example2_printed_real example2_printed_theta0[EXAMPLE2_PRINTED_N] = { 3.0, 4.0 };
@@ -141,7 +142,7 @@ static inline int example2_printed_law(const example2_printed_state *s, example2
         if (!isfinite(x[i])) {
             return example2_printed_fail(out, EXAMPLE2_PRINTED_ERR_INPUT, 0);
         }
-        if (!(s->theta[i] > 0.0) || !isfinite(s->theta[i])) {
+        if (!(s->theta[i] > 0.0 && s->theta[i] <= DBL_MAX)) { /* > 0 and finite, one test; NaN fails */
             return example2_printed_fail(out, EXAMPLE2_PRINTED_ERR_STATE, 0);
         }
         out->lower[i] = -HUGE_VAL;

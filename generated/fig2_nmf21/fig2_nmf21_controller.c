@@ -9,6 +9,7 @@
  */
 #include "fig2_nmf21_controller.h"
 
+#include <float.h>
 #include <math.h>
 
 static const fig2_nmf21_real fig2_nmf21_theta0[FIG2_NMF21_N] = { 3.0, 4.0 };
@@ -141,7 +142,7 @@ static inline int fig2_nmf21_law(const fig2_nmf21_state *s, fig2_nmf21_real t, c
         if (!isfinite(x[i])) {
             return fig2_nmf21_fail(out, FIG2_NMF21_ERR_INPUT, 0);
         }
-        if (!(s->theta[i] > 0.0) || !isfinite(s->theta[i])) {
+        if (!(s->theta[i] > 0.0 && s->theta[i] <= DBL_MAX)) { /* > 0 and finite, one test; NaN fails */
             return fig2_nmf21_fail(out, FIG2_NMF21_ERR_STATE, 0);
         }
         out->lower[i] = -HUGE_VAL;

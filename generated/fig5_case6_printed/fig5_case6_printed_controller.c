@@ -9,6 +9,7 @@
  */
 #include "fig5_case6_printed_controller.h"
 
+#include <float.h>
 #include <math.h>
 
 static const fig5_case6_printed_real fig5_case6_printed_theta0[FIG5_CASE6_PRINTED_N] = { 3.0, 4.0 };
@@ -141,7 +142,7 @@ static inline int fig5_case6_printed_law(const fig5_case6_printed_state *s, fig5
         if (!isfinite(x[i])) {
             return fig5_case6_printed_fail(out, FIG5_CASE6_PRINTED_ERR_INPUT, 0);
         }
-        if (!(s->theta[i] > 0.0) || !isfinite(s->theta[i])) {
+        if (!(s->theta[i] > 0.0 && s->theta[i] <= DBL_MAX)) { /* > 0 and finite, one test; NaN fails */
             return fig5_case6_printed_fail(out, FIG5_CASE6_PRINTED_ERR_STATE, 0);
         }
         out->lower[i] = -HUGE_VAL;

@@ -9,6 +9,7 @@
  */
 #include "fig5_nmf31_controller.h"
 
+#include <float.h>
 #include <math.h>
 
 static const fig5_nmf31_real fig5_nmf31_theta0[FIG5_NMF31_N] = { 3.0, 4.0 };
@@ -141,7 +142,7 @@ static inline int fig5_nmf31_law(const fig5_nmf31_state *s, fig5_nmf31_real t, c
         if (!isfinite(x[i])) {
             return fig5_nmf31_fail(out, FIG5_NMF31_ERR_INPUT, 0);
         }
-        if (!(s->theta[i] > 0.0) || !isfinite(s->theta[i])) {
+        if (!(s->theta[i] > 0.0 && s->theta[i] <= DBL_MAX)) { /* > 0 and finite, one test; NaN fails */
             return fig5_nmf31_fail(out, FIG5_NMF31_ERR_STATE, 0);
         }
         out->lower[i] = -HUGE_VAL;

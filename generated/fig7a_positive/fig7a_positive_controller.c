@@ -9,6 +9,7 @@
  */
 #include "fig7a_positive_controller.h"
 
+#include <float.h>
 #include <math.h>
 
 static const fig7a_positive_real fig7a_positive_theta0[FIG7A_POSITIVE_N] = { 3.0, 4.0 };
@@ -141,7 +142,7 @@ static inline int fig7a_positive_law(const fig7a_positive_state *s, fig7a_positi
         if (!isfinite(x[i])) {
             return fig7a_positive_fail(out, FIG7A_POSITIVE_ERR_INPUT, 0);
         }
-        if (!(s->theta[i] > 0.0) || !isfinite(s->theta[i])) {
+        if (!(s->theta[i] > 0.0 && s->theta[i] <= DBL_MAX)) { /* > 0 and finite, one test; NaN fails */
             return fig7a_positive_fail(out, FIG7A_POSITIVE_ERR_STATE, 0);
         }
         out->lower[i] = -HUGE_VAL;

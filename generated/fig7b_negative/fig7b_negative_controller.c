@@ -9,6 +9,7 @@
  */
 #include "fig7b_negative_controller.h"
 
+#include <float.h>
 #include <math.h>
 
 static const fig7b_negative_real fig7b_negative_theta0[FIG7B_NEGATIVE_N] = { 3.0, 4.0 };
@@ -141,7 +142,7 @@ static inline int fig7b_negative_law(const fig7b_negative_state *s, fig7b_negati
         if (!isfinite(x[i])) {
             return fig7b_negative_fail(out, FIG7B_NEGATIVE_ERR_INPUT, 0);
         }
-        if (!(s->theta[i] > 0.0) || !isfinite(s->theta[i])) {
+        if (!(s->theta[i] > 0.0 && s->theta[i] <= DBL_MAX)) { /* > 0 and finite, one test; NaN fails */
             return fig7b_negative_fail(out, FIG7B_NEGATIVE_ERR_STATE, 0);
         }
         out->lower[i] = -HUGE_VAL;

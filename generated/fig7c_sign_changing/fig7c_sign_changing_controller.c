@@ -9,6 +9,7 @@
  */
 #include "fig7c_sign_changing_controller.h"
 
+#include <float.h>
 #include <math.h>
 
 static const fig7c_sign_changing_real fig7c_sign_changing_theta0[FIG7C_SIGN_CHANGING_N] = { 3.0, 4.0 };
@@ -141,7 +142,7 @@ static inline int fig7c_sign_changing_law(const fig7c_sign_changing_state *s, fi
         if (!isfinite(x[i])) {
             return fig7c_sign_changing_fail(out, FIG7C_SIGN_CHANGING_ERR_INPUT, 0);
         }
-        if (!(s->theta[i] > 0.0) || !isfinite(s->theta[i])) {
+        if (!(s->theta[i] > 0.0 && s->theta[i] <= DBL_MAX)) { /* > 0 and finite, one test; NaN fails */
             return fig7c_sign_changing_fail(out, FIG7C_SIGN_CHANGING_ERR_STATE, 0);
         }
         out->lower[i] = -HUGE_VAL;

@@ -9,6 +9,7 @@
  */
 #include "fig7d_switching_controller.h"
 
+#include <float.h>
 #include <math.h>
 
 static const fig7d_switching_real fig7d_switching_theta0[FIG7D_SWITCHING_N] = { 3.0, 4.0 };
@@ -141,7 +142,7 @@ static inline int fig7d_switching_law(const fig7d_switching_state *s, fig7d_swit
         if (!isfinite(x[i])) {
             return fig7d_switching_fail(out, FIG7D_SWITCHING_ERR_INPUT, 0);
         }
-        if (!(s->theta[i] > 0.0) || !isfinite(s->theta[i])) {
+        if (!(s->theta[i] > 0.0 && s->theta[i] <= DBL_MAX)) { /* > 0 and finite, one test; NaN fails */
             return fig7d_switching_fail(out, FIG7D_SWITCHING_ERR_STATE, 0);
         }
         out->lower[i] = -HUGE_VAL;
