@@ -9,40 +9,45 @@
  */
 #include "fig5_case6_printed_controller.h"
 
+#include <float.h>
 #include <math.h>
 
 static const fig5_case6_printed_real fig5_case6_printed_theta0[FIG5_CASE6_PRINTED_N] = { 3.0, 4.0 };
 static const fig5_case6_printed_real fig5_case6_printed_sigma[FIG5_CASE6_PRINTED_N] = { 1.0, 1.0 };
 
 /* x^(1/3) for the law's (53)/(60) Lambda_i: libm's cbrt spends most of its time taking x apart
- * (frexp/ldexp), this takes the seed from the bits. Seed: the exponent and mantissa bits divided
- * by 3 plus 2/3 of the bias (less 0.0331, which centres the error): within 3.2%. Two Halley steps
- * t <- t (t^3 + 2x) / (t^3 + t^3 + x) (the error cubes: 3.2% -> 1e-5 -> 1e-15), ratio first so
- * nothing overflows or underflows; one Newton step t + (x / t^2 - t) / 3 rounds it off, its
- * correction (about 1e-15 t) multiplied by the double nearest 1/3 instead of divided by 3 (a
- * difference near 1e-31 t, a division fewer on the path): within 1e-15 relative of libm's cbrt
- * over every positive normal double (tests/test_seeded_cbrt.py).
- * Zero, subnormals, negatives, inf and NaN go to libm, as does a double that is not IEEE binary64. */
-static double fig5_case6_printed_cbrt(double x)
+ * (frexp/ldexp), this takes the seed from the bits and divides once, off the critical path (1/x,
+ * beside the seed). Seed: the exponent and mantissa bits divided by 3 plus 2/3 of the bias (less
+ * 0.0331, which centres the error): within 3.2%, so r = t^3/x is in [0.9097, 1.0992]. Then t P(r),
+ * P the degree-4 polynomial fitted to r^(-1/3) there (weighted least squares towards the minimax,
+ * within 6e-8 relative; its two halves overlap): t within 6e-8. Last, with d = (x - t^3)/x (x - t^3
+ * is exact, its product with 1/x within 1e-16 relative of a value below 2e-7),
+ * cbrt(x) = t (1 - d)^(-1/3) = t + t (d/3 + 2 d^2/9) to 0.2 d^3 (< 1e-20): only the final addition
+ * rounds at the last bit. Within 1e-15 relative of libm's cbrt (2.3e-16 of the exact root) over
+ * every positive normal double (tests/test_seeded_cbrt.py), with no division on the path where two
+ * Halley steps and a Newton step took three.
+ * Zero, subnormals, negatives, inf and NaN go to libm, as does a double that is not IEEE binary64.
+ * inline: a few dozen instructions, which the law's statements around it can overlap. */
+static inline double fig5_case6_printed_cbrt(double x)
 {
 #if defined(__STDC_IEC_559__) && defined(__SIZEOF_LONG_LONG__) && __SIZEOF_LONG_LONG__ == 8
     union {
         double d;
         unsigned long long bits;
     } seed;
-    double t, t3, r;
+    double w, t, r, d;
     if (!(x >= 0x1p-1022 && x <= 0x1p1020)) {
         return cbrt(x);
     }
+    w = 1.0 / x;
     seed.d = x;
     seed.bits = seed.bits / 3u + 0x2A9F78939B40FA00ull; /* (1023 - 1023/3 - 0.0331) * 2^52 */
     t = seed.d;
-    t3 = t * t * t;
-    t = t * ((t3 + 2.0 * x) / (t3 + t3 + x)); /* Halley */
-    t3 = t * t * t;
-    t = t * ((t3 + 2.0 * x) / (t3 + t3 + x)); /* Halley */
-    r = x / (t * t);
-    return t + (r - t) * (1.0 / 3.0); /* Newton: the correction times the double nearest 1/3, no division */
+    r = t * t * t * w; /* within 10% of 1 */
+    t = t * ((1.8725895123766219 + r * (-1.8716746582647603 + r * 1.6017129035625395))
+             + (r * r * r) * (-0.7454296687292733 + r * 0.14280190026324954)); /* t P(r): 6e-8 */
+    d = (x - t * t * t) * w;
+    return t + t * (d * (1.0 / 3.0 + d * (2.0 / 9.0))); /* t (1 - d)^(-1/3) to third order */
 #else
     return cbrt(x);
 #endif
@@ -53,10 +58,11 @@ static double fig5_case6_printed_cbrt(double x)
  * spread. With s = sum_k z_k, |z - c_j 1|^2 - |z - c_J 1|^2 = 2 (j - J) h (dim c_J - s) + C' (j - J)^2
  * (C' = dim h^2) exactly, so around the nearest center J the shifted weights
  * w_{J+k} = exp(-(b k + curv k^2)) follow w_{J+k+1} = w_{J+k} r q^k, q = exp(-2 curv): one exp instead
- * of m, and no |z|^2 that would cancel (docs/mathematics.md §8). */
-static fig5_case6_printed_real fig5_case6_printed_fuzzy_diag(fig5_case6_printed_real s, fig5_case6_printed_real dim, fig5_case6_printed_real inv_dim,
-                                  fig5_case6_printed_real c0, fig5_case6_printed_real h, fig5_case6_printed_real inv_h, int m,
-                                  fig5_case6_printed_real inv2, fig5_case6_printed_real curv, fig5_case6_printed_real q, fig5_case6_printed_real *inverse)
+ * of m, and no |z|^2 that would cancel (docs/mathematics.md §8). inline: each call passes constants
+ * (dim, the centres, q), which then fold, and no arguments move. */
+static inline fig5_case6_printed_real fig5_case6_printed_fuzzy_diag(fig5_case6_printed_real s, fig5_case6_printed_real dim, fig5_case6_printed_real inv_dim,
+                                         fig5_case6_printed_real c0, fig5_case6_printed_real h, fig5_case6_printed_real inv_h, int m,
+                                         fig5_case6_printed_real inv2, fig5_case6_printed_real curv, fig5_case6_printed_real q, fig5_case6_printed_real *inverse)
 {
     fig5_case6_printed_real jv = (s * inv_dim - c0) * inv_h; /* the real vertex of the parabola in j */
     fig5_case6_printed_real b, fwd, bwd, w;
@@ -118,8 +124,15 @@ void fig5_case6_printed_init(fig5_case6_printed_state *s)
     }
 }
 
-int fig5_case6_printed_evaluate(const fig5_case6_printed_state *s, fig5_case6_printed_real t, const fig5_case6_printed_real x[FIG5_CASE6_PRINTED_N],
-                        fig5_case6_printed_signals *out)
+/* The law into a record: fig5_case6_printed_evaluate's body, inlined into it and into fig5_case6_printed_control,
+ * so that in fig5_case6_printed_control, whose record is local, the compiler drops the stores nothing reads
+ * (xi, e, alpha, omega2, the bounds): the same statements, the same values, fewer instructions.
+ * Not forced where the build optimises for size (-Os: firmware keeps one copy of the law). */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
+__attribute__((always_inline))
+#endif
+static inline int fig5_case6_printed_law(const fig5_case6_printed_state *s, fig5_case6_printed_real t, const fig5_case6_printed_real x[FIG5_CASE6_PRINTED_N],
+                          fig5_case6_printed_signals *out)
 {
     int i;
     if (!isfinite(t)) {
@@ -129,7 +142,7 @@ int fig5_case6_printed_evaluate(const fig5_case6_printed_state *s, fig5_case6_pr
         if (!isfinite(x[i])) {
             return fig5_case6_printed_fail(out, FIG5_CASE6_PRINTED_ERR_INPUT, 0);
         }
-        if (!(s->theta[i] > 0.0) || !isfinite(s->theta[i])) {
+        if (!(s->theta[i] > 0.0 && s->theta[i] <= DBL_MAX)) { /* > 0 and finite, one test; NaN fails */
             return fig5_case6_printed_fail(out, FIG5_CASE6_PRINTED_ERR_STATE, 0);
         }
         out->lower[i] = -HUGE_VAL;
@@ -232,12 +245,18 @@ int fig5_case6_printed_evaluate(const fig5_case6_printed_state *s, fig5_case6_pr
     return FIG5_CASE6_PRINTED_OK;
 }
 
+int fig5_case6_printed_evaluate(const fig5_case6_printed_state *s, fig5_case6_printed_real t, const fig5_case6_printed_real x[FIG5_CASE6_PRINTED_N],
+                        fig5_case6_printed_signals *out)
+{
+    return fig5_case6_printed_law(s, t, x, out);
+}
+
 int fig5_case6_printed_control(const fig5_case6_printed_state *s, fig5_case6_printed_real t, const fig5_case6_printed_real x[FIG5_CASE6_PRINTED_N],
                        fig5_case6_printed_real *u, fig5_case6_printed_real theta_dot[FIG5_CASE6_PRINTED_N])
 {
     fig5_case6_printed_signals sig;
     int i;
-    const int rc = fig5_case6_printed_evaluate(s, t, x, &sig);
+    const int rc = fig5_case6_printed_law(s, t, x, &sig);
     *u = sig.u;
     for (i = 0; i < FIG5_CASE6_PRINTED_N; ++i) {
         theta_dot[i] = sig.theta_dot[i];
