@@ -25,9 +25,9 @@ _MP = {"sin": mpmath.sin, "cos": mpmath.cos, "tan": mpmath.tan, "asin": mpmath.a
        "oddpow": lambda x, r: mpmath.sign(x) * abs(x) ** r}
 
 
-def mp_value(text: str, t: str | None = None):
-    """The text evaluated by mpmath at 50 digits (numbers as decimals, exactly as written), or None
-    where it is not a finite real number."""
+def mp_value(text: str, t: str | None = None, names: dict[str, str] | None = None):
+    """The text evaluated by mpmath at 50 digits (numbers as decimals, exactly as written; t and the
+    other ``names`` at the values given), or None where it is not a finite real number."""
     tree = ast.parse(text.strip(), mode="eval")
 
     class Exact(ast.NodeTransformer):
@@ -36,9 +36,10 @@ def mp_value(text: str, t: str | None = None):
 
     tree = ast.fix_missing_locations(Exact().visit(tree))
     with mpmath.workdps(50):
+        env = {**_MP, "mpf": mpmath.mpf, "t": mpmath.mpf(t) if t else None,
+               **{k: mpmath.mpf(v) for k, v in (names or {}).items()}}
         try:
-            v = eval(compile(tree, "<spec>", "eval"), {"__builtins__": {}}, {**_MP, "mpf": mpmath.mpf,
-                                                                           "t": mpmath.mpf(t) if t else None})
+            v = eval(compile(tree, "<spec>", "eval"), {"__builtins__": {}}, env)
         except (ValueError, ZeroDivisionError, TypeError, OverflowError):
             return None
         if not isinstance(v, mpmath.mpf) or not mpmath.isfinite(v):

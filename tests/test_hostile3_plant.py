@@ -24,7 +24,7 @@ from hons_codegen.spec import plant_cells, plant_proof
 from hons_codegen.spec.expressions import T, parse
 from hons_codegen.spec.intervals import compile_point
 from tests.test_hostile import assert_located, patched
-from tests.test_hostile2_source import _MP
+from tests.test_hostile2_source import mp_value
 
 ROOT = Path(__file__).resolve().parents[1]
 F = 'f: ["sin(x1)*exp(-0.5*x2)", "x1*x2**2"]'
@@ -46,20 +46,7 @@ REFUSED = [  # (field, patch, the part that differs as written)
 
 def mp_text(text: str, point: dict[str, str]) -> mpmath.mpf | None:
     """The text evaluated by mpmath at 50 digits (numbers exactly as written), or None where undefined."""
-    tree = ast.parse(text.strip(), mode="eval")
-
-    class Exact(ast.NodeTransformer):
-        def visit_Constant(self, node):
-            return ast.copy_location(ast.Call(ast.Name("mpf", ast.Load()), [ast.Constant(repr(node.value))], []), node)
-
-    tree = ast.fix_missing_locations(Exact().visit(tree))
-    with mpmath.workdps(50):
-        env = {**_MP, "mpf": mpmath.mpf, **{k: mpmath.mpf(v) for k, v in point.items()}}
-        try:
-            v = eval(compile(tree, "<spec>", "eval"), {"__builtins__": {}}, env)
-        except (ValueError, ZeroDivisionError, TypeError, OverflowError):
-            return None
-        return v if isinstance(v, mpmath.mpf) and mpmath.isfinite(v) else None
+    return mp_value(text, names=point)
 
 
 def mp_form(text: str, point: dict[str, str]) -> mpmath.mpf:
