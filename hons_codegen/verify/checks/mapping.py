@@ -22,7 +22,7 @@ from hons_codegen.numeric.casadi_bridge import to_casadi
 from hons_codegen.spec.expressions import T
 from hons_codegen.spec.model import window
 from hons_codegen.verify.checks.common import bounds_at, piece_label, point_inside, sample_times
-from hons_codegen.verify.checks.printed import limit_of, mu_nu_printed, same, xi_printed
+from hons_codegen.verify.checks.printed import limit_of, mu_nu_printed, same, tidy, xi_printed
 from hons_codegen.verify.checks.proofs import fmt, is_zero, search_max, show
 from hons_codegen.verify.registry import CONSTRAINTS, EXACT, FAIL, INTERVAL, NUMERIC, PASS, Outcome, Subject, check
 
@@ -88,7 +88,7 @@ def paper_umf(x: sp.Expr, kind: str, lbar: sp.Expr, hund: sp.Expr) -> sp.Expr:
         xi = sp.limit(xi, L, -sp.oo)
     if kind in ("lower", "none"):
         xi = sp.limit(xi, H, sp.oo)
-    return sp.simplify(xi)
+    return tidy(xi)
 
 
 def paper_xi(subj: Subject, i: int, kind: str) -> sp.Expr:
@@ -156,21 +156,57 @@ def identity(subj: Subject):
     xs, xd = sp.symbols("X_s Xdot_s", real=True)
     for sb, _st, _k, pb, inst in _blocks(subj):
         form = form_of(subj, sb.index, pb.piece.kind)
-        sub_b = {q.symbol: q.expr for q in pb.bounds}
-        xi = _value(pb, d.xi[sb.index]).subs(sub_b, simultaneous=True).subs(d.x[sb.index], xf)
-        loc = {**consts_of(subj, sb.index), **_time_subs(pb)}
-        mu = form.mu.subs(loc, simultaneous=True).subs(X, xf)
-        nu = form.nu.subs(loc, simultaneous=True).subs(X, xf)
-        diff = sp.diff(xi, T) - (mu * sp.diff(xf, T) + nu)
-        diff = sp.piecewise_fold(diff.subs(sp.Derivative(xf, T), xd).subs(xf, xs))
-        parts = [e for e, _c in diff.args] if isinstance(diff, sp.Piecewise) else [diff]
-        ok = all((num := sp.expand(sp.numer(sp.together(e)))) == 0 or is_zero(num) for e in parts)
-        detail = ("residual numerator expands to 0" + (" on every branch" if len(parts) > 1 else "")) if ok else \
+        diff = _identity_generic(subj, sb, pb, form)
+        ok = diff is not None and _expands_to_zero(diff)
+        if not ok:  # the same identity with the piece's own L(t), H(t) written out (the decision, as before)
+            sub_b = {q.symbol: q.expr for q in pb.bounds}
+            xi = _value(pb, d.xi[sb.index]).subs(sub_b, simultaneous=True).subs(d.x[sb.index], xf)
+            loc = {**consts_of(subj, sb.index), **_time_subs(pb)}
+            mu = form.mu.subs(loc, simultaneous=True).subs(X, xf)
+            nu = form.nu.subs(loc, simultaneous=True).subs(X, xf)
+            diff = sp.diff(xi, T) - (mu * sp.diff(xf, T) + nu)
+            diff = sp.piecewise_fold(diff.subs(sp.Derivative(xf, T), xd).subs(xf, xs))
+            ok = _expands_to_zero(diff)
+        branches = len(diff.args) if isinstance(diff, sp.Piecewise) else 1
+        detail = ("residual numerator expands to 0" + (" on every branch" if branches > 1 else "")) if ok else \
             f"residual != 0: {_residual_at(diff, pb, xs, xd)}"
         yield Outcome(PASS if ok else FAIL, detail, EXACT,
                       "x_i = x(t) an undefined function; d/dt of the law's xi_i(x(t), t) minus mu_i x' + nu_i "
                       "(mapping forms with the piece's L(t), H(t), dL/dt, dH/dt), over one denominator",
                       _tag(subj, sb.index, inst))
+
+
+def _expands_to_zero(diff: sp.Expr) -> bool:
+    """Every branch's numerator over one denominator expands to 0 (is_zero where expansion does not close)."""
+    parts = [e for e, _c in diff.args] if isinstance(diff, sp.Piecewise) else [diff]
+    return all((num := sp.expand(sp.numer(sp.together(e)))) == 0 or is_zero(num) for e in parts)
+
+
+def _identity_generic(subj: Subject, sb: StateBlock, pb: PieceBlock, form) -> sp.Expr | None:
+    """The residual with L(t), H(t) undefined functions of t, when the law's bound quantities are the
+    piece's own L(t), H(t) (None otherwise): by the chain rule the residual for the spec's bounds is
+    this one with L, dL/dt, H, dH/dt replaced by the spec's, so a residual that expands to 0 here
+    proves the check without expanding the bounds' transcendental terms. One that does not is no
+    verdict: the caller decides with the bounds written out, as the check always did."""
+    d, pc = subj.derivation, pb.piece
+    given = {q.symbol: q.expr for q in pb.bounds}
+    for sym, want in ((pb.lower, pc.lower), (pb.upper, pc.upper)):
+        if sym is not None and (want is None or given.get(sym) is None or not _expands_to_zero(given[sym] - want)):
+            return None
+    xf = sp.Function("x")(T)
+    lf, hf = sp.Function("L_t")(T), sp.Function("H_t")(T)
+    ls, hs, lds, hds, xs, xd = sp.symbols("L_s H_s Ldot_s Hdot_s X_s Xdot_s", real=True)
+    fun = {s: f for s, f in ((pb.lower, lf), (pb.upper, hf)) if s is not None}
+    xi = _value(pb, d.xi[sb.index]).subs({**fun, d.x[sb.index]: xf}, simultaneous=True)
+    loc = {**consts_of(subj, sb.index), X: xf}
+    if pb.lower is not None:
+        loc.update({L: lf, LD: sp.diff(lf, T)})
+    if pb.upper is not None:
+        loc.update({H: hf, HD: sp.diff(hf, T)})
+    mu, nu = form.mu.subs(loc, simultaneous=True), form.nu.subs(loc, simultaneous=True)
+    diff = sp.diff(xi, T) - (mu * sp.diff(xf, T) + nu)
+    back = {sp.Derivative(xf, T): xd, sp.Derivative(lf, T): lds, sp.Derivative(hf, T): hds}
+    return sp.piecewise_fold(diff.subs(back).subs({xf: xs, lf: ls, hf: hs}))
 
 
 def _residual_at(diff: sp.Expr, pb: PieceBlock, xs: sp.Symbol, xd: sp.Symbol) -> str:
@@ -329,7 +365,7 @@ def limits(subj: Subject):
                          f"Remark 9 needs xi = x, mu = 1, nu = 0; got {show(xi)}, {show(form.mu)}, {show(form.nu)}")
         if pb.piece.lower is not None:
             e = xi.subs({X: L + _A, H: L + _A + _W}, simultaneous=True)
-            lead = sp.simplify(sp.limit(_A * e, _A, 0, "+"))
+            lead = tidy(sp.limit(_A * e, _A, 0, "+"))
             want = -(L**2 + st.L_bar) / 2
             good = is_zero(sp.together(lead - want))
             ok &= good
@@ -337,7 +373,7 @@ def limits(subj: Subject):
                          f"at x -> L+: (x - L) xi -> {show(lead)}, not -(L^2 + L_bar)/2")
         if pb.piece.upper is not None:
             e = xi.subs({X: H - _B, L: H - _B - _W}, simultaneous=True)
-            lead = sp.simplify(sp.limit(_B * e, _B, 0, "+"))
+            lead = tidy(sp.limit(_B * e, _B, 0, "+"))
             want = (H**2 - st.H_under) / 2
             good = is_zero(sp.together(lead - want))
             ok &= good

@@ -46,11 +46,19 @@ def limit_of(expr: sp.Expr, kind: str) -> sp.Expr:
         expr = sp.limit(expr, L, -sp.oo)
     if kind in ("lower", "none"):
         expr = sp.limit(expr, H, sp.oo)
-    return sp.simplify(expr)
+    return tidy(expr)
+
+
+def tidy(expr: sp.Expr) -> sp.Expr:
+    """A readable form of the same function: a rational function cancelled to p/q (exact and cheap),
+    anything else through sympy's simplify."""
+    return sp.cancel(expr) if expr.is_rational_function() else sp.simplify(expr)
 
 
 def same(a: sp.Expr, b: sp.Expr) -> bool:
-    """a == b as functions (branchwise when either is piecewise in x)."""
+    """a == b as functions (branchwise when either is piecewise in x): the difference's numerator over
+    one denominator expands to the zero polynomial, or (where expansion does not decide) simplify
+    takes it to 0."""
     d = sp.piecewise_fold(a - b)
     parts = [e for e, _c in d.args] if isinstance(d, sp.Piecewise) else [d]
-    return all(sp.simplify(sp.together(p)) == 0 for p in parts)
+    return all(sp.expand(sp.numer(sp.together(p))) == 0 or sp.simplify(sp.together(p)) == 0 for p in parts)
