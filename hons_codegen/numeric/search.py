@@ -8,6 +8,7 @@ below the stages that report it, so each of them asks the same search.
 
 from __future__ import annotations
 
+import functools
 import math
 import random
 from collections.abc import Callable, Sequence
@@ -95,7 +96,7 @@ def g_n_minimum(spec, uncertainty: dict[str, tuple[float, float]], seed: int) ->
             if pc.start is not None and t <= float(pc.start) + 1e-3:
                 t = min(h, float(pc.start) + 1e-3)
                 pc = st.piece_at(t)
-            xs.append(_closure_point(*bounds_at(pc, t), float(np.clip(u, 0.0, 1.0))))
+            xs.append(_closure_point(*_float_bounds(pc)(t), float(np.clip(u, 0.0, 1.0))))
         ps = [unc[k][0] + (unc[k][1] - unc[k][0]) * float(np.clip(w, 0.0, 1.0))
               for k, w in zip(drawn, v[1 + n:], strict=True)]
         return t, xs, ps
@@ -116,6 +117,28 @@ def g_n_minimum(spec, uncertainty: dict[str, tuple[float, float]], seed: int) ->
               "band inside their bound / [-10, 10]), then Nelder-Mead from the 3 best; evidence, not a proof, and "
               "only for the spec's model of g_n")
     return gmin, where, method
+
+
+@functools.lru_cache(maxsize=256)
+def _float_bounds(piece: Piece) -> Callable[[float], tuple[float, float]]:
+    """L(t), H(t) of a piece in floats (sympy's math printer) for the search's thousands of points:
+    the search is evidence, so the Arb enclosures' midpoints (``bounds_at``) are not needed there.
+    nan where a bound is undefined, as ``bounds_at`` gives."""
+    fns = [None if b is None else sp.lambdify(T, b, "math") for b in (piece.lower, piece.upper)]
+
+    def at(t: float) -> tuple[float, float]:
+        out = []
+        for f, inf in zip(fns, (-math.inf, math.inf), strict=True):
+            if f is None:
+                out.append(inf)
+                continue
+            try:
+                out.append(float(f(t)))
+            except (ValueError, ZeroDivisionError, OverflowError, TypeError):
+                out.append(math.nan)
+        return out[0], out[1]
+
+    return at
 
 
 def _closure_point(lo: float, hi: float, u: float) -> float:

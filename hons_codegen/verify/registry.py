@@ -13,7 +13,7 @@ import threading
 import time
 import traceback
 from collections.abc import Callable, Iterable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from hons_codegen.budget import BudgetExceeded, deadline
 from hons_codegen.derive.derivation import Derivation, derive
@@ -56,6 +56,9 @@ class Subject:
     samples: int = 24  # sample points per numeric cross-check
     seed: int = 20230328
     caller: CallerSignals | None = None  # generate --caller-signals: what the controller reads from the caller
+    # what one run of the checks shares (run_all makes a fresh one per run): work a check's ``prepare``
+    # started before the first check (the C build), so no two runs, and no mutated Subject, share it
+    work: dict | None = field(default=None, compare=False, repr=False)
 
     @staticmethod
     def of(spec: Spec, **kw) -> Subject:
@@ -116,6 +119,7 @@ class CheckDef:
 
 
 REGISTRY: dict[str, CheckDef] = {}
+PREPARE: dict[str, Callable[[Subject], None]] = {}  # check id -> work to start before the checks run
 
 
 def check(id: str, eq: str, title: str, guarantee: str) -> Callable[[CheckFn], CheckFn]:
@@ -128,6 +132,34 @@ def check(id: str, eq: str, title: str, guarantee: str) -> Callable[[CheckFn], C
         return fn
 
     return deco
+
+
+def prepares(id: str) -> Callable[[Callable[[Subject], None]], Callable[[Subject], None]]:
+    """Register work for check ``id`` that run_all starts before the first check (in a thread: a
+    compiler runs on the other core while the symbolic checks run); it leaves its result in
+    ``subj.work``, which the check reads, and the check does the work itself when it is not there."""
+
+    def deco(fn: Callable[[Subject], None]) -> Callable[[Subject], None]:
+        PREPARE[id] = fn
+        return fn
+
+    return deco
+
+
+def _render_once(render: Callable[[Spec], dict[str, str]]) -> Callable[[Spec], dict[str, str]]:
+    """``render`` for one run of the checks: the files of a spec rendered once (the C and the Python
+    checks read the same rendering), each caller given its own dict."""
+    done: dict[int, tuple[Spec, dict[str, str]]] = {}
+    lock = threading.Lock()
+
+    def once(spec: Spec) -> dict[str, str]:
+        with lock:
+            hit = done.get(id(spec))
+            if hit is None or hit[0] is not spec:
+                hit = done[id(spec)] = (spec, render(spec))
+            return dict(hit[1])
+
+    return once
 
 
 def all_checks() -> list[CheckDef]:
@@ -197,6 +229,10 @@ def run_all(subj: Subject, only: Iterable[str] | None = None, budget: float | No
     ``progress(k, total, id)`` is called before check k runs."""
     wanted = set(only) if only is not None else None
     todo = [cd for cd in all_checks() if wanted is None or cd.id in wanted]
+    subj = replace(subj, render=_render_once(subj.render), work={})
+    for cd in todo:
+        if cd.id in PREPARE:
+            PREPARE[cd.id](subj)
     out: list[Result] = []
     for k, cd in enumerate(todo):
         if progress is not None:

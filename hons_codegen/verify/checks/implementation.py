@@ -3,11 +3,16 @@ evaluation, and the compiled C and the generated Python vs CasADi, at points ins
 
 from __future__ import annotations
 
+import atexit
+import concurrent.futures
 import importlib.util
 import math
 import random
+import shutil
 import sys
 import tempfile
+import threading
+from collections import OrderedDict
 from pathlib import Path
 
 import casadi as ca
@@ -21,7 +26,7 @@ from hons_codegen.numeric.cbuild import BuildError, build_shared, find_cc
 from hons_codegen.numeric.inputs import expression_inputs
 from hons_codegen.verify.checks.common import bounds_at, state_points
 from hons_codegen.verify.checks.proofs import fmt
-from hons_codegen.verify.registry import CONSTRAINTS, FAIL, NOT_RUN, NUMERIC, PASS, Outcome, Subject, check
+from hons_codegen.verify.registry import CONSTRAINTS, FAIL, NOT_RUN, NUMERIC, PASS, Outcome, Subject, check, prepares
 
 
 def _bisect(f, target: float, lo: float, hi: float) -> float:
@@ -73,7 +78,27 @@ def _points(subj: Subject, n: int, salt: int) -> list[tuple[float, list[float], 
     return out
 
 
+_BUILT_FUNCTIONS: OrderedDict[tuple[int, str], tuple[Derivation, object, object]] = OrderedDict()
+
+
+def _of(d: Derivation, what: str, make):
+    """CasADi functions of a derivation built once for the checks that read them (the law, alpha and
+    xi): keyed by the derivation object itself (kept alive with its entry) and the function that
+    builds them, the last few kept."""
+    key = (id(d), what)
+    hit = _BUILT_FUNCTIONS.get(key)
+    if hit is None or hit[0] is not d or hit[1] is not make:
+        hit = _BUILT_FUNCTIONS[key] = (d, make, make(d))
+        while len(_BUILT_FUNCTIONS) > 8:
+            _BUILT_FUNCTIONS.popitem(last=False)
+    return hit[2]
+
+
 def _alpha_xi(d: Derivation) -> tuple[ca.Function, list[ca.Function]]:
+    return _of(d, "alpha-xi", _make_alpha_xi)
+
+
+def _make_alpha_xi(d: Derivation) -> tuple[ca.Function, list[ca.Function]]:
     """alpha, and each xi_i as a Function of (t, x_i) alone, from the CasADi reading: the bisection
     evaluates one xi_i, not the whole law, whose cost grows as n^2 (the fuzzy inputs). xi_i depending
     on anything else would make CasADi refuse the Function (free variables), not pass silently."""
@@ -92,7 +117,7 @@ def _random_points(subj: Subject, n: int, salt: int) -> list[tuple[float, list[f
 def _casadi(d: Derivation, clamp: bool = False):
     """The law through CasADi; with ``clamp`` u as the generated code outputs it: clamped to
     [-u_max, u_max] after (59) when the spec sets deployment.u_max (theta_dot is unchanged)."""
-    f = law_function(d)
+    f = _of(d, "law", law_function)
     dep = d.spec.deployment
     u_max = dep.u_max if clamp and dep is not None else None
 
@@ -159,7 +184,7 @@ def amplification(d: Derivation):
     |u / e_n|: a rounding of xi_1 reaches u multiplied by about A (alpha_(i+1) = -Lambda_i e_i and
     e_(i+1) = xi_(i+1) - alpha_(i+1)), so double agrees with the exact law only to a few eps A
     (docs/spec.md, 'How many states'). A factor with e_i = 0 counts as 1 (the smaller tolerance)."""
-    f = law_function(d)
+    f = _of(d, "law", law_function)
 
     def at(t: float, x: list[float], th: list[float]) -> float:
         out = f(t, x, th)
@@ -228,11 +253,50 @@ def casadi_law(subj: Subject):
                    "|e_i| <= 0.3; sympy substitution at 30 digits vs casadi_bridge.law_function in double")
 
 
+class _Built:
+    """The generated C of one run of the checks, compiled in a folder of its own (removed after use)."""
+
+    def __init__(self, subj: Subject, cc: str) -> None:
+        self.folder = Path(tempfile.mkdtemp(prefix="hons-verify-"))
+        atexit.register(shutil.rmtree, self.folder, True)  # an abandoned check's folder too
+        self.so: Path | None = None
+        self.error: str | None = None
+        try:
+            for fname, text in subj.render(subj.spec).items():
+                (self.folder / fname).write_text(text, encoding="utf-8")
+            src = self.folder / f"{subj.spec.name}_controller.c"
+            self.so = build_shared(cc, src, self.folder / f"lib{subj.spec.name}.so")
+        except BuildError as exc:
+            self.error = str(exc)
+
+    def remove(self) -> None:
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+
+@prepares("impl.c-law")
+def _start_c_build(subj: Subject) -> None:
+    """Compile the generated C while the symbolic checks run (the compiler is another process)."""
+    cc = find_cc()
+    if cc is None or subj.work is None:
+        return
+    done = concurrent.futures.Future()
+
+    def work() -> None:
+        try:
+            done.set_result(_Built(subj, cc))
+        except BaseException as exc:  # noqa: BLE001 - handed to the check, which reports it
+            done.set_exception(exc)
+
+    subj.work["c-build"] = (cc, done)
+    threading.Thread(target=work, name="verify: C build", daemon=True).start()
+
+
 @check("impl.c-law", "(36)-(61)", "the generated C (compiled, called through ctypes) equals the derivation's law",
        CONSTRAINTS)
 def c_law(subj: Subject):
     spec = subj.spec
-    cc = find_cc()
+    started = (subj.work or {}).pop("c-build", None)
+    cc = started[0] if started else find_cc()
     method = (f"{subj.samples} random (t, theta) with x inside the constraint set and |e_i| <= 0.3 (x_i by "
               f"bisection on the monotone xi_i), plus {subj.samples // 2} uniform points of the set (seed "
               f"{subj.seed}); {spec.name}_control of the generated C vs casadi_bridge.law_function")
@@ -240,18 +304,12 @@ def c_law(subj: Subject):
         yield Outcome(NOT_RUN, "no C compiler found (set CC or install cc/gcc/clang): the generated C was not checked",
                       NUMERIC, method)
         return
-    files = subj.render(spec)
-    with tempfile.TemporaryDirectory(prefix="hons-verify-") as tmp:
-        d = Path(tmp)
-        for fname, text in files.items():
-            (d / fname).write_text(text, encoding="utf-8")
-        src = d / f"{spec.name}_controller.c"
-        try:
-            so = build_shared(cc, src, d / f"lib{spec.name}.so")
-        except BuildError as exc:
-            yield Outcome(FAIL, f"the generated C does not compile: {exc}", NUMERIC, method)
+    built = started[1].result() if started else _Built(subj, cc)
+    try:
+        if built.so is None:
+            yield Outcome(FAIL, f"the generated C does not compile: {built.error}", NUMERIC, method)
             return
-        claw = CController.for_spec(so, spec, caller=subj.caller)
+        claw = CController.for_spec(built.so, spec, caller=subj.caller)
 
         def other(t, x, th):  # with caller-supplied signals, the spec's own values fed in (numeric.inputs)
             rc, u, td = claw.control(claw.state(th), t, x, expression_inputs(spec, t) if subj.caller else None)
@@ -267,6 +325,8 @@ def c_law(subj: Subject):
             out = Outcome(FAIL, out.detail + f"; {spec.name}_init sets theta = {theta0}, the spec says "
                           f"{[str(v) for v in spec.theta0]}", NUMERIC, method, worst=out.worst)
         yield out
+    finally:
+        built.remove()
 
 
 def _py_inputs(mod, subj: Subject, t: float) -> list:
