@@ -230,12 +230,31 @@ def run_all(subj: Subject, only: Iterable[str] | None = None, budget: float | No
     wanted = set(only) if only is not None else None
     todo = [cd for cd in all_checks() if wanted is None or cd.id in wanted]
     subj = replace(subj, render=_render_once(subj.render), work={})
+    from hons_codegen.verify import parallel
+
+    here, there = parallel.split(todo) if parallel.jobs(todo) == 2 else (todo, [])
+    if not (here and there):
+        return _serial(todo, subj, budget, progress, len(todo))
+    wait = parallel.run_forked(there, subj, lambda cds, s: _serial(cds, s, budget, None, len(cds)))
+    out = _serial(here, subj, budget, progress, len(todo))
+    theirs = wait()
+    if theirs is None:  # the other process did not answer in full: its share runs here
+        theirs = _serial(there, subj, budget, None, len(there))
+    if progress is not None:
+        for k, cd in enumerate(there):
+            progress(len(here) + k, len(todo), cd.id)
+    order = {cd.id: k for k, cd in enumerate(todo)}
+    return sorted(out + theirs, key=lambda r: order[r.id])  # stable: a check's instances keep their order
+
+
+def _serial(todo: list[CheckDef], subj: Subject, budget: float | None,
+            progress: Callable[[int, int, str], None] | None, total: int) -> list[Result]:
     for cd in todo:
         if cd.id in PREPARE:
             PREPARE[cd.id](subj)
     out: list[Result] = []
     for k, cd in enumerate(todo):
         if progress is not None:
-            progress(k, len(todo), cd.id)
+            progress(k, total, cd.id)
         out.extend(run_check(cd, subj, budget))
     return out
