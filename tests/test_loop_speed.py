@@ -21,7 +21,7 @@ from scipy.integrate import solve_ivp
 
 from hons_codegen.codegen.emit import generate
 from hons_codegen.derive.load import load_spec
-from hons_codegen.simulate.evaluate import CALIBRATION_CASES, Evaluator
+from hons_codegen.simulate.evaluate import Evaluator
 from tests.ctools import EXAMPLES, import_module
 
 TUNED = EXAMPLES / "tuned" / "example1.yaml"
@@ -108,9 +108,10 @@ def test_calibration_runs_are_reused(spec, monkeypatch):
 
         monkeypatch.setattr(a.sim, "run", counted)
         got = [a.run_index(k, 3) for k in range(5)]
-        # the calibration: CALIBRATION_CASES adaptive runs and as many RK4 runs; then only the cases after them
+        # the calibration: case 0 decides alone (one adaptive run and its RK4 run); then the cases after it
         assert a.choice(3)["method"] == "rk4" and a.choice(3)["substeps"] == 1
-        assert calls["n"] == 2 * CALIBRATION_CASES + 5 - CALIBRATION_CASES
+        assert "one case decides" in a.choice(3)["reason"]
+        assert calls["n"] == 2 + 5 - 1
         b.choice(3)
         b._calibrated.clear()  # every case run afresh
         assert got == [b.run_index(k, 3) for k in range(5)]

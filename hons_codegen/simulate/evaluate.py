@@ -95,6 +95,10 @@ def from_measures(tr: Trajectory, u_max: float | None) -> dict:
 # max |u|), with the same verdicts
 TOLERANCE = 1e-6
 CALIBRATION_CASES = 3
+# the first calibration case alone decides for one RK4 step per sample when it agrees this closely
+# (a hundredth of the tolerance: the runs of the tuned Example 1 agree to about 1e-11); a design
+# nearer the tolerance is decided on all CALIBRATION_CASES as before
+QUICK_TOLERANCE = TOLERANCE / 100
 NOISE_BYTES = 32 << 20  # the noise kept for runs of the same cases again (about 100 cases of 20 000 samples)
 
 
@@ -102,8 +106,9 @@ class Evaluator:
     """Build the C once; run any case (and, with runtime parameters, any design) through it.
 
     ``integrator="auto"`` decides per deployment set (stated or scaled) and design: it runs the
-    first calibration cases with the adaptive DOPRI5 and with fixed RK4 steps (1, 2, then 4 per
-    sample) and keeps the first RK4 that agrees to ``TOLERANCE``; where none does, the adaptive
+    first calibration case with the adaptive DOPRI5 and one RK4 step per sample, which decides alone
+    when they agree within ``QUICK_TOLERANCE``; otherwise the first calibration cases with fixed RK4
+    steps (1, 2, then 4 per sample), keeping the first RK4 that agrees to ``TOLERANCE``; where none does, the adaptive
     method (error control) stays. A large perturbation (a wide x(0) box, a long period) is where
     RK4 stops agreeing. The decision depends on the set, the design and the seed alone, so every
     worker of a cluster makes the same one. ``integrators`` records each decision.
@@ -165,23 +170,38 @@ class Evaluator:
         return self.choice(self.dep.seed)
 
     def calibrate(self, seed: int, design: dict | None = None, scale: Scale = STATED) -> dict:
-        """Which integrator gives the adaptive answers on the first cases of this set."""
+        """Which integrator gives the adaptive answers on the first cases of this set: the first case
+        alone when one RK4 step per sample agrees with it within QUICK_TOLERANCE, else all
+        CALIBRATION_CASES with 1, 2, then 4 steps per sample."""
         nominal = {k: float(v) for k, v in self.spec.plant_params.items()}
         cases = [draw_case(self.dep, nominal, seed, k) for k in range(CALIBRATION_CASES)]
-        ref = [self._measure(c, seed, design, scale, "dopri5", 1) for c in cases]
-        worst = math.inf
         key = _key(seed, design, scale)
+        ref = [self._measure(cases[0], seed, design, scale, "dopri5", 1)]
+        first = self._measure(cases[0], seed, design, scale, "rk4", 1)
+        quick = _difference(ref[0], first)
+        if quick <= QUICK_TOLERANCE:
+            self._keep(key, cases[:1], [first])
+            return {"method": "rk4", "substeps": 1, "reason": f"agrees with adaptive DOPRI5 to {quick:.2g} on case 0 "
+                    f"of seed {seed} (within {QUICK_TOLERANCE:g}, a hundredth of the tolerance {TOLERANCE:g}: "
+                    "one case decides)"}
+        ref += [self._measure(c, seed, design, scale, "dopri5", 1) for c in cases[1:]]
+        worst = math.inf
         for m in (1, 2, 4):
-            got = [self._measure(c, seed, design, scale, "rk4", m) for c in cases]
+            got = [first] if m == 1 else [self._measure(cases[0], seed, design, scale, "rk4", m)]
+            got += [self._measure(c, seed, design, scale, "rk4", m) for c in cases[1:]]
             worst = max(_difference(a, b) for a, b in zip(ref, got, strict=True))
             if worst <= TOLERANCE:
-                if len(self._calibrated) > 64 * CALIBRATION_CASES:  # runs nobody asked for again
-                    self._calibrated.clear()
-                self._calibrated.update({(key, *_inputs(c)): g for c, g in zip(cases, got, strict=True)})
+                self._keep(key, cases, got)
                 return {"method": "rk4", "substeps": m, "reason": f"agrees with adaptive DOPRI5 to {worst:.2g} "
                         f"(tolerance {TOLERANCE:g}) on {len(cases)} cases of seed {seed}"}
         return {"method": "dopri5", "substeps": 1, "reason": f"fixed RK4 steps differ from adaptive DOPRI5 by "
                 f"{worst:.2g} (tolerance {TOLERANCE:g}) on the calibration cases: error control kept"}
+
+    def _keep(self, key: tuple, cases: list[Case], got: list[dict]) -> None:
+        """The calibration's runs with the chosen steps, handed out once as the cases' runs."""
+        if len(self._calibrated) > 64 * CALIBRATION_CASES:  # runs nobody asked for again
+            self._calibrated.clear()
+        self._calibrated.update({(key, *_inputs(c)): g for c, g in zip(cases, got, strict=True)})
 
     def _noise_of(self, case: Case, seed: int) -> np.ndarray | None:
         """The stated noise of a case, kept for the next run of the same case (margin searches)."""
