@@ -1,6 +1,7 @@
 """Benchmark of `hons-codegen verify`: its wall time (printed, not a timed test).
 
-Targets: Example 1 < 10 s, the synthetic n = 10 spec with rational powers < 60 s; with ``--n50`` the
+Targets: Example 1 <= 5 s (a spec's first run, the derived-results cache empty; with it filled and in
+one process as well), the synthetic n = 10 spec with rational powers < 60 s; with ``--n50`` the
 synthetic n = 50 spec of make_synthetic.py (one run) < 300 s, with its CPU time and the load average,
 since the machine may be shared.
 Run: .venv/bin/python benchmarks/bench_verify.py [--n50]   (prints figures; asserts nothing)
@@ -19,23 +20,32 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-SPECS = [(ROOT / "examples" / "example1.yaml", 10.0), (ROOT / "benchmarks" / "synthetic_n10.yaml", 60.0)]
+SPECS = [(ROOT / "examples" / "example1.yaml", 5.0), (ROOT / "benchmarks" / "synthetic_n10.yaml", 60.0)]
 
 
-def wall_verify(spec: Path, repeats: int, cache: str) -> tuple[float, int]:
-    """Median wall time of the whole command (interpreter start, imports, every check, the C build),
-    after one run that fills the derived-results cache folder ``cache`` (hons_codegen.cache)."""
-    times, rc = [], 0
-    env = {**os.environ, "HONS_CODEGEN_CACHE": cache}
-    for k in range(repeats + 1):
-        t0 = time.perf_counter()
-        proc = subprocess.run([str(ROOT / ".venv" / "bin" / "hons-codegen"), "verify", str(spec)], capture_output=True,
-                              text=True, env=env)
-        if k == 0:
+def wall_verify(spec: Path, repeats: int, cache: str | None, jobs: str | None = None) -> tuple[float, float, int]:
+    """Median wall and CPU time (the child and what it forks) of the whole command (interpreter
+    start, imports, every check, the C build). ``cache``: a derived-results cache folder
+    (hons_codegen.cache) filled by one untimed run first; None: every timed run with an empty one
+    (a spec's first run, the honest figure). ``jobs``: HONS_VERIFY_JOBS (None: verify's default)."""
+    walls, cpus, rc = [], [], 0
+    for k in range(repeats + (1 if cache else 0)):
+        with tempfile.TemporaryDirectory() as empty:
+            env = {**os.environ, "HONS_CODEGEN_CACHE": cache or empty}
+            if jobs is not None:
+                env["HONS_VERIFY_JOBS"] = jobs
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            t0 = time.perf_counter()
+            proc = subprocess.run([str(ROOT / ".venv" / "bin" / "hons-codegen"), "verify", str(spec)],
+                                  capture_output=True, text=True, env=env)
+            wall = time.perf_counter() - t0
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        if cache and k == 0:
             continue
-        times.append(time.perf_counter() - t0)
+        walls.append(wall)
+        cpus.append((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
         rc = proc.returncode
-    return statistics.median(times), rc
+    return statistics.median(walls), statistics.median(cpus), rc
 
 
 def slowest_checks(spec: Path, k: int = 5) -> list[tuple[str, float]]:
@@ -86,10 +96,15 @@ def main() -> None:
     print(f"machine: {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} (1, 5, 15 min); "
           "the derived-results cache filled by one run before the timed ones")
     for spec, target in SPECS:
-        with tempfile.TemporaryDirectory() as cache:
-            wall, rc = wall_verify(spec, 3, cache)
-        print(f"verify {spec.relative_to(ROOT)}: {wall:.2f} s wall (median of 3, target < {target:g} s), exit {rc}")
+        for label, jobs in (("default", None), ("one process (HONS_VERIFY_JOBS=1)", "1")):
+            cold = wall_verify(spec, 3, None, jobs)
+            with tempfile.TemporaryDirectory() as cache:
+                warm = wall_verify(spec, 3, cache, jobs)
+            print(f"verify {spec.relative_to(ROOT)}, {label}: cache empty {cold[0]:.2f} s wall ({cold[1]:.2f} s CPU), "
+                  f"cache filled {warm[0]:.2f} s wall ({warm[1]:.2f} s CPU) (medians of 3, target < {target:g} s), "
+                  f"exit {cold[2]}/{warm[2]}")
         print("  slowest checks: " + ", ".join(f"{cid} {sec:.2f} s" for cid, sec in slowest_checks(spec)))
+        print(f"  load average now {os.getloadavg()[0]:.2f}")
     if args.n50:
         n50()
 

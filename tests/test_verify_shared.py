@@ -126,3 +126,51 @@ def test_two_processes_give_the_serial_results(subj, monkeypatch):
 
     monkeypatch.setattr(parallel.pickle, "dumps", broken)
     assert _key(run_all(subj)) == _key(serial)
+
+
+# ---------------------------------------------------------------- the checks tune's closing verify takes
+
+def _rows(rs):
+    return [(r.id, r.instance, r.status, r.kind, r.method, r.detail, r.worst) for r in rs]
+
+
+def test_early_checks_of_the_source_are_the_tuned_specs(monkeypatch):
+    """The mapping checks run early on the deployed Example 1 are taken by verify of the tuned spec
+    (another design, the same states) and give exactly what verify computes there itself."""
+    from hons_codegen.verify import reuse
+    from hons_codegen.verify.runner import verify_spec
+
+    source = load_spec(ROOT / "examples" / "deploy" / "example1.yaml")
+    from hons_codegen.verify.registry import all_checks
+
+    if parallel.jobs(all_checks()) != 2:
+        pytest.skip("one usable core: tune runs every check itself")
+    early = reuse.Early(source)
+    tuned = str(ROOT / "examples" / "tuned" / "example1.yaml")
+    with_early = verify_spec(tuned, early=early)
+    assert early.taken == sorted(cd.id for cd in reuse.checks())
+    assert len(early.taken) >= 7
+    monkeypatch.setenv("HONS_VERIFY_JOBS", "1")
+    alone = verify_spec(tuned)
+    assert _rows(with_early.results) == _rows(alone.results)
+    assert with_early.exit_code == alone.exit_code == 0
+
+
+def test_early_checks_are_not_taken_for_other_inputs():
+    """A spec whose state constants differ (L_bar) gets no early result: its checks run again."""
+    from hons_codegen.verify import reuse
+
+    spec = load_spec(SPECS[0])
+    other = dc.replace(spec, states=(dc.replace(spec.states[0], L_bar=spec.states[0].L_bar * 2),) + spec.states[1:])
+    a, b = Subject.of(spec), Subject.of(other)
+    assert reuse.view(a) != reuse.view(b)
+    assert reuse.view(a) == reuse.view(Subject.of(load_spec(SPECS[0])))
+
+    class Done(reuse.Early):
+        def __init__(self, subj):  # the early results as a run in this process gives them
+            self._wait, self.taken = None, []
+            self._got = (reuse.view(subj), run_all(subj, only=[c.id for c in reuse.checks()]))
+
+    early = Done(a)
+    assert early.results_for(b) is None and early.taken == []
+    assert early.results_for(a) is not None and early.taken

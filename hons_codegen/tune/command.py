@@ -222,8 +222,12 @@ def run(args: argparse.Namespace) -> int:
     budget = args.budget or 100
     validate = args.validate if args.validate is not None else max(4 * cases, 200)
     text = with_deployment(raw.decode(), dt=args.dt, u_max=args.u_max)
+    source = spec
     if text != raw.decode():  # the overrides must leave a valid spec (exit 2 otherwise); none: loaded above
-        load_spec_bytes(args.spec, text.encode())
+        source = load_spec_bytes(args.spec, text.encode())
+    from hons_codegen.verify.reuse import Early
+
+    early = Early(source)  # the checks no design change touches, on the other core while the search runs
     started = time.perf_counter()
     run1 = _tune_once(args, text, seed, cases, budget, validate, quiet)
     chosen: Trial | None = run1["chosen"]
@@ -268,8 +272,11 @@ def run(args: argparse.Namespace) -> int:
         tuned = retarget_expectations(replace_sections(text, design, header))
         write_report(args.spec, "-o", args.output, tuned)
         doc["written"] = str(args.output)
-        verified = _verify(str(args.output), quiet)
+        verified = _verify(str(args.output), quiet, early)
         verify_rc, doc["verify_not_passed"] = verified.exit_code, not_passed(verified)
+        doc["verify_reused"] = {"checks": early.taken, "from": "the source spec's run of them, started with the "
+                                "search, taken because their inputs (states, bounds, reference, mapping constants, "
+                                "the derived xi_i, mu_i, alpha_0, mapping forms, samples, seed) are equal"}
         doc["settling"]["after"] = {k: verified.fixed_time[k] for k in doc["settling"]["before"]}
     doc["verify_exit"] = verify_rc
     if sweep:
@@ -290,11 +297,13 @@ def run(args: argparse.Namespace) -> int:
     return 0 if chosen is not None and verify_rc == 0 else 1
 
 
-def _verify(path: str, quiet: bool):
-    """verify on the written spec, in process: verify's result object (``verify.runner.Report``)."""
+def _verify(path: str, quiet: bool, early=None):
+    """verify on the written spec, in process: verify's result object (``verify.runner.Report``);
+    ``early`` (``verify.reuse.Early``): the design-independent checks run on the source spec, taken
+    where the written spec gives them the same inputs."""
     from hons_codegen.verify.runner import summary_line, verify_spec
 
-    rep = verify_spec(path)
+    rep = verify_spec(path, early=early)
     if not quiet:
         print("verify on the tuned spec:\n  " + "\n  ".join(not_passed(rep) + [summary_line(rep)]), file=sys.stderr)
     return rep

@@ -49,7 +49,10 @@ def print_summary(doc: dict) -> None:
         print("  no design met the constraints on every case (with at most "
               f"{percent(doc['max_saturation'])} of the time saturated{widened}): nothing written")
     else:
-        print(f"  wrote {doc['written']}; verify exit {doc['verify_exit']}")
+        reused = (doc.get("verify_reused") or {}).get("checks") or []
+        print(f"  wrote {doc['written']}; verify exit {doc['verify_exit']}"
+              + (f" ({len(reused)} design-independent checks taken from the source spec's run: same inputs)"
+                 if reused else ""))
         jm = doc["joint_margins"].get(str(doc["chosen"]["trial"]))
         if doc["margin"] > 1:
             print(f"  margin: 0 violating with the set scaled {doc['margin']:g}x on the checked cases; joint margin "

@@ -19,7 +19,7 @@ import sys
 import threading
 from collections.abc import Callable
 
-from hons_codegen.verify.registry import CheckDef, Result, Subject
+from hons_codegen.verify.registry import CheckDef, Result
 
 # the check modules whose checks the other process runs (mostly numeric: compiled code, searches)
 OTHER = ("hons_codegen.verify.checks.spec", "hons_codegen.verify.checks.implementation",
@@ -49,9 +49,10 @@ def split(todo: list[CheckDef]) -> tuple[list[CheckDef], list[CheckDef]]:
     return [cd for cd in todo if cd not in there], there
 
 
-def run_forked(there: list[CheckDef], subj: Subject, run: Callable[[list[CheckDef], Subject], list[Result]]):
+def run_forked(there: list[CheckDef], subj, run: Callable[[list[CheckDef], object], object]):
     """Start ``run(there, subj)`` in a forked child; returns a function that waits for its results
-    (None when the child did not deliver them all)."""
+    (None when the child did not deliver them all: a list of ``Result`` covering ``there``, or a
+    (text, such a list) pair)."""
     for stream in (sys.stdout, sys.stderr):
         stream.flush()  # nothing buffered is written twice
     read_end, write_end = os.pipe()
@@ -79,9 +80,10 @@ def run_forked(there: list[CheckDef], subj: Subject, run: Callable[[list[CheckDe
             got = pickle.loads(data)
         except Exception:  # noqa: BLE001 - an incomplete answer: run the share here
             return None
-        if not isinstance(got, list) or not all(isinstance(r, Result) for r in got):
+        rs = got[1] if isinstance(got, tuple) and len(got) == 2 and isinstance(got[0], str) else got
+        if not isinstance(rs, list) or not all(isinstance(r, Result) for r in rs):
             return None
-        ids = {r.id for r in got}
+        ids = {r.id for r in rs}
         return got if all(cd.id in ids for cd in there) else None
 
     return wait

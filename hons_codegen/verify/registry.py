@@ -224,17 +224,23 @@ def run_check(cd: CheckDef, subj: Subject, budget: float | None = None) -> Itera
 
 
 def run_all(subj: Subject, only: Iterable[str] | None = None, budget: float | None = None,
-            progress: Callable[[int, int, str], None] | None = None) -> list[Result]:
+            progress: Callable[[int, int, str], None] | None = None, early=None) -> list[Result]:
     """Every registered check (or those in ``only``), each under its wall-clock ``budget``;
-    ``progress(k, total, id)`` is called before check k runs."""
+    ``progress(k, total, id)`` is called before check k runs. ``early`` (``verify.reuse.Early``):
+    results of checks run before on a Subject whose inputs to them equal this one's, taken instead
+    of running those checks again (it decides whether they may be)."""
     wanted = set(only) if only is not None else None
     todo = [cd for cd in all_checks() if wanted is None or cd.id in wanted]
+    order = {cd.id: k for k, cd in enumerate(todo)}
+    reused = [r for r in (early.results_for(subj) or []) if r.id in order] if early is not None else []
+    todo = [cd for cd in todo if cd.id not in {r.id for r in reused}]
     subj = replace(subj, render=_render_once(subj.render), work={})
     from hons_codegen.verify import parallel
 
     here, there = parallel.split(todo) if parallel.jobs(todo) == 2 else (todo, [])
     if not (here and there):
-        return _serial(todo, subj, budget, progress, len(todo))
+        out = _serial(todo, subj, budget, progress, len(todo))
+        return sorted(reused + out, key=lambda r: order[r.id])
     wait = parallel.run_forked(there, subj, lambda cds, s: _serial(cds, s, budget, None, len(cds)))
     out = _serial(here, subj, budget, progress, len(todo))
     theirs = wait()
@@ -243,8 +249,7 @@ def run_all(subj: Subject, only: Iterable[str] | None = None, budget: float | No
     if progress is not None:
         for k, cd in enumerate(there):
             progress(len(here) + k, len(todo), cd.id)
-    order = {cd.id: k for k, cd in enumerate(todo)}
-    return sorted(out + theirs, key=lambda r: order[r.id])  # stable: a check's instances keep their order
+    return sorted(reused + out + theirs, key=lambda r: order[r.id])  # stable: a check's instances keep their order
 
 
 def _serial(todo: list[CheckDef], subj: Subject, budget: float | None,

@@ -137,10 +137,10 @@ def fixed_time_section(spec: Spec, results: list[Result]) -> dict:
 
 
 def build_report(spec: Spec, strict: bool = False, subject: Subject | None = None, budget: float | None = None,
-                 progress: Callable[[int, int, str], None] | None = None) -> Report:
+                 progress: Callable[[int, int, str], None] | None = None, early=None) -> Report:
     t0 = time.perf_counter()
     subj = subject or Subject.of(spec)
-    results = run_all(subj, budget=budget, progress=progress)
+    results = run_all(subj, budget=budget, progress=progress, early=early)
     ft = fixed_time_section(spec, results)
     return Report(spec, results, ft, strict, time.perf_counter() - t0)
 
@@ -323,10 +323,11 @@ def run(args: argparse.Namespace) -> int:
     return rep.exit_code
 
 
-def verify_spec(path: str, strict: bool = False, caller_signals: str | None = None) -> Report:
-    """verify's result object for the spec file at ``path`` (what ``tune`` judges its written spec by)."""
+def verify_spec(path: str, strict: bool = False, caller_signals: str | None = None, early=None) -> Report:
+    """verify's result object for the spec file at ``path`` (what ``tune`` judges its written spec by);
+    ``early``: checks already run on the source spec (``verify.reuse.Early``), taken where their inputs are equal."""
     spec = load_spec(path)
-    return build_report(spec, strict=strict, subject=_subject(spec, caller_signals))
+    return build_report(spec, strict=strict, subject=_subject(spec, caller_signals), early=early)
 
 
 def _write_junit(spec_file: str, path: str, tree: ET.ElementTree) -> None:
