@@ -11,8 +11,9 @@ Run: .venv/bin/python benchmarks/bench_robust.py [--tune]   (prints figures; ass
      the two are apart on the same cases (aim: >= 100 runs/s, within the 1e-6 tolerance).
   2. Dask: 1000 cases on a LocalCluster of 1 worker and of 2 workers (aim >= 1.8x), and the
      serial in-process run both must equal.
-  3. With --tune: the wall time of `tune --budget 100 --cases 20` on Example 1
-     (examples/deploy/example1.yaml), serial, no fresh-case validation, --margin 1 (trials/s).
+  3. With --tune (or --tune-only): `tune --budget 1` and `--budget 101`, 20 cases, on Example 1
+     (examples/deploy/example1.yaml), serial, no fresh-case validation, --margin 1: the search's
+     trials/s from their difference (aim >= 5), the fixed cost as the first less one trial (aim <= 5 s).
 The machine is shared: figures are medians, and peers are measured in the same run.
 """
 
@@ -20,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import re
 import resource
 import statistics
 import subprocess
@@ -89,10 +89,14 @@ def dask_scaling(cases: int = 1000) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--tune", action="store_true", help="also time tune --budget 100 --cases 20 (a minute)")
+    ap.add_argument("--tune", action="store_true", help="also time tune --budget 1 and 101 --cases 20 (a minute)")
+    ap.add_argument("--tune-only", action="store_true", help="only the tune figures (3.)")
     ap.add_argument("--cases", type=int, default=1000, help="cases of the Dask comparison")
     args = ap.parse_args()
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    if args.tune_only:
+        tune_figures()
+        return
     r = runs_per_second()
     print("1. closed-loop runs on one core (Example 1 tuned, 20 s at 1 ms, generated C): "
           f"{r['fast']:.1f} runs/s "
@@ -105,23 +109,39 @@ def main() -> None:
           f"2 workers {d[2]:.2f} s: 2 vs 1 workers {d[1] / d[2]:.2f}x; results equal to serial: "
           f"{d['equal_1'] and d['equal_2']}")
     if args.tune:
+        tune_figures()
+
+
+def _tune(budget: int) -> tuple[float, float, float | None, int, str]:
+    """One `tune --budget N --cases 20` process: wall, CPU (with what it forks), tune's own wall_s, exit."""
+    import json
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out, rep = Path(tmp) / "tuned.yaml", Path(tmp) / "tune.json"
         t0, c0 = time.perf_counter(), resource.getrusage(resource.RUSAGE_CHILDREN)
-        proc = subprocess.run([sys.executable, "-m", "hons_codegen", "tune", str(DEPLOY), "-o", "/tmp/bench_tuned.yaml",
-                               "--budget", "100", "--cases", "20", "--validate", "0", "--workers", "0", "--quiet",
-                               "--margin", "1"], capture_output=True, text=True)
+        proc = subprocess.run([sys.executable, "-m", "hons_codegen", "tune", str(DEPLOY), "-o", str(out),
+                               "--budget", str(budget), "--cases", "20", "--validate", "0", "--workers", "0",
+                               "--quiet", "--margin", "1", "--json", str(rep)], capture_output=True, text=True)
         wall = time.perf_counter() - t0
         c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        cpu = (c1.ru_utime - c0.ru_utime) + (c1.ru_stime - c0.ru_stime)
-        print(f"3. tune --budget 100 --cases 20 (Example 1, serial, verify included): {wall:.1f} s, "
-              f"{100 / wall:.2f} trials/s overall, exit {proc.returncode}; CPU time {cpu:.1f} s")
-        found = re.search(r"x 20 cases \(seed \d+, \d+ worker\(s\), ([0-9.]+) s\)", proc.stdout)
-        if found:  # tune's own wall_s: from the evaluation spec's load to the closing verify
-            inside = float(found.group(1))
-            print(f"   tune's own time (load for evaluation, build, the 100 trials, write, closing verify) "
-                  f"{inside:.1f} s; before it (interpreter, imports, reading and loading the spec) "
-                  f"{wall - inside:.1f} s")
-        print("   " + "\n   ".join(proc.stdout.strip().splitlines()[:3]))
+        doc = json.loads(rep.read_text()) if rep.exists() else {}
+    reused = len((doc.get("verify_reused") or {}).get("checks") or [])
+    return wall, (c1.ru_utime - c0.ru_utime) + (c1.ru_stime - c0.ru_stime), doc.get("wall_s"), proc.returncode, \
+        f"{reused} checks of the closing verify taken from the source spec's early run"
 
+
+def tune_figures() -> None:
+    """3. tune at --budget 1 and --budget 101 (20 cases, serial, no validation, --margin 1): the search's
+    trials/s from the difference of the two (100 trials), the fixed cost as the budget-1 run less one trial."""
+    one, many = _tune(1), _tune(101)
+    per_wall, per_cpu = (many[0] - one[0]) / 100, (many[1] - one[1]) / 100
+    print(f"3. tune --cases 20 (Example 1, serial, verify included): --budget 1 {one[0]:.2f} s wall "
+          f"({one[1]:.2f} s CPU), --budget 101 {many[0]:.2f} s wall ({many[1]:.2f} s CPU), exit {one[3]}/{many[3]}; "
+          f"{one[4]}")
+    print(f"   the search: {1 / per_wall:.2f} trials/s wall ({1 / per_cpu:.2f} trials/s of CPU time; target >= 5); "
+          f"the fixed cost: {one[0] - per_wall:.2f} s wall ({one[1] - per_cpu:.2f} s CPU; target <= 5 s)")
+    print(f"   load average {os.getloadavg()[0]:.2f} after")
 
 if __name__ == "__main__":
     main()

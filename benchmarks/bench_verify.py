@@ -91,11 +91,12 @@ def n50() -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n50", action="store_true", help="also the n = 50 synthetic spec (minutes)")
+    ap.add_argument("--example1", action="store_true", help="Example 1 only (not the synthetic n = 10 spec)")
     args = ap.parse_args()
     load = os.getloadavg()
     print(f"machine: {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} (1, 5, 15 min); "
           "the derived-results cache filled by one run before the timed ones")
-    for spec, target in SPECS:
+    for spec, target in SPECS[:1] if args.example1 else SPECS:
         for label, jobs in (("default", None), ("one process (HONS_VERIFY_JOBS=1)", "1")):
             cold = wall_verify(spec, 3, None, jobs)
             with tempfile.TemporaryDirectory() as cache:
