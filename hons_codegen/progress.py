@@ -15,6 +15,9 @@ def bar(total: int, desc: str, unit: str, enabled: bool = True) -> Any:
     """A tqdm bar on stderr, disabled unless ``enabled`` and stderr is a terminal."""
     from tqdm import tqdm
 
+    # no monitor thread (tqdm's watch for stalled bars): a thread alive when verify forks would leave
+    # its locks held in the copy, so verify would not fork (verify.parallel)
+    tqdm.monitor_interval = 0
     stream = sys.stderr
     on = enabled and bool(getattr(stream, "isatty", lambda: False)())
     return tqdm(total=total, desc=desc, unit=unit, file=stream, disable=not on, leave=False, dynamic_ncols=True)
