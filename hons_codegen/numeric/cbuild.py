@@ -7,6 +7,7 @@ No compiler found: ``find_cc`` returns None and the caller reports its check as 
 
 from __future__ import annotations
 
+import hashlib
 import os
 import shlex
 import shutil
@@ -76,6 +77,64 @@ def build(cc: str, sources: Path | Sequence[Path], out: Path, *, kind: str = "sh
     return Built(out, tuple(cmd), proc.stderr)
 
 
-def build_shared(cc: str, source: Path | Sequence[Path], out: Path, defines: Sequence[str] = ()) -> Path:
-    """cc -std=c99 -O2 -shared of one or more generated sources (verify, simulate)."""
+def build_shared(cc: str, source: Path | Sequence[Path], out: Path, defines: Sequence[str] = (),
+                 cached: bool = False) -> Path:
+    """cc -std=c99 -O2 -shared of one or more generated sources (verify, simulate). ``cached``: a build
+    of the very same inputs is taken from the derived-results cache (``cached_build``)."""
+    if cached:
+        return cached_build(cc, source, out, kind="shared", defines=defines).path
     return build(cc, source, out, kind="shared", defines=defines).path
+
+
+def _toolchain(cc: str) -> list:
+    """The compiler as the key sees it: each word, and for each that is a program its real path,
+    size and modification time (an upgraded compiler is another key)."""
+    out: list = []
+    for word in _argv(cc):
+        found = shutil.which(word) if not os.path.isabs(word) else word
+        if found and os.path.isfile(found):
+            st = os.stat(os.path.realpath(found))
+            out.append([word, os.path.realpath(found), st.st_size, st.st_mtime_ns])
+        else:
+            out.append([word])
+    return out
+
+
+def _inputs_key(cc: str, srcs: list[Path], kind: str, flags: Sequence[str], defines: Sequence[str]) -> tuple:
+    """Everything the object is a function of: the toolchain, the command's options, each source and
+    every C file or header beside them (what a quoted #include can reach), by name and SHA-256."""
+    files = sorted({p for s in srcs for p in s.parent.iterdir() if p.suffix in (".c", ".h") and p.is_file()}
+                   | set(srcs))
+    digests = [[p.name, hashlib.sha256(p.read_bytes()).hexdigest()] for p in files]
+    return (_toolchain(cc), kind, list(flags), list(defines), [p.name for p in srcs], digests)
+
+
+def cached_build(cc: str, sources: Path | Sequence[Path], out: Path, *, kind: str = "shared",
+                 flags: Sequence[str] = DEFAULT, defines: Sequence[str] = ()) -> Built:
+    """``build``, reusing an earlier build of exactly the same inputs (``_inputs_key``): the
+    simulation engine builds the same C on every run of a spec (simulate, robust, each Dask worker,
+    tune's every trial process), about a second of compiler time each. The object is kept in the
+    cache folder with its SHA-256 in the entry; a missing or altered object is built again."""
+    from hons_codegen import cache
+
+    srcs = [sources] if isinstance(sources, Path) else list(sources)
+    root = cache.folder()
+    if root is None:
+        return build(cc, srcs, out, kind=kind, flags=flags, defines=defines)
+    key = _inputs_key(cc, srcs, kind, flags, defines)
+    entry = cache.get("cbuild", key)
+    if isinstance(entry, dict) and isinstance(entry.get("object"), str):
+        stored = root / "objects" / entry["object"]
+        try:
+            data = stored.read_bytes()
+        except OSError:
+            data = None
+        if data is not None and hashlib.sha256(data).hexdigest() == entry["object"].split(".")[0]:
+            out.write_bytes(data)
+            return Built(out, tuple(entry.get("command", ())), str(entry.get("diagnostics", "")))
+    built = build(cc, srcs, out, kind=kind, flags=flags, defines=defines)
+    data = out.read_bytes()
+    name = f"{hashlib.sha256(data).hexdigest()}{out.suffix}"
+    cache.write_atomic(root / "objects" / name, data)
+    cache.put("cbuild", key, {"object": name, "command": list(built.command), "diagnostics": built.diagnostics})
+    return built

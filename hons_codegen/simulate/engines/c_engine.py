@@ -49,7 +49,7 @@ class CSim:
         name = spec.name
         try:
             so = build_shared(cc, [work / f"{name}_sim.c", work / f"{name}_controller.c"], work / f"lib{name}_sim.so",
-                              defines=(f"{name.upper()}_SIM_NO_MAIN",))
+                              defines=(f"{name.upper()}_SIM_NO_MAIN",), cached=True)
         except BuildError as exc:
             raise CompileError(str(exc)) from None
         self.lib = ctypes.CDLL(str(so))
