@@ -19,6 +19,7 @@ env:
   SPEC: spec.yaml
   GENERATED: generated/controller   # hons-codegen generate "$SPEC" -o "$GENERATED", committed
   HONS_CODEGEN: "hons-codegen @ git+https://github.com/YOUR-ORG/hons-codegen.git@main"
+  HONS_CODEGEN_CACHE: "off"   # derive and prove everything afresh: no result of an earlier run is read
 
 jobs:
   verify:
