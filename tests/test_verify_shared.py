@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import dataclasses as dc
 import math
+import os
 import random
+import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -110,11 +113,28 @@ def _key(rs):
     return [(r.id, r.instance, r.status, r.kind, r.method, r.detail, r.worst) for r in rs]
 
 
-def test_two_processes_give_the_serial_results(subj, monkeypatch):
+def _forks_here(name: str) -> bool:
+    """True: verify forks in this process, so test ``name`` runs here. False: a thread another test
+    left alive keeps verify in one process, so the test was run in a fresh interpreter instead (and
+    passed there). Skips only where verify never forks (not Linux, one usable core)."""
     from hons_codegen.verify.registry import all_checks
 
-    if parallel.jobs(all_checks()) != 2:
-        pytest.skip("one usable core or another thread running: verify stays in one process here")
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    if not sys.platform.startswith("linux") or cores < 2:
+        pytest.skip("verify forks only on Linux with two usable cores")
+    if parallel.jobs(all_checks()) == 2:
+        return True
+    assert os.environ.get("HONS_TEST_FRESH") != "1", "a fresh interpreter on 2 cores must fork"
+    env = {k: v for k, v in os.environ.items() if k != "HONS_VERIFY_JOBS"} | {"HONS_TEST_FRESH": "1"}
+    r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", f"{__file__}::{name}"],
+                       env=env, cwd=ROOT, capture_output=True, text=True, timeout=1200)
+    assert r.returncode == 0 and "1 passed" in r.stdout, r.stdout[-3000:] + r.stderr[-2000:]
+    return False
+
+
+def test_two_processes_give_the_serial_results(subj, monkeypatch):
+    if not _forks_here("test_two_processes_give_the_serial_results"):
+        return
     forked = run_all(subj)
     monkeypatch.setenv("HONS_VERIFY_JOBS", "1")
     serial = run_all(subj)
@@ -140,11 +160,9 @@ def test_early_checks_of_the_source_are_the_tuned_specs(monkeypatch):
     from hons_codegen.verify import reuse
     from hons_codegen.verify.runner import verify_spec
 
+    if not _forks_here("test_early_checks_of_the_source_are_the_tuned_specs"):
+        return
     source = load_spec(ROOT / "examples" / "deploy" / "example1.yaml")
-    from hons_codegen.verify.registry import all_checks
-
-    if parallel.jobs(all_checks()) != 2:
-        pytest.skip("one usable core: tune runs every check itself")
     early = reuse.Early(source)
     tuned = str(ROOT / "examples" / "tuned" / "example1.yaml")
     with_early = verify_spec(tuned, early=early)
