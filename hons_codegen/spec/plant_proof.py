@@ -44,8 +44,10 @@ from flint import arb, fmpq
 
 from hons_codegen.budget import BudgetExceeded, checkpoint
 from hons_codegen.spec import plant_cells
-from hons_codegen.spec.expressions import CONSTANTS, FUNCTIONS, _Builder, parse_number_literal
-from hons_codegen.spec.intervals import Undefined, Unsupported, enclose
+from hons_codegen.spec.enclosures import ArbPrecision, compile_raising
+from hons_codegen.spec.expressions import CONSTANTS, FUNCTIONS, T, _Builder, parse_number_literal
+from hons_codegen.spec.interval_arithmetic import Iv
+from hons_codegen.spec.intervals import Undefined, Unsupported
 from hons_codegen.spec.model import Spec, window
 from hons_codegen.spec.plant_cells import Outcome, _Node
 
@@ -72,16 +74,17 @@ def closure_point(lo: float, hi: float, u: float) -> float:
 
 def state_box(spec: Spec, i: int) -> tuple[float, float]:
     """An outer enclosure of every closure_point(L_i(t), H_i(t), u) over the horizon: the bounds
-    enclosed on ``BOX_CELLS`` time intervals of each piece's window."""
+    enclosed on ``BOX_CELLS`` time intervals of each piece's window (each bound compiled once)."""
     lo, hi = math.inf, -math.inf
     horizon = float(spec.horizon)
     for piece in spec.states[i].pieces:
+        lower, upper = _ranges(piece.lower), _ranges(piece.upper)
         for a, b in window(piece, horizon):
             edges = [a + (b - a) * j / BOX_CELLS for j in range(BOX_CELLS)] + [b]
             for s, e in zip(edges, edges[1:], strict=False):
                 checkpoint()
-                low = _range(piece.lower, s, e)
-                up = _range(piece.upper, s, e)
+                low = lower(s, e)
+                up = upper(s, e)
                 if low is None and up is None:
                     lo, hi = min(lo, -BAND), max(hi, BAND)
                 elif up is None:
@@ -95,14 +98,24 @@ def state_box(spec: Spec, i: int) -> tuple[float, float]:
     return lo, hi
 
 
-def _range(bound: sp.Expr | None, a: float, b: float) -> tuple[float, float] | None:
+def _ranges(bound: sp.Expr | None) -> Callable[[float, float], tuple[float, float] | None]:
+    """(a, b) -> the bound's enclosure over [a, b] (None: no bound; the whole line where undefined)."""
     if bound is None:
-        return None
+        return lambda a, b: None
     try:
-        iv = enclose(bound, a, b)
+        with ArbPrecision():
+            fn = compile_raising(bound, T)
     except (Undefined, Unsupported, ValueError, OverflowError, ZeroDivisionError):
-        return (-math.inf, math.inf)
-    return iv.lo, iv.hi
+        return lambda a, b: (-math.inf, math.inf)
+
+    def rng(a: float, b: float) -> tuple[float, float]:
+        try:
+            with ArbPrecision():
+                iv = fn(Iv(a, b))
+        except (Undefined, Unsupported, ValueError, OverflowError, ZeroDivisionError):
+            return (-math.inf, math.inf)
+        return iv.lo, iv.hi
+    return rng
 
 
 # ---------------------------------------------------------------- which nodes need a proof
