@@ -23,6 +23,7 @@ from collections.abc import Callable
 from flint import arb, arb_series, ctx
 
 from hons_codegen.budget import checkpoint
+from hons_codegen.spec.text_proof import _ball as text_ball
 from hons_codegen.spec.text_series import NoSeries, coef, source_series
 
 MAX_CELLS = 2_000  # cells of one field's box; a field that is finite on its box proves in one
@@ -34,8 +35,9 @@ Box = dict[str, tuple[float, float]]
 
 
 def _ball(lo: float, hi: float) -> arb:
-    a, b = arb(lo), arb(hi)
-    return (a + b) / 2 + arb(0, ((b - a) / 2).upper())
+    """[lo, hi] as one ball: text_proof's centre and radius, joined as its ``whole``."""
+    c, r = text_ball(lo, hi)
+    return c + arb(0, r.upper())
 
 
 def _value(tree: ast.AST, cell: Box, consts: dict[str, arb]) -> arb | None:
