@@ -10,14 +10,27 @@ from __future__ import annotations
 import sys
 from typing import Any
 
+_BAR: Any = None
+
+
+def _bar_class() -> Any:
+    """tqdm with no monitor thread (its watch for stalled bars), set on a subclass so a caller's own
+    tqdm keeps its setting: a thread alive when verify forks would leave its locks held in the copy,
+    so verify would not fork (verify.parallel)."""
+    global _BAR
+    if _BAR is None:
+        from tqdm import tqdm
+
+        class Bar(tqdm):
+            monitor_interval = 0
+
+        _BAR = Bar
+    return _BAR
+
 
 def bar(total: int, desc: str, unit: str, enabled: bool = True) -> Any:
     """A tqdm bar on stderr, disabled unless ``enabled`` and stderr is a terminal."""
-    from tqdm import tqdm
-
-    # no monitor thread (tqdm's watch for stalled bars): a thread alive when verify forks would leave
-    # its locks held in the copy, so verify would not fork (verify.parallel)
-    tqdm.monitor_interval = 0
     stream = sys.stderr
     on = enabled and bool(getattr(stream, "isatty", lambda: False)())
-    return tqdm(total=total, desc=desc, unit=unit, file=stream, disable=not on, leave=False, dynamic_ncols=True)
+    return _bar_class()(total=total, desc=desc, unit=unit, file=stream, disable=not on, leave=False,
+                        dynamic_ncols=True)

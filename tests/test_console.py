@@ -137,6 +137,27 @@ def test_robust_and_tune_bars_only_on_a_terminal(monkeypatch, tty):
     assert stream.text == ""
 
 
+def test_a_bar_starts_no_thread_and_leaves_tqdm_alone(monkeypatch):
+    """A bar on a terminal starts no tqdm monitor thread (verify's fork needs none alive), and the
+    caller's own tqdm keeps its monitor setting: ours is a subclass's, not tqdm's."""
+    import threading
+
+    import tqdm
+
+    from hons_codegen.progress import bar
+
+    monkeypatch.setattr("sys.stderr", _Stream(True))
+    monkeypatch.setattr(tqdm.tqdm, "monitor_interval", 10)
+    before = {t.ident for t in threading.enumerate()}
+    with bar(3, "cases", "case", True) as b:
+        b.update(3)
+        started = [t for t in threading.enumerate() if t.ident not in before]
+    assert started == []
+    assert tqdm.tqdm.monitor_interval == 10
+    with tqdm.tqdm(total=1, file=_Stream(False)) as theirs:  # the caller's bar: its monitor as set
+        assert type(theirs).monitor_interval == 10
+
+
 def test_robust_run_writes_no_bar_into_a_redirected_stderr(tmp_path):
     import subprocess
     import sys as _sys
