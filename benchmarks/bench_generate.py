@@ -67,22 +67,37 @@ def _child(argv: list[str], cache: str | None = None) -> tuple[float, float, sub
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), proc
 
 
-def generate_figures(spec: Path, repeats: int = 7, warm: bool = True) -> dict[str, float]:
+def generate_figures(spec: Path, repeats: int = 7, warm: str = "spec") -> dict[str, float]:
     """``generate`` in cold processes (imports included): the median wall and CPU seconds, with the
-    derived-results cache filled by an earlier run (``warm``: every later run of the same spec) or
-    empty (the first run); then the imports' share, twice: of the wall by ``-X importtime`` (the
-    top-level imports' cumulative time in one run of generate), and of the CPU by a process that only
-    imports the modules that run loaded."""
+    cache (hons_codegen.cache) filled by an earlier run of the same spec (``warm="spec"``: every later
+    run of it), by a run of another spec (``"tool"``: the compiled templates and the other
+    spec-independent entries there, none of this spec's: a new spec's first run), or empty
+    (``"none"``: the tool's first run on a machine); then the imports' share, twice: of the wall by
+    ``-X importtime`` (the top-level imports' cumulative time in one run of generate), and of the CPU
+    by a process that only imports the modules that run loaded."""
+    import shutil
+
     py = str(ROOT / ".venv" / "bin" / "python")
     walls, cpus = [], []
     with tempfile.TemporaryDirectory() as tmp:
-        cache = f"{tmp}/cache" if warm else None
-        if warm:
-            _child([py, "-c", _GENERATE, "generate", str(spec), "-o", f"{tmp}/fill"], cache)
+        filled = f"{tmp}/filled"
+        if warm != "none":
+            other = spec if warm == "spec" else ROOT / "examples" / "example2.yaml"
+            _child([py, "-c", _GENERATE, "generate", str(other), "-o", f"{tmp}/fill"], filled)
+
+        def cache_for(k: int) -> str | None:
+            if warm == "none":
+                return None
+            if warm == "spec":
+                return filled
+            shutil.copytree(filled, f"{tmp}/cache{k}")  # a copy each: this spec's entries never reused
+            return f"{tmp}/cache{k}"
+
         for k in range(repeats):
-            wall, cpu, _ = _child([py, "-c", _GENERATE, "generate", str(spec), "-o", f"{tmp}/out{k}"], cache)
+            wall, cpu, _ = _child([py, "-c", _GENERATE, "generate", str(spec), "-o", f"{tmp}/out{k}"], cache_for(k))
             walls.append(wall)
             cpus.append(cpu)
+        cache = cache_for(repeats)
         wall_t, cpu_t, proc = _child([py, "-X", "importtime", "-c", _GENERATE, "generate", str(spec), "-o",
                                       f"{tmp}/timed"], cache)
     top = [line.split("|") for line in proc.stderr.splitlines() if line.startswith("import time:")]
@@ -153,7 +168,9 @@ def main() -> None:
     syn = ROOT / "benchmarks" / "synthetic_n10.yaml"
     load = os.getloadavg()
     print(f"machine: {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} (1, 5, 15 min)")
-    for warm, what in ((True, "cache filled (every run after the first)"), (False, "cache empty (a first run)")):
+    for warm, what in (("spec", "cache filled (every run after the first)"),
+                       ("tool", "the tool's cache filled by another spec (a new spec's first run)"),
+                       ("none", "cache empty (the tool's first run on a machine)")):
         g = generate_figures(ex1, warm=warm)
         print(f"generate example1, cold process, imports included, {what} (median of 7): wall {g['wall']:.2f} s "
               f"(min {g['wall_min']:.2f} s), CPU {g['cpu']:.2f} s   (target: wall <= 1.0 s on an idle machine)")
