@@ -702,9 +702,12 @@ def _law_batch(out: BatchSignals, t, x, th) -> None:
     yd_0 = 0.3*tm_0 - 0.5  # A2 y_d
     yd_1 = 0.3*tm_1  # A2 y_d^(1)
     L_1 = 0.3*tm_0 - 0.1*tm_2 - 0.8  # (13) lower boundary L_1(t)
+    del tm_0
     H_1 = 0.05*tm_2 + tm_3 - 0.3  # (13) upper boundary H_1(t)
     L_2 = 0.1917848549326277*tm_1 - 0.28366218546322625*tm_3 - 1.0  # (13) lower boundary L_2(t)
+    del tm_1, tm_3
     H_2 = 1.5 - tm_2  # (13) upper boundary H_2(t)
+    del tm_2
 
     # ---- x1: boundaries (13) and unified mapping (14) ----
     # two-sided bounds
@@ -714,6 +717,7 @@ def _law_batch(out: BatchSignals, t, x, th) -> None:
     xi_1 = -(L_1*x[0] + 0.1)/(-2.0*L_1 + 2.0*x[0]) + (H_1*x[0] + 0.1)/(2.0*H_1 - 2.0*x[0])  # (14) unified mapping of x1
     out.xi[0] = xi_1
     alpha_0 = -(L_1*yd_0 + 0.1)/(-2.0*L_1 + 2.0*yd_0) + (H_1*yd_0 + 0.1)/(2.0*H_1 - 2.0*yd_0)  # (36) alpha_0: (14) applied to y_d on x_1's boundaries
+    del H_1, L_1
     out.alpha[0] = alpha_0
 
     # ---- x2: boundaries (13) and unified mapping (14) ----
@@ -726,43 +730,66 @@ def _law_batch(out: BatchSignals, t, x, th) -> None:
     xi_2 = 0.5*inv2_0*(H_2*x[1] + 0.1) - 0.5*inv2_1*(L_2*x[1] + 0.1)  # (14) unified mapping of x2
     out.xi[1] = xi_2
     mu_2 = 0.5*(inv2_0*inv2_0)*(H_2*H_2 + 0.1) + 0.5*(inv2_1*inv2_1)*(L_2*L_2 + 0.1)  # (33) mu_2 = d xi_2 / d x_2
+    del H_2, L_2, inv2_0, inv2_1
     out.mu_n = mu_2
 
     # ---- step 1 of 2: virtual control ----
     e_1 = -alpha_0 + xi_1  # (36) error e_1 = xi_1 - alpha_0
+    del alpha_0
     out.e[0] = e_1
     zsum_1 = th[0] + x[0] + xi_1 + yd_0  # sum of Z_1, all the recurrence needs (docs/mathematics.md §8)
+    del xi_1
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1]
     omega2_1, inv_omega2_1 = _fuzzy_diag_batch(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127)
+    del zsum_1
     out.omega2[0] = omega2_1
+    del omega2_1
     Psi_1 = 2.5*inv_omega2_1*np.sqrt(th[0]*th[0] + 1.0) + 0.1  # (40) Psi_1
     phi_1 = 0.10546875*(Psi_1*Psi_1*Psi_1*Psi_1)  # (40) phi_1: tight Young constant, sup = delta_1
+    del Psi_1
     e2k_1 = e_1*e_1*e_1*e_1  # (44) |e_1|^(2 k_1), k_1 = 2
     G_1 = 5.0*e2k_1/np.sqrt(e2k_1 + 0.01) + phi_1 + 15.0  # (53) G_1
+    del e2k_1, phi_1
     Lambda_1 = G_1**(1.0/3.0)  # (53) Lambda_1 = G_1^(1/p_1)
+    del G_1
     alpha_1 = -Lambda_1*e_1  # (52) virtual control alpha_1
+    del Lambda_1
     out.alpha[1] = alpha_1
     theta_dot_1 = 25.0*inv_omega2_1*np.abs(e_1) - th[0]  # (45) adaptive law d theta_1 / dt
+    del e_1, inv_omega2_1
     out.theta_dot[0] = theta_dot_1
+    del theta_dot_1
 
     # ---- step 2 of 2: actual control ----
     e_2 = -alpha_1 + xi_2  # (36) error e_2 = xi_2 - alpha_1
+    del alpha_1
     out.e[1] = e_2
     sx_2 = x[0] + x[1]
     sy_2 = yd_0 + yd_1
+    del yd_0, yd_1
     zsum_2 = sx_2 + sy_2 + th[1] + xi_2  # sum of Z_2, all the recurrence needs (docs/mathematics.md §8)
+    del sx_2, sy_2, xi_2
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2]
     omega2_2, inv_omega2_2 = _fuzzy_diag_batch(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944)
+    del zsum_2
     out.omega2[1] = omega2_2
+    del omega2_2
     Psi_2 = 2.5*inv_omega2_2*np.sqrt(th[1]*th[1] + 1.0) + 0.1  # (50) Psi_2
     phi_2 = 0.10546875*(Psi_2*Psi_2*Psi_2*Psi_2)  # (50) phi_2: tight Young constant, sup = delta_2
+    del Psi_2
     e2k_2 = e_2*e_2*e_2*e_2  # (44) |e_2|^(2 k_2), k_2 = 2
     G_2 = 5.0*e2k_2/np.sqrt(e2k_2 + 0.01) + phi_2 + 15.0  # (60) G_2
+    del e2k_2, phi_2
     gain_2 = 0.5*G_2/mu_2  # (60) G_2 / (mu_2 g_lower)
+    del G_2, mu_2
     Lambda_2 = gain_2**(1.0/3.0)  # (60) Lambda_2 = (G_2 / (mu_2 g_lower))^(1/p_2)
+    del gain_2
     u = -Lambda_2*e_2  # (59) control input u
+    del Lambda_2
     out.u = u
+    del u
     theta_dot_2 = 75.0*inv_omega2_2*np.abs(e_2) - th[1]  # (61) adaptive law d theta_2 / dt
+    del e_2, inv_omega2_2
     out.theta_dot[1] = theta_dot_2
 
 

@@ -7,9 +7,16 @@ earlier check failed, so each point gets the scalar call's first code) and goes 
 point; the caller resets the failed points to the safe values at the end. A piecewise-in-time
 block evaluates each piece over all points and keeps each value where the piece holds
 (``np.where``), so the points of different pieces share one pass.
+
+Each name the body binds is freed (``del``) after the last statement that reads it, so its K
+doubles go back to the heap while the body still runs: the next arrays reuse memory that is still
+in the cache instead of growing the batch's working set by one array per name (about 2 MB at K =
+4096 for Example 1 without it).
 """
 
 from __future__ import annotations
+
+import ast
 
 import sympy as sp
 
@@ -127,7 +134,36 @@ class BatchLang(PyLang):
         return out
 
 
+def free_after_last_use(lines: list[str], keep: frozenset[str]) -> list[str]:
+    """``lines`` (a function body at one indent) with ``del`` of every name it binds after the last
+    top-level statement that mentions it; ``keep`` (the parameters) are never freed. The body has no
+    loops, so the last mention is the last use. Nothing is freed after the last statement."""
+    tree = ast.parse("def _f():\n" + "\n".join(lines))
+    body = tree.body[0].body  # type: ignore[attr-defined]
+    bound: set[str] = set()
+    last: dict[str, int] = {}
+    for i, st in enumerate(body):
+        for node in ast.walk(st):
+            if isinstance(node, ast.Name):
+                last[node.id] = i
+                if isinstance(node.ctx, ast.Store):
+                    bound.add(node.id)
+    after: dict[int, list[str]] = {}
+    for name in bound - keep:
+        if last[name] < len(body) - 1:
+            after.setdefault(body[last[name]].end_lineno - 2, []).append(name)  # type: ignore[operator]
+    out: list[str] = []
+    for i, ln in enumerate(lines):
+        out.append(ln)
+        if i in after:
+            out.append(" " * (len(ln) - len(ln.lstrip())) + "del " + ", ".join(sorted(after[i])))
+    return out
+
+
+_PARAMS = frozenset({"out", "t", "x", "th", "inp", "prm"})  # _law_batch's parameters (the template's)
+
+
 def batch_body(program: Program, spec: Spec) -> list[str]:
     """The lines of ``_law_batch`` for the program's blocks (one blank line before each block)."""
     w = BatchLang(program, spec)
-    return [ln for b in program.blocks for ln in ([""] + w.lines_block(b, 1))]
+    return free_after_last_use([ln for b in program.blocks for ln in ([""] + w.lines_block(b, 1))], _PARAMS)
