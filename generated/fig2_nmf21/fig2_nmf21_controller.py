@@ -601,12 +601,12 @@ class BatchSignals:
 
     def _finish(self) -> BatchSignals:
         """The safe values at every failed point; the per-state signals as (K, N) (views)."""
-        bad = self.code != OK
-        self.u = _own(self.u, bad.shape)  # the law may leave a shared array
-        self.mu_n = _own(self.mu_n, bad.shape)
+        self.u = _own(self.u, self.code.shape)  # the law may leave a shared array
+        self.mu_n = _own(self.mu_n, self.code.shape)
         if self.mu_n is self.u:
             self.mu_n = self.u.copy()
-        if bad.any():
+        if self.code.any():  # some point failed (OK is 0)
+            bad = self.code != OK
             self.u[bad] = SAFE_U
             self.mu_n[bad] = 0.0
             for key in ("theta_dot", "xi", "e", "alpha", "omega2"):
@@ -656,14 +656,15 @@ def _heap_hint(k: int) -> None:
 
 
 def _batch_reals(v, what: str, shapes: tuple) -> np.ndarray:
-    """``v`` as a float array of one of ``shapes``; text, bytes, bool and objects refused."""
+    """``v`` as a float array of one of ``shapes``, the caller's own when it is one (the batch
+    copies x and theta into rows and never writes t); text, bytes, bool and objects refused."""
     a = np.asarray(v)
     if a.dtype.kind not in "iuf":
         raise TypeError(f"{what}: expected an array of real numbers, got dtype {a.dtype}")
     if a.shape not in shapes:
         want = " or ".join(str(s).replace("-1", "K") for s in shapes)
         raise ValueError(f"{what}: expected shape {want}, got {a.shape}")
-    return a.astype(float)
+    return a.astype(float, copy=False)
 
 
 def evaluate_batch(theta, t, x) -> BatchSignals:
@@ -676,11 +677,15 @@ def evaluate_batch(theta, t, x) -> BatchSignals:
     x = _batch_reals(x, "x", ((k, N),))
     t = np.broadcast_to(_batch_reals(t, "t", ((), (k,))), (k,))
     th = np.broadcast_to(_batch_reals(theta, "theta", ((N,), (k, N))), (k, N))
-    xt, tht = np.ascontiguousarray(x.T), np.ascontiguousarray(th.T)  # rows: x[i] is state i at every point
+    xt, tht = np.array(x.T, order="C"), np.array(th.T, order="C")  # own rows: x[i] is state i at every point
+    del x, th
     _heap_hint(k)
     out = BatchSignals(k)
-    # the common case first: every input finite and every theta > 0 (three tests over all values)
-    if not (np.isfinite(t).all() and np.isfinite(xt).all() and (tht > 0.0).all() and np.isfinite(tht).all()):
+    # the common case first: every input finite (the sum of all of them is finite only then; one
+    # that overflows takes the checks below, which find nothing) and every theta > 0 (the least)
+    with np.errstate(all="ignore"):  # inf - inf is NaN here, not a warning
+        total = float(t.sum()) + float(xt.sum()) + float(tht.sum())
+    if not (k and math.isfinite(total) and tht.min() > 0.0):
         out.code[~np.isfinite(t)] = ERR_INPUT  # the checks of the C, in its order
         for i in range(N):
             _flag(out, ~np.isfinite(xt[i]), ERR_INPUT, 0)
@@ -688,7 +693,8 @@ def evaluate_batch(theta, t, x) -> BatchSignals:
     with np.errstate(all="ignore"):  # C's IEEE results; a point that is not finite gets its code below
         _law_batch(out, t, xt, tht)
         # ---- the result must be finite, else ERR_NONFINITE ----
-        _flag(out, ~(np.isfinite(out.u) & np.isfinite(out.theta_dot).all(axis=0)), ERR_NONFINITE, 0)
+        if not math.isfinite(float(np.sum(out.u)) + float(out.theta_dot.sum())):  # else every value is
+            _flag(out, ~(np.isfinite(out.u) & np.isfinite(out.theta_dot).all(axis=0)), ERR_NONFINITE, 0)
     return out._finish()
 
 
@@ -716,11 +722,11 @@ def _law_batch(out: BatchSignals, t, x, th) -> None:
     _flag(out, ~((x[0] > L_1) & (x[0] < H_1)), ERR_CONSTRAINT, 1)
     out.lower[0] = L_1
     out.upper[0] = H_1
-    xi_1 = x[0]/((H_1 - x[0])*(-L_1 + x[0]))  # (21) NMF of [12]-[16], [31], [32]: xi of x1
-    out.xi[0] = xi_1
-    alpha_0 = yd_0/((H_1 - yd_0)*(-L_1 + yd_0))  # (36) alpha_0: (21) applied to y_d on x_1's boundaries
+    xi_1 = out.xi[0]
+    np.divide(x[0], (H_1 - x[0])*(-L_1 + x[0]), out=xi_1)  # (21) NMF of [12]-[16], [31], [32]: xi of x1
+    alpha_0 = out.alpha[0]
+    np.divide(yd_0, (H_1 - yd_0)*(-L_1 + yd_0), out=alpha_0)  # (36) alpha_0: (21) applied to y_d on x_1's boundaries
     del H_1, L_1
-    out.alpha[0] = alpha_0
 
     # ---- x2: boundaries (13) and mapping (21) (NMF of [12]-[16], [31], [32]) ----
     # two-sided bounds
@@ -730,16 +736,16 @@ def _law_batch(out: BatchSignals, t, x, th) -> None:
     inv2_0 = 1.0/(H_2 - x[1])
     inv2_1 = 1.0/(-L_2 + x[1])
     inv2_2 = 1.0/(H_2 - L_2)
-    xi_2 = inv2_0*inv2_1*x[1]  # (21) NMF of [12]-[16], [31], [32]: xi of x2
-    out.xi[1] = xi_2
+    xi_2 = out.xi[1]
+    np.multiply(inv2_0*inv2_1, x[1], out=xi_2)  # (21) NMF of [12]-[16], [31], [32]: xi of x2
     mu_2 = H_2*(inv2_0*inv2_0)*inv2_2 - L_2*inv2_1*inv2_1*inv2_2  # (23) mu_2 = d xi_2 / d x_2
     del H_2, L_2, inv2_0, inv2_1, inv2_2
     out.mu_n = mu_2
 
     # ---- step 1 of 2: virtual control ----
-    e_1 = -alpha_0 + xi_1  # (36) error e_1 = xi_1 - alpha_0
+    e_1 = out.e[0]
+    np.add(-alpha_0, xi_1, out=e_1)  # (36) error e_1 = xi_1 - alpha_0
     del alpha_0
-    out.e[0] = e_1
     zsum_1 = th[0] + x[0] + xi_1 + yd_0  # sum of Z_1, all the recurrence needs (docs/mathematics.md §8)
     del xi_1
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1]
@@ -755,18 +761,17 @@ def _law_batch(out: BatchSignals, t, x, th) -> None:
     del e2k_1, phi_1
     Lambda_1 = G_1**(1.0/3.0)  # (53) Lambda_1 = G_1^(1/p_1)
     del G_1
-    alpha_1 = -Lambda_1*e_1  # (52) virtual control alpha_1
+    alpha_1 = out.alpha[1]
+    np.multiply(-Lambda_1, e_1, out=alpha_1)  # (52) virtual control alpha_1
     del Lambda_1
-    out.alpha[1] = alpha_1
-    theta_dot_1 = 25.0*inv_omega2_1*np.abs(e_1) - th[0]  # (45) adaptive law d theta_1 / dt
-    del e_1, inv_omega2_1
-    out.theta_dot[0] = theta_dot_1
-    del theta_dot_1
+    theta_dot_1 = out.theta_dot[0]
+    np.subtract(25.0*inv_omega2_1*np.abs(e_1), th[0], out=theta_dot_1)  # (45) adaptive law d theta_1 / dt
+    del e_1, inv_omega2_1, theta_dot_1
 
     # ---- step 2 of 2: actual control ----
-    e_2 = -alpha_1 + xi_2  # (36) error e_2 = xi_2 - alpha_1
+    e_2 = out.e[1]
+    np.add(-alpha_1, xi_2, out=e_2)  # (36) error e_2 = xi_2 - alpha_1
     del alpha_1
-    out.e[1] = e_2
     sx_2 = x[0] + x[1]
     sy_2 = yd_0 + yd_1
     del yd_0, yd_1
@@ -791,9 +796,8 @@ def _law_batch(out: BatchSignals, t, x, th) -> None:
     del Lambda_2
     out.u = u
     del u
-    theta_dot_2 = 75.0*inv_omega2_2*np.abs(e_2) - th[1]  # (61) adaptive law d theta_2 / dt
-    del e_2, inv_omega2_2
-    out.theta_dot[1] = theta_dot_2
+    theta_dot_2 = out.theta_dot[1]
+    np.subtract(75.0*inv_omega2_2*np.abs(e_2), th[1], out=theta_dot_2)  # (61) adaptive law d theta_2 / dt
 
 
 class Controller:

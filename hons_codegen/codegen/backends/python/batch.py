@@ -63,6 +63,31 @@ def _targets(stmts: tuple[Stmt, ...]) -> list[sp.Symbol]:
     return out
 
 
+# the ufunc of each top-level operator (a Python operator on arrays is this ufunc, so its out=
+# form is the same operation); ``**`` is left out: numpy's operator special-cases some exponents
+_UFUNCS = {ast.Add: "np.add", ast.Sub: "np.subtract", ast.Mult: "np.multiply", ast.Div: "np.divide"}
+
+
+def into(row: str, expr: str) -> str | None:
+    """``expr`` with its last operation written into the array ``row`` (``out=``), or None when its
+    top is not one elementwise operation (a name, a power, a call of several arguments). The
+    operands keep the printer's text."""
+    top = ast.parse(expr, mode="eval").body
+
+    def text(node: ast.expr) -> str:
+        seg = ast.get_source_segment(expr, node)
+        return seg if seg is not None else ast.unparse(node)
+
+    if isinstance(top, ast.BinOp) and type(top.op) in _UFUNCS:
+        return f"{_UFUNCS[type(top.op)]}({text(top.left)}, {text(top.right)}, out={row})"
+    if isinstance(top, ast.UnaryOp) and isinstance(top.op, ast.USub):
+        return f"np.negative({text(top.operand)}, out={row})"
+    if (isinstance(top, ast.Call) and isinstance(top.func, ast.Attribute) and isinstance(top.func.value, ast.Name)
+            and top.func.value.id == "np" and len(top.args) == 1 and not top.keywords):
+        return f"np.{top.func.attr}({text(top.args[0])}, out={row})"
+    return None
+
+
 class BatchLang(PyLang):
     """Statements of ``_law_batch``: PyLang's, with checks that flag points instead of returning."""
 
@@ -71,6 +96,19 @@ class BatchLang(PyLang):
         self.p = NpPrinter(self.names)
         self.piece: str | None = None  # the mask of the time piece being written, inside a chain
         self.pieces = 0
+
+    def assign(self, a: Assign, depth: int) -> list[str]:
+        """A signal of a row of the record outside a time piece is computed into that row: its name
+        is the row (a view), so the record needs no copy and the batch no array of its own."""
+        target, expr = self.sym(a.target), self.p.expr(a.expr)
+        names = {n.id for n in ast.walk(ast.parse(expr, mode="eval")) if isinstance(n, ast.Name)}
+        call = into(target, expr) if a.output and "[" in a.output and self.piece is None and target not in names \
+            else None
+        if call is None:
+            return super().assign(a, depth)
+        ind = self.indent * depth
+        comment = f"  # {a.comment}" if a.comment else ""
+        return [f"{ind}{target} = out.{a.output}", f"{ind}{call}{comment}"]
 
     def _store(self, field: str, value: str, ind: str) -> list[str]:
         if self.piece is None:
