@@ -584,16 +584,18 @@ class BatchSignals:
     call's safe values (u = SAFE_U, theta_dot 0, lower -inf, upper +inf)."""
 
     def __init__(self, k: int) -> None:
-        # during the evaluation the per-state signals are (N, K), so the law writes rows
-        self.u = np.full(k, SAFE_U)
-        self.theta_dot = np.zeros((N, k))
-        self.xi = np.zeros((N, k))
-        self.e = np.zeros((N, k))
-        self.alpha = np.zeros((N, k))
-        self.omega2 = np.zeros((N, k))
-        self.lower = np.full((N, k), -np.inf)
-        self.upper = np.full((N, k), np.inf)
-        self.mu_n = np.zeros(k)
+        # during the evaluation the per-state signals are (N, K), so the law writes rows; what
+        # _law_batch sets at every point is not filled first (a point it does not reach fails, and
+        # _finish gives a failed point the safe values)
+        self.u = SAFE_U
+        self.theta_dot = np.empty((N, k))
+        self.xi = np.empty((N, k))
+        self.e = np.empty((N, k))
+        self.alpha = np.empty((N, k))
+        self.omega2 = np.empty((N, k))
+        self.lower = np.empty((N, k))
+        self.upper = np.empty((N, k))
+        self.mu_n = 0.0
         self.fault_state = np.zeros(k, dtype=np.int64)
         self.code = np.zeros(k, dtype=np.int64)
 

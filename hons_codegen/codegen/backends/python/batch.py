@@ -96,6 +96,7 @@ class BatchLang(PyLang):
         self.p = NpPrinter(self.names)
         self.piece: str | None = None  # the mask of the time piece being written, inside a chain
         self.pieces = 0
+        self.written: set[str] = set()  # the record's fields (u) and rows (xi[0]) set at every point
 
     def assign(self, a: Assign, depth: int) -> list[str]:
         """A signal of a row of the record outside a time piece is computed into that row: its name
@@ -108,10 +109,12 @@ class BatchLang(PyLang):
             return super().assign(a, depth)
         ind = self.indent * depth
         comment = f"  # {a.comment}" if a.comment else ""
+        self.written.add(a.output)
         return [f"{ind}{target} = out.{a.output}", f"{ind}{call}{comment}"]
 
     def _store(self, field: str, value: str, ind: str) -> list[str]:
         if self.piece is None:
+            self.written.add(field)
             return [f"{ind}out.{field} = {value}"]
         return [f"{ind}out.{field} = np.where({self.piece}, {value}, out.{field})"]
 
@@ -201,7 +204,16 @@ def free_after_last_use(lines: list[str], keep: frozenset[str]) -> list[str]:
 _PARAMS = frozenset({"out", "t", "x", "th", "inp", "prm"})  # _law_batch's parameters (the template's)
 
 
-def batch_body(program: Program, spec: Spec) -> list[str]:
-    """The lines of ``_law_batch`` for the program's blocks (one blank line before each block)."""
+ROW_FIELDS = ("theta_dot", "xi", "e", "alpha", "omega2", "lower", "upper")  # the record's (N, K) signals
+
+
+def batch_body(program: Program, spec: Spec) -> tuple[list[str], list[str]]:
+    """The lines of ``_law_batch`` for the program's blocks (one blank line before each block), and
+    the record's signals it sets at every point (``u``, ``mu_n``, or a per-state signal all of whose
+    rows it writes): the record need not fill those before the law (every point the law does not
+    reach fails, and a failed point gets the safe values)."""
     w = BatchLang(program, spec)
-    return free_after_last_use([ln for b in program.blocks for ln in ([""] + w.lines_block(b, 1))], _PARAMS)
+    lines = free_after_last_use([ln for b in program.blocks for ln in ([""] + w.lines_block(b, 1))], _PARAMS)
+    whole = [f for f in ("u", "mu_n") if f in w.written]
+    rows = [f for f in ROW_FIELDS if all(f"{f}[{i}]" in w.written for i in range(spec.n))]
+    return lines, whole + rows

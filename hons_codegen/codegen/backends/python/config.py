@@ -30,10 +30,12 @@ def sim_context(plant: Plant, spec: Spec) -> dict:
 def context(backend: Backend, program: Program, spec: Spec) -> dict:
     on = program.caller.any
     helpers = PyLang(program, spec).fuzzy_helpers()
+    body, written = batch_body(program, spec)
     return shared(program, spec) | law(backend.writer(program, spec), program, spec, py_docstring) | {
         "fuzzy_helpers": helpers,  # each unrolled step's _fuzzy_diag_K (fuzzy.py)
         "tiny": "1e-150", "in_param": ", inputs: Inputs" if on else "", "in_arg": ", inputs" if on else "",
-        "batch_body": batch_body(program, spec),  # the same program over numpy arrays (evaluate_batch)
+        "batch_body": body,  # the same program over numpy arrays (evaluate_batch)
+        "batch_written": written,  # the record's signals batch_body sets at every point
         "u_body": u_body(program, spec),  # the same program without the signals record (control)
         "u_entry": fast_entry(spec.n),  # control's test of plain inputs, unrolled
     } | sim_context(program.plant, spec)
