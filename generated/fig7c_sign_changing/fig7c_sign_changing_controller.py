@@ -102,10 +102,11 @@ def _fuzzy_diag(s: float, dim: float, inv_dim: float, c0: float, h: float, inv_h
 
 
 def _fuzzy_diag_batch(s, dim: float, inv_dim: float, c0: float, h: float, inv_h: float, m: int, inv2: float,
-                      curv: float, q: float):
+                      curv: float, q: float, out=None):
     """_fuzzy_diag over arrays: each point's own nearest center J. Past a point's last center its
     ratio is 0, so the weights added there are exactly 0 and every point sees the scalar's products
-    and sums (a ratio is finite wherever the scalar reaches it, so 0 * ratio is 0)."""
+    and sums (a ratio is finite wherever the scalar reaches it, so 0 * ratio is 0). ``out``: the
+    array ||Omega||^2 is written into (the record's row), else a new one."""
     jv = (s * inv_dim - c0) * inv_h
     jv = np.minimum(np.where(jv > 0.0, jv, 0.0), float(m - 1))  # NaN: 0, as the scalar
     J = (jv + 0.5).astype(np.int64)
@@ -142,7 +143,7 @@ def _fuzzy_diag_batch(s, dim: float, inv_dim: float, c0: float, h: float, inv_h:
         np.multiply(w, w, out=w2)
         sw2 += w2
     ss = sw * sw
-    return sw2 / ss, ss / sw2
+    return np.divide(sw2, ss, out=out), ss / sw2
 
 
 def _fuzzy_diag_1(s: float) -> tuple[float, float]:
@@ -703,17 +704,19 @@ def _law_batch(out: BatchSignals, t, x, th) -> None:
     tm_1 = np.cos(t)
     yd_0 = tm_0  # A2 y_d
     yd_1 = tm_1  # A2 y_d^(1)
-    L_1 = tm_0 - 0.5  # (13) lower boundary L_1(t)
-    H_1 = tm_0 + 0.5  # (13) upper boundary H_1(t)
-    L_2 = -0.056732437092645256*tm_0 + 0.1917848549326277*tm_1 - 1.0  # (13) lower boundary L_2(t)
+    L_1 = out.lower[0]
+    np.subtract(tm_0, 0.5, out=L_1)  # (13) lower boundary L_1(t)
+    H_1 = out.upper[0]
+    np.add(tm_0, 0.5, out=H_1)  # (13) upper boundary H_1(t)
+    L_2 = out.lower[1]
+    np.subtract(-0.056732437092645256*tm_0 + 0.1917848549326277*tm_1, 1.0, out=L_2)  # (13) lower boundary L_2(t)
     del tm_0, tm_1
-    H_2 = 1.5 - 2.0**(-0.3*t)  # (13) upper boundary H_2(t)
+    H_2 = out.upper[1]
+    np.subtract(1.5, 2.0**(-0.3*t), out=H_2)  # (13) upper boundary H_2(t)
 
     # ---- x1: boundaries (13) and unified mapping (14) ----
     # two-sided bounds
     _flag(out, ~((x[0] > L_1) & (x[0] < H_1)), ERR_CONSTRAINT, 1)
-    out.lower[0] = L_1
-    out.upper[0] = H_1
     xi_1 = out.xi[0]
     np.add(-(L_1*x[0] + 0.1)/(-2.0*L_1 + 2.0*x[0]), (H_1*x[0] + 0.1)/(2.0*H_1 - 2.0*x[0]), out=xi_1)  # (14) unified mapping of x1
     alpha_0 = out.alpha[0]
@@ -723,8 +726,6 @@ def _law_batch(out: BatchSignals, t, x, th) -> None:
     # ---- x2: boundaries (13) and unified mapping (14) ----
     # two-sided bounds
     _flag(out, ~((x[1] > L_2) & (x[1] < H_2)), ERR_CONSTRAINT, 2)
-    out.lower[1] = L_2
-    out.upper[1] = H_2
     inv2_0 = 1.0/(H_2 - x[1])
     inv2_1 = 1.0/(-L_2 + x[1])
     xi_2 = out.xi[1]
@@ -740,10 +741,8 @@ def _law_batch(out: BatchSignals, t, x, th) -> None:
     zsum_1 = th[0] + x[0] + xi_1 + yd_0  # sum of Z_1, all the recurrence needs (docs/mathematics.md §8)
     del xi_1
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1]
-    omega2_1, inv_omega2_1 = _fuzzy_diag_batch(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127)
-    del zsum_1
-    out.omega2[0] = omega2_1
-    del omega2_1
+    omega2_1, inv_omega2_1 = _fuzzy_diag_batch(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127, out.omega2[0])
+    del omega2_1, zsum_1
     Psi_1 = 2.5*inv_omega2_1*np.sqrt(th[0]*th[0] + 1.0) + 0.1  # (40) Psi_1
     phi_1 = 0.10546875*(Psi_1*Psi_1*Psi_1*Psi_1)  # (40) phi_1: tight Young constant, sup = delta_1
     del Psi_1
@@ -769,10 +768,8 @@ def _law_batch(out: BatchSignals, t, x, th) -> None:
     zsum_2 = sx_2 + sy_2 + th[1] + xi_2  # sum of Z_2, all the recurrence needs (docs/mathematics.md §8)
     del sx_2, sy_2, xi_2
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2]
-    omega2_2, inv_omega2_2 = _fuzzy_diag_batch(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944)
-    del zsum_2
-    out.omega2[1] = omega2_2
-    del omega2_2
+    omega2_2, inv_omega2_2 = _fuzzy_diag_batch(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944, out.omega2[1])
+    del omega2_2, zsum_2
     Psi_2 = 2.5*inv_omega2_2*np.sqrt(th[1]*th[1] + 1.0) + 0.1  # (50) Psi_2
     phi_2 = 0.10546875*(Psi_2*Psi_2*Psi_2*Psi_2)  # (50) phi_2: tight Young constant, sup = delta_2
     del Psi_2

@@ -88,6 +88,31 @@ def into(row: str, expr: str) -> str | None:
     return None
 
 
+def _bound_rows(program: Program, sym) -> dict[str, str]:
+    """The bounds that can be computed straight into their row of the record: assigned once,
+    outside any time piece, and checked once, outside any time piece (the batch stores a bound at
+    every point whether its check fails or not, so storing it when it is computed is the same)."""
+    assigned: dict[sp.Symbol, int] = {}
+    checked: dict[sp.Symbol, list[str]] = {}
+    for b in program.blocks:
+        one = b.branches[0].body if len(b.branches) == 1 else ()  # a single piece is written unmasked
+        for st in (*b.body, *one, *b.after):
+            if isinstance(st, Assign):
+                assigned[st.target] = assigned.get(st.target, 0) + 1
+            elif isinstance(st, BoundCheck):
+                for bound, field in ((st.lower, "lower"), (st.upper, "upper")):
+                    if bound is not None:
+                        checked.setdefault(bound, []).append(f"{field}[{st.state - 1}]")
+        for s in (s for br in b.branches for s in br.body) if len(b.branches) > 1 else ():
+            for target in _targets((s,)):
+                assigned[target] = assigned.get(target, 0) + 2  # never into a row
+            if isinstance(s, BoundCheck):
+                for bound in (s.lower, s.upper):
+                    checked.setdefault(bound, []).extend(["", ""])
+    return {sym(k): rows[0] for k, rows in checked.items() if k is not None and len(rows) == 1
+            and assigned.get(k) == 1}
+
+
 class BatchLang(PyLang):
     """Statements of ``_law_batch``: PyLang's, with checks that flag points instead of returning."""
 
@@ -97,20 +122,23 @@ class BatchLang(PyLang):
         self.piece: str | None = None  # the mask of the time piece being written, inside a chain
         self.pieces = 0
         self.written: set[str] = set()  # the record's fields (u) and rows (xi[0]) set at every point
+        self.bound_rows = _bound_rows(program, self.sym)  # a bound's name -> its row of the record
 
     def assign(self, a: Assign, depth: int) -> list[str]:
         """A signal of a row of the record outside a time piece is computed into that row: its name
         is the row (a view), so the record needs no copy and the batch no array of its own."""
         target, expr = self.sym(a.target), self.p.expr(a.expr)
+        row = a.output if a.output and "[" in a.output else self.bound_rows.get(target)
         names = {n.id for n in ast.walk(ast.parse(expr, mode="eval")) if isinstance(n, ast.Name)}
-        call = into(target, expr) if a.output and "[" in a.output and self.piece is None and target not in names \
-            else None
+        call = into(target, expr) if row and self.piece is None and target not in names else None
         if call is None:
+            if target in self.bound_rows:
+                del self.bound_rows[target]  # stored by its check, as before
             return super().assign(a, depth)
         ind = self.indent * depth
         comment = f"  # {a.comment}" if a.comment else ""
-        self.written.add(a.output)
-        return [f"{ind}{target} = out.{a.output}", f"{ind}{call}{comment}"]
+        self.written.add(row)
+        return [f"{ind}{target} = out.{row}", f"{ind}{call}{comment}"]
 
     def _store(self, field: str, value: str, ind: str) -> list[str]:
         if self.piece is None:
@@ -128,6 +156,10 @@ class BatchLang(PyLang):
         k = f.step + 1
         target = self.sym(f.target)
         head = f"{ind}# {f.comment}; input Z_{k} = [x_1..x_{k}, xi_{k}, y_d..y_d^({k - 1}), theta_{k}]"
+        if f.diag is not None and self.piece is None:  # ||Omega||^2 computed into the record's row
+            self.written.add(f"omega2[{f.step}]")
+            return [head, f"{ind}{target}, {self.sym(f.inverse)} = _fuzzy_diag_batch({self.diag_args(f)}, "
+                          f"out.omega2[{f.step}])"]
         if f.diag is not None:
             call = f"{ind}{target}, {self.sym(f.inverse)} = _fuzzy_diag_batch({self.diag_args(f)})"
         else:
@@ -146,7 +178,8 @@ class BatchLang(PyLang):
         for bound, op, field in ((b.lower, ">", "lower"), (b.upper, "<", "upper")):
             if bound is not None:
                 conds.append(f"{x} {op} {self.sym(bound)}")
-                stores += self._store(f"{field}[{b.state - 1}]", self.sym(bound), ind)
+                if self.sym(bound) not in self.bound_rows:  # else computed into its row already
+                    stores += self._store(f"{field}[{b.state - 1}]", self.sym(bound), ind)
         return [self._flag(conds, "ERR_CONSTRAINT", b.state, ind)] + stores
 
     def chain(self, branches: tuple[Branch, ...], depth: int) -> list[str]:
