@@ -107,11 +107,25 @@ def _fuzzy_diag_batch(s, dim: float, inv_dim: float, c0: float, h: float, inv_h:
     ratio is 0, so the weights added there are exactly 0 and every point sees the scalar's products
     and sums (a ratio is finite wherever the scalar reaches it, so 0 * ratio is 0). ``out``: the
     array ||Omega||^2 is written into (the record's row), else a new one."""
-    jv = (s * inv_dim - c0) * inv_h
-    jv = np.minimum(np.where(jv > 0.0, jv, 0.0), float(m - 1))  # NaN: 0, as the scalar
-    J = (jv + 0.5).astype(np.int64)
-    b = 2.0 * h * (dim * (c0 + J * h) - s) * inv2
-    fwd = np.where(J < m - 1, np.exp(-(b + curv)), 0.0)
+    # the scalar's operations in its order, in place (a + b is b + a, a * b is b * a in IEEE)
+    jv = s * inv_dim
+    jv -= c0
+    jv *= inv_h
+    np.fmax(jv, 0.0, out=jv)  # not > 0 (NaN too): 0, as the scalar (a -0 kept gives J = 0 as well)
+    np.minimum(jv, float(m - 1), out=jv)
+    jv += 0.5
+    J = jv.astype(np.int64)
+    del jv
+    b = J * h
+    b += c0
+    b *= dim
+    b -= s
+    b *= 2.0 * h
+    b *= inv2
+    fwd = b + curv
+    np.negative(fwd, out=fwd)
+    np.exp(fwd, out=fwd)
+    fwd = np.where(J < m - 1, fwd, 0.0)
     bwd = np.where(J == 0, 0.0, q / fwd)
     tiny = (J > 0) & ~(fwd > 1e-150)  # a second exp only where the scalar takes one
     if tiny.any():
