@@ -222,15 +222,19 @@ def free_after_last_use(lines: list[str], keep: frozenset[str]) -> list[str]:
                 last[node.id] = i
                 if isinstance(node.ctx, ast.Store):
                     bound.add(node.id)
-    after: dict[int, list[str]] = {}
+    after: dict[int, list[str]] = {}  # line index -> the names freed after it
+    indent: dict[int, int] = {}
     for name in bound - keep:
         if last[name] < len(body) - 1:
-            after.setdefault(body[last[name]].end_lineno - 2, []).append(name)  # type: ignore[operator]
+            st = body[last[name]]
+            end = st.end_lineno - 2  # type: ignore[operator]  # the def line is line 1
+            after.setdefault(end, []).append(name)
+            indent[end] = st.col_offset
     out: list[str] = []
     for i, ln in enumerate(lines):
         out.append(ln)
         if i in after:
-            out.append(" " * (len(ln) - len(ln.lstrip())) + "del " + ", ".join(sorted(after[i])))
+            out.append(" " * indent[i] + "del " + ", ".join(sorted(after[i])))
     return out
 
 
