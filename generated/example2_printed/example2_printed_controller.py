@@ -661,6 +661,16 @@ def _flag(out: BatchSignals, mask, code: int, state: int) -> None:
     out.fault_state[new] = state
 
 
+def _flag_unless(out: BatchSignals, ok, code: int, state: int) -> None:
+    """_flag at the points where ``ok`` is false: no inverted copy of ``ok`` when all hold."""
+    if ok.all():
+        return
+    new = np.logical_not(ok)
+    new &= out.code == OK
+    out.code[new] = code
+    out.fault_state[new] = state
+
+
 _HEAP_HINT = [0]  # the largest block _heap_hint has freed (bytes)
 
 
@@ -678,6 +688,13 @@ def _heap_hint(k: int) -> None:
         _HEAP_HINT[0] = size
         block = np.empty(size // 8)
         del block
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    """A view of ``a`` that cannot be written (cheaper than np.broadcast_to to the same shape)."""
+    v = a.view()
+    v.flags.writeable = False
+    return v
 
 
 def _batch_reals(v, what: str, shapes: tuple) -> np.ndarray:
@@ -700,22 +717,24 @@ def evaluate_batch(theta, t, x) -> BatchSignals:
     x = np.asarray(x)
     k = x.shape[0] if x.ndim == 2 else -1
     x = _batch_reals(x, "x", ((k, N),))
-    t = np.broadcast_to(_batch_reals(t, "t", ((), (k,))), (k,))
-    th = np.broadcast_to(_batch_reals(theta, "theta", ((N,), (k, N))), (k, N))
-    xt, tht = np.array(x.T, order="C"), np.array(th.T, order="C")  # own rows: x[i] is state i at every point
+    t = _batch_reals(t, "t", ((), (k,)))
+    t = _read_only(t) if t.shape == (k,) else np.broadcast_to(t, (k,))  # the law never writes t
+    th = _batch_reals(theta, "theta", ((N,), (k, N)))
+    xt = np.array(x.T, order="C")  # own rows: x[i] is state i at every point
+    tht = np.array((th if th.shape == (k, N) else np.broadcast_to(th, (k, N))).T, order="C")
     del x, th
     _heap_hint(k)
     out = BatchSignals(k)
-    # the common case first: every input finite (the sum of all of them is finite only then; one
-    # that overflows takes the checks below, which find nothing) and every theta > 0 (the least)
-    with np.errstate(all="ignore"):  # inf - inf is NaN here, not a warning
-        total = float(t.sum()) + float(xt.sum()) + float(tht.sum())
-    if not (k and math.isfinite(total) and tht.min() > 0.0):
-        out.code[~np.isfinite(t)] = ERR_INPUT  # the checks of the C, in its order
-        for i in range(N):
-            _flag(out, ~np.isfinite(xt[i]), ERR_INPUT, 0)
-            _flag(out, ~((tht[i] > 0.0) & np.isfinite(tht[i])), ERR_STATE, 0)
     with np.errstate(all="ignore"):  # C's IEEE results; a point that is not finite gets its code below
+        # the common case first: every input finite (the sum of all of them is finite only then, and
+        # inf - inf is NaN; one that overflows takes the checks below, which find nothing) and every
+        # theta > 0 (the least)
+        total = float(t.sum()) + float(xt.sum()) + float(tht.sum())
+        if not (k and math.isfinite(total) and tht.min() > 0.0):
+            out.code[~np.isfinite(t)] = ERR_INPUT  # the checks of the C, in its order
+            for i in range(N):
+                _flag(out, ~np.isfinite(xt[i]), ERR_INPUT, 0)
+                _flag(out, ~((tht[i] > 0.0) & np.isfinite(tht[i])), ERR_STATE, 0)
         _law_batch(out, t, xt, tht)
         # ---- the result must be finite, else ERR_NONFINITE ----
         if not math.isfinite(float(np.sum(out.u)) + float(out.theta_dot.sum())):  # else every value is
@@ -788,7 +807,7 @@ def _law_batch(out: BatchSignals, t, x, th) -> None:
 
     # ---- x2: boundaries (13) and unified mapping (14) ----
     # two-sided bounds
-    _flag(out, ~((x[1] > L_2) & (x[1] < H_2)), ERR_CONSTRAINT, 2)
+    _flag_unless(out, (x[1] > L_2) & (x[1] < H_2), ERR_CONSTRAINT, 2)
     inv2_0 = 1.0/(H_2 - x[1])
     inv2_1 = 1.0/(-L_2 + x[1])
     xi_2 = out.xi[1]

@@ -148,8 +148,9 @@ class BatchLang(PyLang):
 
     def _flag(self, conds: list[str], code: str, state: int, ind: str) -> str:
         inside = " & ".join(f"({c})" for c in conds)
-        where = f"{self.piece} & ~({inside})" if self.piece else f"~({inside})"
-        return f"{ind}_flag(out, {where}, {code}, {state})"
+        if self.piece is None:  # one test of all points when none fails (the common case)
+            return f"{ind}_flag_unless(out, {inside}, {code}, {state})"
+        return f"{ind}_flag(out, {self.piece} & ~({inside}), {code}, {state})"
 
     def fuzzy(self, f: FuzzyCall, depth: int) -> list[str]:
         ind = self.indent * depth
