@@ -102,15 +102,30 @@ def _fuzzy_diag(s: float, dim: float, inv_dim: float, c0: float, h: float, inv_h
 
 
 def _fuzzy_diag_batch(s, dim: float, inv_dim: float, c0: float, h: float, inv_h: float, m: int, inv2: float,
-                      curv: float, q: float):
+                      curv: float, q: float, out=None):
     """_fuzzy_diag over arrays: each point's own nearest center J. Past a point's last center its
     ratio is 0, so the weights added there are exactly 0 and every point sees the scalar's products
-    and sums (a ratio is finite wherever the scalar reaches it, so 0 * ratio is 0)."""
-    jv = (s * inv_dim - c0) * inv_h
-    jv = np.minimum(np.where(jv > 0.0, jv, 0.0), float(m - 1))  # NaN: 0, as the scalar
-    J = (jv + 0.5).astype(np.int64)
-    b = 2.0 * h * (dim * (c0 + J * h) - s) * inv2
-    fwd = np.where(J < m - 1, np.exp(-(b + curv)), 0.0)
+    and sums (a ratio is finite wherever the scalar reaches it, so 0 * ratio is 0). ``out``: the
+    array ||Omega||^2 is written into (the record's row), else a new one."""
+    # the scalar's operations in its order, in place (a + b is b + a, a * b is b * a in IEEE)
+    jv = s * inv_dim
+    jv -= c0
+    jv *= inv_h
+    np.fmax(jv, 0.0, out=jv)  # not > 0 (NaN too): 0, as the scalar (a -0 kept gives J = 0 as well)
+    np.minimum(jv, float(m - 1), out=jv)
+    jv += 0.5
+    J = jv.astype(np.int64)
+    del jv
+    b = J * h
+    b += c0
+    b *= dim
+    b -= s
+    b *= 2.0 * h
+    b *= inv2
+    fwd = b + curv
+    np.negative(fwd, out=fwd)
+    np.exp(fwd, out=fwd)
+    fwd = np.where(J < m - 1, fwd, 0.0)
     bwd = np.where(J == 0, 0.0, q / fwd)
     tiny = (J > 0) & ~(fwd > 1e-150)  # a second exp only where the scalar takes one
     if tiny.any():
@@ -142,7 +157,7 @@ def _fuzzy_diag_batch(s, dim: float, inv_dim: float, c0: float, h: float, inv_h:
         np.multiply(w, w, out=w2)
         sw2 += w2
     ss = sw * sw
-    return sw2 / ss, ss / sw2
+    return np.divide(sw2, ss, out=out), ss / sw2
 
 
 def _fuzzy_diag_1(s: float) -> tuple[float, float]:
@@ -584,27 +599,29 @@ class BatchSignals:
     call's safe values (u = SAFE_U, theta_dot 0, lower -inf, upper +inf)."""
 
     def __init__(self, k: int) -> None:
-        # during the evaluation the per-state signals are (N, K), so the law writes rows
-        self.u = np.full(k, SAFE_U)
-        self.theta_dot = np.zeros((N, k))
-        self.xi = np.zeros((N, k))
-        self.e = np.zeros((N, k))
-        self.alpha = np.zeros((N, k))
-        self.omega2 = np.zeros((N, k))
-        self.lower = np.full((N, k), -np.inf)
-        self.upper = np.full((N, k), np.inf)
-        self.mu_n = np.zeros(k)
+        # during the evaluation the per-state signals are (N, K), so the law writes rows; what
+        # _law_batch sets at every point is not filled first (a point it does not reach fails, and
+        # _finish gives a failed point the safe values)
+        self.u = SAFE_U
+        self.theta_dot = np.empty((N, k))
+        self.xi = np.empty((N, k))
+        self.e = np.empty((N, k))
+        self.alpha = np.empty((N, k))
+        self.omega2 = np.empty((N, k))
+        self.lower = np.empty((N, k))
+        self.upper = np.empty((N, k))
+        self.mu_n = 0.0
         self.fault_state = np.zeros(k, dtype=np.int64)
         self.code = np.zeros(k, dtype=np.int64)
 
     def _finish(self) -> BatchSignals:
         """The safe values at every failed point; the per-state signals as (K, N) (views)."""
-        bad = self.code != OK
-        self.u = _own(self.u, bad.shape)  # the law may leave a shared array
-        self.mu_n = _own(self.mu_n, bad.shape)
+        self.u = _own(self.u, self.code.shape)  # the law may leave a shared array
+        self.mu_n = _own(self.mu_n, self.code.shape)
         if self.mu_n is self.u:
             self.mu_n = self.u.copy()
-        if bad.any():
+        if self.code.any():  # some point failed (OK is 0)
+            bad = self.code != OK
             self.u[bad] = SAFE_U
             self.mu_n[bad] = 0.0
             for key in ("theta_dot", "xi", "e", "alpha", "omega2"):
@@ -634,6 +651,16 @@ def _flag(out: BatchSignals, mask, code: int, state: int) -> None:
     out.fault_state[new] = state
 
 
+def _flag_unless(out: BatchSignals, ok, code: int, state: int) -> None:
+    """_flag at the points where ``ok`` is false: no inverted copy of ``ok`` when all hold."""
+    if ok.all():
+        return
+    new = np.logical_not(ok)
+    new &= out.code == OK
+    out.code[new] = code
+    out.fault_state[new] = state
+
+
 _HEAP_HINT = [0]  # the largest block _heap_hint has freed (bytes)
 
 
@@ -653,15 +680,23 @@ def _heap_hint(k: int) -> None:
         del block
 
 
+def _read_only(a: np.ndarray) -> np.ndarray:
+    """A view of ``a`` that cannot be written (cheaper than np.broadcast_to to the same shape)."""
+    v = a.view()
+    v.flags.writeable = False
+    return v
+
+
 def _batch_reals(v, what: str, shapes: tuple) -> np.ndarray:
-    """``v`` as a float array of one of ``shapes``; text, bytes, bool and objects refused."""
+    """``v`` as a float array of one of ``shapes``, the caller's own when it is one (the batch
+    copies x and theta into rows and never writes t); text, bytes, bool and objects refused."""
     a = np.asarray(v)
     if a.dtype.kind not in "iuf":
         raise TypeError(f"{what}: expected an array of real numbers, got dtype {a.dtype}")
     if a.shape not in shapes:
         want = " or ".join(str(s).replace("-1", "K") for s in shapes)
         raise ValueError(f"{what}: expected shape {want}, got {a.shape}")
-    return a.astype(float)
+    return a.astype(float, copy=False)
 
 
 def evaluate_batch(theta, t, x) -> BatchSignals:
@@ -672,21 +707,28 @@ def evaluate_batch(theta, t, x) -> BatchSignals:
     x = np.asarray(x)
     k = x.shape[0] if x.ndim == 2 else -1
     x = _batch_reals(x, "x", ((k, N),))
-    t = np.broadcast_to(_batch_reals(t, "t", ((), (k,))), (k,))
-    th = np.broadcast_to(_batch_reals(theta, "theta", ((N,), (k, N))), (k, N))
-    xt, tht = np.ascontiguousarray(x.T), np.ascontiguousarray(th.T)  # rows: x[i] is state i at every point
+    t = _batch_reals(t, "t", ((), (k,)))
+    t = _read_only(t) if t.shape == (k,) else np.broadcast_to(t, (k,))  # the law never writes t
+    th = _batch_reals(theta, "theta", ((N,), (k, N)))
+    xt = np.array(x.T, order="C")  # own rows: x[i] is state i at every point
+    tht = np.array((th if th.shape == (k, N) else np.broadcast_to(th, (k, N))).T, order="C")
+    del x, th
     _heap_hint(k)
     out = BatchSignals(k)
-    # the common case first: every input finite and every theta > 0 (three tests over all values)
-    if not (np.isfinite(t).all() and np.isfinite(xt).all() and (tht > 0.0).all() and np.isfinite(tht).all()):
-        out.code[~np.isfinite(t)] = ERR_INPUT  # the checks of the C, in its order
-        for i in range(N):
-            _flag(out, ~np.isfinite(xt[i]), ERR_INPUT, 0)
-            _flag(out, ~((tht[i] > 0.0) & np.isfinite(tht[i])), ERR_STATE, 0)
     with np.errstate(all="ignore"):  # C's IEEE results; a point that is not finite gets its code below
+        # the common case first: every input finite (the sum of all of them is finite only then, and
+        # inf - inf is NaN; one that overflows takes the checks below, which find nothing) and every
+        # theta > 0 (the least)
+        total = float(t.sum()) + float(xt.sum()) + float(tht.sum())
+        if not (k and math.isfinite(total) and tht.min() > 0.0):
+            out.code[~np.isfinite(t)] = ERR_INPUT  # the checks of the C, in its order
+            for i in range(N):
+                _flag(out, ~np.isfinite(xt[i]), ERR_INPUT, 0)
+                _flag(out, ~((tht[i] > 0.0) & np.isfinite(tht[i])), ERR_STATE, 0)
         _law_batch(out, t, xt, tht)
         # ---- the result must be finite, else ERR_NONFINITE ----
-        _flag(out, ~(np.isfinite(out.u) & np.isfinite(out.theta_dot).all(axis=0)), ERR_NONFINITE, 0)
+        if not math.isfinite(float(np.sum(out.u)) + float(out.theta_dot.sum())):  # else every value is
+            _flag(out, ~(np.isfinite(out.u) & np.isfinite(out.theta_dot).all(axis=0)), ERR_NONFINITE, 0)
     return out._finish()
 
 
@@ -701,69 +743,90 @@ def _law_batch(out: BatchSignals, t, x, th) -> None:
     tm_3 = 2.0**(-0.3*t)
     yd_0 = tm_1  # A2 y_d
     yd_1 = 0.5*tm_2  # A2 y_d^(1)
-    L_1 = 0.5*tm_0 - 0.2*tm_3 - 0.75  # (13) lower boundary L_1(t)
-    H_1 = tm_1 + 0.3*tm_3 + 0.5  # (13) upper boundary H_1(t)
-    L_2 = -0.056732437092645256*tm_0 + 0.1917848549326277*tm_2 - 1.0  # (13) lower boundary L_2(t)
-    H_2 = 1.5 - tm_3  # (13) upper boundary H_2(t)
+    L_1 = out.lower[0]
+    np.subtract(0.5*tm_0 - 0.2*tm_3, 0.75, out=L_1)  # (13) lower boundary L_1(t)
+    H_1 = out.upper[0]
+    np.add(tm_1 + 0.3*tm_3, 0.5, out=H_1)  # (13) upper boundary H_1(t)
+    del tm_1
+    L_2 = out.lower[1]
+    np.subtract(-0.056732437092645256*tm_0 + 0.1917848549326277*tm_2, 1.0, out=L_2)  # (13) lower boundary L_2(t)
+    del tm_0, tm_2
+    H_2 = out.upper[1]
+    np.subtract(1.5, tm_3, out=H_2)  # (13) upper boundary H_2(t)
+    del tm_3
 
     # ---- x1: boundaries (13) and unified mapping (14) ----
     # two-sided bounds
-    _flag(out, ~((x[0] > L_1) & (x[0] < H_1)), ERR_CONSTRAINT, 1)
-    out.lower[0] = L_1
-    out.upper[0] = H_1
-    xi_1 = -(L_1*x[0] + 0.1)/(-2.0*L_1 + 2.0*x[0]) + (H_1*x[0] + 0.1)/(2.0*H_1 - 2.0*x[0])  # (14) unified mapping of x1
-    out.xi[0] = xi_1
-    alpha_0 = -(L_1*yd_0 + 0.1)/(-2.0*L_1 + 2.0*yd_0) + (H_1*yd_0 + 0.1)/(2.0*H_1 - 2.0*yd_0)  # (36) alpha_0: (14) applied to y_d on x_1's boundaries
-    out.alpha[0] = alpha_0
+    _flag_unless(out, (x[0] > L_1) & (x[0] < H_1), ERR_CONSTRAINT, 1)
+    xi_1 = out.xi[0]
+    np.add(-(L_1*x[0] + 0.1)/(-2.0*L_1 + 2.0*x[0]), (H_1*x[0] + 0.1)/(2.0*H_1 - 2.0*x[0]), out=xi_1)  # (14) unified mapping of x1
+    alpha_0 = out.alpha[0]
+    np.add(-(L_1*yd_0 + 0.1)/(-2.0*L_1 + 2.0*yd_0), (H_1*yd_0 + 0.1)/(2.0*H_1 - 2.0*yd_0), out=alpha_0)  # (36) alpha_0: (14) applied to y_d on x_1's boundaries
+    del H_1, L_1
 
     # ---- x2: boundaries (13) and unified mapping (14) ----
     # two-sided bounds
-    _flag(out, ~((x[1] > L_2) & (x[1] < H_2)), ERR_CONSTRAINT, 2)
-    out.lower[1] = L_2
-    out.upper[1] = H_2
+    _flag_unless(out, (x[1] > L_2) & (x[1] < H_2), ERR_CONSTRAINT, 2)
     inv2_0 = 1.0/(H_2 - x[1])
     inv2_1 = 1.0/(-L_2 + x[1])
-    xi_2 = 0.5*inv2_0*(H_2*x[1] + 0.1) - 0.5*inv2_1*(L_2*x[1] + 0.1)  # (14) unified mapping of x2
-    out.xi[1] = xi_2
+    xi_2 = out.xi[1]
+    np.subtract(0.5*inv2_0*(H_2*x[1] + 0.1), 0.5*inv2_1*(L_2*x[1] + 0.1), out=xi_2)  # (14) unified mapping of x2
     mu_2 = 0.5*(inv2_0*inv2_0)*(H_2*H_2 + 0.1) + 0.5*(inv2_1*inv2_1)*(L_2*L_2 + 0.1)  # (33) mu_2 = d xi_2 / d x_2
+    del H_2, L_2, inv2_0, inv2_1
     out.mu_n = mu_2
 
     # ---- step 1 of 2: virtual control ----
-    e_1 = -alpha_0 + xi_1  # (36) error e_1 = xi_1 - alpha_0
-    out.e[0] = e_1
+    e_1 = out.e[0]
+    np.add(-alpha_0, xi_1, out=e_1)  # (36) error e_1 = xi_1 - alpha_0
+    del alpha_0
     zsum_1 = th[0] + x[0] + xi_1 + yd_0  # sum of Z_1, all the recurrence needs (docs/mathematics.md §8)
+    del xi_1
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1]
-    omega2_1, inv_omega2_1 = _fuzzy_diag_batch(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127)
-    out.omega2[0] = omega2_1
+    omega2_1, inv_omega2_1 = _fuzzy_diag_batch(zsum_1, 4.0, 0.25, -2.0, 1.0, 1.0, 5, 0.25, 1.0, 0.1353352832366127, out.omega2[0])
+    del omega2_1, zsum_1
     Psi_1 = 2.5*inv_omega2_1*np.sqrt(th[0]*th[0] + 1.0) + 0.1  # (40) Psi_1
     phi_1 = 0.10546875*(Psi_1*Psi_1*Psi_1*Psi_1)  # (40) phi_1: tight Young constant, sup = delta_1
+    del Psi_1
     e2k_1 = e_1*e_1*e_1*e_1  # (44) |e_1|^(2 k_1), k_1 = 2
     G_1 = 5.0*e2k_1/np.sqrt(e2k_1 + 0.01) + phi_1 + 15.0  # (53) G_1
+    del e2k_1, phi_1
     Lambda_1 = G_1**(1.0/3.0)  # (53) Lambda_1 = G_1^(1/p_1)
-    alpha_1 = -Lambda_1*e_1  # (52) virtual control alpha_1
-    out.alpha[1] = alpha_1
-    theta_dot_1 = 25.0*inv_omega2_1*np.abs(e_1) - th[0]  # (45) adaptive law d theta_1 / dt
-    out.theta_dot[0] = theta_dot_1
+    del G_1
+    alpha_1 = out.alpha[1]
+    np.multiply(-Lambda_1, e_1, out=alpha_1)  # (52) virtual control alpha_1
+    del Lambda_1
+    theta_dot_1 = out.theta_dot[0]
+    np.subtract(25.0*inv_omega2_1*np.abs(e_1), th[0], out=theta_dot_1)  # (45) adaptive law d theta_1 / dt
+    del e_1, inv_omega2_1, theta_dot_1
 
     # ---- step 2 of 2: actual control ----
-    e_2 = -alpha_1 + xi_2  # (36) error e_2 = xi_2 - alpha_1
-    out.e[1] = e_2
+    e_2 = out.e[1]
+    np.add(-alpha_1, xi_2, out=e_2)  # (36) error e_2 = xi_2 - alpha_1
+    del alpha_1
     sx_2 = x[0] + x[1]
     sy_2 = yd_0 + yd_1
+    del yd_0, yd_1
     zsum_2 = sx_2 + sy_2 + th[1] + xi_2  # sum of Z_2, all the recurrence needs (docs/mathematics.md §8)
+    del sx_2, sy_2, xi_2
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2]
-    omega2_2, inv_omega2_2 = _fuzzy_diag_batch(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944)
-    out.omega2[1] = omega2_2
+    omega2_2, inv_omega2_2 = _fuzzy_diag_batch(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944, out.omega2[1])
+    del omega2_2, zsum_2
     Psi_2 = 2.5*inv_omega2_2*np.sqrt(th[1]*th[1] + 1.0) + 0.1  # (50) Psi_2
     phi_2 = 0.10546875*(Psi_2*Psi_2*Psi_2*Psi_2)  # (50) phi_2: tight Young constant, sup = delta_2
+    del Psi_2
     e2k_2 = e_2*e_2*e_2*e_2  # (44) |e_2|^(2 k_2), k_2 = 2
     G_2 = 5.0*e2k_2/np.sqrt(e2k_2 + 0.01) + phi_2 + 15.0  # (60) G_2
+    del e2k_2, phi_2
     gain_2 = 0.5*G_2/mu_2  # (60) G_2 / (mu_2 g_lower)
+    del G_2, mu_2
     Lambda_2 = gain_2**(1.0/3.0)  # (60) Lambda_2 = (G_2 / (mu_2 g_lower))^(1/p_2)
+    del gain_2
     u = -Lambda_2*e_2  # (59) control input u
+    del Lambda_2
     out.u = u
-    theta_dot_2 = 75.0*inv_omega2_2*np.abs(e_2) - th[1]  # (61) adaptive law d theta_2 / dt
-    out.theta_dot[1] = theta_dot_2
+    del u
+    theta_dot_2 = out.theta_dot[1]
+    np.subtract(75.0*inv_omega2_2*np.abs(e_2), th[1], out=theta_dot_2)  # (61) adaptive law d theta_2 / dt
 
 
 class Controller:

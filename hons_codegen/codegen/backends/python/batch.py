@@ -7,9 +7,16 @@ earlier check failed, so each point gets the scalar call's first code) and goes 
 point; the caller resets the failed points to the safe values at the end. A piecewise-in-time
 block evaluates each piece over all points and keeps each value where the piece holds
 (``np.where``), so the points of different pieces share one pass.
+
+Each name the body binds is freed (``del``) after the last statement that reads it, so its K
+doubles go back to the heap while the body still runs: the next arrays reuse memory that is still
+in the cache instead of growing the batch's working set by one array per name (about 2 MB at K =
+4096 for Example 1 without it).
 """
 
 from __future__ import annotations
+
+import ast
 
 import sympy as sp
 
@@ -56,6 +63,56 @@ def _targets(stmts: tuple[Stmt, ...]) -> list[sp.Symbol]:
     return out
 
 
+# the ufunc of each top-level operator (a Python operator on arrays is this ufunc, so its out=
+# form is the same operation); ``**`` is left out: numpy's operator special-cases some exponents
+_UFUNCS = {ast.Add: "np.add", ast.Sub: "np.subtract", ast.Mult: "np.multiply", ast.Div: "np.divide"}
+
+
+def into(row: str, expr: str) -> str | None:
+    """``expr`` with its last operation written into the array ``row`` (``out=``), or None when its
+    top is not one elementwise operation (a name, a power, a call of several arguments). The
+    operands keep the printer's text."""
+    top = ast.parse(expr, mode="eval").body
+
+    def text(node: ast.expr) -> str:
+        seg = ast.get_source_segment(expr, node)
+        return seg if seg is not None else ast.unparse(node)
+
+    if isinstance(top, ast.BinOp) and type(top.op) in _UFUNCS:
+        return f"{_UFUNCS[type(top.op)]}({text(top.left)}, {text(top.right)}, out={row})"
+    if isinstance(top, ast.UnaryOp) and isinstance(top.op, ast.USub):
+        return f"np.negative({text(top.operand)}, out={row})"
+    if (isinstance(top, ast.Call) and isinstance(top.func, ast.Attribute) and isinstance(top.func.value, ast.Name)
+            and top.func.value.id == "np" and len(top.args) == 1 and not top.keywords):
+        return f"np.{top.func.attr}({text(top.args[0])}, out={row})"
+    return None
+
+
+def _bound_rows(program: Program, sym) -> dict[str, str]:
+    """The bounds that can be computed straight into their row of the record: assigned once,
+    outside any time piece, and checked once, outside any time piece (the batch stores a bound at
+    every point whether its check fails or not, so storing it when it is computed is the same)."""
+    assigned: dict[sp.Symbol, int] = {}
+    checked: dict[sp.Symbol, list[str]] = {}
+    for b in program.blocks:
+        one = b.branches[0].body if len(b.branches) == 1 else ()  # a single piece is written unmasked
+        for st in (*b.body, *one, *b.after):
+            if isinstance(st, Assign):
+                assigned[st.target] = assigned.get(st.target, 0) + 1
+            elif isinstance(st, BoundCheck):
+                for bound, field in ((st.lower, "lower"), (st.upper, "upper")):
+                    if bound is not None:
+                        checked.setdefault(bound, []).append(f"{field}[{st.state - 1}]")
+        for s in (s for br in b.branches for s in br.body) if len(b.branches) > 1 else ():
+            for target in _targets((s,)):
+                assigned[target] = assigned.get(target, 0) + 2  # never into a row
+            if isinstance(s, BoundCheck):
+                for bound in (s.lower, s.upper):
+                    checked.setdefault(bound, []).extend(["", ""])
+    return {sym(k): rows[0] for k, rows in checked.items() if k is not None and len(rows) == 1
+            and assigned.get(k) == 1}
+
+
 class BatchLang(PyLang):
     """Statements of ``_law_batch``: PyLang's, with checks that flag points instead of returning."""
 
@@ -64,22 +121,46 @@ class BatchLang(PyLang):
         self.p = NpPrinter(self.names)
         self.piece: str | None = None  # the mask of the time piece being written, inside a chain
         self.pieces = 0
+        self.written: set[str] = set()  # the record's fields (u) and rows (xi[0]) set at every point
+        self.bound_rows = _bound_rows(program, self.sym)  # a bound's name -> its row of the record
+
+    def assign(self, a: Assign, depth: int) -> list[str]:
+        """A signal of a row of the record outside a time piece is computed into that row: its name
+        is the row (a view), so the record needs no copy and the batch no array of its own."""
+        target, expr = self.sym(a.target), self.p.expr(a.expr)
+        row = a.output if a.output and "[" in a.output else self.bound_rows.get(target)
+        names = {n.id for n in ast.walk(ast.parse(expr, mode="eval")) if isinstance(n, ast.Name)}
+        call = into(target, expr) if row and self.piece is None and target not in names else None
+        if call is None:
+            if target in self.bound_rows:
+                del self.bound_rows[target]  # stored by its check, as before
+            return super().assign(a, depth)
+        ind = self.indent * depth
+        comment = f"  # {a.comment}" if a.comment else ""
+        self.written.add(row)
+        return [f"{ind}{target} = out.{row}", f"{ind}{call}{comment}"]
 
     def _store(self, field: str, value: str, ind: str) -> list[str]:
         if self.piece is None:
+            self.written.add(field)
             return [f"{ind}out.{field} = {value}"]
         return [f"{ind}out.{field} = np.where({self.piece}, {value}, out.{field})"]
 
     def _flag(self, conds: list[str], code: str, state: int, ind: str) -> str:
         inside = " & ".join(f"({c})" for c in conds)
-        where = f"{self.piece} & ~({inside})" if self.piece else f"~({inside})"
-        return f"{ind}_flag(out, {where}, {code}, {state})"
+        if self.piece is None:  # one test of all points when none fails (the common case)
+            return f"{ind}_flag_unless(out, {inside}, {code}, {state})"
+        return f"{ind}_flag(out, {self.piece} & ~({inside}), {code}, {state})"
 
     def fuzzy(self, f: FuzzyCall, depth: int) -> list[str]:
         ind = self.indent * depth
         k = f.step + 1
         target = self.sym(f.target)
         head = f"{ind}# {f.comment}; input Z_{k} = [x_1..x_{k}, xi_{k}, y_d..y_d^({k - 1}), theta_{k}]"
+        if f.diag is not None and self.piece is None:  # ||Omega||^2 computed into the record's row
+            self.written.add(f"omega2[{f.step}]")
+            return [head, f"{ind}{target}, {self.sym(f.inverse)} = _fuzzy_diag_batch({self.diag_args(f)}, "
+                          f"out.omega2[{f.step}])"]
         if f.diag is not None:
             call = f"{ind}{target}, {self.sym(f.inverse)} = _fuzzy_diag_batch({self.diag_args(f)})"
         else:
@@ -98,7 +179,8 @@ class BatchLang(PyLang):
         for bound, op, field in ((b.lower, ">", "lower"), (b.upper, "<", "upper")):
             if bound is not None:
                 conds.append(f"{x} {op} {self.sym(bound)}")
-                stores += self._store(f"{field}[{b.state - 1}]", self.sym(bound), ind)
+                if self.sym(bound) not in self.bound_rows:  # else computed into its row already
+                    stores += self._store(f"{field}[{b.state - 1}]", self.sym(bound), ind)
         return [self._flag(conds, "ERR_CONSTRAINT", b.state, ind)] + stores
 
     def chain(self, branches: tuple[Branch, ...], depth: int) -> list[str]:
@@ -127,7 +209,49 @@ class BatchLang(PyLang):
         return out
 
 
-def batch_body(program: Program, spec: Spec) -> list[str]:
-    """The lines of ``_law_batch`` for the program's blocks (one blank line before each block)."""
+def free_after_last_use(lines: list[str], keep: frozenset[str]) -> list[str]:
+    """``lines`` (a function body at one indent) with ``del`` of every name it binds after the last
+    top-level statement that mentions it; ``keep`` (the parameters) are never freed. The body has no
+    loops, so the last mention is the last use. Nothing is freed after the last statement."""
+    tree = ast.parse("def _f():\n" + "\n".join(lines))
+    body = tree.body[0].body  # type: ignore[attr-defined]
+    bound: set[str] = set()
+    last: dict[str, int] = {}
+    for i, st in enumerate(body):
+        for node in ast.walk(st):
+            if isinstance(node, ast.Name):
+                last[node.id] = i
+                if isinstance(node.ctx, ast.Store):
+                    bound.add(node.id)
+    after: dict[int, list[str]] = {}  # line index -> the names freed after it
+    indent: dict[int, int] = {}
+    for name in bound - keep:
+        if last[name] < len(body) - 1:
+            st = body[last[name]]
+            end = st.end_lineno - 2  # type: ignore[operator]  # the def line is line 1
+            after.setdefault(end, []).append(name)
+            indent[end] = st.col_offset
+    out: list[str] = []
+    for i, ln in enumerate(lines):
+        out.append(ln)
+        if i in after:
+            out.append(" " * indent[i] + "del " + ", ".join(sorted(after[i])))
+    return out
+
+
+_PARAMS = frozenset({"out", "t", "x", "th", "inp", "prm"})  # _law_batch's parameters (the template's)
+
+
+ROW_FIELDS = ("theta_dot", "xi", "e", "alpha", "omega2", "lower", "upper")  # the record's (N, K) signals
+
+
+def batch_body(program: Program, spec: Spec) -> tuple[list[str], list[str]]:
+    """The lines of ``_law_batch`` for the program's blocks (one blank line before each block), and
+    the record's signals it sets at every point (``u``, ``mu_n``, or a per-state signal all of whose
+    rows it writes): the record need not fill those before the law (every point the law does not
+    reach fails, and a failed point gets the safe values)."""
     w = BatchLang(program, spec)
-    return [ln for b in program.blocks for ln in ([""] + w.lines_block(b, 1))]
+    lines = free_after_last_use([ln for b in program.blocks for ln in ([""] + w.lines_block(b, 1))], _PARAMS)
+    whole = [f for f in ("u", "mu_n") if f in w.written]
+    rows = [f for f in ROW_FIELDS if all(f"{f}[{i}]" in w.written for i in range(spec.n))]
+    return lines, whole + rows
