@@ -2,7 +2,11 @@
 
 Every signal of every point (good or failed: a failed point has the scalar call's safe values) is
 the scalar call's double, sign of zero included (NaN equal to NaN), over the kinds of program of
-tests/test_python_batch.py. The batch body's two rewrites are checked against numpy written here:
+tests/test_python_batch.py, where numpy's elementary functions are libm's. On a CPU with AVX-512,
+numpy's float64 sin, cos, exp and power are its own (SVML), a few ulp from libm's that the scalar
+call uses, so that comparison runs in a fresh interpreter with numpy's AVX-512 paths turned off
+(``NPY_DISABLE_CPU_FEATURES``): the same test on every x86 CPU, and on this one the 1e-12 contract
+of tests/test_python_batch.py besides. The batch body's two rewrites are checked against numpy written here:
 an operation written into a row (``out=``) is the Python operator's result bit for bit, and
 freeing each name after its last use (``del``) gives the same values while the batch's largest
 heap (tracemalloc, which numpy reports its arrays to) shrinks.
@@ -11,6 +15,9 @@ heap (tracemalloc, which numpy reports its arrays to) shrinks.
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
 import tracemalloc
 
 import numpy as np
@@ -29,10 +36,13 @@ def _same_bits(want, got) -> bool:
             and np.array_equal(np.signbit(want), np.signbit(got)))
 
 
-@pytest.mark.parametrize("spec_path", [EXAMPLES / "example1.yaml", ROOT / "tests" / "specs" / "general.yaml",
-                                       EXAMPLES / "fig7d_switching.yaml", EXAMPLES / "fig5_nmf31.yaml",
-                                       EXAMPLES / "example2.yaml"], ids=lambda p: p.stem)
-def test_batch_is_the_scalar_call_bit_for_bit(spec_path, tmp_path):
+BIT_SPECS = (EXAMPLES / "example1.yaml", ROOT / "tests" / "specs" / "general.yaml", EXAMPLES / "fig7d_switching.yaml",
+             EXAMPLES / "fig5_nmf31.yaml", EXAMPLES / "example2.yaml")
+# numpy's AVX-512 targets, spelt as numpy 1.x and 2.x name them (a name a CPU or numpy lacks is ignored)
+NO_AVX512 = "AVX512F AVX512CD AVX512_KNL AVX512_KNM AVX512_SKX AVX512_CLX AVX512_CNL AVX512_ICL AVX512_SPR X86_V4"
+
+
+def check_bits(spec_path, tmp_path) -> None:
     spec = load_spec(spec_path)
     mod = _module(spec, tmp_path)
     t, x, th = _points(spec, 1200, seed=20261220)
@@ -45,6 +55,28 @@ def test_batch_is_the_scalar_call_bit_for_bit(spec_path, tmp_path):
         for f in FIELDS:
             assert _same_bits(getattr(sig, f), getattr(batch, f)[k]), (f, k, getattr(sig, f), getattr(batch, f)[k])
     assert good > 250  # the law ran at many points, not only the checks
+
+
+_CHILD = """
+import sys, tempfile
+from pathlib import Path
+from tests.test_python_batch_bits import check_bits
+import numpy as np, math
+t = np.linspace(-40.0, 40.0, 4001)  # numpy's elementary functions are libm's here, else nothing is shown
+assert all(float(a) == math.sin(v) and float(b) == math.exp(-v * v / 64) for a, b, v
+           in zip(np.sin(t), np.exp(-t * t / 64), t.tolist())), "numpy's sin or exp is not libm's"
+for k, path in enumerate(sys.argv[1:]):
+    check_bits(Path(path), Path(tempfile.mkdtemp()))
+    print("bits", Path(path).stem)
+"""
+
+
+def test_batch_is_the_scalar_call_bit_for_bit():
+    env = {**os.environ, "NPY_DISABLE_CPU_FEATURES": NO_AVX512}
+    proc = subprocess.run([sys.executable, "-c", _CHILD, *map(str, BIT_SPECS)], capture_output=True, text=True,
+                          cwd=ROOT, env=env, timeout=600)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert proc.stdout.split() == [w for p in BIT_SPECS for w in ("bits", p.stem)]
 
 
 _ARRAYS = {"a": np.array([1.5, -0.0, 0.0, 3e-300, -7.25, math.inf, math.nan, 1e300, 2.0]),
