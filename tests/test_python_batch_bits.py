@@ -15,7 +15,6 @@ heap (tracemalloc, which numpy reports its arrays to) shrinks.
 from __future__ import annotations
 
 import math
-import os
 import subprocess
 import sys
 import tracemalloc
@@ -25,6 +24,7 @@ import pytest
 
 from hons_codegen.codegen.backends.python import batch as batch_mod
 from hons_codegen.derive.load import load_spec
+from tests import libm_numpy
 from tests.ctools import EXAMPLES, ROOT
 from tests.test_python_batch import FIELDS, _module, _points
 
@@ -38,8 +38,6 @@ def _same_bits(want, got) -> bool:
 
 BIT_SPECS = (EXAMPLES / "example1.yaml", ROOT / "tests" / "specs" / "general.yaml", EXAMPLES / "fig7d_switching.yaml",
              EXAMPLES / "fig5_nmf31.yaml", EXAMPLES / "example2.yaml")
-# numpy's AVX-512 targets, spelt as numpy 1.x and 2.x name them (a name a CPU or numpy lacks is ignored)
-NO_AVX512 = "AVX512F AVX512CD AVX512_KNL AVX512_KNM AVX512_SKX AVX512_CLX AVX512_CNL AVX512_ICL AVX512_SPR X86_V4"
 
 
 def check_bits(spec_path, tmp_path) -> None:
@@ -60,21 +58,20 @@ def check_bits(spec_path, tmp_path) -> None:
 _CHILD = """
 import sys, tempfile
 from pathlib import Path
+from tests.libm_numpy import check_libm
 from tests.test_python_batch_bits import check_bits
-import numpy as np, math
-t = np.linspace(-40.0, 40.0, 4001)  # numpy's elementary functions are libm's here, else nothing is shown
-assert all(float(a) == math.sin(v) and float(b) == math.exp(-v * v / 64) for a, b, v
-           in zip(np.sin(t), np.exp(-t * t / 64), t.tolist())), "numpy's sin or exp is not libm's"
-for k, path in enumerate(sys.argv[1:]):
+check_libm()
+for path in sys.argv[1:]:
     check_bits(Path(path), Path(tempfile.mkdtemp()))
     print("bits", Path(path).stem)
 """
 
 
 def test_batch_is_the_scalar_call_bit_for_bit():
-    env = {**os.environ, "NPY_DISABLE_CPU_FEATURES": NO_AVX512}
+    """In a fresh interpreter with libm's numpy (tests/libm_numpy.py); this CPU's numpy is held to the
+    1e-12 contract by tests/test_python_batch.py."""
     proc = subprocess.run([sys.executable, "-c", _CHILD, *map(str, BIT_SPECS)], capture_output=True, text=True,
-                          cwd=ROOT, env=env, timeout=600)
+                          cwd=ROOT, env=libm_numpy.env(), timeout=600)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert proc.stdout.split() == [w for p in BIT_SPECS for w in ("bits", p.stem)]
 

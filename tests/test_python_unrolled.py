@@ -16,6 +16,7 @@ import sympy as sp
 
 from hons_codegen.derive import program as prog
 from hons_codegen.derive.load import load_spec
+from tests import libm_numpy
 from tests.ctools import EXAMPLES
 from tests.test_deploy_codegen import write_variant
 from tests.test_python_batch import _module
@@ -65,9 +66,13 @@ def test_unrolled_recurrence_is_the_generic_one_bit_for_bit(rules, centre_range,
 
 
 @pytest.mark.parametrize("rules,centre_range,spread", LAYOUTS[:4])
-def test_batch_recurrence_is_the_scalar_one_bit_for_bit(rules, centre_range, spread, tmp_path):
+def test_batch_recurrence_is_the_scalar_one(rules, centre_range, spread, tmp_path):
     """_fuzzy_diag_batch over arrays against _fuzzy_diag point by point: all the sums at once, and
-    sums that share one nearest centre or a few (so the centres no point has are left out)."""
+    sums that share one nearest centre or a few (so the centres no point has are left out). Bit for
+    bit where numpy's exp is libm's (tests/libm_numpy.py), else to 1e-13."""
+    exact = libm_numpy.libm_numpy()
+    if exact:
+        libm_numpy.check_libm()
     src = write_variant(EXAMPLES / "example1.yaml", tmp_path / "v.yaml",
                         design={"fuzzy": {"rules": rules, "center_range": centre_range, "spread": spread}})
     spec = load_spec(src)
@@ -89,7 +94,19 @@ def test_batch_recurrence_is_the_scalar_one_bit_for_bit(rules, centre_range, spr
                     want = mod._fuzzy_diag(s, *args)
                 except OverflowError:
                     continue  # the scalar call re-evaluates with IEEE arithmetic (test_python_batch)
-                assert repr((float(got[0][k]), float(got[1][k]))) == repr(want), (s, got[0][k], want)
+                pair = (float(got[0][k]), float(got[1][k]))
+                if exact:
+                    assert repr(pair) == repr(want), (s, got[0][k], want)
+                else:  # this CPU's numpy: its exp may be its own, a few ulp from libm's
+                    assert all(a == b or math.isclose(a, b, rel_tol=1e-13) or (math.isnan(a) and math.isnan(b))
+                               for a, b in zip(pair, want, strict=True)), (s, pair, want)
+
+
+def test_batch_recurrence_is_the_scalar_one_bit_for_bit_with_libm_numpy():
+    """The test above, bit for bit, in a fresh interpreter whose numpy's exp is libm's."""
+    if libm_numpy.libm_numpy():  # already that interpreter: the test above compared bits
+        return
+    libm_numpy.run_tests("tests/test_python_unrolled.py::test_batch_recurrence_is_the_scalar_one", 4)
 
 
 def test_nine_centres_keep_the_generic_loop(tmp_path):
