@@ -98,6 +98,12 @@ static inline example1_real example1_fuzzy_diag(example1_real s, example1_real d
     return sw2 / (sw * sw);
 }
 
+/* cold: every path that calls it is an error path, so the compiler optimises the law for the path
+ * that returns OK (without it, gcc -O2 judged the end of a long law unlikely and kept its sqrt
+ * calls out of line) */
+#if defined(__GNUC__)
+__attribute__((cold))
+#endif
 static int example1_fail(example1_signals *out, int code, int state)
 {
     int i;

@@ -53,6 +53,39 @@ static inline double example2_cbrt(double x)
 #endif
 }
 
+/* x^(p/3) for p = 2, 4, 5, 7, 8 (x >= 0) as libm's pow(x, p/3.0) gives it, without pow. pow takes x
+ * to a = fl(p/3) = p/3 + delta_p (|delta_p| < 1.5e-16), not to p/3, so the exact power's form
+ * x^n cbrt(x^j) (p = 3n + j; within 5e-16 of x^(p/3)) is corrected by x^delta_p = 1 + delta_p ln x
+ * (to 1e-27 here): r + r delta_p ln x, with ln x read from the bits, (bits 2^-52 - 1023) ln 2,
+ * within 0.06 of it, which moves the result by less than 1e-17. The two constants by p are
+ * delta_p ln 2 2^-52 and delta_p ln 2 1023, delta_p the exact difference. Within 1e-15 relative
+ * of pow for x in [2^-360, 2^360] (tests/test_pow_third.py); outside it, pow itself. */
+static inline double example2_pow_third(double x, int p)
+{
+#if defined(__STDC_IEC_559__) && defined(__SIZEOF_LONG_LONG__) && __SIZEOF_LONG_LONG__ == 8
+    static const double slope[9] = { 0.0, 0.0, -5.6957990865407354e-33, 0.0, -1.1391598173081471e-32, 1.1391598173081471e-32, 0.0, 2.2783196346162942e-32, -2.2783196346162942e-32 };
+    static const double offset[9] = { 0.0, 0.0, -2.6241585412527675e-14, 0.0, -5.248317082505535e-14, 5.248317082505535e-14, 0.0, 1.049663416501107e-13, -1.049663416501107e-13 };
+    union {
+        double d;
+        unsigned long long bits;
+    } u;
+    double r;
+    if (!(x >= 0x1p-360 && x <= 0x1p360)) {
+        return pow(x, (double)p / 3.0);
+    }
+    r = example2_cbrt(p % 3 == 2 ? x * x : x); /* cbrt(x^j) */
+    if (p >= 6) {
+        r = (x * x) * r;
+    } else if (p >= 3) {
+        r = x * r;
+    }
+    u.d = x;
+    return r + r * ((double)(long long)u.bits * slope[p] - offset[p]); /* r x^delta_p */
+#else
+    return pow(x, (double)p / 3.0);
+#endif
+}
+
 
 /* ||Omega||^2 of (6) for the default layout: centers c_j (1,...,1), c_j = c0 + j h (j = 0..m-1), one
  * spread. With s = sum_k z_k, |z - c_j 1|^2 - |z - c_J 1|^2 = 2 (j - J) h (dim c_J - s) + C' (j - J)^2
@@ -98,6 +131,12 @@ static inline example2_real example2_fuzzy_diag(example2_real s, example2_real d
     return sw2 / (sw * sw);
 }
 
+/* cold: every path that calls it is an error path, so the compiler optimises the law for the path
+ * that returns OK (without it, gcc -O2 judged the end of a long law unlikely and kept its sqrt
+ * calls out of line) */
+#if defined(__GNUC__)
+__attribute__((cold))
+#endif
 static int example2_fail(example2_signals *out, int code, int state)
 {
     int i;
@@ -229,7 +268,7 @@ static inline int example2_law(const example2_state *s, example2_real t, const e
     const example2_real omega2_2 = example2_fuzzy_diag(zsum_2, 6.0, 1.0/6.0, -2.0, 1.0, 1.0, 5, 0.25, 1.5, 0.049787068367863944, &inv_omega2_2);
     out->omega2[1] = omega2_2;
     const example2_real Psi_2 = 2.5*inv_omega2_2*sqrt(s->theta[1]*s->theta[1] + 1.0) + 0.1; /* (50) Psi_2 */
-    const example2_real phi_2 = 0.4724703937105774*pow(Psi_2, 4.0/3.0); /* (50) phi_2: tight Young constant, sup = delta_2 */
+    const example2_real phi_2 = 0.4724703937105774*example2_pow_third(Psi_2, 4); /* (50) phi_2: tight Young constant, sup = delta_2 */
     const example2_real e2k_2 = pow(e_2, 16.0); /* (44) |e_2|^(2 k_2), k_2 = 8 */
     const example2_real G_2 = 5.0*e2k_2/sqrt(e2k_2 + 0.01) + phi_2 + 15.0; /* (60) G_2 */
     const example2_real gain_2 = G_2/mu_2; /* (60) G_2 / (mu_2 g_lower) */

@@ -98,6 +98,12 @@ static inline fig2_nmf21_real fig2_nmf21_fuzzy_diag(fig2_nmf21_real s, fig2_nmf2
     return sw2 / (sw * sw);
 }
 
+/* cold: every path that calls it is an error path, so the compiler optimises the law for the path
+ * that returns OK (without it, gcc -O2 judged the end of a long law unlikely and kept its sqrt
+ * calls out of line) */
+#if defined(__GNUC__)
+__attribute__((cold))
+#endif
 static int fig2_nmf21_fail(fig2_nmf21_signals *out, int code, int state)
 {
     int i;

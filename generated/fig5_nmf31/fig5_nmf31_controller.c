@@ -98,6 +98,12 @@ static inline fig5_nmf31_real fig5_nmf31_fuzzy_diag(fig5_nmf31_real s, fig5_nmf3
     return sw2 / (sw * sw);
 }
 
+/* cold: every path that calls it is an error path, so the compiler optimises the law for the path
+ * that returns OK (without it, gcc -O2 judged the end of a long law unlikely and kept its sqrt
+ * calls out of line) */
+#if defined(__GNUC__)
+__attribute__((cold))
+#endif
 static int fig5_nmf31_fail(fig5_nmf31_signals *out, int code, int state)
 {
     int i;

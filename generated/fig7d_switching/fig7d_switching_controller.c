@@ -98,6 +98,12 @@ static inline fig7d_switching_real fig7d_switching_fuzzy_diag(fig7d_switching_re
     return sw2 / (sw * sw);
 }
 
+/* cold: every path that calls it is an error path, so the compiler optimises the law for the path
+ * that returns OK (without it, gcc -O2 judged the end of a long law unlikely and kept its sqrt
+ * calls out of line) */
+#if defined(__GNUC__)
+__attribute__((cold))
+#endif
 static int fig7d_switching_fail(fig7d_switching_signals *out, int code, int state)
 {
     int i;

@@ -27,10 +27,11 @@ class Helper(Enum):
 
     ODDPOW = "oddpow"  # sign-safe x^r for odd r: copysign(|x|^r, x)
     CBRT = "cbrt"  # the C controller's seeded cube root (double only; controller.c.j2 holds it, no sim uses it)
+    POW_THIRD = "pow_third"  # the C controller's x^(p/3) as libm's pow gives it (double only; uses CBRT)
 
 
 # helpers whose text is in the controller's own template, not in the simulation runtime's sources
-CONTROLLER_ONLY = frozenset({Helper.CBRT})
+CONTROLLER_ONLY = frozenset({Helper.CBRT, Helper.POW_THIRD})
 
 
 class CodegenError(ValueError):
@@ -183,8 +184,14 @@ class SharedPrinter:
             return self.call("sqrt", self._print(base))  # type: ignore[attr-defined]
         if ex == -sp.Rational(1, 2):
             return f"{self.lit(sp.Integer(1))}/{self.call('sqrt', self._print(base))}"  # type: ignore[attr-defined]
-        ex_text = self.lit(ex) if ex.is_Rational else self._exponent(ex)
-        return self.call_pow(self._print(base), ex_text, _atomic(base))  # type: ignore[attr-defined]
+        if ex.is_Rational:
+            return self.pow_const(self._print(base), ex, _atomic(base))  # type: ignore[attr-defined]
+        return self.call_pow(self._print(base), self._exponent(ex), _atomic(base))  # type: ignore[attr-defined]
+
+    def pow_const(self, base: str, ex: sp.Rational, atomic: bool) -> str:
+        """base^ex for a nonnegative base and a constant exponent: pow, unless a backend has a
+        cheaper spelling of the same value (the C controller's x^(p/3))."""
+        return self.call_pow(base, self.lit(ex), atomic)  # type: ignore[attr-defined]
 
     def _exponent(self, ex: sp.Expr) -> str:
         """A non-literal exponent (a runtime parameter's, codegen.runtime_params): must be real."""
@@ -204,6 +211,8 @@ class SharedPrinter:
 
     def _print_AbsPow(self, expr: AbsPow) -> str:
         base = self.call("fabs", self._print(expr.args[0]))  # type: ignore[attr-defined]
+        if expr.args[1].is_Rational:
+            return self.pow_const(base, expr.args[1], True)
         return self.call_pow(base, self._exponent(expr.args[1]), True)
 
 

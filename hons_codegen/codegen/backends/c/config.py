@@ -6,10 +6,11 @@ import sympy as sp
 
 from hons_codegen.codegen.backends.base import Backend, Output
 from hons_codegen.codegen.backends.c import NAME, RUNTIME_DIR, TEMPLATE_DIR
-from hons_codegen.codegen.backends.c.printer import CPrinter
+from hons_codegen.codegen.backends.c.printer import CPrinter, pow_third_table
 from hons_codegen.codegen.backends.c.statements import CLang
 from hons_codegen.codegen.context import law, shared
 from hons_codegen.codegen.escape import c_comment
+from hons_codegen.codegen.printing import Helper
 from hons_codegen.codegen.sim_context import c_runtime, pieces_text, timed_text
 from hons_codegen.derive.program import Plant, Program, Role
 from hons_codegen.spec.model import Spec
@@ -34,7 +35,9 @@ def sim_context(plant: Plant, spec: Spec) -> dict:
 def context(backend: Backend, program: Program, spec: Spec) -> dict:
     on = program.caller.any
     fl = spec.real == "float"
-    return shared(program, spec) | law(backend.writer(program, spec), program, spec, c_comment) | {
+    w = backend.writer(program, spec)
+    return shared(program, spec) | law(w, program, spec, c_comment) | {
+        "uses_pow_third": w.p.uses(Helper.POW_THIRD), "pow_third": pow_third_table(),  # recorded by law()
         "tiny": CPrinter(spec.name, spec.real, {}).lit(sp.Rational(1, 10**15) if fl else sp.Rational(1, 10**150)),
         "fsuffix": "f" if fl else "", "lsuffix": "F" if fl else "",
         "in_param": f", const {spec.name}_inputs *in" if on else "", "in_arg": ", in" if on else "",

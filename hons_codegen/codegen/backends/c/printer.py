@@ -7,6 +7,20 @@ from sympy.printing.c import C99CodePrinter
 
 from hons_codegen.codegen.printing import CodegenError, Helper, SharedPrinter, fold_numbers
 
+# the p of x^(p/3) that NAME_pow_third takes: x^n cbrt(x^j) with n <= 2, j <= 2 (p = 1 is cbrt itself)
+POW_THIRDS = (2, 4, 5, 7, 8)
+
+
+def pow_third_table() -> dict[str, list[str]]:
+    """NAME_pow_third's correction constants by p: delta_p = fl(p/3) - p/3 exactly, times ln 2
+    (as 2^-52 and 1023 of it: the slope and offset of ln x read from the bits), each rounded once."""
+    slope, offset = ["0.0"] * 9, ["0.0"] * 9
+    for p in POW_THIRDS:
+        delta = sp.Rational(float(sp.Rational(p, 3))) - sp.Rational(p, 3)  # the double's exact value
+        slope[p] = repr(float(sp.N(delta * sp.log(2) / 2**52, 40)))
+        offset[p] = repr(float(sp.N(delta * sp.log(2) * 1023, 40)))
+    return {"slope": slope, "offset": offset}
+
 
 class CPrinter(SharedPrinter, C99CodePrinter):
     """C99; with real='float' every literal has an F suffix and every math call its f form."""
@@ -28,6 +42,13 @@ class CPrinter(SharedPrinter, C99CodePrinter):
             self.add_helper(Helper.CBRT)
             return self.call_helper(Helper.CBRT.value, *args)
         return f"{fn}{self.func_suffix}({', '.join(args)})"
+
+    def pow_const(self, base: str, ex: sp.Rational, atomic: bool) -> str:
+        if self.seeded_cbrt and ex.q == 3 and int(ex.p) in POW_THIRDS:
+            self.add_helper(Helper.CBRT)
+            self.add_helper(Helper.POW_THIRD)
+            return self.call_helper(Helper.POW_THIRD.value, base, str(int(ex.p)))
+        return super().pow_const(base, ex, atomic)
 
     def call_isfinite(self, v: str) -> str:
         return f"isfinite({v})"
