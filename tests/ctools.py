@@ -146,9 +146,9 @@ def check_codegen(spec_or_path: Spec | Path, points: Iterable[Point], reference:
 
     Per point every backend (the C through NAME_evaluate, whose u and theta_dot NAME_control
     must return bit for bit, and the Python ``evaluate``) must give the same return code and:
-    on success each field the reference names within tolerance of the reference (scaled as it
-    says) and of the first backend (unscaled); on an error u = SAFE_U and theta_dot = 0, and
-    the error is ERR_NONFINITE only where the reference overflows (raises OverflowError, or a
+    on success each field the reference names within tolerance of the reference and of the first
+    backend (both scaled as the reference says: rounding is relative to the terms that cancel); on
+    an error u = SAFE_U and theta_dot = 0, and the error is ERR_NONFINITE only where the reference overflows (raises OverflowError, or a
     value is not finite or beyond ``overflow``). Within tolerance: both finite and |a - b| <=
     max(atol, rtol * max(|a|, |b|, scale)), or equal. Every disagreement is collected; the
     AssertionError names the point, the backend, the field and its index. Fewer than
@@ -206,9 +206,9 @@ def check_codegen(spec_or_path: Spec | Path, points: Iterable[Point], reference:
                     if not close(a, r, s):
                         errors.append(f"{where}: {label} {field}[{i}] = {a!r}, reference {r!r} "
                                       f"(|diff| {abs(a - r):.3g}, scale {s:.3g})")
-                    if not close(a, b):
+                    if not close(a, b, s):  # the terms that cancel bound the rounding of both alike
                         errors.append(f"{where}: {label} {field}[{i}] = {a!r}, {first} {b!r} "
-                                      f"(|diff| {abs(a - b):.3g})")
+                                      f"(|diff| {abs(a - b):.3g}, scale {s:.3g})")
         compared += len(errors) == before
     if errors:
         more = f"\n  ... {len(errors) - 8} more" if len(errors) > 8 else ""
