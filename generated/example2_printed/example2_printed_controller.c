@@ -59,7 +59,7 @@ static inline double example2_printed_cbrt(double x)
  * (to 1e-27 here): r + r delta_p ln x, with ln x read from the bits, (bits 2^-52 - 1023) ln 2,
  * within 0.06 of it, which moves the result by less than 1e-17. The two constants by p are
  * delta_p ln 2 2^-52 and delta_p ln 2 1023, delta_p the exact difference. Within 1e-15 relative
- * of pow for x in [2^-360, 2^360] (tests/test_pow_third.py); outside it, pow itself. */
+ * of pow for x in [2^-360, 2^360] (tests/test_pow_roots.py); outside it, pow itself. */
 static inline double example2_printed_pow_third(double x, int p)
 {
 #if defined(__STDC_IEC_559__) && defined(__SIZEOF_LONG_LONG__) && __SIZEOF_LONG_LONG__ == 8

@@ -6,7 +6,7 @@ import sympy as sp
 
 from hons_codegen.codegen.backends.base import Backend, Output
 from hons_codegen.codegen.backends.c import NAME, RUNTIME_DIR, TEMPLATE_DIR
-from hons_codegen.codegen.backends.c.printer import CPrinter, pow_third_table
+from hons_codegen.codegen.backends.c.printer import CPrinter, pow_root_table
 from hons_codegen.codegen.backends.c.statements import CLang
 from hons_codegen.codegen.context import law, shared
 from hons_codegen.codegen.escape import c_comment
@@ -37,7 +37,8 @@ def context(backend: Backend, program: Program, spec: Spec) -> dict:
     fl = spec.real == "float"
     w = backend.writer(program, spec)
     return shared(program, spec) | law(w, program, spec, c_comment) | {
-        "uses_pow_third": w.p.uses(Helper.POW_THIRD), "pow_third": pow_third_table(),  # recorded by law()
+        "uses_pow_third": w.p.uses(Helper.POW_THIRD), "pow_third": pow_root_table(3),  # recorded by law()
+        "uses_pow_fifth": w.p.uses(Helper.POW_FIFTH), "pow_fifth": pow_root_table(5),
         "tiny": CPrinter(spec.name, spec.real, {}).lit(sp.Rational(1, 10**15) if fl else sp.Rational(1, 10**150)),
         "fsuffix": "f" if fl else "", "lsuffix": "F" if fl else "",
         "in_param": f", const {spec.name}_inputs *in" if on else "", "in_arg": ", in" if on else "",

@@ -7,16 +7,21 @@ from sympy.printing.c import C99CodePrinter
 
 from hons_codegen.codegen.printing import CodegenError, Helper, SharedPrinter, fold_numbers
 
-# the p of x^(p/3) that NAME_pow_third takes: x^n cbrt(x^j) with n <= 2, j <= 2 (p = 1 is cbrt itself)
-POW_THIRDS = (2, 4, 5, 7, 8)
+# the p of x^(p/q) that NAME_pow_third and NAME_pow_fifth take: x^n root(x^j), p = q n + j, n <= 2 and
+# j <= 2 for thirds (p = 1 is cbrt itself), n <= 1 and j <= 4 for fifths (the roundings of x^n and x^j
+# stay within the 1e-15 the law's rule allows)
+POW_ROOTS = {3: (2, 4, 5, 7, 8), 5: (1, 2, 3, 4, 6, 7, 8, 9)}
+_POW_HELPER = {3: Helper.POW_THIRD, 5: Helper.POW_FIFTH}
 
 
-def pow_third_table() -> dict[str, list[str]]:
-    """NAME_pow_third's correction constants by p: delta_p = fl(p/3) - p/3 exactly, times ln 2
-    (as 2^-52 and 1023 of it: the slope and offset of ln x read from the bits), each rounded once."""
-    slope, offset = ["0.0"] * 9, ["0.0"] * 9
-    for p in POW_THIRDS:
-        delta = sp.Rational(float(sp.Rational(p, 3))) - sp.Rational(p, 3)  # the double's exact value
+def pow_root_table(q: int) -> dict[str, list[str]]:
+    """NAME_pow_third's (q = 3) or NAME_pow_fifth's (q = 5) correction constants by p:
+    delta_p = fl(p/q) - p/q exactly, times ln 2 (as 2^-52 and 1023 of it: the slope and offset of
+    ln x read from the bits), each rounded once."""
+    size = max(POW_ROOTS[q]) + 1
+    slope, offset = ["0.0"] * size, ["0.0"] * size
+    for p in POW_ROOTS[q]:
+        delta = sp.Rational(float(sp.Rational(p, q))) - sp.Rational(p, q)  # the double's exact value
         slope[p] = repr(float(sp.N(delta * sp.log(2) / 2**52, 40)))
         offset[p] = repr(float(sp.N(delta * sp.log(2) * 1023, 40)))
     return {"slope": slope, "offset": offset}
@@ -44,10 +49,12 @@ class CPrinter(SharedPrinter, C99CodePrinter):
         return f"{fn}{self.func_suffix}({', '.join(args)})"
 
     def pow_const(self, base: str, ex: sp.Rational, atomic: bool) -> str:
-        if self.seeded_cbrt and ex.q == 3 and int(ex.p) in POW_THIRDS:
-            self.add_helper(Helper.CBRT)
-            self.add_helper(Helper.POW_THIRD)
-            return self.call_helper(Helper.POW_THIRD.value, base, str(int(ex.p)))
+        q, p = int(ex.q), int(ex.p)
+        if self.seeded_cbrt and p in POW_ROOTS.get(q, ()):
+            if q == 3:
+                self.add_helper(Helper.CBRT)
+            self.add_helper(_POW_HELPER[q])
+            return self.call_helper(_POW_HELPER[q].value, base, str(p))
         return super().pow_const(base, ex, atomic)
 
     def call_isfinite(self, v: str) -> str:

@@ -1,0 +1,159 @@
+"""The generated controller's x^(p/3) and x^(p/5) (NAME_pow_third, NAME_pow_fifth) against libm's
+pow(x, p/3.0) and pow(x, p/5.0), compiled with every C compiler here and run with and without
+AVX2/FMA: within 1e-15 relative of pow over a dense sample of the whole range for every p they take,
+within 7e-16 of the exact x^fl(p/q) (powl), and pow's own bits outside that range; the fifth root
+within 3e-16 of powl's over [2^-1000, 2^1000]. The correction constants are recomputed with mpmath."""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+from fractions import Fraction
+
+import pytest
+
+from hons_codegen.codegen.emit import generate
+from hons_codegen.derive.load import load_spec
+from tests.ctools import ROOT, compile_c
+
+SPEC = ROOT / "benchmarks" / "synthetic_n20.yaml"  # Psi^(8/3), |e|^(5/3), Psi^(8/5), G^(3/5) in its law
+
+DRIVER = r"""
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include "synth20_controller.c"
+
+static double rel(double a, double b) { return fabs(a - b) / fabs(b); }
+
+typedef double (*pow_fn)(double, int);
+
+static void run(const char *name, pow_fn f, double q, const int *ps, int nps, double lo_e, double hi_e)
+{
+    const long n = 1000000;
+    /* outside [2^lo_e, 2^hi_e], and not a positive number: pow's own answer, the same bits */
+    const double odd[] = {0.0, -0.0, 0x1p-1074, 0x1p-1022, nextafter(exp2(lo_e), 0.0), nextafter(exp2(hi_e), HUGE_VAL),
+                          1e300, HUGE_VAL, -HUGE_VAL, -1.0, (double)NAN};
+    const double edge[] = {exp2(lo_e), nextafter(exp2(lo_e), 1.0), exp2(hi_e), nextafter(exp2(hi_e), 1.0), 1.0, 8.0,
+                           0.125, 0x1.fffffffffffffp-1, 0x1.0000000000001p0, 1e-6, 1e6, 2.0, 3.0, 32.0};
+    int k;
+    for (k = 0; k < nps; ++k) {
+        const int p = ps[k];
+        const double a = (double)p / q;
+        double worst_libm = 0.0, worst_exact = 0.0;
+        long i, special = 0;
+        for (i = 0; i < n; ++i) {
+            /* the whole range log-uniform, [1e-6, 1e6] (errors, bounds) and [1, 4] (Psi near 2) densely */
+            const double u = (double)i / (double)n;
+            const double x = i % 3 == 0 ? exp2(lo_e + (hi_e - lo_e) * u)
+                                        : (i % 3 == 1 ? 1e-6 * pow(1e12, u) : 1.0 + 3.0 * u);
+            const double r = f(x, p);
+            worst_libm = fmax(worst_libm, rel(r, pow(x, a)));
+            worst_exact = fmax(worst_exact, rel(r, (double)powl((long double)x, (long double)a)));
+        }
+        for (i = 0; i < (long)(sizeof edge / sizeof edge[0]); ++i) {
+            worst_libm = fmax(worst_libm, rel(f(edge[i], p), pow(edge[i], a)));
+        }
+        for (i = 0; i < (long)(sizeof odd / sizeof odd[0]); ++i) {
+            const double r = f(odd[i], p), b = pow(odd[i], a);
+            special += memcmp(&r, &b, sizeof r) != 0;
+        }
+        printf("%s %d %.6g %.6g %ld\n", name, p, worst_libm, worst_exact, special);
+    }
+}
+
+int main(void)
+{
+    const int thirds[] = {2, 4, 5, 7, 8}, fifths[] = {1, 2, 3, 4, 6, 7, 8, 9};
+    double worst_root = 0.0;
+    long i;
+    run("third", synth20_pow_third, 3.0, thirds, 5, -360.0, 360.0);
+    run("fifth", synth20_pow_fifth, 5.0, fifths, 8, -250.0, 250.0);
+    for (i = 0; i < 2000000; ++i) { /* the fifth root alone over its whole range */
+        const double y = exp2(-1000.0 + 2000.0 * (double)i / 2000000.0);
+        worst_root = fmax(worst_root, rel(synth20_root5(y), (double)powl((long double)y, 1.0L / 5.0L)));
+    }
+    printf("root5 %.6g\n", worst_root);
+    return 0;
+}
+"""
+
+
+def _compilers() -> list[str]:
+    found = [c for c in ("gcc", "clang") if shutil.which(c)]
+    if os.environ.get("CI") and len(found) < 2:
+        pytest.fail("CI must provide gcc and clang")
+    return found or pytest.skip("no C compiler")
+
+
+@pytest.fixture(scope="module")
+def source(tmp_path_factory):
+    out = tmp_path_factory.mktemp("pow-roots")
+    generate(load_spec(SPEC), out)
+    return out
+
+
+@pytest.mark.parametrize("cc", _compilers())
+@pytest.mark.parametrize("opt", ["-O0", "-O2"])
+def test_pow_roots_are_libm_pow_to_1e_15(cc, opt, source, tmp_path):
+    (tmp_path / "driver.c").write_text(DRIVER)
+    exe = compile_c([tmp_path / "driver.c"], tmp_path / "driver", flags=[opt, "-I", str(source), "-lm",
+                                                                        "-Wno-missing-prototypes"], cc=cc)
+    for env in ({}, {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA"}):
+        out = subprocess.run([str(exe)], capture_output=True, text=True, check=True, env={**os.environ, **env})
+        lines = out.stdout.splitlines()
+        assert lines[-1].startswith("root5 ") and float(lines[-1].split()[1]) < 3e-16, (cc, opt, env, out.stdout)
+        rows = [line.split() for line in lines[:-1]]
+        assert [(r[0], int(r[1])) for r in rows] == ([("third", p) for p in (2, 4, 5, 7, 8)]
+                                                     + [("fifth", p) for p in (1, 2, 3, 4, 6, 7, 8, 9)]), out.stdout
+        for _, p, worst_libm, worst_exact, special in rows:
+            # the bound of the comments: the form 5e-16 of x^(p/q), the correction's rounding 1.1e-16, L's
+            # error 1e-17; pow itself is within about 1.2e-16 of x^fl(p/q)
+            assert float(worst_exact) < 7e-16, (cc, opt, env, p, out.stdout)
+            assert float(worst_libm) < 1e-15, (cc, opt, env, p, out.stdout)
+            assert int(special) == 0, (cc, opt, env, p, out.stdout)
+
+
+@pytest.mark.parametrize(("helper", "q", "ps"), [("third", 3, (2, 4, 5, 7, 8)), ("fifth", 5, (1, 2, 3, 4, 6, 7, 8, 9))])
+def test_pow_root_constants_are_delta_ln2(source, helper, q, ps):
+    """slope[p] = delta_p ln 2 2^-52 and offset[p] = delta_p ln 2 1023, delta_p = fl(p/q) - p/q exactly,
+    recomputed with fractions and mpmath from the text of the generated C."""
+    import mpmath
+
+    src = (source / "synth20_controller.c").read_text()
+    src = src[src.index(f"double synth20_pow_{helper}(double x, int p)"):]
+    tables = {}
+    for name in ("slope", "offset"):
+        body = re.search(rf"static const double {name}\[(\d+)\] = \{{ ([^}}]*) \}};", src)
+        tables[name] = [float(v) for v in body.group(2).split(",")]
+        assert int(body.group(1)) == len(tables[name]) == max(ps) + 1
+    mpmath.mp.prec = 200
+    ln2 = mpmath.log(2)
+    for p in range(max(ps) + 1):
+        delta = Fraction(p / q) - Fraction(p, q)  # p / q is the double nearest p/q
+        if p not in ps:
+            assert tables["slope"][p] == 0.0 and tables["offset"][p] == 0.0
+            continue
+        assert delta != 0 and abs(delta) < Fraction(3, 2 * 10**16)
+        d = mpmath.mpf(delta.numerator) / delta.denominator
+        assert tables["slope"][p] == float(d * ln2 / mpmath.mpf(2) ** 52)
+        assert tables["offset"][p] == float(d * ln2 * 1023)
+
+
+def test_pow_roots_printed_for_thirds_and_fifths_only(source, tmp_path):
+    """The law calls them for x^(8/3), |e|^(5/3), Psi^(8/5) and G^(3/5), keeps pow for the other
+    exponents, and a float controller keeps powf (the seeded roots are double only)."""
+    src = (source / "synth20_controller.c").read_text()
+    assert "synth20_pow_third(Psi_1, 8)" in src and "synth20_pow_third(fabs(e_2), 5)" in src
+    assert "synth20_pow_fifth(Psi_2, 8)" in src and "synth20_pow_fifth(G_1, 3)" in src
+    assert re.search(r"pow\([^;]*, \d+\.0/3\.0\)", src) is None
+    assert re.search(r"pow\([A-Za-z_0-9()]*, [01]\.\d\)", src) is None  # 1.6, 0.6: p/5 printed as decimals
+    assert "pow(fabs(e_1), 22.0/15.0)" in src and "pow(G_4, 5.0/7.0)" in src
+    text = SPEC.read_text().replace("name: synth20", "name: synth20\ncodegen: {real: float}")
+    (tmp_path / "f.yaml").write_text(text)
+    generate(load_spec(tmp_path / "f.yaml"), tmp_path / "f")
+    fsrc = (tmp_path / "f" / "synth20_controller.c").read_text()
+    assert "pow_third" not in fsrc and "pow_fifth" not in fsrc
+    assert "powf(Psi_1, 8.0F/3.0F)" in fsrc and "powf(Psi_2, 1.6F)" in fsrc
