@@ -23,6 +23,7 @@ from tests.reference_law import Params, ex1_bounds, ex1_params, ex1_yd, law, ref
 
 EX1 = EXAMPLES / "example1.yaml"
 GENERAL = ROOT / "tests" / "specs" / "general.yaml"
+SYNTH20 = ROOT / "benchmarks" / "synthetic_n20.yaml"  # its law calls NAME_pow_third and NAME_pow_fifth
 N_POINTS = 1500
 
 
@@ -226,7 +227,7 @@ def test_c_compiles_strictly(ex1, tmp_path, opt):
     compile_c([tmp_path / "src" / f"{spec.name}_controller.c"], tmp_path / "c.o", [opt], kind="object")
 
 
-@pytest.mark.parametrize("spec_path", [EX1, GENERAL], ids=["example1", "general"])
+@pytest.mark.parametrize("spec_path", [EX1, GENERAL, SYNTH20], ids=["example1", "general", "synth20"])
 def test_clang_compiles_strictly(spec_path, tmp_path):
     clang = required_tool("clang")
     spec = load_spec(spec_path)
@@ -236,7 +237,7 @@ def test_clang_compiles_strictly(spec_path, tmp_path):
                "-Wno-unknown-warning-option", "-O2"], kind="object", cc=clang)
 
 
-@pytest.mark.parametrize("spec_path", [EX1, GENERAL], ids=["example1", "general"])
+@pytest.mark.parametrize("spec_path", [EX1, GENERAL, SYNTH20], ids=["example1", "general", "synth20"])
 def test_cppcheck_finds_nothing(spec_path, tmp_path):
     cppcheck = required_tool("cppcheck")
     spec = load_spec(spec_path)
