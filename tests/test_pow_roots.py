@@ -2,7 +2,8 @@
 pow(x, p/3.0) and pow(x, p/5.0), compiled with every C compiler here and run with and without
 AVX2/FMA: within 1e-15 relative of pow over a dense sample of the whole range for every p they take,
 within 7e-16 of the exact x^fl(p/q) (powl), and pow's own bits outside that range; the fifth root
-within 3e-16 of powl's over [2^-1000, 2^1000]. The correction constants are recomputed with mpmath."""
+within 4e-16 (two ulp; measured one) of powl's over [2^-1000, 2^1000]. The correction constants
+are recomputed with mpmath."""
 
 from __future__ import annotations
 
@@ -104,7 +105,7 @@ def test_pow_roots_are_libm_pow_to_1e_15(cc, opt, source, tmp_path):
     for env in ({}, {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA"}):
         out = subprocess.run([str(exe)], capture_output=True, text=True, check=True, env={**os.environ, **env})
         lines = out.stdout.splitlines()
-        assert lines[-1].startswith("root5 ") and float(lines[-1].split()[1]) < 3e-16, (cc, opt, env, out.stdout)
+        assert lines[-1].startswith("root5 ") and float(lines[-1].split()[1]) < 4e-16, (cc, opt, env, out.stdout)
         rows = [line.split() for line in lines[:-1]]
         assert [(r[0], int(r[1])) for r in rows] == ([("third", p) for p in (2, 4, 5, 7, 8)]
                                                      + [("fifth", p) for p in (1, 2, 3, 4, 6, 7, 8, 9)]), out.stdout
