@@ -7,6 +7,25 @@ from sympy.printing.c import C99CodePrinter
 
 from hons_codegen.codegen.printing import CodegenError, Helper, SharedPrinter, fold_numbers
 
+# the p of x^(p/q) that NAME_pow_third and NAME_pow_fifth take: x^n root(x^j), p = q n + j, n <= 2 and
+# j <= 2 for thirds (p = 1 is cbrt itself), n <= 1 and j <= 4 for fifths (the roundings of x^n and x^j
+# stay within the 1e-15 the law's rule allows)
+POW_ROOTS = {3: (2, 4, 5, 7, 8), 5: (1, 2, 3, 4, 6, 7, 8, 9)}
+_POW_HELPER = {3: Helper.POW_THIRD, 5: Helper.POW_FIFTH}
+
+
+def pow_root_table(q: int) -> dict[str, list[str]]:
+    """NAME_pow_third's (q = 3) or NAME_pow_fifth's (q = 5) correction constants by p:
+    delta_p = fl(p/q) - p/q exactly, times ln 2 (as 2^-52 and 1023 of it: the slope and offset of
+    ln x read from the bits), each rounded once."""
+    size = max(POW_ROOTS[q]) + 1
+    slope, offset = ["0.0"] * size, ["0.0"] * size
+    for p in POW_ROOTS[q]:
+        delta = sp.Rational(float(sp.Rational(p, q))) - sp.Rational(p, q)  # the double's exact value
+        slope[p] = repr(float(sp.N(delta * sp.log(2) / 2**52, 40)))
+        offset[p] = repr(float(sp.N(delta * sp.log(2) * 1023, 40)))
+    return {"slope": slope, "offset": offset}
+
 
 class CPrinter(SharedPrinter, C99CodePrinter):
     """C99; with real='float' every literal has an F suffix and every math call its f form."""
@@ -28,6 +47,15 @@ class CPrinter(SharedPrinter, C99CodePrinter):
             self.add_helper(Helper.CBRT)
             return self.call_helper(Helper.CBRT.value, *args)
         return f"{fn}{self.func_suffix}({', '.join(args)})"
+
+    def pow_const(self, base: str, ex: sp.Rational, atomic: bool) -> str:
+        q, p = int(ex.q), int(ex.p)
+        if self.seeded_cbrt and p in POW_ROOTS.get(q, ()):
+            if q == 3:
+                self.add_helper(Helper.CBRT)
+            self.add_helper(_POW_HELPER[q])
+            return self.call_helper(_POW_HELPER[q].value, base, str(p))
+        return super().pow_const(base, ex, atomic)
 
     def call_isfinite(self, v: str) -> str:
         return f"isfinite({v})"
