@@ -48,6 +48,14 @@ def compile_c(sources: Sequence[Path], out: Path, flags: Sequence[str] = ("-O2",
     return built.path
 
 
+def c_compilers() -> list[str]:
+    """gcc and clang where installed, for tests that hold C to a bound under both; CI must have both."""
+    found = [c for c in ("gcc", "clang") if shutil.which(c)]
+    if os.environ.get("CI") and len(found) < 2:
+        pytest.fail("CI must provide gcc and clang")
+    return found or pytest.skip("no C compiler")
+
+
 def required_tool(name: str) -> str:
     """The tool's path; in CI (which installs it) its absence fails, elsewhere it skips."""
     path = shutil.which(name)

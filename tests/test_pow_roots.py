@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import os
 import re
-import shutil
 import subprocess
 from fractions import Fraction
 
@@ -17,7 +16,7 @@ import pytest
 
 from hons_codegen.codegen.emit import generate
 from hons_codegen.derive.load import load_spec
-from tests.ctools import ROOT, compile_c
+from tests.ctools import ROOT, c_compilers, compile_c
 
 SPEC = ROOT / "benchmarks" / "synthetic_n20.yaml"  # Psi^(8/3), |e|^(5/3), Psi^(8/5), G^(3/5) in its law
 
@@ -82,13 +81,6 @@ int main(void)
 """
 
 
-def _compilers() -> list[str]:
-    found = [c for c in ("gcc", "clang") if shutil.which(c)]
-    if os.environ.get("CI") and len(found) < 2:
-        pytest.fail("CI must provide gcc and clang")
-    return found or pytest.skip("no C compiler")
-
-
 @pytest.fixture(scope="module")
 def source(tmp_path_factory):
     out = tmp_path_factory.mktemp("pow-roots")
@@ -96,7 +88,7 @@ def source(tmp_path_factory):
     return out
 
 
-@pytest.mark.parametrize("cc", _compilers())
+@pytest.mark.parametrize("cc", c_compilers())
 @pytest.mark.parametrize("opt", ["-O0", "-O2"])
 def test_pow_roots_are_libm_pow_to_1e_15(cc, opt, source, tmp_path):
     (tmp_path / "driver.c").write_text(DRIVER)

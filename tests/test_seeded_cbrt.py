@@ -6,14 +6,13 @@ law's gains live), libm's own answer at zero, subnormals, negatives, inf and NaN
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 
 import pytest
 
 from hons_codegen.codegen.emit import generate
 from hons_codegen.derive.load import load_spec
-from tests.ctools import EXAMPLES, compile_c
+from tests.ctools import EXAMPLES, c_compilers, compile_c
 
 DRIVER = r"""
 #include <math.h>
@@ -54,14 +53,7 @@ int main(void)
 """
 
 
-def _compilers() -> list[str]:
-    found = [c for c in ("gcc", "clang") if shutil.which(c)]
-    if os.environ.get("CI") and len(found) < 2:
-        pytest.fail("CI must provide gcc and clang")
-    return found or pytest.skip("no C compiler")
-
-
-@pytest.mark.parametrize("cc", _compilers())
+@pytest.mark.parametrize("cc", c_compilers())
 @pytest.mark.parametrize("opt", ["-O0", "-O2"])
 def test_seeded_cbrt_is_libm_cbrt_to_1e_15(cc, opt, tmp_path):
     generate(load_spec(EXAMPLES / "example1.yaml"), tmp_path)
