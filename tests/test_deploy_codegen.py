@@ -343,10 +343,13 @@ def test_saturation_clamps_and_reports(saturated):
             continue
         free = py_f.evaluate(th, t, x)
         sig_th = [float(spec.sigma[i]) * th[i] for i in range(spec.n)]
+        # the unlimited build may be another program (folded against runtime parameters: its powers
+        # through other helpers, a few ulp apart), so u is compared at the cascade's scale (scales)
+        u_scale = scales(spec, c_f.fields(sig_f), th)["u"][0]
         for u, u_unsat, sat, td, u_free, td_free in (
                 (sig.u, sig.u_unsat, sig.saturated, list(sig.theta_dot), sig_f.u, list(sig_f.theta_dot)),
                 (psig.u, psig.u_unsat, psig.saturated, psig.theta_dot, free.u, free.theta_dot)):
-            assert close(u_unsat, u_free)  # the law's value before the clamp
+            assert close(u_unsat, u_free, u_scale)  # the law's value before the clamp
             assert all(close(a, b, sc) for a, b, sc in zip(td, td_free, sig_th, strict=True))  # unchanged
             if abs(u_unsat) > u_max:
                 assert u == math.copysign(u_max, u_unsat) and sat == 1
