@@ -5,8 +5,8 @@ the scalar call's double, sign of zero included (NaN equal to NaN), over the kin
 tests/test_python_batch.py, where numpy's elementary functions are libm's. On a CPU with AVX-512,
 numpy's float64 sin, cos, exp and power are its own (SVML), a few ulp from libm's that the scalar
 call uses, so that comparison runs in a fresh interpreter with numpy's AVX-512 paths turned off
-(``NPY_DISABLE_CPU_FEATURES``): the same test on every x86 CPU, and on this one the 1e-12 contract
-of tests/test_python_batch.py besides. The batch body's two rewrites are checked against numpy written here:
+(``NPY_DISABLE_CPU_FEATURES``, tests/libm_numpy.py): the same test on every x86 CPU; in the process
+itself it holds the codes and the 1e-12 contract. The batch body's two rewrites are checked against numpy written here:
 an operation written into a row (``out=``) is the Python operator's result bit for bit, and
 freeing each name after its last use (``del``) gives the same values while the batch's largest
 heap (tracemalloc, which numpy reports its arrays to) shrinks.
@@ -15,8 +15,6 @@ heap (tracemalloc, which numpy reports its arrays to) shrinks.
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 import tracemalloc
 
 import numpy as np
@@ -36,11 +34,15 @@ def _same_bits(want, got) -> bool:
             and np.array_equal(np.signbit(want), np.signbit(got)))
 
 
-BIT_SPECS = (EXAMPLES / "example1.yaml", ROOT / "tests" / "specs" / "general.yaml", EXAMPLES / "fig7d_switching.yaml",
-             EXAMPLES / "fig5_nmf31.yaml", EXAMPLES / "example2.yaml")
-
-
-def check_bits(spec_path, tmp_path) -> None:
+@pytest.mark.parametrize("spec_path", [EXAMPLES / "example1.yaml", ROOT / "tests" / "specs" / "general.yaml",
+                                       EXAMPLES / "fig7d_switching.yaml", EXAMPLES / "fig5_nmf31.yaml",
+                                       EXAMPLES / "example2.yaml"], ids=lambda p: p.stem)
+def test_batch_is_the_scalar_call(spec_path, tmp_path):
+    """Bit for bit where numpy's elementary functions are libm's (tests/libm_numpy.py), else the same
+    codes and the values to 1e-12 (the contract; on AVX-512 numpy's own are a few ulp off)."""
+    exact = libm_numpy.libm_numpy()
+    if exact:
+        libm_numpy.check_libm()
     spec = load_spec(spec_path)
     mod = _module(spec, tmp_path)
     t, x, th = _points(spec, 1200, seed=20261220)
@@ -51,29 +53,17 @@ def check_bits(spec_path, tmp_path) -> None:
         assert (sig.code, sig.fault_state) == (batch.code[k], batch.fault_state[k]), k
         good += sig.code == mod.OK
         for f in FIELDS:
-            assert _same_bits(getattr(sig, f), getattr(batch, f)[k]), (f, k, getattr(sig, f), getattr(batch, f)[k])
+            want, got = np.asarray(getattr(sig, f), dtype=float), np.asarray(getattr(batch, f)[k], dtype=float)
+            same = _same_bits(want, got) if exact else np.allclose(got, want, rtol=1e-12, atol=1e-300, equal_nan=True)
+            assert same, (f, k, want, got)
     assert good > 250  # the law ran at many points, not only the checks
 
 
-_CHILD = """
-import sys, tempfile
-from pathlib import Path
-from tests.libm_numpy import check_libm
-from tests.test_python_batch_bits import check_bits
-check_libm()
-for path in sys.argv[1:]:
-    check_bits(Path(path), Path(tempfile.mkdtemp()))
-    print("bits", Path(path).stem)
-"""
-
-
-def test_batch_is_the_scalar_call_bit_for_bit():
-    """In a fresh interpreter with libm's numpy (tests/libm_numpy.py); this CPU's numpy is held to the
-    1e-12 contract by tests/test_python_batch.py."""
-    proc = subprocess.run([sys.executable, "-c", _CHILD, *map(str, BIT_SPECS)], capture_output=True, text=True,
-                          cwd=ROOT, env=libm_numpy.env(), timeout=600)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert proc.stdout.split() == [w for p in BIT_SPECS for w in ("bits", p.stem)]
+def test_batch_is_the_scalar_call_bit_for_bit_with_libm_numpy():
+    """The test above, bit for bit, in a fresh interpreter whose numpy's elementary functions are libm's."""
+    if libm_numpy.libm_numpy():  # already that interpreter: the test above compared bits
+        return
+    libm_numpy.run_tests("tests/test_python_batch_bits.py::test_batch_is_the_scalar_call", 5)
 
 
 _ARRAYS = {"a": np.array([1.5, -0.0, 0.0, 3e-300, -7.25, math.inf, math.nan, 1e300, 2.0]),
