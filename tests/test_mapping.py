@@ -73,3 +73,30 @@ def test_umf_blows_up_at_boundaries():
 def test_example1_spec_loads_with_corrected_l1():
     spec = load_spec(EXAMPLES / "example1.yaml")
     assert spec.states[0].pieces[0].lower.subs(T, 0) == sp.Rational(-19, 20)
+
+
+@pytest.mark.parametrize("name", ["example1", "example2", "fig2_nmf21", "fig5_case6", "fig5_nmf31", "fig7a_positive",
+                                  "fig7b_negative"])
+def test_the_derivation_substitutes_as_sympy_subs_does(name: str) -> None:
+    """The derivation puts each state's x, L_i(t), H_i(t) and constants into the generic forms by a
+    structural replacement (``xreplace``: the keys are symbols). sympy's simultaneous ``subs`` is the
+    independent reading of the same substitution: the two agree on every xi_i, alpha_0 and mu_n."""
+    import sympy as sp
+
+    from hons_codegen.derive.derivation import derive
+    from hons_codegen.derive.load import load_spec
+    from hons_codegen.derive.mapping import H, L, X
+
+    spec = load_spec(ROOT / "examples" / f"{name}.yaml")
+    for runtime in (False, True):
+        d = derive(spec, runtime_params=runtime)
+        for sb in d.states:
+            i = sb.index
+            for pb in sb.pieces:
+                base = {**pb.pmap.bound.subs, **{g: s for s, g in ((pb.lower, L), (pb.upper, H)) if s is not None}}
+                forms = {d.xi[i]: (pb.pmap.form.xi, d.x[i]), d.alpha[0]: (pb.pmap.form.xi, d.reference[0].symbol),
+                         d.mu_n: (pb.pmap.form.mu, d.x[i])}
+                for q in pb.values:
+                    generic, at = forms[q.symbol]
+                    expected = generic.subs({X: at, **base}, simultaneous=True)
+                    assert q.expr == expected or sp.simplify(q.expr - expected) == 0, (name, q.symbol)

@@ -146,13 +146,13 @@ def derive(spec: Spec, runtime_params: bool = False) -> Derivation:
             if piece.upper is not None:
                 local[H] = hsym
             base = {**bound.subs, **local}
-            vals = [Quantity(xi[i], pm.form.xi.subs({X: x[i], **base}, simultaneous=True), m.eq,
+            vals = [Quantity(xi[i], pm.form.xi.xreplace({X: x[i], **base}), m.eq,
                              f"{what} {st.name}")]
             if i == 0:
-                vals.append(Quantity(alpha[0], pm.form.xi.subs({X: yd_syms[0], **base}, simultaneous=True),
+                vals.append(Quantity(alpha[0], pm.form.xi.xreplace({X: yd_syms[0], **base}),
                                      "(36)", f"alpha_0: {m.eq} applied to y_d on x_1's boundaries"))
             if i == n - 1:
-                vals.append(Quantity(mu_n, pm.form.mu.subs({X: x[i], **base}, simultaneous=True), m.eq_mu,
+                vals.append(Quantity(mu_n, pm.form.mu.xreplace({X: x[i], **base}), m.eq_mu,
                                      f"mu_{n} = d xi_{n} / d x_{n}"))
             blocks.append(PieceBlock(piece, pm, tuple(bounds), tuple(vals),
                                      lsym if piece.lower is not None else None,

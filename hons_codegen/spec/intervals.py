@@ -102,16 +102,30 @@ def prove_positive(expr: sp.Expr, a: float, b: float, var: sp.Symbol = T,
     """
     with ArbPrecision():
         natural = compile_raising(expr, var)
-        slope = None
-        if mean_value:
-            try:
-                slope = compile_raising(sp.diff(expr, var), var)
-            except (Unsupported, TypeError, ValueError, OverflowError):
-                slope = None
+        slope = _LazySlope(expr, var) if mean_value else None
         try:
             return _bnb(natural, slope, float(a), float(b), max_cells, min_width)
         except (OverflowError, ZeroDivisionError) as exc:  # flint on extreme operands (arb.root of degree 1e20)
             raise Unsupported(f"an interval operation overflowed ({exc})") from None
+
+
+class _LazySlope:
+    """The enclosure of df/dt, differentiated and compiled on its first use: most conditions are
+    proven by the natural enclosure of their first cell, and sympy's derivative costs more than
+    that proof. An f whose derivative no rule covers has no mean-value bound (``fn`` None)."""
+
+    def __init__(self, expr: sp.Expr, var: sp.Symbol) -> None:
+        self.expr, self.var, self.done = expr, var, False
+        self.fn: IvFn | None = None
+
+    def __call__(self, box: Iv) -> Iv | None:
+        if not self.done:
+            self.done = True
+            try:
+                self.fn = compile_raising(sp.diff(self.expr, self.var), self.var)
+            except (Unsupported, TypeError, ValueError, OverflowError):
+                self.fn = None
+        return None if self.fn is None else self.fn(box)
 
 
 def prove_positive_fn(natural: IvFn, a: float, b: float, max_cells: int = 200_000,
@@ -122,7 +136,7 @@ def prove_positive_fn(natural: IvFn, a: float, b: float, max_cells: int = 200_00
     return _bnb(natural, None, float(a), float(b), max_cells, min_width)
 
 
-def _bnb(natural: IvFn, slope: IvFn | None, a: float, b: float, max_cells: int, min_width: float) -> Positivity:
+def _bnb(natural: IvFn, slope: _LazySlope | None, a: float, b: float, max_cells: int, min_width: float) -> Positivity:
     def bound(lo: float, hi: float) -> float:
         box = Iv(lo, hi)
         try:
@@ -134,7 +148,10 @@ def _bnb(natural: IvFn, slope: IvFn | None, a: float, b: float, max_cells: int, 
         c = 0.5 * (lo + hi)
         try:
             fc = natural(Iv(c, c))
-            mv = iadd(fc, imul(slope(box), Iv(down(arb(lo) - arb(c)), up(arb(hi) - arb(c))))).lo
+            ds = slope(box)
+            if ds is None:
+                return nb
+            mv = iadd(fc, imul(ds, Iv(down(arb(lo) - arb(c)), up(arb(hi) - arb(c))))).lo
         except Undefined:
             return nb
         return max(nb, mv)
