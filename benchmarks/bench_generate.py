@@ -52,13 +52,32 @@ int main(void)
 """
 
 
-_GENERATE = "import sys; from hons_codegen.cli import main; raise SystemExit(main(sys.argv[1:]))"
+_GENERATE = ["-m", "hons_codegen"]  # what a user runs (the entry point's quick exit included: cli.run)
+_PYCACHE: list[str] = []
+
+
+def _pycache() -> str:
+    """A bytecode folder for the children (PYTHONPYCACHEPREFIX), filled by a first run: an installed
+    package has its modules compiled (pip compiles them), so a user's process does not compile
+    them, even where PYTHONDONTWRITEBYTECODE is set, as it is on some machines (this one)."""
+    if not _PYCACHE:
+        import atexit
+        import shutil
+
+        _PYCACHE.append(tempfile.mkdtemp(prefix="bench-pycache-"))
+        atexit.register(shutil.rmtree, _PYCACHE[0], True)
+        with tempfile.TemporaryDirectory() as tmp:
+            _child([str(ROOT / ".venv" / "bin" / "python"), *_GENERATE, "generate",
+                    str(ROOT / "examples" / "example2.yaml"), "-o", f"{tmp}/out"], f"{tmp}/cache")
+    return _PYCACHE[0]
 
 
 def _child(argv: list[str], cache: str | None = None) -> tuple[float, float, subprocess.CompletedProcess]:
     """One cold process: its wall seconds, its CPU seconds (user + system, from the kernel) and its
     result; ``cache`` is its HONS_CODEGEN_CACHE folder (hons_codegen.cache), None: a new empty one."""
-    env = {**os.environ, "HONS_CODEGEN_CACHE": cache or tempfile.mkdtemp(prefix="bench-cache-")}
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPYCACHEPREFIX"] = _PYCACHE[0] if _PYCACHE else tempfile.mkdtemp(prefix="bench-pycache-")
+    env["HONS_CODEGEN_CACHE"] = cache or tempfile.mkdtemp(prefix="bench-cache-")
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     proc = subprocess.run(argv, check=True, capture_output=True, text=True, cwd=ROOT, env=env)
@@ -78,12 +97,13 @@ def generate_figures(spec: Path, repeats: int = 7, warm: str = "spec") -> dict[s
     import shutil
 
     py = str(ROOT / ".venv" / "bin" / "python")
+    _pycache()
     walls, cpus = [], []
     with tempfile.TemporaryDirectory() as tmp:
         filled = f"{tmp}/filled"
         if warm != "none":
             other = spec if warm == "spec" else ROOT / "examples" / "example2.yaml"
-            _child([py, "-c", _GENERATE, "generate", str(other), "-o", f"{tmp}/fill"], filled)
+            _child([py, *_GENERATE, "generate", str(other), "-o", f"{tmp}/fill"], filled)
 
         def cache_for(k: int) -> str | None:
             if warm == "none":
@@ -94,20 +114,20 @@ def generate_figures(spec: Path, repeats: int = 7, warm: str = "spec") -> dict[s
             return f"{tmp}/cache{k}"
 
         for k in range(repeats):
-            wall, cpu, _ = _child([py, "-c", _GENERATE, "generate", str(spec), "-o", f"{tmp}/out{k}"], cache_for(k))
+            wall, cpu, _ = _child([py, *_GENERATE, "generate", str(spec), "-o", f"{tmp}/out{k}"], cache_for(k))
             walls.append(wall)
             cpus.append(cpu)
         cache = cache_for(repeats)
-        wall_t, cpu_t, proc = _child([py, "-X", "importtime", "-c", _GENERATE, "generate", str(spec), "-o",
+        wall_t, cpu_t, proc = _child([py, "-X", "importtime", *_GENERATE, "generate", str(spec), "-o",
                                       f"{tmp}/timed"], cache)
     top = [line.split("|") for line in proc.stderr.splitlines() if line.startswith("import time:")]
     top = [(int(cum), name.strip()) for _, cum, name in (t for t in top if len(t) == 3)
            if cum.strip().isdigit() and not name.startswith("  ")]  # the first-level imports only
     imported = sum(cum for cum, _ in top) / 1e6
     modules = [name for _, name in top]
-    _, cpu_imports, _ = _child([py, "-c", "import importlib, sys\nfor m in sys.argv[1:]: importlib.import_module(m)",
-                                *modules])
-    cpu_python, = [_child([py, "-c", "pass"])[1]]
+    only = "import importlib, os, sys\nfor m in sys.argv[1:]: importlib.import_module(m)\nos._exit(0)"  # no teardown
+    _, cpu_imports, _ = _child([py, "-c", only, *modules])
+    cpu_python, = [_child([py, "-c", "import os; os._exit(0)"])[1]]
     return {"wall": statistics.median(walls), "cpu": statistics.median(cpus), "wall_min": min(walls),
             "import_share_wall": imported / wall_t, "cpu_imports": cpu_imports - cpu_python,
             "cpu_interpreter": cpu_python}
@@ -168,6 +188,8 @@ def main() -> None:
     syn = ROOT / "benchmarks" / "synthetic_n10.yaml"
     load = os.getloadavg()
     print(f"machine: {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} (1, 5, 15 min)")
+    print("generate runs as `python -m hons_codegen`, its modules' bytecode compiled once first, as an installed "
+          "package has it")
     for warm, what in (("spec", "cache filled (every run after the first)"),
                        ("tool", "the tool's cache filled by another spec (a new spec's first run)"),
                        ("none", "cache empty (the tool's first run on a machine)")):

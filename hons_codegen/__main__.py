@@ -1,5 +1,5 @@
 """``python -m hons_codegen``: the same command line as ``hons-codegen``."""
 
-from hons_codegen.cli import main
+from hons_codegen.cli import run
 
-raise SystemExit(main())
+run()

@@ -6,8 +6,10 @@ Exit 0 ok, 1 a check failed, 2 bad input. The same calls from Python: hons_codeg
 from __future__ import annotations
 
 import argparse
+import atexit
 import os
 import sys
+import threading
 from collections.abc import Callable, Sequence
 
 from hons_codegen.arguments import EXIT_BAD_INPUT, build_parser
@@ -116,5 +118,27 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_FAIL
 
 
+def run() -> None:
+    """The console entry point (``hons-codegen``, ``python -m hons_codegen``): ``main``, then an exit
+    that skips the interpreter's teardown. Tearing down sympy's object graph and caches took 0.15 to
+    0.19 s after every command, longer than ``generate`` spends on a spec it has cached. The atexit
+    handlers still run and stdout and stderr are flushed. While another thread is alive, the process
+    exits the usual way, which waits for it. ``main`` itself returns (tests and callers use it in
+    process)."""
+    try:
+        code = main()
+    except SystemExit as exc:  # argparse: --help, --version, a usage error
+        code = exc.code
+    if not isinstance(code, int) or threading.active_count() > 1:
+        raise SystemExit(code)
+    atexit._run_exitfuncs()  # what the usual exit would run first (logging's flush, Dask's and tqdm's own)
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except (OSError, ValueError):  # a reader gone, a stream closed: the usual exit reports it as it would
+        raise SystemExit(code) from None
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    raise SystemExit(main())
+    run()

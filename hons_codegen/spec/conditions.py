@@ -189,7 +189,9 @@ def _gap(spec: Spec, add: Add, path: tuple, a: sp.Expr, b: sp.Expr, w: tuple[flo
     """a > b over the window, and by a gap the real type holds (else the code sees a = b, or a
     division by the gap overflows): the real-type condition first (it implies the other)."""
     rel, floor = GAP[spec.real]
-    held = a - b - rel * (sp.Abs(a) + sp.Abs(b)) - floor
+    # |a| and |b| left unevaluated: the enclosure takes the absolute value of an interval exactly, and
+    # sympy's evaluation of Abs would ask the sign of a and b (most of this check's time) for nothing
+    held = a - b - rel * (sp.Abs(a, evaluate=False) + sp.Abs(b, evaluate=False)) - floor
     try:
         res = prove_positive(held, w[0], w[1])
     except Unsupported:

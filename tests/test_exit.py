@@ -1,0 +1,67 @@
+"""The console entry point's quick exit (``cli.run``): the interpreter's teardown is skipped, while
+the command's exit code, its whole output, the atexit handlers and other threads are kept."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+from tests.ctools import EXAMPLES
+
+# a module-level object whose finaliser speaks only when the interpreter tears its modules down
+_PROBE = textwrap.dedent("""
+    import atexit, sys, threading, time
+    class Teardown:
+        def __del__(self):
+            sys.__stderr__.write("torn down\\n")
+    keep = Teardown()
+    atexit.register(lambda: print("atexit ran", flush=True))
+    if "thread" in sys.argv[1:2]:
+        def late():
+            time.sleep(0.3)
+            print("thread finished", flush=True)
+        threading.Thread(target=late).start()
+    sys.argv = ["hons-codegen"] + sys.argv[2:]
+    from hons_codegen.cli import run
+    run()
+""")
+
+
+def _probe(*argv: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", _PROBE, *argv], capture_output=True, text=True, timeout=120)
+
+
+def test_the_teardown_is_skipped_and_atexit_still_runs(tmp_path) -> None:
+    done = _probe("-", "generate", str(EXAMPLES / "example1.yaml"), "-o", str(tmp_path / "out"))
+    assert done.returncode == 0, done.stderr
+    assert "atexit ran" in done.stdout
+    assert "torn down" not in done.stderr
+    assert (tmp_path / "out" / "example1_controller.c").stat().st_size > 0
+
+
+def test_a_live_thread_gets_the_usual_exit() -> None:
+    done = _probe("thread", "--version")
+    assert done.returncode == 0, done.stderr
+    assert "thread finished" in done.stdout and "atexit ran" in done.stdout
+    assert "torn down" in done.stderr
+
+
+def test_exit_codes_and_whole_output_survive(tmp_path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: 3bad\n")
+    done = subprocess.run([sys.executable, "-m", "hons_codegen", "generate", str(bad), "-o", str(tmp_path / "o")],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2 and "error:" in done.stderr
+    usage = subprocess.run([sys.executable, "-m", "hons_codegen", "no-such-command"], capture_output=True, text=True,
+                           timeout=120)
+    assert usage.returncode == 2 and "usage:" in usage.stderr
+    # a long stdout through a pipe arrives whole: the mappings table, compared with the in-process call
+    spec = str(EXAMPLES / "example1.yaml")
+    piped = subprocess.run([sys.executable, "-m", "hons_codegen", "mappings", spec, "--json", "-"],
+                           capture_output=True, text=True, timeout=300)
+    assert piped.returncode == 0, piped.stderr
+    inproc = subprocess.run([sys.executable, "-c", "import sys; from hons_codegen.cli import main; "
+                             "sys.exit(main(['mappings', sys.argv[1], '--json', '-']))", spec],
+                            capture_output=True, text=True, timeout=300)
+    assert piped.stdout == inproc.stdout and len(piped.stdout) > 1000
