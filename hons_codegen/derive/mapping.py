@@ -9,6 +9,7 @@ as the paper prints (33), (34) and as Remark 9 says (xi = x, mu = 1, nu = 0 when
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import sympy as sp
 
@@ -57,6 +58,7 @@ class PieceMap:
         return expr.subs({X: x, LBAR: lbar, HUND: hund, **self.subs_time()}, simultaneous=True)
 
 
+@lru_cache(maxsize=512)  # a pure function of frozen values; every derivation of a spec asks for the same pieces
 def piece_map(piece: Piece, bound: Bound | None = None) -> PieceMap:
     lo, hi = piece.lower, piece.upper
     form = generic(piece.kind) if bound is None or bound.name == "umf" else bound.form(piece.kind)

@@ -6,12 +6,14 @@ quantities (``L_1``, ``xi_1``, ``e_1``, ``theta_1``, ...), the mapping's generic
 plant input ``u_plant``. Two symbols with one name and the same assumptions are *the same symbol*
 to sympy, so a state named ``L_1`` would be substituted as the bound L_1 and the law would be a
 different one. The reserved names are not a hand-written list: the law is derived for the spec
-with its states and parameters renamed to placeholders, every symbol of the derivation and of the
-ordered program is collected (the program with and without caller-supplied signals, with folded
-and with runtime parameters, plus every input symbol ``in_yd_<k>``, ``in_lower_<k>``,
-``in_upper_<k>``: what a later ``--caller-signals`` or ``runtime_params`` could add; saturation is
-a template-level clamp of ``u`` and adds no symbol), and each name becomes a family with its digits generalised
-(``L_1`` -> ``L_<k>``), since the same spec with more states or pieces would use ``L_2``, ``b1_3``.
+with its states and parameters renamed to placeholders, with folded and with runtime parameters,
+and every symbol of the derivation is collected, plus every input symbol ``in_yd_<k>``,
+``in_lower_<k>``, ``in_upper_<k>`` (what a later ``--caller-signals`` or ``runtime_params`` could
+add; saturation is a template-level clamp of ``u`` and adds no symbol). Each name becomes a family
+with its digits generalised (``L_1`` -> ``L_<k>``), since the same spec with more states or pieces
+would use ``L_2``. The ordered program adds only temporaries, each of a family
+``derive.ordering.TEMPORARIES`` declares (its ``_temp`` refuses any other): those families are
+reserved whether this spec's program uses them or not, so no program is ordered for the check.
 """
 
 from __future__ import annotations
@@ -43,12 +45,11 @@ def _symbols_of(items: Iterable[object]) -> set[sp.Symbol]:
 
 
 def generator_symbols(spec: Spec) -> set[str]:
-    """Names of every symbol the derivation and the program of ``spec`` create (placeholders for the
-    spec's own states and parameters left out)."""
+    """Names of every symbol the derivation of ``spec`` creates (placeholders for the spec's own
+    states and parameters left out); the program's temporaries are ``ordering.TEMPORARIES``."""
     from hons_codegen.derive.derivation import derive
-    from hons_codegen.derive.inputs import CallerSignals, input_names
+    from hons_codegen.derive.inputs import input_names
     from hons_codegen.derive.mapping import generic
-    from hons_codegen.derive.ordering import ordered
     from hons_codegen.derive.plant import U
 
     states = tuple(dc.replace(st, name=f"{_PLACEHOLDER}{i}", symbol=sp.Symbol(f"{_PLACEHOLDER}{i}", real=True))
@@ -56,13 +57,10 @@ def generator_symbols(spec: Spec) -> set[str]:
     probe = dc.replace(spec, states=states, plant_f=(), plant_g=(), plant_f_params=(), plant_g_params=(),
                        plant_params={})
     syms: set[sp.Symbol] = {U} | set(input_names(spec.n, ""))
-    every = CallerSignals(reference=True, bounds=tuple(range(spec.n)))
     for runtime in (False, True):
         d = derive(probe, runtime_params=runtime)
         syms |= _symbols_of([d.reference, d.states, d.steps, d.u, d.theta_dot, d.xi, d.e, d.alpha, d.omega2,
                              d.mu_n, d.theta, d.params])
-        for caller in (None, every):  # the programs the backends print, with and without caller signals
-            syms |= _symbols_of(ordered(d, caller))
     for kind in ("two-sided", "lower", "upper", "none"):
         f = generic(kind)
         syms |= _symbols_of([f.xi, f.mu, f.nu])
@@ -76,11 +74,11 @@ def family(name: str) -> str:
 
 def reserved_families(spec: Spec) -> dict[str, re.Pattern[str]]:
     """family text -> pattern, for every name the generator uses for this spec."""
+    from hons_codegen.derive.ordering import TEMPORARIES
+
     out: dict[str, re.Pattern[str]] = {}
-    for name in sorted(generator_symbols(spec)):
-        fam = family(name)
-        if fam not in out:
-            out[fam] = re.compile(re.sub(r"<k>", "[0-9]+", re.escape(fam).replace(r"\<k\>", "<k>")))
+    for fam in sorted({family(name) for name in generator_symbols(spec)} | TEMPORARIES):
+        out[fam] = re.compile(re.sub(r"<k>", "[0-9]+", re.escape(fam).replace(r"\<k\>", "<k>")))
     return out
 
 

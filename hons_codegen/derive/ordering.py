@@ -16,6 +16,7 @@ import sympy as sp
 
 from hons_codegen.derive.derivation import Derivation, Fuzzy, Quantity
 from hons_codegen.derive.inputs import CallerSignals, lower_in, upper_in, yd_in
+from hons_codegen.derive.names import family
 from hons_codegen.derive.params import MEANING, default_values, r2_min
 from hons_codegen.derive.plant import U, breakpoints, columns, plant_rows
 from hons_codegen.derive.program import (
@@ -36,12 +37,29 @@ from hons_codegen.derive.program import (
 from hons_codegen.spec.expressions import T
 from hons_codegen.spec.model import Spec
 
+# The families (derive.names.family: digits as <k>) of every temporary the ordering makes: CSE's, the
+# shared reciprocals, the recurrence's running sums. The name check reserves all of them without
+# ordering a program (derive.names); ``_temp`` refuses a name of any other family, so the list is complete.
+TEMPORARIES = frozenset({
+    "tm_<k>",  # the time-only block's CSE
+    "b<k>_<k>", "b<k>_<k>_<k>",  # the bounds' CSE, a single piece / piece k
+    "inv<k>_<k>", "inv<k>_<k>_<k>",  # the shared reciprocals of the mapping
+    "c<k>_<k>", "c<k>_<k>_<k>",  # the steps' CSE
+    "sx_<k>", "sy_<k>", "zsum_<k>", "inv_omega<k>_<k>",  # the fuzzy recurrence's sums and 1/||Omega||^2
+})
+
+
+def _temp(name: str, positive: bool = False) -> sp.Symbol:
+    if family(name) not in TEMPORARIES:
+        raise AssertionError(f"temporary {name!r} is of no family in ordering.TEMPORARIES")
+    return sp.Symbol(name, positive=True) if positive else sp.Symbol(name, real=True)
+
 
 def _cse(quantities: list[Quantity], prefix: str, declare: bool = True,
          outputs: dict[sp.Symbol, str] | None = None) -> list[Stmt]:
     outputs = outputs or {}
     exprs = [q.expr for q in quantities]
-    names = (sp.Symbol(f"{prefix}{k}", real=True) for k in range(10**6))
+    names = (_temp(f"{prefix}{k}") for k in range(10**6))
     reps, reduced = sp.cse(exprs, symbols=names, order="canonical")
     out: list[Stmt] = [Assign(s, e, "") for s, e in reps]
     for q, e in zip(quantities, reduced, strict=False):
@@ -100,7 +118,7 @@ def _reciprocals(exprs: list[sp.Expr], prefix: str) -> tuple[list[Stmt], list[sp
                 continue
             c, prim = pw.base.as_content_primitive()
             if prim not in bases:
-                bases[prim] = sp.Symbol(f"{prefix}{len(bases)}", real=True)
+                bases[prim] = _temp(f"{prefix}{len(bases)}")
             rules[pw] = c ** pw.exp * bases[prim] ** (-pw.exp)
     if len(bases) == len(rules):
         return [], exprs  # nothing is shared: plain divisions print as they are
@@ -140,15 +158,15 @@ def _fuzzy(item: Fuzzy, d: Derivation, sums: dict[str, sp.Expr], stmts: list[Stm
             prev = sums.get(key)
             if prev is None or item.step != sums.get(f"{key}_step"):  # the last step did not keep it
                 prev = sp.Add(*(d.x[:item.step] if key == "x" else [q.symbol for q in d.reference[:item.step]]))
-            sym = sp.Symbol(f"s{key}_{k}", real=True)
+            sym = _temp(f"s{key}_{k}")
             stmts.append(Assign(sym, sp.Add(prev, new, evaluate=False), ""))
             sums[key] = sym
         sums[f"{key}_step"] = item.step + 1
-    zsum = sp.Symbol(f"zsum_{k}", real=True)
+    zsum = _temp(f"zsum_{k}")
     stmts.append(Assign(zsum, sums["x"] + d.xi[item.step] + sums["y"] + d.theta[item.step],
                         f"sum of Z_{k}, all the recurrence needs (docs/mathematics.md §8)"))
     return FuzzyCall(item.symbol, item.step, item.inputs, comment + " (default layout: recurrence)", diag, zsum,
-                     sp.Symbol(f"inv_omega2_{k}", positive=True))
+                     _temp(f"inv_omega2_{k}", positive=True))
 
 
 def build(d: Derivation, caller: CallerSignals | None = None) -> Program:
