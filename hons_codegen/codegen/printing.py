@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from decimal import Decimal, localcontext
 from enum import Enum
+from functools import lru_cache
 
 import sympy as sp
 from sympy.core.mul import _keep_coeff
@@ -83,6 +84,11 @@ def number_text(value: sp.Expr) -> str:
 _base_nonnegative = pow_base_printable  # one rule, which the spec loader applies first (located)
 
 
+@lru_cache(maxsize=4096)
+def _ordered_terms(expr: sp.Expr, order: str) -> tuple[sp.Expr, ...]:
+    return tuple(expr.as_ordered_terms(order=order))
+
+
 class SharedPrinter:
     """Mixin: the power and number rules common to both languages."""
 
@@ -100,6 +106,15 @@ class SharedPrinter:
 
     def uses(self, helper: Helper) -> bool:
         return helper in self.used_helpers
+
+    def _as_ordered_terms(self, expr: sp.Expr, order: str | None = None) -> list[sp.Expr]:
+        """sympy's order of an Add's terms, kept per expression: every backend prints the same
+        program (C, Python's scalar call and its batch), and sorting the terms (which evaluates
+        each coefficient) was a quarter of the rendering."""
+        order = order or self.order  # type: ignore[attr-defined]
+        if order in ("old", "none"):
+            return super()._as_ordered_terms(expr, order)  # type: ignore[misc]
+        return list(_ordered_terms(expr, order))
 
     def lit(self, value: sp.Expr) -> str:
         text = number_text(value)
