@@ -190,6 +190,11 @@ def main() -> None:
     print(f"machine: {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} (1, 5, 15 min)")
     print("generate runs as `python -m hons_codegen`, its modules' bytecode compiled once first, as an installed "
           "package has it")
+    _pycache()
+    py = str(ROOT / ".venv" / "bin" / "python")
+    ref = statistics.median(_child([py, "-c", "import sympy, os; os._exit(0)"])[1] for _ in range(5))
+    print(f"this host now: `import sympy` alone takes {ref:.2f} s CPU (median of 5; the floor of any run that "
+          "reads a spec; this host's speed drifts by 20-40% between hours)")
     for warm, what in (("spec", "cache filled (every run after the first)"),
                        ("tool", "the tool's cache filled by another spec (a new spec's first run)"),
                        ("none", "cache empty (the tool's first run on a machine)")):
