@@ -53,22 +53,32 @@ static inline double example2_printed_cbrt(double x)
 #endif
 }
 
-/* x^(p/3) for p = 2, 4, 5, 7, 8 (x >= 0) as libm's pow(x, p/3.0) gives it, without pow. pow takes x
- * to a = fl(p/3) = p/3 + delta_p (|delta_p| < 1.5e-16), not to p/3, so the exact power's form
- * x^n cbrt(x^j) (p = 3n + j; within 5e-16 of x^(p/3)) is corrected by x^delta_p = 1 + delta_p ln x
- * (to 1e-27 here): r + r delta_p ln x, with ln x read from the bits, (bits 2^-52 - 1023) ln 2,
- * within 0.06 of it, which moves the result by less than 1e-17. The two constants by p are
- * delta_p ln 2 2^-52 and delta_p ln 2 1023, delta_p the exact difference. Within 1e-15 relative
- * of pow for x in [2^-360, 2^360] (tests/test_pow_roots.py); outside it, pow itself. */
+/* r x^delta for the helpers below: r is their form of x^(p/q) (x^n times a seeded root), libm's
+ * pow(x, p/q) takes x to a = fl(p/q) = p/q + delta_p (|delta_p| <= half an ulp of p/q), not to
+ * p/q, and x^delta_p = 1 + delta_p ln x (to 1e-27 here), up to 3.7e-14 away from 1 at |ln x| = 250.
+ * ln x is read from the bits, (bits 2^-52 - 1023) ln 2, within 0.06 of it, which moves the result
+ * by less than 1e-17; slope and offset are delta_p ln 2 2^-52 and delta_p ln 2 1023, delta_p the
+ * exact difference, each rounded once. One rounding (the addition), 1.1e-16. For a positive
+ * normal x only (the callers' guards). */
+static inline double example2_printed_pow_delta(double r, double x, double slope, double offset)
+{
+    union {
+        double d;
+        unsigned long long bits;
+    } u;
+    u.d = x;
+    return r + r * ((double)(long long)u.bits * slope - offset);
+}
+
+/* x^(p/3) for p = 2, 4, 5, 7, 8 (x >= 0) as libm's pow(x, p/3.0) gives it, without pow: the exact
+ * power's form x^n cbrt(x^j) (p = 3n + j; within 5e-16 of x^(p/3)) times x^delta_p (NAME_pow_delta).
+ * Within 1e-15 relative of pow for x in [2^-360, 2^360] (tests/test_pow_roots.py); outside it, pow
+ * itself. */
 static inline double example2_printed_pow_third(double x, int p)
 {
 #if defined(__STDC_IEC_559__) && defined(__SIZEOF_LONG_LONG__) && __SIZEOF_LONG_LONG__ == 8
     static const double slope[9] = { 0.0, 0.0, -5.6957990865407354e-33, 0.0, -1.1391598173081471e-32, 1.1391598173081471e-32, 0.0, 2.2783196346162942e-32, -2.2783196346162942e-32 };
     static const double offset[9] = { 0.0, 0.0, -2.6241585412527675e-14, 0.0, -5.248317082505535e-14, 5.248317082505535e-14, 0.0, 1.049663416501107e-13, -1.049663416501107e-13 };
-    union {
-        double d;
-        unsigned long long bits;
-    } u;
     double r;
     if (!(x >= 0x1p-360 && x <= 0x1p360)) {
         return pow(x, (double)p / 3.0);
@@ -79,8 +89,7 @@ static inline double example2_printed_pow_third(double x, int p)
     } else if (p >= 3) {
         r = x * r;
     }
-    u.d = x;
-    return r + r * ((double)(long long)u.bits * slope[p] - offset[p]); /* r x^delta_p */
+    return example2_printed_pow_delta(r, x, slope[p], offset[p]);
 #else
     return pow(x, (double)p / 3.0);
 #endif
