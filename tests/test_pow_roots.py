@@ -11,7 +11,6 @@ import os
 import re
 import subprocess
 from fractions import Fraction
-from math import gcd
 
 import pytest
 
@@ -19,10 +18,7 @@ from hons_codegen.codegen.emit import generate
 from hons_codegen.derive.load import load_spec
 from tests.ctools import ROOT, c_compilers, compile_c
 
-SPEC = ROOT / "benchmarks" / "synthetic_n20.yaml"  # Psi^(8/3), |e|^(5/3), Psi^(8/5), G^(3/5), |e|^(22/15) in its law
-# the p of x^(p/15) a fast form is meant for: p/15 in lowest terms (the others are thirds or fifths), x^n
-# root15(x^j) with n <= 1
-FIFTEENTHS = tuple(p for p in range(1, 30) if gcd(p, 15) == 1)
+SPEC = ROOT / "benchmarks" / "synthetic_n20.yaml"  # Psi^(8/3), |e|^(5/3), Psi^(8/5), G^(3/5) in its law
 
 DRIVER = r"""
 #include <math.h>
@@ -71,12 +67,10 @@ static void run(const char *name, pow_fn f, double q, const int *ps, int nps, do
 int main(void)
 {
     const int thirds[] = {2, 4, 5, 7, 8}, fifths[] = {1, 2, 3, 4, 6, 7, 8, 9};
-    const int fifteenths[] = {FIFTEENTH_PS};
     double worst_root = 0.0;
     long i;
     run("third", synth20_pow_third, 3.0, thirds, 5, -360.0, 360.0);
     run("fifth", synth20_pow_fifth, 5.0, fifths, 8, -250.0, 250.0);
-    run("fifteenth", synth20_pow_fifteenth, 15.0, fifteenths, (int)(sizeof fifteenths / sizeof fifteenths[0]), -70.0, 70.0);
     for (i = 0; i < 2000000; ++i) { /* the fifth root alone over its whole range */
         const double y = exp2(-1000.0 + 2000.0 * (double)i / 2000000.0);
         worst_root = fmax(worst_root, rel(synth20_root5(y), (double)powl((long double)y, 1.0L / 5.0L)));
@@ -97,7 +91,7 @@ def source(tmp_path_factory):
 @pytest.mark.parametrize("cc", c_compilers())
 @pytest.mark.parametrize("opt", ["-O0", "-O2"])
 def test_pow_roots_are_libm_pow_to_1e_15(cc, opt, source, tmp_path):
-    (tmp_path / "driver.c").write_text(DRIVER.replace("FIFTEENTH_PS", ", ".join(map(str, FIFTEENTHS))))
+    (tmp_path / "driver.c").write_text(DRIVER)
     exe = compile_c([tmp_path / "driver.c"], tmp_path / "driver", flags=[opt, "-I", str(source), "-lm",
                                                                         "-Wno-missing-prototypes"], cc=cc)
     for env in ({}, {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA"}):
@@ -106,19 +100,16 @@ def test_pow_roots_are_libm_pow_to_1e_15(cc, opt, source, tmp_path):
         assert lines[-1].startswith("root5 ") and float(lines[-1].split()[1]) < 4e-16, (cc, opt, env, out.stdout)
         rows = [line.split() for line in lines[:-1]]
         assert [(r[0], int(r[1])) for r in rows] == ([("third", p) for p in (2, 4, 5, 7, 8)]
-                                                     + [("fifth", p) for p in (1, 2, 3, 4, 6, 7, 8, 9)]
-                                                     + [("fifteenth", p) for p in FIFTEENTHS]), out.stdout
-        for helper, p, worst_libm, worst_exact, special in rows:
-            # the bound of the comments: the form 5e-16 of x^(p/q) (4.4e-16 for fifteenths), the correction's
-            # rounding 1.1e-16, L's error 1e-17 (so 5.6e-16, and the double nearest powl's value 1.1e-16 more);
-            # pow itself is within 0.52 ulp (1.15e-16) of x^fl(p/q): 6.8e-16 for fifteenths
+                                                     + [("fifth", p) for p in (1, 2, 3, 4, 6, 7, 8, 9)]), out.stdout
+        for _, p, worst_libm, worst_exact, special in rows:
+            # the bound of the comments: the form 5e-16 of x^(p/q), the correction's rounding 1.1e-16, L's
+            # error 1e-17; pow itself is within about 1.2e-16 of x^fl(p/q)
             assert float(worst_exact) < 7e-16, (cc, opt, env, p, out.stdout)
-            assert float(worst_libm) < (7e-16 if helper == "fifteenth" else 1e-15), (cc, opt, env, p, out.stdout)
+            assert float(worst_libm) < 1e-15, (cc, opt, env, p, out.stdout)
             assert int(special) == 0, (cc, opt, env, p, out.stdout)
 
 
-@pytest.mark.parametrize(("helper", "q", "ps"), [("third", 3, (2, 4, 5, 7, 8)), ("fifth", 5, (1, 2, 3, 4, 6, 7, 8, 9)),
-                                                 ("fifteenth", 15, FIFTEENTHS)])
+@pytest.mark.parametrize(("helper", "q", "ps"), [("third", 3, (2, 4, 5, 7, 8)), ("fifth", 5, (1, 2, 3, 4, 6, 7, 8, 9))])
 def test_pow_root_constants_are_delta_ln2(source, helper, q, ps):
     """slope[p] = delta_p ln 2 2^-52 and offset[p] = delta_p ln 2 1023, delta_p = fl(p/q) - p/q exactly,
     recomputed with fractions and mpmath from the text of the generated C."""
@@ -144,39 +135,18 @@ def test_pow_root_constants_are_delta_ln2(source, helper, q, ps):
         assert tables["offset"][p] == float(d * ln2 * 1023)
 
 
-def test_pow_roots_printed_for_thirds_fifths_and_fifteenths_only(source, tmp_path):
-    """The law calls them for x^(8/3), |e|^(5/3), Psi^(8/5), G^(3/5), |e|^(22/15) and |e|^(19/15), keeps
-    pow for the other exponents (|e|^(56/15) among them: n = 3), and a float controller keeps powf (the
-    seeded roots are double only)."""
+def test_pow_roots_printed_for_thirds_and_fifths_only(source, tmp_path):
+    """The law calls them for x^(8/3), |e|^(5/3), Psi^(8/5) and G^(3/5), keeps pow for the other
+    exponents, and a float controller keeps powf (the seeded roots are double only)."""
     src = (source / "synth20_controller.c").read_text()
     assert "synth20_pow_third(Psi_1, 8)" in src and "synth20_pow_third(fabs(e_2), 5)" in src
     assert "synth20_pow_fifth(Psi_2, 8)" in src and "synth20_pow_fifth(G_1, 3)" in src
-    assert "synth20_pow_fifteenth(fabs(e_1), 22)" in src and "synth20_pow_fifteenth(fabs(e_4), 19)" in src
     assert re.search(r"pow\([^;]*, \d+\.0/3\.0\)", src) is None
     assert re.search(r"pow\([A-Za-z_0-9()]*, [01]\.\d\)", src) is None  # 1.6, 0.6: p/5 printed as decimals
-    assert re.search(r"pow\([^;]*, (19|22)\.0/15\.0\)", src) is None
-    assert "pow(fabs(e_2), 56.0/15.0)" in src and "pow(G_4, 5.0/7.0)" in src
+    assert "pow(fabs(e_1), 22.0/15.0)" in src and "pow(G_4, 5.0/7.0)" in src
     text = SPEC.read_text().replace("name: synth20", "name: synth20\ncodegen: {real: float}")
     (tmp_path / "f.yaml").write_text(text)
     generate(load_spec(tmp_path / "f.yaml"), tmp_path / "f")
     fsrc = (tmp_path / "f" / "synth20_controller.c").read_text()
-    assert "pow_third" not in fsrc and "pow_fifth" not in fsrc and "pow_fifteenth" not in fsrc
+    assert "pow_third" not in fsrc and "pow_fifth" not in fsrc
     assert "powf(Psi_1, 8.0F/3.0F)" in fsrc and "powf(Psi_2, 1.6F)" in fsrc
-    assert "powf(fabsf(e_1), 22.0F/15.0F)" in fsrc
-
-
-def test_fifteenths_routed_exactly_where_tested():
-    """Every x^(p/15) in lowest terms the C printer prints (p up to 89) goes to NAME_pow_fifteenth
-    exactly for the p the libm comparison above runs (FIFTEENTHS), to pow otherwise."""
-    import sympy as sp
-
-    from hons_codegen.codegen.backends.c.printer import CPrinter
-
-    x = sp.Symbol("x", nonnegative=True)
-    for p in range(1, 90):
-        if gcd(p, 15) != 1:
-            continue
-        pr = CPrinter("s", "double", {x: "x"}, seeded_cbrt=True)
-        text = pr.expr(x ** sp.Rational(p, 15))
-        want = f"s_pow_fifteenth(x, {p})" if p in FIFTEENTHS else f"pow(x, {p}.0/15.0)"
-        assert text == want, (p, text)

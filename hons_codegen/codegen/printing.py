@@ -29,11 +29,10 @@ class Helper(Enum):
     CBRT = "cbrt"  # the C controller's seeded cube root (double only; controller.c.j2 holds it, no sim uses it)
     POW_THIRD = "pow_third"  # the C controller's x^(p/3) as libm's pow gives it (double only; uses CBRT)
     POW_FIFTH = "pow_fifth"  # the same for x^(p/5), with its own fifth root (double only)
-    POW_FIFTEENTH = "pow_fifteenth"  # the same for x^(p/15): the fifth root of the cube root (double only)
 
 
 # helpers whose text is in the controller's own template, not in the simulation runtime's sources
-CONTROLLER_ONLY = frozenset({Helper.CBRT, Helper.POW_THIRD, Helper.POW_FIFTH, Helper.POW_FIFTEENTH})
+CONTROLLER_ONLY = frozenset({Helper.CBRT, Helper.POW_THIRD, Helper.POW_FIFTH})
 
 
 class CodegenError(ValueError):

@@ -7,19 +7,17 @@ from sympy.printing.c import C99CodePrinter
 
 from hons_codegen.codegen.printing import CodegenError, Helper, SharedPrinter, fold_numbers
 
-# the p of x^(p/q) that NAME_pow_third, NAME_pow_fifth and NAME_pow_fifteenth take: x^n root(x^j),
-# p = q n + j, n <= 2 and j <= 2 for thirds (p = 1 is cbrt itself), n <= 1 and j <= 4 for fifths, n <= 1
-# and j <= 14 for fifteenths (p prime to 15: the others are thirds or fifths); the roundings of x^n and
-# x^j stay within the 1e-15 the law's rule allows (the template's comments and docs/speed.md bound them)
-POW_ROOTS = {3: (2, 4, 5, 7, 8), 5: (1, 2, 3, 4, 6, 7, 8, 9),
-             15: (1, 2, 4, 7, 8, 11, 13, 14, 16, 17, 19, 22, 23, 26, 28, 29)}
-_POW_HELPER = {3: Helper.POW_THIRD, 5: Helper.POW_FIFTH, 15: Helper.POW_FIFTEENTH}
+# the p of x^(p/q) that NAME_pow_third and NAME_pow_fifth take: x^n root(x^j), p = q n + j, n <= 2 and
+# j <= 2 for thirds (p = 1 is cbrt itself), n <= 1 and j <= 4 for fifths (the roundings of x^n and x^j
+# stay within the 1e-15 the law's rule allows)
+POW_ROOTS = {3: (2, 4, 5, 7, 8), 5: (1, 2, 3, 4, 6, 7, 8, 9)}
+_POW_HELPER = {3: Helper.POW_THIRD, 5: Helper.POW_FIFTH}
 
 
 def pow_root_table(q: int) -> dict[str, list[str]]:
-    """NAME_pow_third's (q = 3), NAME_pow_fifth's (q = 5) or NAME_pow_fifteenth's (q = 15) correction
-    constants by p: delta_p = fl(p/q) - p/q exactly, times ln 2 (as 2^-52 and 1023 of it: the slope
-    and offset of ln x read from the bits), each rounded once."""
+    """NAME_pow_third's (q = 3) or NAME_pow_fifth's (q = 5) correction constants by p:
+    delta_p = fl(p/q) - p/q exactly, times ln 2 (as 2^-52 and 1023 of it: the slope and offset of
+    ln x read from the bits), each rounded once."""
     size = max(POW_ROOTS[q]) + 1
     slope, offset = ["0.0"] * size, ["0.0"] * size
     for p in POW_ROOTS[q]:
@@ -53,7 +51,7 @@ class CPrinter(SharedPrinter, C99CodePrinter):
     def pow_const(self, base: str, ex: sp.Rational, atomic: bool) -> str:
         q, p = int(ex.q), int(ex.p)
         if self.seeded_cbrt and p in POW_ROOTS.get(q, ()):
-            if q in (3, 15):
+            if q == 3:
                 self.add_helper(Helper.CBRT)
             self.add_helper(_POW_HELPER[q])
             return self.call_helper(_POW_HELPER[q].value, base, str(p))
