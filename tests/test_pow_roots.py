@@ -148,5 +148,87 @@ def test_pow_roots_printed_for_thirds_and_fifths_only(source, tmp_path):
     (tmp_path / "f.yaml").write_text(text)
     generate(load_spec(tmp_path / "f.yaml"), tmp_path / "f")
     fsrc = (tmp_path / "f" / "synth20_controller.c").read_text()
-    assert "pow_third" not in fsrc and "pow_fifth" not in fsrc
+    assert "pow_third" not in fsrc and "pow_fifth" not in fsrc and "pow_sq" not in fsrc
     assert "powf(Psi_1, 8.0F/3.0F)" in fsrc and "powf(Psi_2, 1.6F)" in fsrc
+
+
+SQ_DRIVER = r"""
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include "synth20_controller.c"
+
+static double rel(double a, double b) { return fabs(a - b) / fabs(b); }
+
+int main(void)
+{
+    /* a = p/q of the law's kind (odd q: 2a is no integer) and 29/21, the pair of synth20 */
+    const double as[][2] = {{29.0, 21.0}, {1.0, 7.0}, {5.0, 7.0}, {11.0, 15.0}, {28.0, 15.0}, {89.0, 75.0},
+                            {20.0, 19.0}, {7.0, 9.0}, {33.0, 29.0}, {3.0, 2.0}};
+    const double odd[] = {0.0, -0.0, 0x1p-1074, 0x1p-1022, 1e-300, 1e300, 0x1p1023, HUGE_VAL, (double)NAN};
+    int k;
+    for (k = 0; k < (int)(sizeof as / sizeof as[0]); ++k) {
+        const double a = as[k][0] / as[k][1], a2 = 2.0 * as[k][0] / as[k][1];
+        const long n = 1000000;
+        double worst_libm = 0.0, worst_exact = 0.0;
+        long i, special = 0;
+        for (i = 0; i < n; ++i) {
+            const double u = (double)i / (double)n;
+            const double x = i % 3 == 0 ? exp2(-360.0 + 720.0 * u) : (i % 3 == 1 ? 1e-6 * pow(1e12, u) : 3.0 * u);
+            const double y = pow(x, a);
+            if (!(y >= 0x1p-511 && y <= 0x1p511)) {
+                continue; /* the fallback, below */
+            }
+            worst_libm = fmax(worst_libm, rel(synth20_pow_sq(y, x, a2), pow(x, a2)));
+            worst_exact = fmax(worst_exact, rel(synth20_pow_sq(y, x, a2), (double)powl((long double)x, (long double)a2)));
+        }
+        for (i = 0; i < (long)(sizeof odd / sizeof odd[0]); ++i) {
+            const double y = pow(odd[i], a), r = synth20_pow_sq(y, odd[i], a2), b = pow(odd[i], a2);
+            if (y >= 0x1p-511 && y <= 0x1p511) {
+                worst_libm = fmax(worst_libm, rel(r, b));
+            } else {
+                special += memcmp(&r, &b, sizeof r) != 0; /* the fallback: pow's bits */
+            }
+        }
+        printf("%g %d %.6g %.6g %ld\n", as[k][0], (int)(a2 == 2.0 * a), worst_libm, worst_exact, special);
+    }
+    return 0;
+}
+"""
+
+
+@pytest.mark.parametrize("cc", c_compilers())
+@pytest.mark.parametrize("opt", ["-O0", "-O2"])
+def test_pow_sq_is_libm_pow_to_1e_15(cc, opt, source, tmp_path):
+    """NAME_pow_sq(pow(x, a), x, 2a), the square of a power the law takes anyway, against pow(x, 2a):
+    within the comment's 7.7e-16 (two pows of 1 ulp; 4.6e-16 for glibc's 0.52: measured 4.3e-16) relative
+    over x in [2^-360, 2^360] and [1e-6, 1e6], [0, 3] densely, within 6.6e-16 of powl's x^fl(2a) (5.5e-16
+    for a pow of 1 ulp, and the reference's rounding), pow's own bits where y^2 would leave the normal
+    doubles (0, subnormals, huge values, inf, NaN); fl(2a) = 2 fl(a)."""
+    (tmp_path / "sq.c").write_text(SQ_DRIVER)
+    exe = compile_c([tmp_path / "sq.c"], tmp_path / "sq", flags=[opt, "-I", str(source), "-lm",
+                                                                "-Wno-missing-prototypes"], cc=cc)
+    for env in ({}, {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA"}):
+        out = subprocess.run([str(exe)], capture_output=True, text=True, check=True, env={**os.environ, **env})
+        rows = [line.split() for line in out.stdout.splitlines()]
+        assert len(rows) == 10, out.stdout
+        for p, doubled, worst_libm, worst_exact, special in rows:
+            assert doubled == "1" and int(special) == 0, (cc, opt, env, p, out.stdout)
+            assert 0.0 < float(worst_libm) < 7.7e-16 and float(worst_exact) < 6.6e-16, (cc, opt, env, p, out.stdout)
+
+
+def test_pow_sq_printed_for_the_ratio_two_pair_only(source):
+    """synth20's |e_6|^(58/21) in (44) and |e_6|^(29/21) in (54) (and e_16's): one pow, into a name
+    declared before the first, the other its square; no other power shares, and the Python
+    controller keeps both powers."""
+    src = (source / "synth20_controller.c").read_text()
+    for i in (6, 16):
+        decl = f"pow(fabs(e_{i}), 29.0/21.0);"
+        assert src.count(decl) == 1 and f"pow(fabs(e_{i}), 58.0/21.0)" not in src
+        name = src[:src.index(decl)].rsplit("const synth20_real ", 1)[1].split(" = ")[0]
+        assert f"e2k_{i} = synth20_pow_sq({name}, fabs(e_{i}), 58.0/21.0);" in src
+        assert f"inv_omega2_{i}*{name} - s->theta[{i - 1}];" in src
+        assert src.index(decl) < src.index(f"e2k_{i} = ")
+    assert src.count("synth20_pow_sq(") == 3  # the helper and its two calls
+    py = (source / "synth20_controller.py").read_text()
+    assert py.count("58/21") + py.count("58.0/21.0") >= 2 and "pow_sq" not in py

@@ -41,6 +41,9 @@ class CPrinter(SharedPrinter, C99CodePrinter):
         self.literal_suffix = "F" if real == "float" else ""
         self.func_suffix = "f" if real == "float" else ""
         self.fast_roots = True
+        # |x|^a spelled as a name the writer declared (NAME_pow_sq's pairs, statements.py), by the
+        # printed |x| and a
+        self.shared_pows: dict[tuple[str, sp.Rational], str] = {}
 
     def call(self, fn: str, *args: str) -> str:
         if fn == "cbrt" and self.seeded_cbrt:
@@ -48,7 +51,14 @@ class CPrinter(SharedPrinter, C99CodePrinter):
             return self.call_helper(Helper.CBRT.value, *args)
         return f"{fn}{self.func_suffix}({', '.join(args)})"
 
+    def prints_pow(self, ex: sp.Rational) -> bool:
+        """True when |x|^ex (AbsPow) is printed as a call of libm's pow."""
+        return not ex.is_Integer and not (self.seeded_cbrt and int(ex.p) in POW_ROOTS.get(int(ex.q), ()))
+
     def pow_const(self, base: str, ex: sp.Rational, atomic: bool) -> str:
+        shared = self.shared_pows.get((base, ex))
+        if shared is not None:
+            return shared
         q, p = int(ex.q), int(ex.p)
         if self.seeded_cbrt and p in POW_ROOTS.get(q, ()):
             if q == 3:

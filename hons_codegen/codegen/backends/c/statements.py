@@ -5,8 +5,10 @@ from __future__ import annotations
 import sympy as sp
 
 from hons_codegen.codegen.backends.c.printer import CPrinter
+from hons_codegen.codegen.printing import Helper
 from hons_codegen.codegen.statements import StatementWriter
-from hons_codegen.derive.program import Assign, BoundCheck, Branch, FuzzyCall, Program, Role, SignalCheck, Sym
+from hons_codegen.derive.program import Assign, BoundCheck, Branch, FuzzyCall, Program, Role, SignalCheck, Stmt, Sym
+from hons_codegen.spec.expressions import AbsPow
 from hons_codegen.spec.model import Spec
 
 # how the controller reads each role (s: NAME_state, in: NAME_inputs, prm: NAME_params)
@@ -21,6 +23,8 @@ class CLang(StatementWriter):
         self.real = f"{name}_real"
         self.p = CPrinter(name, spec.real, self.names, seeded_cbrt=True)
         self.upper = name.upper()
+        self.taken = {sym.symbol.name for sym in program.symbols} | set(self.names.values())
+        self.n_shared = 0
 
     def spell(self, s: Sym) -> str | None:
         if s.role is Role.PARAMETER:  # codegen.runtime_params: read from the NAME_params record
@@ -44,6 +48,51 @@ class CLang(StatementWriter):
         if a.output:
             out.append(f"{ind}out->{a.output} = {target};")
         return out
+
+    def lines_stmts(self, stmts: tuple[Stmt, ...] | list[Stmt], depth: int) -> list[str]:
+        """The statements, where two of them take |x|^a and |x|^(2a) of one x through pow (|e_i|^k_i in
+        (54) and |e_i|^(2 k_i) in (44)): |x|^a once, into a name declared before the first, and
+        |x|^(2a) as its square (NAME_pow_sq); the shared program and the other backends keep both
+        powers."""
+        pairs = self.square_pairs(stmts) if self.p.seeded_cbrt else []
+        if not pairs:
+            return super().lines_stmts(stmts, depth)
+        out: list[str] = []
+        saved = dict(self.p.shared_pows)
+        for k, s in enumerate(stmts):
+            for first, x, a in pairs:
+                if first == k:
+                    out += self.share_pow(x, a, depth)
+            out += super().lines_stmts([s], depth)
+        self.p.shared_pows = saved
+        return out
+
+    def square_pairs(self, stmts: tuple[Stmt, ...] | list[Stmt]) -> list[tuple[int, sp.Expr, sp.Rational]]:
+        """(index of the first assignment that takes either, x, a) for each x with |x|^a and |x|^(2a)
+        both printed as pow in these assignments."""
+        first: dict[tuple[sp.Expr, sp.Rational], int] = {}
+        for k, s in enumerate(stmts):
+            if isinstance(s, Assign):
+                for node in sp.preorder_traversal(s.expr):
+                    if isinstance(node, AbsPow) and node.args[1].is_Rational and self.p.prints_pow(node.args[1]):
+                        first.setdefault((node.args[0], node.args[1]), k)
+        return sorted((min(k, first[(x, 2 * a)]), x, a) for (x, a), k in first.items()
+                      if (x, 2 * a) in first and (x, a / 2) not in first)
+
+    def share_pow(self, x: sp.Expr, a: sp.Rational, depth: int) -> list[str]:
+        """Declare |x|^a and have the printer spell |x|^a and |x|^(2a) from it."""
+        base = self.p.call("fabs", self.p.expr(x))
+        self.n_shared += 1
+        while f"pw_{self.n_shared}" in self.taken:
+            self.n_shared += 1
+        name = f"pw_{self.n_shared}"
+        self.taken.add(name)
+        line = (f"{self.indent * depth}const {self.real} {name} = {self.p.call_pow(base, self.p.lit(a), True)};"
+                f" /* |{self.p.expr(x)}|^({a}), once: its square is |{self.p.expr(x)}|^({2 * a}) */")
+        self.p.add_helper(Helper.POW_SQ)
+        self.p.shared_pows[(base, a)] = name
+        self.p.shared_pows[(base, 2 * a)] = self.p.call_helper(Helper.POW_SQ.value, name, base, self.p.lit(2 * a))
+        return [line]
 
     def fuzzy(self, f: FuzzyCall, depth: int) -> list[str]:
         ind = self.indent * depth
