@@ -1,8 +1,8 @@
-"""The generated controller's x^(p/3) and x^(p/5) (NAME_pow_third, NAME_pow_fifth) against libm's
-pow(x, p/3.0) and pow(x, p/5.0), compiled with every C compiler here and run with and without
+"""The generated controller's x^(p/3), x^(p/5) and x^(p/7) (NAME_pow_third, NAME_pow_fifth,
+NAME_pow_seventh) against libm's pow(x, p/3.0), pow(x, p/5.0) and pow(x, p/7.0), compiled with every C compiler here and run with and without
 AVX2/FMA: within 1e-15 relative of pow over a dense sample of the whole range for every p they take,
-within 7e-16 of the exact x^fl(p/q) (powl), and pow's own bits outside that range; the fifth root
-within 4e-16 (two ulp; measured one) of powl's over [2^-1000, 2^1000]. The correction constants
+within 7e-16 of the exact x^fl(p/q) (powl), and pow's own bits outside that range; the fifth and
+seventh roots within 4e-16 (two ulp; measured one) of powl's over [2^-1000, 2^1000]. The correction constants
 are recomputed with mpmath."""
 
 from __future__ import annotations
@@ -18,7 +18,8 @@ from hons_codegen.codegen.emit import generate
 from hons_codegen.derive.load import load_spec
 from tests.ctools import ROOT, c_compilers, compile_c
 
-SPEC = ROOT / "benchmarks" / "synthetic_n20.yaml"  # Psi^(8/3), |e|^(5/3), Psi^(8/5), G^(3/5) in its law
+SPEC = ROOT / "benchmarks" / "synthetic_n20.yaml"  # Psi^(8/3), |e|^(5/3), Psi^(8/5), G^(3/5), G^(5/7) in its law
+SEVENTHS = (1, 2, 3, 4, 5, 6, 8, 9, 10, 11, 12, 13)  # x^n root7(x^j), n <= 1
 
 DRIVER = r"""
 #include <math.h>
@@ -67,14 +68,18 @@ static void run(const char *name, pow_fn f, double q, const int *ps, int nps, do
 int main(void)
 {
     const int thirds[] = {2, 4, 5, 7, 8}, fifths[] = {1, 2, 3, 4, 6, 7, 8, 9};
-    double worst_root = 0.0;
+    const int sevenths[] = {1, 2, 3, 4, 5, 6, 8, 9, 10, 11, 12, 13};
+    double worst_root = 0.0, worst_root7 = 0.0;
     long i;
     run("third", synth20_pow_third, 3.0, thirds, 5, -360.0, 360.0);
     run("fifth", synth20_pow_fifth, 5.0, fifths, 8, -250.0, 250.0);
+    run("seventh", synth20_pow_seventh, 7.0, sevenths, 12, -160.0, 160.0);
     for (i = 0; i < 2000000; ++i) { /* the fifth root alone over its whole range */
         const double y = exp2(-1000.0 + 2000.0 * (double)i / 2000000.0);
         worst_root = fmax(worst_root, rel(synth20_root5(y), (double)powl((long double)y, 1.0L / 5.0L)));
+        worst_root7 = fmax(worst_root7, rel(synth20_root7(y), (double)powl((long double)y, 1.0L / 7.0L)));
     }
+    printf("root7 %.6g\n", worst_root7);
     printf("root5 %.6g\n", worst_root);
     return 0;
 }
@@ -98,18 +103,23 @@ def test_pow_roots_are_libm_pow_to_1e_15(cc, opt, source, tmp_path):
         out = subprocess.run([str(exe)], capture_output=True, text=True, check=True, env={**os.environ, **env})
         lines = out.stdout.splitlines()
         assert lines[-1].startswith("root5 ") and float(lines[-1].split()[1]) < 4e-16, (cc, opt, env, out.stdout)
-        rows = [line.split() for line in lines[:-1]]
+        assert lines[-2].startswith("root7 ") and float(lines[-2].split()[1]) < 4e-16, (cc, opt, env, out.stdout)
+        rows = [line.split() for line in lines[:-2]]
         assert [(r[0], int(r[1])) for r in rows] == ([("third", p) for p in (2, 4, 5, 7, 8)]
-                                                     + [("fifth", p) for p in (1, 2, 3, 4, 6, 7, 8, 9)]), out.stdout
-        for _, p, worst_libm, worst_exact, special in rows:
+                                                     + [("fifth", p) for p in (1, 2, 3, 4, 6, 7, 8, 9)]
+                                                     + [("seventh", p) for p in SEVENTHS]), out.stdout
+        for helper, p, worst_libm, worst_exact, special in rows:
             # the bound of the comments: the form 5e-16 of x^(p/q), the correction's rounding 1.1e-16, L's
             # error 1e-17; pow itself is within about 1.2e-16 of x^fl(p/q)
             assert float(worst_exact) < 7e-16, (cc, opt, env, p, out.stdout)
             assert float(worst_libm) < 1e-15, (cc, opt, env, p, out.stdout)
+            if helper == "seventh":  # the template's bound for the sevenths: 6.2e-16 (measured 4.44e-16)
+                assert float(worst_libm) < 6.2e-16, (cc, opt, env, p, out.stdout)
             assert int(special) == 0, (cc, opt, env, p, out.stdout)
 
 
-@pytest.mark.parametrize(("helper", "q", "ps"), [("third", 3, (2, 4, 5, 7, 8)), ("fifth", 5, (1, 2, 3, 4, 6, 7, 8, 9))])
+@pytest.mark.parametrize(("helper", "q", "ps"), [("third", 3, (2, 4, 5, 7, 8)), ("fifth", 5, (1, 2, 3, 4, 6, 7, 8, 9)),
+                                                 ("seventh", 7, SEVENTHS)])
 def test_pow_root_constants_are_delta_ln2(source, helper, q, ps):
     """slope[p] = delta_p ln 2 2^-52 and offset[p] = delta_p ln 2 1023, delta_p = fl(p/q) - p/q exactly,
     recomputed with fractions and mpmath from the text of the generated C."""
@@ -135,20 +145,21 @@ def test_pow_root_constants_are_delta_ln2(source, helper, q, ps):
         assert tables["offset"][p] == float(d * ln2 * 1023)
 
 
-def test_pow_roots_printed_for_thirds_and_fifths_only(source, tmp_path):
-    """The law calls them for x^(8/3), |e|^(5/3), Psi^(8/5) and G^(3/5), keeps pow for the other
+def test_pow_roots_printed_for_thirds_fifths_and_sevenths_only(source, tmp_path):
+    """The law calls them for x^(8/3), |e|^(5/3), Psi^(8/5), G^(3/5) and G^(5/7), keeps pow for the other
     exponents, and a float controller keeps powf (the seeded roots are double only)."""
     src = (source / "synth20_controller.c").read_text()
     assert "synth20_pow_third(Psi_1, 8)" in src and "synth20_pow_third(fabs(e_2), 5)" in src
     assert "synth20_pow_fifth(Psi_2, 8)" in src and "synth20_pow_fifth(G_1, 3)" in src
+    assert "synth20_pow_seventh(G_4, 5)" in src and re.search(r"pow\([^;]*, \d+\.0/7\.0\)", src) is None
     assert re.search(r"pow\([^;]*, \d+\.0/3\.0\)", src) is None
     assert re.search(r"pow\([A-Za-z_0-9()]*, [01]\.\d\)", src) is None  # 1.6, 0.6: p/5 printed as decimals
-    assert "pow(fabs(e_1), 22.0/15.0)" in src and "pow(G_4, 5.0/7.0)" in src
+    assert "pow(fabs(e_1), 22.0/15.0)" in src and "pow(G_6, 7.0/9.0)" in src
     text = SPEC.read_text().replace("name: synth20", "name: synth20\ncodegen: {real: float}")
     (tmp_path / "f.yaml").write_text(text)
     generate(load_spec(tmp_path / "f.yaml"), tmp_path / "f")
     fsrc = (tmp_path / "f" / "synth20_controller.c").read_text()
-    assert "pow_third" not in fsrc and "pow_fifth" not in fsrc and "pow_sq" not in fsrc
+    assert "pow_third" not in fsrc and "pow_fifth" not in fsrc and "pow_seventh" not in fsrc and "pow_sq" not in fsrc
     assert "powf(Psi_1, 8.0F/3.0F)" in fsrc and "powf(Psi_2, 1.6F)" in fsrc
 
 

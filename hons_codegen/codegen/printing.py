@@ -29,11 +29,13 @@ class Helper(Enum):
     CBRT = "cbrt"  # the C controller's seeded cube root (double only; controller.c.j2 holds it, no sim uses it)
     POW_THIRD = "pow_third"  # the C controller's x^(p/3) as libm's pow gives it (double only; uses CBRT)
     POW_FIFTH = "pow_fifth"  # the same for x^(p/5), with its own fifth root (double only)
+    POW_SEVENTH = "pow_seventh"  # the same for x^(p/7), with its own seventh root (double only)
     POW_SQ = "pow_sq"  # the C controller's |x|^(2a) as the square of a |x|^a it computes anyway (double only)
 
 
 # helpers whose text is in the controller's own template, not in the simulation runtime's sources
-CONTROLLER_ONLY = frozenset({Helper.CBRT, Helper.POW_THIRD, Helper.POW_FIFTH, Helper.POW_SQ})
+CONTROLLER_ONLY = frozenset({Helper.CBRT, Helper.POW_THIRD, Helper.POW_FIFTH, Helper.POW_SEVENTH,
+                             Helper.POW_SQ})
 
 
 class CodegenError(ValueError):

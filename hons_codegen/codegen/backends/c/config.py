@@ -39,6 +39,7 @@ def context(backend: Backend, program: Program, spec: Spec) -> dict:
     return shared(program, spec) | law(w, program, spec, c_comment) | {
         "uses_pow_third": w.p.uses(Helper.POW_THIRD), "pow_third": pow_root_table(3),  # recorded by law()
         "uses_pow_fifth": w.p.uses(Helper.POW_FIFTH), "pow_fifth": pow_root_table(5),
+        "uses_pow_seventh": w.p.uses(Helper.POW_SEVENTH), "pow_seventh": pow_root_table(7),
         "uses_pow_sq": w.p.uses(Helper.POW_SQ),
         "tiny": CPrinter(spec.name, spec.real, {}).lit(sp.Rational(1, 10**15) if fl else sp.Rational(1, 10**150)),
         "fsuffix": "f" if fl else "", "lsuffix": "F" if fl else "",

@@ -7,15 +7,16 @@ from sympy.printing.c import C99CodePrinter
 
 from hons_codegen.codegen.printing import CodegenError, Helper, SharedPrinter, fold_numbers
 
-# the p of x^(p/q) that NAME_pow_third and NAME_pow_fifth take: x^n root(x^j), p = q n + j, n <= 2 and
-# j <= 2 for thirds (p = 1 is cbrt itself), n <= 1 and j <= 4 for fifths (the roundings of x^n and x^j
-# stay within the 1e-15 the law's rule allows)
-POW_ROOTS = {3: (2, 4, 5, 7, 8), 5: (1, 2, 3, 4, 6, 7, 8, 9)}
-_POW_HELPER = {3: Helper.POW_THIRD, 5: Helper.POW_FIFTH}
+# the p of x^(p/q) that NAME_pow_third, NAME_pow_fifth and NAME_pow_seventh take: x^n root(x^j),
+# p = q n + j, n <= 2 and j <= 2 for thirds (p = 1 is cbrt itself), n <= 1 and j <= q - 1 for fifths
+# and sevenths (the roundings of x^n and x^j stay within the 1e-15 the law's rule allows; the
+# template's comments bound them)
+POW_ROOTS = {3: (2, 4, 5, 7, 8), 5: (1, 2, 3, 4, 6, 7, 8, 9), 7: (1, 2, 3, 4, 5, 6, 8, 9, 10, 11, 12, 13)}
+_POW_HELPER = {3: Helper.POW_THIRD, 5: Helper.POW_FIFTH, 7: Helper.POW_SEVENTH}
 
 
 def pow_root_table(q: int) -> dict[str, list[str]]:
-    """NAME_pow_third's (q = 3) or NAME_pow_fifth's (q = 5) correction constants by p:
+    """NAME_pow_third's, NAME_pow_fifth's or NAME_pow_seventh's (q = 3, 5, 7) correction constants by p:
     delta_p = fl(p/q) - p/q exactly, times ln 2 (as 2^-52 and 1023 of it: the slope and offset of
     ln x read from the bits), each rounded once."""
     size = max(POW_ROOTS[q]) + 1
