@@ -243,3 +243,29 @@ def test_pow_sq_printed_for_the_ratio_two_pair_only(source):
     assert src.count("synth20_pow_sq(") == 3  # the helper and its two calls
     py = (source / "synth20_controller.py").read_text()
     assert py.count("58/21") + py.count("58.0/21.0") >= 2 and "pow_sq" not in py
+
+
+def test_pow_sq_name_no_statement_prints_is_not_declared(tmp_path, monkeypatch):
+    """A shared name whose power no statement prints through it (here a pair the writer is told of,
+    |e|^(1/11) and |e|^(2/11), that no statement takes) is left out: no unused local under -Werror,
+    and the real pairs stay."""
+    import sympy as sp
+
+    from hons_codegen.codegen.backends.c import statements
+
+    real = statements.CLang.square_pairs
+    told = []
+
+    def with_a_ghost(self, stmts):
+        pairs = real(self, stmts)
+        if pairs:
+            told.append(pairs[0])
+            pairs = [*pairs, (pairs[0][0], pairs[0][1], sp.Rational(1, 11))]
+        return pairs
+
+    monkeypatch.setattr(statements.CLang, "square_pairs", with_a_ghost)
+    generate(load_spec(SPEC), tmp_path)
+    src = (tmp_path / "synth20_controller.c").read_text()
+    assert len(told) == 2 and "11.0" not in src and "1/11" not in src
+    assert src.count("const synth20_real pw_") == 2 and src.count("synth20_pow_sq(pw_") == 2
+    compile_c([tmp_path / "synth20_controller.c"], tmp_path / "c.o", flags=["-O2", "-I", str(tmp_path)], kind="object")

@@ -42,9 +42,10 @@ class CPrinter(SharedPrinter, C99CodePrinter):
         self.literal_suffix = "F" if real == "float" else ""
         self.func_suffix = "f" if real == "float" else ""
         self.fast_roots = True
-        # |x|^a spelled as a name the writer declared (NAME_pow_sq's pairs, statements.py), by the
-        # printed |x| and a
-        self.shared_pows: dict[tuple[str, sp.Rational], str] = {}
+        # |x|^a spelled from a name the writer declared (NAME_pow_sq's pairs, statements.py), by the
+        # printed |x| and a: (the text, the name); the names printed so far
+        self.shared_pows: dict[tuple[str, sp.Rational], tuple[str, str]] = {}
+        self.shared_used: set[str] = set()
 
     def call(self, fn: str, *args: str) -> str:
         if fn == "cbrt" and self.seeded_cbrt:
@@ -59,7 +60,10 @@ class CPrinter(SharedPrinter, C99CodePrinter):
     def pow_const(self, base: str, ex: sp.Rational, atomic: bool) -> str:
         shared = self.shared_pows.get((base, ex))
         if shared is not None:
-            return shared
+            self.shared_used.add(shared[1])
+            if shared[0] != shared[1]:
+                self.add_helper(Helper.POW_SQ)
+            return shared[0]
         q, p = int(ex.q), int(ex.p)
         if self.seeded_cbrt and p in POW_ROOTS.get(q, ()):
             if q == 3:

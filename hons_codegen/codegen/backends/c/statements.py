@@ -59,13 +59,16 @@ class CLang(StatementWriter):
             return super().lines_stmts(stmts, depth)
         out: list[str] = []
         saved = dict(self.p.shared_pows)
+        declared: dict[int, str] = {}  # line of out -> the name it declares
         for k, s in enumerate(stmts):
             for first, x, a in pairs:
                 if first == k:
-                    out += self.share_pow(x, a, depth)
+                    declared[len(out)], line = self.share_pow(x, a, depth)
+                    out.append(line)
             out += super().lines_stmts([s], depth)
         self.p.shared_pows = saved
-        return out
+        # a name no statement printed (its power spelled otherwise) is not declared: no unused local
+        return [ln for i, ln in enumerate(out) if declared.get(i, "") in self.p.shared_used or i not in declared]
 
     def square_pairs(self, stmts: tuple[Stmt, ...] | list[Stmt]) -> list[tuple[int, sp.Expr, sp.Rational]]:
         """(index of the first assignment that takes either, x, a) for each x with |x|^a and |x|^(2a)
@@ -79,8 +82,8 @@ class CLang(StatementWriter):
         return sorted((min(k, first[(x, 2 * a)]), x, a) for (x, a), k in first.items()
                       if (x, 2 * a) in first and (x, a / 2) not in first)
 
-    def share_pow(self, x: sp.Expr, a: sp.Rational, depth: int) -> list[str]:
-        """Declare |x|^a and have the printer spell |x|^a and |x|^(2a) from it."""
+    def share_pow(self, x: sp.Expr, a: sp.Rational, depth: int) -> tuple[str, str]:
+        """The name and the line that declare |x|^a; the printer spells |x|^a and |x|^(2a) from it."""
         base = self.p.call("fabs", self.p.expr(x))
         self.n_shared += 1
         while f"pw_{self.n_shared}" in self.taken:
@@ -89,10 +92,10 @@ class CLang(StatementWriter):
         self.taken.add(name)
         line = (f"{self.indent * depth}const {self.real} {name} = {self.p.call_pow(base, self.p.lit(a), True)};"
                 f" /* |{self.p.expr(x)}|^({a}), once: its square is |{self.p.expr(x)}|^({2 * a}) */")
-        self.p.add_helper(Helper.POW_SQ)
-        self.p.shared_pows[(base, a)] = name
-        self.p.shared_pows[(base, 2 * a)] = self.p.call_helper(Helper.POW_SQ.value, name, base, self.p.lit(2 * a))
-        return [line]
+        self.p.shared_pows[(base, a)] = (name, name)
+        square = self.p.call_helper(Helper.POW_SQ.value, name, base, self.p.lit(2 * a))
+        self.p.shared_pows[(base, 2 * a)] = (square, name)
+        return name, line
 
     def fuzzy(self, f: FuzzyCall, depth: int) -> list[str]:
         ind = self.indent * depth
