@@ -7,15 +7,16 @@ from sympy.printing.c import C99CodePrinter
 
 from hons_codegen.codegen.printing import CodegenError, Helper, SharedPrinter, fold_numbers
 
-# the p of x^(p/q) that NAME_pow_third and NAME_pow_fifth take: x^n root(x^j), p = q n + j, n <= 2 and
-# j <= 2 for thirds (p = 1 is cbrt itself), n <= 1 and j <= 4 for fifths (the roundings of x^n and x^j
-# stay within the 1e-15 the law's rule allows)
-POW_ROOTS = {3: (2, 4, 5, 7, 8), 5: (1, 2, 3, 4, 6, 7, 8, 9)}
-_POW_HELPER = {3: Helper.POW_THIRD, 5: Helper.POW_FIFTH}
+# the p of x^(p/q) that NAME_pow_third, NAME_pow_fifth and NAME_pow_seventh take: x^n root(x^j),
+# p = q n + j, n <= 2 and j <= 2 for thirds (p = 1 is cbrt itself), n <= 1 and j <= q - 1 for fifths
+# and sevenths (the roundings of x^n and x^j stay within the 1e-15 the law's rule allows; the
+# template's comments bound them)
+POW_ROOTS = {3: (2, 4, 5, 7, 8), 5: (1, 2, 3, 4, 6, 7, 8, 9), 7: (1, 2, 3, 4, 5, 6, 8, 9, 10, 11, 12, 13)}
+_POW_HELPER = {3: Helper.POW_THIRD, 5: Helper.POW_FIFTH, 7: Helper.POW_SEVENTH}
 
 
 def pow_root_table(q: int) -> dict[str, list[str]]:
-    """NAME_pow_third's (q = 3) or NAME_pow_fifth's (q = 5) correction constants by p:
+    """NAME_pow_third's, NAME_pow_fifth's or NAME_pow_seventh's (q = 3, 5, 7) correction constants by p:
     delta_p = fl(p/q) - p/q exactly, times ln 2 (as 2^-52 and 1023 of it: the slope and offset of
     ln x read from the bits), each rounded once."""
     size = max(POW_ROOTS[q]) + 1
@@ -41,6 +42,10 @@ class CPrinter(SharedPrinter, C99CodePrinter):
         self.literal_suffix = "F" if real == "float" else ""
         self.func_suffix = "f" if real == "float" else ""
         self.fast_roots = True
+        # |x|^a spelled from a name the writer declared (NAME_pow_sq's pairs, statements.py), by the
+        # printed |x| and a: (the text, the name); the names printed so far
+        self.shared_pows: dict[tuple[str, sp.Rational], tuple[str, str]] = {}
+        self.shared_used: set[str] = set()
 
     def call(self, fn: str, *args: str) -> str:
         if fn == "cbrt" and self.seeded_cbrt:
@@ -48,7 +53,17 @@ class CPrinter(SharedPrinter, C99CodePrinter):
             return self.call_helper(Helper.CBRT.value, *args)
         return f"{fn}{self.func_suffix}({', '.join(args)})"
 
+    def prints_pow(self, ex: sp.Rational) -> bool:
+        """True when |x|^ex (AbsPow) is printed as a call of libm's pow."""
+        return not ex.is_Integer and not (self.seeded_cbrt and int(ex.p) in POW_ROOTS.get(int(ex.q), ()))
+
     def pow_const(self, base: str, ex: sp.Rational, atomic: bool) -> str:
+        shared = self.shared_pows.get((base, ex))
+        if shared is not None:
+            self.shared_used.add(shared[1])
+            if shared[0] != shared[1]:
+                self.add_helper(Helper.POW_SQ)
+            return shared[0]
         q, p = int(ex.q), int(ex.p)
         if self.seeded_cbrt and p in POW_ROOTS.get(q, ()):
             if q == 3:
