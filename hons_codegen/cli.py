@@ -16,9 +16,6 @@ from hons_codegen.arguments import EXIT_BAD_INPUT, build_parser
 from hons_codegen.errors import SpecError, SpecErrors
 
 EXIT_OK, EXIT_FAIL = 0, 1
-# set by ``run``, the command line's entry point: only the command line forks its rendering ahead
-# (api.ahead); a program that calls ``main`` or the API (a notebook's kernel) is never forked
-_CONSOLE = False
 
 
 def _load(path: str, real: str | None = None):
@@ -57,19 +54,8 @@ def cmd_generate(args: argparse.Namespace) -> int:
 
     if not args.output.strip() or "\0" in args.output:
         raise SpecErrors([SpecError(args.spec, "-o", f"expected an output folder name, got {args.output!r}")])
+    design = Design(args.spec, _load(args.spec, getattr(args, "real", None)))  # conditions proven in that type
     tpl = getattr(args, "templates", None)
-    import hons_codegen.derive.load  # noqa: F401 - sympy and the loader, so the copy below shares them
-    from hons_codegen.api import ahead
-
-    early = ahead.start(args.spec, args.real, args.caller_signals, tpl) if _CONSOLE else None  # on the other core
-    try:
-        design = Design(args.spec, _load(args.spec, getattr(args, "real", None)))  # conditions proven in that type
-    except BaseException:
-        if early is not None:
-            early.cancel()
-        raise
-    if early is not None:
-        early.offer(design.spec)
     if args.check:
         options = design.options(args.real, args.caller_signals, tpl)
         return _check(args, design.spec, design.render(args.real, args.caller_signals, tpl), options)
@@ -139,8 +125,6 @@ def run() -> None:
     handlers still run and stdout and stderr are flushed. While another thread is alive, the process
     exits the usual way, which waits for it. ``main`` itself returns (tests and callers use it in
     process)."""
-    global _CONSOLE
-    _CONSOLE = True
     try:
         code = main()
     except SystemExit as exc:  # argparse: --help, --version, a usage error

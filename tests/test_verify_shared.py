@@ -18,7 +18,6 @@ from pathlib import Path
 import pytest
 import sympy as sp
 
-from hons_codegen import forked as hons_forked
 from hons_codegen.derive.load import load_spec
 from hons_codegen.derive.mapping import generic
 from hons_codegen.spec.expressions import T
@@ -145,7 +144,7 @@ def test_two_processes_give_the_serial_results(subj, monkeypatch):
     def broken(*_a, **_k):  # the forked copy dies before it answers: its share runs here
         raise RuntimeError("the copy's answer is lost")
 
-    monkeypatch.setattr(hons_forked.pickle, "dumps", broken)  # the pickling of the copy's answer
+    monkeypatch.setattr(parallel.pickle, "dumps", broken)
     assert _key(run_all(subj)) == _key(serial)
 
 

@@ -38,22 +38,14 @@ def load_spec_bytes(file: str, raw_bytes: bytes, real: str | None = None) -> Spe
     return loader.load_spec_bytes(file, raw_bytes, real, finish=finish)
 
 
-def read_unproven(path: str | Path, real: str | None = None) -> Spec:
-    """The spec with every field read and each mapping resolved, and nothing proven: no condition
-    over the horizon, no name or constant check. Only for work that is thrown away unless a proven
-    load gives an equal spec (generate's render ahead, ``api.ahead``)."""
-    return loader.load_spec(path, real, finish=finish, prove=False)
-
-
 def finish(spec: Spec, raw: Any, loading: Any) -> Spec:
     """``spec.loader.Finish``: the mappings (docs/mappings.md), then the name and constant checks."""
     col = loading.col
     loading.phase = "checking that each state's mapping applies"
     spec = resolve_mappings(spec, raw, col.add, check=not col.blocking)
     col.raise_if_any()
-    if getattr(loading, "prove", True):
-        loading.phase = "deriving the control law (the name and constant checks)"
-        check_names(spec, col.add)
+    loading.phase = "deriving the control law (the name and constant checks)"
+    check_names(spec, col.add)
     return spec
 
 

@@ -73,16 +73,16 @@ class _Collector:
             raise SpecErrors(self.errors)
 
 
-def load_spec(path: str | Path, real: str | None = None, *, finish: Finish, prove: bool = True) -> Spec:
+def load_spec(path: str | Path, real: str | None = None, *, finish: Finish) -> Spec:
     """Read, validate and resolve a spec file; raise SpecErrors (exit code 2) on any problem.
     ``real`` (``generate --real``) replaces codegen.real before the checks, so every condition is
     proven in the type the code will use. Callers load through ``derive.load.load_spec``, which
-    gives ``finish``. ``prove=False`` reads every field and proves nothing (``derive.load.read_unproven``)."""
+    gives ``finish``."""
     path = Path(path)
     file = str(path)
     if not file:
         raise SpecErrors([SpecError("SPEC", "", "the spec file name is empty")])
-    return load_spec_bytes(file, read_spec_file(file), real, finish=finish, prove=prove)
+    return load_spec_bytes(file, read_spec_file(file), real, finish=finish)
 
 
 def read_spec_file(file: str) -> bytes:
@@ -110,8 +110,7 @@ def read_spec_file(file: str) -> bytes:
 MAX_SPEC_BYTES = 1_000_000
 
 
-def load_spec_bytes(file: str, raw_bytes: bytes, real: str | None = None, *, finish: Finish,
-                    prove: bool = True) -> Spec:
+def load_spec_bytes(file: str, raw_bytes: bytes, real: str | None = None, *, finish: Finish) -> Spec:
     """The same as ``load_spec`` for a spec's bytes already in memory (a Dask worker gets them so)."""
     if len(raw_bytes) > MAX_SPEC_BYTES:
         raise SpecErrors([SpecError(file, "", "the spec file is larger than 1 MB")])
@@ -125,11 +124,10 @@ def load_spec_bytes(file: str, raw_bytes: bytes, real: str | None = None, *, fin
         doc = yamlsource.load(file, text)
     except SpecError as exc:
         raise SpecErrors([exc]) from None
-    return resolve(doc, hashlib.sha256(raw_bytes).hexdigest(), real, finish=finish, prove=prove)
+    return resolve(doc, hashlib.sha256(raw_bytes).hexdigest(), real, finish=finish)
 
 
-def resolve(doc: yamlsource.Document, sha: str, real: str | None = None, *, finish: Finish,
-            prove: bool = True) -> Spec:
+def resolve(doc: yamlsource.Document, sha: str, real: str | None = None, *, finish: Finish) -> Spec:
     col = _Collector(doc)
     if not isinstance(doc.data, dict):
         col.add((), "expected a mapping of spec fields at the top level")
@@ -142,7 +140,7 @@ def resolve(doc: yamlsource.Document, sha: str, real: str | None = None, *, fini
     col.held = held  # after the schema's own messages, which are about exactly these fields
     if real is not None and real != raw.codegen.real:
         raw = raw.model_copy(update={"codegen": raw.codegen.model_copy(update={"real": real})})
-    resolver = _Resolver(col, raw, finish, prove)
+    resolver = _Resolver(col, raw, finish)
     try:  # one budget for the whole load: cooperative in the proofs, a hard timer around everything else
         budget = limits.LOAD_BUDGET
         with deadline(budget), hard_deadline(budget + HARD_GRACE):
@@ -188,11 +186,10 @@ class Finish(Protocol):
 
 
 class _Resolver(FieldReader):
-    def __init__(self, col: _Collector, raw: RawSpec, finish: Finish, prove: bool = True) -> None:
+    def __init__(self, col: _Collector, raw: RawSpec, finish: Finish) -> None:
         self.col = col
         self.raw = raw
         self.finish = finish
-        self.prove = prove  # False: the fields read and resolved, none of the proofs run
         self.phase = "reading the fields"  # what the loader is doing, for a message when the budget runs out
 
     def run(self, file: str, sha: str) -> Spec:
@@ -285,10 +282,6 @@ class _Resolver(FieldReader):
             units=self.units(raw.units, names),
         )
         col.raise_if_held()
-        if not self.prove:
-            spec = self.finish(spec, raw, self)
-            col.raise_if_any()
-            return spec
         self.phase = "proving the conditions over the horizon (bounds, y_d and their gaps)"
         proved_key = (cache.fingerprint(spec),)
         if cache.get("conditions", proved_key) is not True:  # proved before: this exact spec, these sources

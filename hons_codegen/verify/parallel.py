@@ -6,16 +6,19 @@ only where it runs differs. The share sent to the other process is the numeric o
 numeric searches, the compiled C, the generated Python, CasADi): the symbolic checks stay here.
 The results come back pickled over a pipe and are listed in the registry's order. A copy that dies
 or sends an incomplete answer costs nothing but time: its checks are then run here.
-Forking is used only where it is safe and pays (``hons_codegen.forked.may_fork``: Linux, two usable
-cores, no other thread running, no ``HONS_VERIFY_JOBS=1``) and for a run of many checks (a test
-that runs one check stays in process).
+Forking is used only where it is safe and pays: Linux, two usable cores, no ``HONS_VERIFY_JOBS=1``,
+no other thread running (a lock held by one would stay held in the copy), and a run of many
+checks (a test that runs one check stays in process).
 """
 
 from __future__ import annotations
 
+import os
+import pickle
+import sys
+import threading
 from collections.abc import Callable
 
-from hons_codegen import forked
 from hons_codegen.verify.registry import CheckDef, Result
 
 # the check modules whose checks the other process runs (mostly numeric: compiled code, searches)
@@ -26,9 +29,18 @@ MIN_CHECKS = 20  # fewer checks than this run in one process (forking costs a fe
 
 def jobs(todo: list[CheckDef]) -> int:
     """1 or 2: how many processes run ``todo``."""
-    if len(todo) < MIN_CHECKS:
+    env = os.environ.get("HONS_VERIFY_JOBS", "").strip()
+    if env in ("1", "0"):
         return 1
-    return 2 if forked.may_fork("HONS_VERIFY_JOBS") else 1
+    if not hasattr(os, "fork") or not sys.platform.startswith("linux") or len(todo) < MIN_CHECKS:
+        return 1
+    if threading.active_count() > 1:  # a lock another thread holds would stay held in the copy
+        return 1
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cores = os.cpu_count() or 1
+    return 2 if cores >= 2 else 1
 
 
 def split(todo: list[CheckDef]) -> tuple[list[CheckDef], list[CheckDef]]:
@@ -41,11 +53,32 @@ def run_forked(there: list[CheckDef], subj, run: Callable[[list[CheckDef], objec
     """Start ``run(there, subj)`` in a forked child; returns a function that waits for its results
     (None when the child did not deliver them all: a list of ``Result`` covering ``there``, or a
     (text, such a list) pair)."""
-    child = forked.start(lambda: run(there, subj))
+    for stream in (sys.stdout, sys.stderr):
+        stream.flush()  # nothing buffered is written twice
+    read_end, write_end = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: run its share, send it, leave without running any exit handler
+        code = 0
+        try:
+            os.close(read_end)
+            data = pickle.dumps(run(there, subj), protocol=pickle.HIGHEST_PROTOCOL)
+            with os.fdopen(write_end, "wb") as w:
+                w.write(data)
+        except BaseException:  # noqa: BLE001 - the parent runs the share itself
+            code = 1
+        finally:
+            os._exit(code)
+    os.close(write_end)
 
     def wait() -> list[Result] | None:
-        got = child.result()
-        if got is None:
+        with os.fdopen(read_end, "rb") as r:
+            data = r.read()
+        _, status = os.waitpid(pid, 0)
+        if status != 0 or not data:
+            return None
+        try:
+            got = pickle.loads(data)
+        except Exception:  # noqa: BLE001 - an incomplete answer: run the share here
             return None
         rs = got[1] if isinstance(got, tuple) and len(got) == 2 and isinstance(got[0], str) else got
         if not isinstance(rs, list) or not all(isinstance(r, Result) for r in rs):
