@@ -72,14 +72,12 @@ def _pycache() -> str:
     return _PYCACHE[0]
 
 
-def _child(argv: list[str], cache: str | None = None,
-           extra: dict[str, str] | None = None) -> tuple[float, float, subprocess.CompletedProcess]:
+def _child(argv: list[str], cache: str | None = None) -> tuple[float, float, subprocess.CompletedProcess]:
     """One cold process: its wall seconds, its CPU seconds (user + system, from the kernel) and its
     result; ``cache`` is its HONS_CODEGEN_CACHE folder (hons_codegen.cache), None: a new empty one."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     env["PYTHONPYCACHEPREFIX"] = _PYCACHE[0] if _PYCACHE else tempfile.mkdtemp(prefix="bench-pycache-")
     env["HONS_CODEGEN_CACHE"] = cache or tempfile.mkdtemp(prefix="bench-cache-")
-    env.update(extra or {})
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     proc = subprocess.run(argv, check=True, capture_output=True, text=True, cwd=ROOT, env=env)
@@ -88,8 +86,7 @@ def _child(argv: list[str], cache: str | None = None,
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), proc
 
 
-def generate_figures(spec: Path, repeats: int = 7, warm: str = "spec",
-                     extra: dict[str, str] | None = None) -> dict[str, float]:
+def generate_figures(spec: Path, repeats: int = 7, warm: str = "spec") -> dict[str, float]:
     """``generate`` in cold processes (imports included): the median wall and CPU seconds, with the
     cache (hons_codegen.cache) filled by an earlier run of the same spec (``warm="spec"``: every later
     run of it), by a run of another spec (``"tool"``: the compiled templates and the other
@@ -117,7 +114,7 @@ def generate_figures(spec: Path, repeats: int = 7, warm: str = "spec",
             return f"{tmp}/cache{k}"
 
         for k in range(repeats):
-            wall, cpu, _ = _child([py, *_GENERATE, "generate", str(spec), "-o", f"{tmp}/out{k}"], cache_for(k), extra)
+            wall, cpu, _ = _child([py, *_GENERATE, "generate", str(spec), "-o", f"{tmp}/out{k}"], cache_for(k))
             walls.append(wall)
             cpus.append(cpu)
         cache = cache_for(repeats)
@@ -198,15 +195,12 @@ def main() -> None:
     ref = statistics.median(_child([py, "-c", "import sympy, os; os._exit(0)"])[1] for _ in range(5))
     print(f"this host now: `import sympy` alone takes {ref:.2f} s CPU (median of 5; the floor of any run that "
           "reads a spec; this host's speed drifts by 20-40% between hours)")
-    one = {"HONS_GENERATE_JOBS": "1"}
-    for warm, what, extra in (("spec", "cache filled (every run after the first)", None),
-                              ("tool", "the tool's cache filled by another spec (a new spec's first run)", None),
-                              ("tool", "a new spec's first run, in one process (HONS_GENERATE_JOBS=1)", one),
-                              ("none", "cache empty (the tool's first run on a machine)", None)):
-        g = generate_figures(ex1, warm=warm, extra=extra)
+    for warm, what in (("spec", "cache filled (every run after the first)"),
+                       ("tool", "the tool's cache filled by another spec (a new spec's first run)"),
+                       ("none", "cache empty (the tool's first run on a machine)")):
+        g = generate_figures(ex1, warm=warm)
         print(f"generate example1, cold process, imports included, {what} (median of 7): wall {g['wall']:.2f} s "
-              f"(min {g['wall_min']:.2f} s), CPU {g['cpu']:.2f} s (the copy rendering ahead included)   "
-              "(target: wall <= 1.0 s on an idle machine)")
+              f"(min {g['wall_min']:.2f} s), CPU {g['cpu']:.2f} s   (target: wall <= 1.0 s on an idle machine)")
         print(f"  imports: {100 * g['import_share_wall']:.0f}% of the wall (-X importtime, top-level imports); "
               f"{g['cpu_imports']:.2f} s CPU = {100 * g['cpu_imports'] / g['cpu']:.0f}% of the CPU "
               f"(importing the same modules alone; the bare interpreter's {g['cpu_interpreter']:.2f} s subtracted)")
