@@ -13,7 +13,9 @@ must succeed (no error path is timed).
 The generated Python controller of Example 1 is timed the same way: one scalar ``evaluate`` call
 (and, as its floor, the law alone: ``_law`` on plain floats), one ``control`` call (u alone, no
 record; its body ``_law_u`` alone as its floor), and ``evaluate_batch`` over the same 4096 points,
-per point; the batch is first checked against the scalar calls (the same codes,
+per point: the median of five calls in a row, the steady state the scalar loop's 4096 calls are in
+(the first call after that loop, its arrays pushed out of the caches, is printed too); the batch is
+first checked against the scalar calls (the same codes,
 values to 1e-12). The Python figures are the thread's CPU time (``time.thread_time``), which
 time slices given to other processes on a shared machine do not add to (caches shared with them
 still can); the machine's load (``os.getloadavg()``) is printed before and after.
@@ -222,7 +224,8 @@ def python_figures(rounds: int, points: int = 4096) -> dict[str, list[float]]:
             raise SystemExit(f"control differs from evaluate at point {k}")
     if not (batch.code == 0).any():
         raise SystemExit("no point is inside the constraint set: the benchmark would time the error path")
-    out: dict[str, list[float]] = {"scalar": [], "law": [], "control": [], "law_u": [], "batch": []}
+    out: dict[str, list[float]] = {"scalar": [], "law": [], "control": [], "law_u": [], "batch": [],
+                                   "batch_warm": []}
     good = [p for k, p in enumerate(pts) if batch.code[k] == 0]  # control raises elsewhere
     good_law = [(b, tuple(c), tuple(a)) for a, b, c in good]
     law_args = [(b, tuple(c), tuple(a)) for a, b, c in pts]
@@ -237,6 +240,14 @@ def python_figures(rounds: int, points: int = 4096) -> dict[str, list[float]]:
         t2 = clock()
         mod.evaluate_batch(th, t, x)
         t3 = clock()
+        out["batch"].append((t3 - t2) / points * 1e6)
+        warm = []  # the same call repeated: the steady state, as the scalar loop's 4096 calls are
+        for _ in range(5):
+            w0 = clock()
+            mod.evaluate_batch(th, t, x)
+            warm.append(clock() - w0)
+        out["batch_warm"].append(statistics.median(warm) / points * 1e6)
+        t3 = clock()
         for a, b, c in good:
             mod.control(a, b, c)
         t4 = clock()
@@ -245,7 +256,6 @@ def python_figures(rounds: int, points: int = 4096) -> dict[str, list[float]]:
         t5 = clock()
         out["scalar"].append((t1 - t0) / points * 1e6)
         out["law"].append((t2 - t1) / points * 1e6)
-        out["batch"].append((t3 - t2) / points * 1e6)
         out["control"].append((t4 - t3) / len(good) * 1e6)
         out["law_u"].append((t5 - t4) / len(good) * 1e6)
     return out
@@ -261,9 +271,12 @@ def main() -> None:
     print(f"before: {_load()} ({os.cpu_count()} cores)")
     if args.python_rounds:
         py = python_figures(args.python_rounds)
-        per = statistics.median(s / b for s, b in zip(py["scalar"], py["batch"], strict=True))
+        per = statistics.median(s / b for s, b in zip(py["scalar"], py["batch_warm"], strict=True))
+        cold = statistics.median(s / b for s, b in zip(py["scalar"], py["batch"], strict=True))
         print(f"python example1: evaluate {min(py['scalar']):.2f} us/call (law alone {min(py['law']):.2f} us), "
-              f"evaluate_batch {min(py['batch']):.3f} us/point on 4096 points   scalar/batch = {per:.1f}x")
+              f"evaluate_batch {min(py['batch_warm']):.3f} us/point on 4096 points   scalar/batch = {per:.1f}x "
+              f"(the batch's first call after the scalar loop, its arrays out of the caches: "
+              f"{min(py['batch']):.3f} us/point, {cold:.1f}x)")
         ratio = statistics.median(c / s for c, s in zip(py["control"], py["scalar"], strict=True))
         print(f"python example1: control {min(py['control']):.2f} us/call (_law_u alone {min(py['law_u']):.2f} us)"
               f"   control/evaluate = {ratio:.2f}x")
