@@ -76,7 +76,7 @@ def _child(argv: list[str], cache: str | None = None) -> tuple[float, float, sub
     """One cold process: its wall seconds, its CPU seconds (user + system, from the kernel) and its
     result; ``cache`` is its HONS_CODEGEN_CACHE folder (hons_codegen.cache), None: a new empty one."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-    env["PYTHONPYCACHEPREFIX"] = _PYCACHE[0] if _PYCACHE else tempfile.mkdtemp(prefix="bench-pycache-")
+    env["PYTHONPYCACHEPREFIX"] = _pycache()
     env["HONS_CODEGEN_CACHE"] = cache or tempfile.mkdtemp(prefix="bench-cache-")
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
@@ -97,7 +97,6 @@ def generate_figures(spec: Path, repeats: int = 7, warm: str = "spec") -> dict[s
     import shutil
 
     py = str(ROOT / ".venv" / "bin" / "python")
-    _pycache()
     walls, cpus = [], []
     with tempfile.TemporaryDirectory() as tmp:
         filled = f"{tmp}/filled"
@@ -190,7 +189,6 @@ def main() -> None:
     print(f"machine: {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} (1, 5, 15 min)")
     print("generate runs as `python -m hons_codegen`, its modules' bytecode compiled once first, as an installed "
           "package has it")
-    _pycache()
     py = str(ROOT / ".venv" / "bin" / "python")
     ref = statistics.median(_child([py, "-c", "import sympy, os; os._exit(0)"])[1] for _ in range(5))
     print(f"this host now: `import sympy` alone takes {ref:.2f} s CPU (median of 5; the floor of any run that "

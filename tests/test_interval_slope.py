@@ -47,8 +47,22 @@ def test_the_slope_is_taken_once_and_tightens_the_search(monkeypatch) -> None:
     assert with_mv.lower_bound <= sampled.min()
 
 
-def test_a_derivative_no_rule_covers_leaves_the_natural_bound() -> None:
-    # Abs' derivative is sign(.), which the enclosures do not cover: the proof still ends, by the natural bound
-    f = sp.Rational(3, 2) + sp.Abs(sp.sin(T)) - sp.Abs(sp.sin(T + sp.Rational(1, 10**9)))
+def test_a_derivative_no_rule_covers_leaves_the_natural_bound(monkeypatch) -> None:
+    # the derivative's enclosure refused (as for an f' with a function no rule covers): the search
+    # still ends, by the natural bound alone, with the cells the natural bound needs
+    f = sp.Rational(3, 2) + sp.sin(T) - sp.sin(T + sp.Rational(1, 10**9))
+    natural_only = I.prove_positive(f, 0.0, 10.0, mean_value=False)
+    real = I.compile_raising
+    asked: list[sp.Expr] = []
+
+    def refuse_the_slope(expr, var):
+        asked.append(expr)
+        if expr != f:
+            raise I.Unsupported("no rule for this derivative")
+        return real(expr, var)
+
+    monkeypatch.setattr(I, "compile_raising", refuse_the_slope)
     res = I.prove_positive(f, 0.0, 10.0)
+    assert len(asked) == 2 and asked[1] == sp.diff(f, T)  # the slope was asked for, and refused
     assert res.status == "proven"
+    assert res.cells == natural_only.cells
