@@ -47,14 +47,16 @@ class ControllerError(ArithmeticError):
 _ZEROS = (0.0,) * N
 _NO_LOWER = (-math.inf,) * N
 _NO_UPPER = (math.inf,) * N
+_unset = object.__new__  # a record with no fields yet: _law writes them all
 
 
 class Signals:
     """Every intermediate signal of one evaluation (the C fig5_nmf31_signals)."""
 
     def __init__(self) -> None:
+        """The values of a failed evaluation (the C's): safe u, zero signals, no bounds."""
         self.u = SAFE_U
-        self.theta_dot = [*_ZEROS]  # a fresh list from a tuple: cheaper than [0.0] * N
+        self.theta_dot = [*_ZEROS]
         self.xi = [*_ZEROS]
         self.e = [*_ZEROS]
         self.alpha = [*_ZEROS]
@@ -366,7 +368,7 @@ def _fail(out: Signals, code: int, state: int = 0) -> Signals:
 
 def evaluate(theta, t: float, x) -> Signals:
     """All signals at time t, state x, estimates theta; ``code`` tells success (OK)."""
-    out = Signals()
+    out = _unset(Signals)  # _law writes every field; a failure refills them all (_fail)
     if type(x) in _SEQUENCES and type(theta) in _SEQUENCES and len(x) == N and len(theta) == N:
         x0, x1 = x
         th0, th1 = theta
@@ -426,52 +428,38 @@ def _law(out: Signals, t: float, x: list, th: list) -> None:
     # two-sided bounds
     if not (x[0] > L_1 and x[0] < H_1):
         return _fail(out, ERR_CONSTRAINT, 1)
-    out.lower[0] = L_1
-    out.upper[0] = H_1
     xi_1 = (x[0] - 1.0)/(-L_1 + x[0]) + (x[0] + 0.5)/(H_1 - x[0])  # (31) NMF of [19], [20]: xi of x1
-    out.xi[0] = xi_1
     alpha_0 = (yd_0 - 1.0)/(-L_1 + yd_0) + (yd_0 + 0.5)/(H_1 - yd_0)  # (36) alpha_0: (31) applied to y_d on x_1's boundaries
-    out.alpha[0] = alpha_0
 
     # ---- x2: boundaries (13) and mapping (31) (NMF of [19], [20]) ----
     # two-sided bounds
     if not (x[1] > L_2 and x[1] < H_2):
         return _fail(out, ERR_CONSTRAINT, 2)
-    out.lower[1] = L_2
-    out.upper[1] = H_2
     inv2_0 = 1.0/(H_2 - x[1])
     inv2_1 = 1.0/(-L_2 + x[1])
     xi_2 = inv2_0*x[1] + inv2_1*x[1]  # (31) NMF of [19], [20]: xi of x2
-    out.xi[1] = xi_2
     mu_2 = H_2*(inv2_0*inv2_0) - L_2*inv2_1*inv2_1  # d(31)/dx mu_2 = d xi_2 / d x_2
-    out.mu_n = mu_2
 
     # ---- step 1 of 2: virtual control ----
     e_1 = -alpha_0 + xi_1  # (36) error e_1 = xi_1 - alpha_0
-    out.e[0] = e_1
     zsum_1 = th[0] + x[0] + xi_1 + yd_0  # sum of Z_1, all the recurrence needs (docs/mathematics.md §8)
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_1 = [x_1..x_1, xi_1, y_d..y_d^(0), theta_1]
     omega2_1, inv_omega2_1 = _fuzzy_diag_1(zsum_1)
-    out.omega2[0] = omega2_1
     Psi_1 = 2.5*inv_omega2_1*math.sqrt(th[0]*th[0] + 1.0) + 0.1  # (40) Psi_1
     phi_1 = 0.10546875*(Psi_1*Psi_1*Psi_1*Psi_1)  # (40) phi_1: tight Young constant, sup = delta_1
     e2k_1 = e_1*e_1*e_1*e_1  # (44) |e_1|^(2 k_1), k_1 = 2
     G_1 = 5.0*e2k_1/math.sqrt(e2k_1 + 0.01) + phi_1 + 15.0  # (53) G_1
     Lambda_1 = G_1**(1.0/3.0)  # (53) Lambda_1 = G_1^(1/p_1)
     alpha_1 = -Lambda_1*e_1  # (52) virtual control alpha_1
-    out.alpha[1] = alpha_1
     theta_dot_1 = 25.0*inv_omega2_1*abs(e_1) - th[0]  # (45) adaptive law d theta_1 / dt
-    out.theta_dot[0] = theta_dot_1
 
     # ---- step 2 of 2: actual control ----
     e_2 = -alpha_1 + xi_2  # (36) error e_2 = xi_2 - alpha_1
-    out.e[1] = e_2
     sx_2 = x[0] + x[1]
     sy_2 = yd_0 + yd_1
     zsum_2 = sx_2 + sy_2 + th[1] + xi_2  # sum of Z_2, all the recurrence needs (docs/mathematics.md §8)
     # Lemma 2 (6): ||Omega||^2 of the fuzzy basis (default layout: recurrence); input Z_2 = [x_1..x_2, xi_2, y_d..y_d^(1), theta_2]
     omega2_2, inv_omega2_2 = _fuzzy_diag_2(zsum_2)
-    out.omega2[1] = omega2_2
     Psi_2 = 2.5*inv_omega2_2*math.sqrt(th[1]*th[1] + 1.0) + 0.1  # (50) Psi_2
     phi_2 = 0.10546875*(Psi_2*Psi_2*Psi_2*Psi_2)  # (50) phi_2: tight Young constant, sup = delta_2
     e2k_2 = e_2*e_2*e_2*e_2  # (44) |e_2|^(2 k_2), k_2 = 2
@@ -479,9 +467,20 @@ def _law(out: Signals, t: float, x: list, th: list) -> None:
     gain_2 = 0.5*G_2/mu_2  # (60) G_2 / (mu_2 g_lower)
     Lambda_2 = gain_2**(1.0/3.0)  # (60) Lambda_2 = (G_2 / (mu_2 g_lower))^(1/p_2)
     u = -Lambda_2*e_2  # (59) control input u
-    out.u = u
     theta_dot_2 = 75.0*inv_omega2_2*abs(e_2) - th[1]  # (61) adaptive law d theta_2 / dt
-    out.theta_dot[1] = theta_dot_2
+
+    # ---- the signals record, written once (a failed check returned above, with _fail's values) ----
+    out.u = u
+    out.theta_dot = [theta_dot_1, theta_dot_2]
+    out.xi = [xi_1, xi_2]
+    out.e = [e_1, e_2]
+    out.alpha = [alpha_0, alpha_1]
+    out.omega2 = [omega2_1, omega2_2]
+    out.lower = [L_1, L_2]
+    out.upper = [H_1, H_2]
+    out.mu_n = mu_2
+    out.fault_state = 0
+    out.code = OK
 
 
 # ---------------------------------------------------------------- control: u alone, no record

@@ -7,6 +7,7 @@ from hons_codegen.codegen.backends.python import NAME, RUNTIME_DIR, TEMPLATE_DIR
 from hons_codegen.codegen.backends.python.batch import batch_body
 from hons_codegen.codegen.backends.python.control_body import fast_entry, u_body
 from hons_codegen.codegen.backends.python.printer import PyPrinter
+from hons_codegen.codegen.backends.python.record import COMMENTS, fields, initial
 from hons_codegen.codegen.backends.python.statements import PyLang
 from hons_codegen.codegen.context import law, shared
 from hons_codegen.codegen.escape import py_docstring
@@ -31,7 +32,14 @@ def context(backend: Backend, program: Program, spec: Spec) -> dict:
     on = program.caller.any
     helpers = PyLang(program, spec).fuzzy_helpers()
     body, written = batch_body(program, spec)
-    return shared(program, spec) | law(backend.writer(program, spec), program, spec, py_docstring) | {
+    w = backend.writer(program, spec)
+    scalar = law(w, program, spec, py_docstring)
+    assert isinstance(w, PyLang)
+    scalar["body"] = [*w.record_head(), *scalar["body"], "", *w.record_tail()]  # record.py
+    return shared(program, spec) | scalar | {
+        # Signals' fields and their defaults (record.py)
+        "record": [(name, initial(default, ps) + (f"  # {COMMENTS[name]}" if name in COMMENTS else ""))
+                   for name, default, ps in fields(w.saturation)],
         "fuzzy_helpers": helpers,  # each unrolled step's _fuzzy_diag_K (fuzzy.py)
         "tiny": "1e-150", "in_param": ", inputs: Inputs" if on else "", "in_arg": ", inputs" if on else "",
         "batch_body": body,  # the same program over numpy arrays (evaluate_batch)

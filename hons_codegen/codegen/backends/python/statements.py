@@ -6,6 +6,7 @@ import sympy as sp
 
 from hons_codegen.codegen.backends.python.fuzzy import helper, helper_name, unrolled
 from hons_codegen.codegen.backends.python.printer import PyPrinter
+from hons_codegen.codegen.backends.python.record import head, tail, written_at_end
 from hons_codegen.codegen.printing import CodegenError
 from hons_codegen.codegen.statements import StatementWriter
 from hons_codegen.derive.program import Assign, Block, BoundCheck, Branch, FuzzyCall, Program, Role, SignalCheck, Sym
@@ -20,6 +21,9 @@ class PyLang(StatementWriter):
     def __init__(self, program: Program, spec: Spec) -> None:
         super().__init__(program, spec)
         self.p = PyPrinter(self.names)
+        self.saturation = spec.deployment is not None and spec.deployment.u_max is not None
+        # the record's fields written once at the law's end (record.py), each element's local
+        self.at_end = written_at_end(program, self.sym, spec.n, self.saturation)
 
     def spell(self, s: Sym) -> str | None:
         if s.role is Role.PARAMETER:  # codegen.runtime_params: read from the Params record
@@ -49,24 +53,31 @@ class PyLang(StatementWriter):
         return out
 
     def _store(self, field: str, value: str, ind: str) -> list[str]:
-        """A signal written into the output record (the batch writer keeps it per time piece)."""
-        return [f"{ind}out.{field} = {value}"]
+        """A signal written into the output record where the C writes it, unless its field is
+        written once at the end (record.py); the batch writer keeps it per time piece."""
+        return [] if field.split("[")[0] in self.at_end else [f"{ind}out.{field} = {value}"]
+
+    def record_head(self) -> list[str]:
+        """The law's first lines: the defaults of the fields stored where the C stores them."""
+        return head(self.at_end, self.saturation, self.indent)
+
+    def record_tail(self) -> list[str]:
+        """The law's last lines: the fields written once (record.py)."""
+        return tail(self.at_end, self.saturation, self.indent)
 
     def fuzzy(self, f: FuzzyCall, depth: int) -> list[str]:
         ind = self.indent * depth
         k = f.step + 1
         zs = ", ".join(self.p.expr(z) for z in f.inputs)
         target = self.sym(f.target)
-        head = f"{ind}# {f.comment}; input Z_{k} = [x_1..x_{k}, xi_{k}, y_d..y_d^({k - 1}), theta_{k}]"
+        comment = f"{ind}# {f.comment}; input Z_{k} = [x_1..x_{k}, xi_{k}, y_d..y_d^({k - 1}), theta_{k}]"
         if f.diag is not None and unrolled(f):  # the step's own helper, its constants in place
-            return [head, f"{ind}{target}, {self.sym(f.inverse)} = {helper_name(f)}({self.p.expr(f.zsum)})",
-                    f"{ind}out.omega2[{f.step}] = {target}"]
-        if f.diag is not None:
-            return [head, f"{ind}{target}, {self.sym(f.inverse)} = _fuzzy_diag({self.diag_args(f)})",
-                    f"{ind}out.omega2[{f.step}] = {target}"]
-        return [head,
-                f"{ind}{target} = _fuzzy_norm2(({zs},), _CENTERS_{k}, _INV_SPREAD2_{k})",
-                f"{ind}out.omega2[{f.step}] = {target}"]
+            call = f"{ind}{target}, {self.sym(f.inverse)} = {helper_name(f)}({self.p.expr(f.zsum)})"
+        elif f.diag is not None:
+            call = f"{ind}{target}, {self.sym(f.inverse)} = _fuzzy_diag({self.diag_args(f)})"
+        else:
+            call = f"{ind}{target} = _fuzzy_norm2(({zs},), _CENTERS_{k}, _INV_SPREAD2_{k})"
+        return [comment, call] + self._store(f"omega2[{f.step}]", target, ind)
 
     def signal_check(self, c: SignalCheck, depth: int) -> list[str]:
         ind = self.indent * depth
@@ -75,9 +86,11 @@ class PyLang(StatementWriter):
 
     def bound_check(self, b: BoundCheck, depth: int) -> list[str]:
         ind = self.indent * depth
-        conds, stores = self.bound_parts(b)
+        conds, _ = self.bound_parts(b)
+        stores = [ln for bound, field in ((b.lower, "lower"), (b.upper, "upper")) if bound is not None
+                  for ln in self._store(f"{field}[{b.state - 1}]", self.sym(bound), ind)]
         return [f"{ind}if not ({' and '.join(conds)}):",
-                f"{ind}    return _fail(out, ERR_CONSTRAINT, {b.state})"] + [ind + st for st in stores]
+                f"{ind}    return _fail(out, ERR_CONSTRAINT, {b.state})"] + stores
 
     def fuzzy_helpers(self) -> list[list[str]]:
         """The lines of each unrolled step's ``_fuzzy_diag_K`` (fuzzy.py)."""
