@@ -9,7 +9,6 @@ minutes. Each function raises ``SpecErrors`` naming the option.
 from __future__ import annotations
 
 import os
-import socket
 from pathlib import Path
 from urllib.parse import urlsplit
 
@@ -27,6 +26,8 @@ def check_scheduler(where: str, address: str | None) -> None:
     """``tcp://HOST:PORT`` (or tls, ws, wss) that accepts a connection now."""
     if address is None:
         return
+    import socket  # only a command given --scheduler asks (generate never does)
+
     try:
         parts = urlsplit(address.strip())
         port = parts.port

@@ -19,6 +19,11 @@ from hons_codegen.spec.model import Spec
 _SIM_READ = {Role.STATE: "x[{i}]", Role.TIME: "t", Role.PLANT_INPUT: "u", Role.PLANT_PARAMETER: "o->plant_params[{i}]"}
 
 
+# the seeded roots: q, the helper the printer records, the template's key
+_ROOTS = ((3, Helper.POW_THIRD, "pow_third"), (5, Helper.POW_FIFTH, "pow_fifth"),
+          (7, Helper.POW_SEVENTH, "pow_seventh"))
+
+
 def sim_context(plant: Plant, spec: Spec) -> dict:
     """NAME_sim.c's spec part (the rows with the plant parameters read from the options, bounds,
     reference) and the runtime around it; the plant FMU prints the same rows."""
@@ -37,9 +42,9 @@ def context(backend: Backend, program: Program, spec: Spec) -> dict:
     fl = spec.real == "float"
     w = backend.writer(program, spec)
     return shared(program, spec) | law(w, program, spec, c_comment) | {
-        "uses_pow_third": w.p.uses(Helper.POW_THIRD), "pow_third": pow_root_table(3),  # recorded by law()
-        "uses_pow_fifth": w.p.uses(Helper.POW_FIFTH), "pow_fifth": pow_root_table(5),
-        "uses_pow_seventh": w.p.uses(Helper.POW_SEVENTH), "pow_seventh": pow_root_table(7),
+        # recorded by law(); a root's table only where the law calls it
+        **{key: pow_root_table(q) if w.p.uses(helper) else None for q, helper, key in _ROOTS},
+        **{f"uses_{key}": w.p.uses(helper) for _, helper, key in _ROOTS},
         "uses_pow_sq": w.p.uses(Helper.POW_SQ),
         "tiny": CPrinter(spec.name, spec.real, {}).lit(sp.Rational(1, 10**15) if fl else sp.Rational(1, 10**150)),
         "fsuffix": "f" if fl else "", "lsuffix": "F" if fl else "",

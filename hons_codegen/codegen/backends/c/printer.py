@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from functools import cache
+
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
@@ -15,10 +17,12 @@ POW_ROOTS = {3: (2, 4, 5, 7, 8), 5: (1, 2, 3, 4, 6, 7, 8, 9), 7: (1, 2, 3, 4, 5,
 _POW_HELPER = {3: Helper.POW_THIRD, 5: Helper.POW_FIFTH, 7: Helper.POW_SEVENTH}
 
 
+@cache
 def pow_root_table(q: int) -> dict[str, list[str]]:
     """NAME_pow_third's, NAME_pow_fifth's or NAME_pow_seventh's (q = 3, 5, 7) correction constants by p:
     delta_p = fl(p/q) - p/q exactly, times ln 2 (as 2^-52 and 1023 of it: the slope and offset of
-    ln x read from the bits), each rounded once."""
+    ln x read from the bits), each rounded once. Spec-independent: computed once, on first use
+    (about 3 ms each, in sympy's 40-digit arithmetic)."""
     size = max(POW_ROOTS[q]) + 1
     slope, offset = ["0.0"] * size, ["0.0"] * size
     for p in POW_ROOTS[q]:
