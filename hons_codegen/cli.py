@@ -124,7 +124,12 @@ def run() -> None:
     0.19 s after every command, longer than ``generate`` spends on a spec it has cached. The atexit
     handlers still run and stdout and stderr are flushed. While another thread is alive, the process
     exits the usual way, which waits for it. ``main`` itself returns (tests and callers use it in
-    process)."""
+    process).
+
+    pydantic's plugins are left off unless the caller's environment says otherwise: the spec's
+    models need none, and looking for them reads the entry points of every installed package, a
+    cost of every command that grows with the environment (9 ms in this project's)."""
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     try:
         code = main()
     except SystemExit as exc:  # argparse: --help, --version, a usage error

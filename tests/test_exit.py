@@ -17,6 +17,10 @@ _PROBE = textwrap.dedent("""
             sys.__stderr__.write("torn down\\n")
     keep = Teardown()
     atexit.register(lambda: print("atexit ran", flush=True))
+    def plugins():
+        import pydantic.plugin._loader as loader
+        print("plugins scanned" if loader._plugins is not None else "plugins not scanned", flush=True)
+    atexit.register(plugins)
     if "thread" in sys.argv[1:2]:
         def late():
             time.sleep(0.3)
@@ -65,3 +69,18 @@ def test_exit_codes_and_whole_output_survive(tmp_path) -> None:
                              "sys.exit(main(['mappings', sys.argv[1], '--json', '-']))", spec],
                             capture_output=True, text=True, timeout=300)
     assert piped.stdout == inproc.stdout and len(piped.stdout) > 1000
+
+
+def test_pydantic_plugins_are_not_looked_for_unless_asked(tmp_path) -> None:
+    """The entry point leaves pydantic's plugin scan off by default; a caller's own setting wins."""
+    import os
+
+    args = ("-", "generate", str(EXAMPLES / "example1.yaml"), "-o", str(tmp_path / "out"))
+    env = {k: v for k, v in os.environ.items() if k != "PYDANTIC_DISABLE_PLUGINS"}
+    default = subprocess.run([sys.executable, "-c", _PROBE, *args], capture_output=True, text=True, timeout=120, env=env)
+    assert default.returncode == 0, default.stderr
+    assert "plugins not scanned" in default.stdout
+    asked = subprocess.run([sys.executable, "-c", _PROBE, *args], capture_output=True, text=True, timeout=120,
+                           env=env | {"PYDANTIC_DISABLE_PLUGINS": ""})
+    assert asked.returncode == 0, asked.stderr
+    assert "plugins scanned" in asked.stdout
