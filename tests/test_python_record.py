@@ -41,8 +41,7 @@ def test_every_field_of_the_record_is_the_c_s(path, tmp_path):
         out = py.evaluate(th, t, x)
         assert out.code == rc, (t, x, th)
         assert set(vars(out)) == set(vars(py.Signals())), sorted(vars(out))
-        # a failure leaves the C's bounds as they were (not part of its safe values): not compared
-        for f in (names if rc == py.OK else [f for f in names if f not in ("lower", "upper")]):
+        for f in names:  # on a failure too: every field is the safe value in both
             got, exp = getattr(out, f), want[f]
             got, exp = (got, exp) if isinstance(exp, list) else ([got], [exp])
             assert type(got[0]) in (float, int) and len(got) == len(exp), (f, got)

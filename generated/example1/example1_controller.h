@@ -6,7 +6,9 @@
  *
  * Contract: no heap, no state in globals, only <math.h>. The law: hons-codegen docs/mathematics.md §6-§8.
  * Every function returns EXAMPLE1_OK (0) or one of the EXAMPLE1_ERR_* codes; on an error
- * *u is EXAMPLE1_SAFE_U (never NaN), theta_dot is 0 and the adaptive state is not advanced.
+ * *u is EXAMPLE1_SAFE_U (never NaN), theta_dot is 0 and the adaptive state is not advanced; a
+ * signals record holds fault_state and, in every other field, its safe value (0; no bounds:
+ * -HUGE_VAL, +HUGE_VAL), whatever it held before.
  */
 #ifndef EXAMPLE1_CONTROLLER_H
 #define EXAMPLE1_CONTROLLER_H

@@ -155,6 +155,8 @@ static int example2_printed_fail(example2_printed_signals *out, int code, int st
         out->e[i] = 0.0;
         out->alpha[i] = 0.0;
         out->omega2[i] = 0.0;
+        out->lower[i] = -HUGE_VAL; /* no bounds: every field is defined on every error path */
+        out->upper[i] = HUGE_VAL;
     }
     out->u = EXAMPLE2_PRINTED_SAFE_U;
     out->mu_n = 0.0;

@@ -113,6 +113,8 @@ static int fig2_nmf21_fail(fig2_nmf21_signals *out, int code, int state)
         out->e[i] = 0.0;
         out->alpha[i] = 0.0;
         out->omega2[i] = 0.0;
+        out->lower[i] = -HUGE_VAL; /* no bounds: every field is defined on every error path */
+        out->upper[i] = HUGE_VAL;
     }
     out->u = FIG2_NMF21_SAFE_U;
     out->mu_n = 0.0;

@@ -6,7 +6,9 @@
  *
  * Contract: no heap, no state in globals, only <math.h>. The law: hons-codegen docs/mathematics.md §6-§8.
  * Every function returns FIG5_CASE6_OK (0) or one of the FIG5_CASE6_ERR_* codes; on an error
- * *u is FIG5_CASE6_SAFE_U (never NaN), theta_dot is 0 and the adaptive state is not advanced.
+ * *u is FIG5_CASE6_SAFE_U (never NaN), theta_dot is 0 and the adaptive state is not advanced; a
+ * signals record holds fault_state and, in every other field, its safe value (0; no bounds:
+ * -HUGE_VAL, +HUGE_VAL), whatever it held before.
  */
 #ifndef FIG5_CASE6_CONTROLLER_H
 #define FIG5_CASE6_CONTROLLER_H

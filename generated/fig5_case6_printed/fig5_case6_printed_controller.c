@@ -113,6 +113,8 @@ static int fig5_case6_printed_fail(fig5_case6_printed_signals *out, int code, in
         out->e[i] = 0.0;
         out->alpha[i] = 0.0;
         out->omega2[i] = 0.0;
+        out->lower[i] = -HUGE_VAL; /* no bounds: every field is defined on every error path */
+        out->upper[i] = HUGE_VAL;
     }
     out->u = FIG5_CASE6_PRINTED_SAFE_U;
     out->mu_n = 0.0;

@@ -113,6 +113,8 @@ static int fig7d_switching_fail(fig7d_switching_signals *out, int code, int stat
         out->e[i] = 0.0;
         out->alpha[i] = 0.0;
         out->omega2[i] = 0.0;
+        out->lower[i] = -HUGE_VAL; /* no bounds: every field is defined on every error path */
+        out->upper[i] = HUGE_VAL;
     }
     out->u = FIG7D_SWITCHING_SAFE_U;
     out->mu_n = 0.0;
