@@ -236,7 +236,7 @@ def python_figures(rounds: int, points: int = 4096) -> dict[str, list[float]]:
             mod.evaluate(a, b, c)
         t1 = clock()
         for b, c, a in law_args:
-            mod._law(mod.Signals(), b, c, a)
+            mod._law(mod._unset(mod.Signals), b, c, a)  # the record evaluate passes: no fields yet
         t2 = clock()
         mod.evaluate_batch(th, t, x)
         t3 = clock()
