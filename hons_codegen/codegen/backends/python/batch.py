@@ -21,6 +21,7 @@ import ast
 import sympy as sp
 
 from hons_codegen.codegen.backends.python.printer import PyPrinter
+from hons_codegen.codegen.backends.python.record import binds
 from hons_codegen.codegen.backends.python.statements import PyLang
 from hons_codegen.derive.program import Assign, BoundCheck, Branch, FuzzyCall, Program, SignalCheck, Stmt
 from hons_codegen.spec.model import Spec
@@ -54,13 +55,7 @@ class NpPrinter(PyPrinter):
 
 def _targets(stmts: tuple[Stmt, ...]) -> list[sp.Symbol]:
     """The symbols a piece's statements assign, in order."""
-    out: list[sp.Symbol] = []
-    for s in stmts:
-        if isinstance(s, Assign):
-            out.append(s.target)
-        elif isinstance(s, FuzzyCall):
-            out += [s.target] + ([s.inverse] if s.inverse is not None else [])
-    return out
+    return [s for st in stmts for s in binds(st)]
 
 
 # the ufunc of each top-level operator (a Python operator on arrays is this ufunc, so its out=

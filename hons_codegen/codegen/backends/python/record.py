@@ -50,7 +50,8 @@ def _stores(st: Stmt, sym: Callable[[sp.Symbol], str]) -> list[tuple[str, str]]:
     return []
 
 
-def _binds(st: Stmt) -> list[sp.Symbol]:
+def binds(st: Stmt) -> list[sp.Symbol]:
+    """The symbols ``st`` assigns (an assignment's target; a fuzzy call's value and inverse)."""
     if isinstance(st, Assign):
         return [st.target]
     if isinstance(st, FuzzyCall):
@@ -72,7 +73,7 @@ def written_at_end(program: Program, sym: Callable[[sp.Symbol], str], n: int,
         for st in (*b.body, *(b.branches[0].body if len(b.branches) == 1 else ()), *b.after):
             for el, v in _stores(st, sym):
                 stored.setdefault(el, []).append(v)
-            for s in _binds(st):
+            for s in binds(st):
                 bound[sym(s)] = bound.get(sym(s), 0) + 1
         if not pieces:
             continue
@@ -83,8 +84,8 @@ def written_at_end(program: Program, sym: Callable[[sp.Symbol], str], n: int,
             once = all(c.count(el) == 1 for c in counts)
             stored.setdefault(el, []).extend([values.pop()] if len(values) == 1 and None not in values and once
                                              else [None, None])  # not the same local on every path
-        for s in {s for br in pieces for st in br.body for s in _binds(st)}:
-            most = max(sum(1 for st in br.body for x in _binds(st) if x == s) for br in pieces)
+        for s in {s for br in pieces for st in br.body for s in binds(st)}:
+            most = max(sum(1 for st in br.body for x in binds(st) if x == s) for br in pieces)
             bound[sym(s)] = bound.get(sym(s), 0) + most
 
     def local(el: str) -> str | None:
