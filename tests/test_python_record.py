@@ -80,8 +80,8 @@ def test_a_local_bound_again_is_stored_where_it_is_read():
     """If the stored local were written at the end after a second binding, the record would hold
     the later value."""
     spec, program = _program(EXAMPLES / "example1.yaml")
-    w = PyLang(program, spec)
-    xi1 = next(s for s, name in w.names.items() if name == "xi_1")
+    xi1 = next(st.target for b in program.blocks for st in (*b.body, *(s for br in b.branches for s in br.body))
+               if isinstance(st, Assign) and st.output == "xi[0]")
     at_end = _at_end(spec, _rebind_last(program, xi1))
     assert "xi" not in at_end and "e" in at_end
 

@@ -15,6 +15,12 @@ from hons_codegen.derive.program import Assign, Block, BoundCheck, Branch, Fuzzy
 from hons_codegen.spec.model import Spec
 
 
+def bound_elements(b: BoundCheck) -> list[tuple[str, sp.Symbol]]:
+    """(record element, bound symbol) of each bound a check records: ``lower[i]``, ``upper[i]``."""
+    return [(f"{field}[{b.state - 1}]", bound) for bound, field in ((b.lower, "lower"), (b.upper, "upper"))
+            if bound is not None]
+
+
 class StatementWriter:
     """Spells a program's statements in one language. A subclass says how each role's symbol reads
     (``spell``) and how each statement is written; temporaries keep their own names."""
@@ -49,11 +55,8 @@ class StatementWriter:
     def bound_parts(self, b: BoundCheck) -> tuple[list[str], list[str]]:
         """The in-set conditions and the statements that record the bounds in the signals."""
         x = self.p.expr(b.x)
-        conds, stores = [], []
-        for bound, op, field in ((b.lower, ">", "lower"), (b.upper, "<", "upper")):
-            if bound is not None:
-                conds.append(f"{x} {op} {self.sym(bound)}")
-                stores.append(f"{self.out_ref}{field}[{b.state - 1}] = {self.sym(bound)}{self.end}")
+        conds = [f"{x} {op} {self.sym(bound)}" for bound, op in ((b.lower, ">"), (b.upper, "<")) if bound is not None]
+        stores = [f"{self.out_ref}{el} = {self.sym(bound)}{self.end}" for el, bound in bound_elements(b)]
         return conds, stores
 
     def diag_args(self, f: FuzzyCall) -> str:

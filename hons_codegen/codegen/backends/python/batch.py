@@ -23,6 +23,7 @@ import sympy as sp
 from hons_codegen.codegen.backends.python.printer import PyPrinter
 from hons_codegen.codegen.backends.python.record import binds
 from hons_codegen.codegen.backends.python.statements import PyLang
+from hons_codegen.codegen.statements import bound_elements
 from hons_codegen.derive.program import Assign, BoundCheck, Branch, FuzzyCall, Program, SignalCheck, Stmt
 from hons_codegen.spec.model import Spec
 
@@ -95,9 +96,8 @@ def _bound_rows(program: Program, sym) -> dict[str, str]:
             if isinstance(st, Assign):
                 assigned[st.target] = assigned.get(st.target, 0) + 1
             elif isinstance(st, BoundCheck):
-                for bound, field in ((st.lower, "lower"), (st.upper, "upper")):
-                    if bound is not None:
-                        checked.setdefault(bound, []).append(f"{field}[{st.state - 1}]")
+                for el, bound in bound_elements(st):
+                    checked.setdefault(bound, []).append(el)
         for s in (s for br in b.branches for s in br.body) if len(b.branches) > 1 else ():
             for target in _targets((s,)):
                 assigned[target] = assigned.get(target, 0) + 2  # never into a row
@@ -169,13 +169,9 @@ class BatchLang(PyLang):
 
     def bound_check(self, b: BoundCheck, depth: int) -> list[str]:
         ind = self.indent * depth
-        x = self.p.expr(b.x)
-        conds, stores = [], []
-        for bound, op, field in ((b.lower, ">", "lower"), (b.upper, "<", "upper")):
-            if bound is not None:
-                conds.append(f"{x} {op} {self.sym(bound)}")
-                if self.sym(bound) not in self.bound_rows:  # else computed into its row already
-                    stores += self._store(f"{field}[{b.state - 1}]", self.sym(bound), ind)
+        conds, _ = self.bound_parts(b)
+        stores = [ln for el, bound in bound_elements(b) if self.sym(bound) not in self.bound_rows  # else in its row
+                  for ln in self._store(el, self.sym(bound), ind)]
         return [self._flag(conds, "ERR_CONSTRAINT", b.state, ind)] + stores
 
     def chain(self, branches: tuple[Branch, ...], depth: int) -> list[str]:

@@ -16,6 +16,7 @@ from collections.abc import Callable
 
 import sympy as sp
 
+from hons_codegen.codegen.statements import bound_elements
 from hons_codegen.derive.program import Assign, BoundCheck, FuzzyCall, Program, Stmt
 
 # each field of Signals, in its order, with the value it holds before the law sets it (the C's
@@ -45,8 +46,7 @@ def _stores(st: Stmt, sym: Callable[[sp.Symbol], str]) -> list[tuple[str, str]]:
     if isinstance(st, FuzzyCall):
         return [(f"omega2[{st.step}]", sym(st.target))]
     if isinstance(st, BoundCheck):
-        return [(f"{field}[{st.state - 1}]", sym(b)) for b, field in ((st.lower, "lower"), (st.upper, "upper"))
-                if b is not None]
+        return [(el, sym(b)) for el, b in bound_elements(st)]
     return []
 
 
@@ -94,10 +94,10 @@ def written_at_end(program: Program, sym: Callable[[sp.Symbol], str], n: int,
 
     out: dict[str, list[str]] = {}
     for name, _, per_state in fields(saturation):
-        els = [f"{name}[{i}]" for i in range(n)] if per_state else [name]
-        values = [local(el) for el in els]
-        if all(v is not None for v in values):
-            out[name] = values  # type: ignore[assignment]
+        values = [local(el) for el in ([f"{name}[{i}]" for i in range(n)] if per_state else [name])]
+        kept = [v for v in values if v is not None]
+        if len(kept) == len(values):
+            out[name] = kept
     return out
 
 

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import sympy as sp
 
 from hons_codegen.codegen.backends.python.fuzzy import helper, helper_name, unrolled
 from hons_codegen.codegen.backends.python.printer import PyPrinter
 from hons_codegen.codegen.backends.python.record import head, tail, written_at_end
 from hons_codegen.codegen.printing import CodegenError
-from hons_codegen.codegen.statements import StatementWriter
+from hons_codegen.codegen.statements import StatementWriter, bound_elements
 from hons_codegen.derive.program import Assign, Block, BoundCheck, Branch, FuzzyCall, Program, Role, SignalCheck, Sym
 from hons_codegen.spec.model import Spec
 
@@ -22,8 +24,12 @@ class PyLang(StatementWriter):
         super().__init__(program, spec)
         self.p = PyPrinter(self.names)
         self.saturation = spec.deployment is not None and spec.deployment.u_max is not None
-        # the record's fields written once at the law's end (record.py), each element's local
-        self.at_end = written_at_end(program, self.sym, spec.n, self.saturation)
+
+    @cached_property
+    def at_end(self) -> dict[str, list[str]]:
+        """The record's fields written once at the law's end (record.py), each element's local; only
+        this writer's stores ask (the batch and u-only writers store otherwise)."""
+        return written_at_end(self.program, self.sym, self.spec.n, self.saturation)
 
     def spell(self, s: Sym) -> str | None:
         if s.role is Role.PARAMETER:  # codegen.runtime_params: read from the Params record
@@ -87,8 +93,7 @@ class PyLang(StatementWriter):
     def bound_check(self, b: BoundCheck, depth: int) -> list[str]:
         ind = self.indent * depth
         conds, _ = self.bound_parts(b)
-        stores = [ln for bound, field in ((b.lower, "lower"), (b.upper, "upper")) if bound is not None
-                  for ln in self._store(f"{field}[{b.state - 1}]", self.sym(bound), ind)]
+        stores = [ln for el, bound in bound_elements(b) for ln in self._store(el, self.sym(bound), ind)]
         return [f"{ind}if not ({' and '.join(conds)}):",
                 f"{ind}    return _fail(out, ERR_CONSTRAINT, {b.state})"] + stores
 
