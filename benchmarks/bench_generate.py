@@ -124,7 +124,8 @@ def generate_figures(spec: Path, repeats: int = 7, warm: str = "spec") -> dict[s
            if cum.strip().isdigit() and not name.startswith("  ")]  # the first-level imports only
     imported = sum(cum for cum, _ in top) / 1e6
     modules = [name for _, name in top]
-    only = "import importlib, os, sys\nfor m in sys.argv[1:]: importlib.import_module(m)\nos._exit(0)"  # no teardown
+    # as the command imports them: the collector paused (cli.run), no teardown
+    only = "import gc, importlib, os, sys\ngc.disable()\nfor m in sys.argv[1:]: importlib.import_module(m)\nos._exit(0)"
     _, cpu_imports, _ = _child([py, "-c", only, *modules])
     cpu_python, = [_child([py, "-c", "import os; os._exit(0)"])[1]]
     return {"wall": statistics.median(walls), "cpu": statistics.median(cpus), "wall_min": min(walls),

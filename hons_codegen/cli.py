@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import atexit
+import gc
 import os
 import sys
 import threading
@@ -21,7 +22,22 @@ EXIT_OK, EXIT_FAIL = 0, 1
 def _load(path: str, real: str | None = None):
     from hons_codegen.derive.load import load_spec
 
-    return load_spec(path, real)
+    try:
+        return load_spec(path, real)
+    finally:
+        _start_up_done()
+
+
+_PAUSED: list[bool] = []  # run() paused the collector for the start-up (never main() alone: callers own theirs)
+
+
+def _start_up_done() -> None:
+    """The cyclic collector back on after the start-up (``run``), with what the start-up built (the
+    modules, their classes, sympy's caches: 85 000 objects after loading Example 1, nearly all of them
+    alive until exit) frozen out of its scans, so the command's own collections do not walk them."""
+    if _PAUSED and _PAUSED.pop():
+        gc.freeze()
+        gc.enable()
 
 
 def _check(args: argparse.Namespace, spec, rendered, options) -> int:
@@ -70,7 +86,9 @@ def _lazy(module: str) -> Callable[[argparse.Namespace], int]:
     def run(args: argparse.Namespace) -> int:
         import importlib
 
-        return int(importlib.import_module(f"hons_codegen.{module}").run(args))
+        command = importlib.import_module(f"hons_codegen.{module}")
+        _start_up_done()
+        return int(command.run(args))
 
     return run
 
@@ -128,8 +146,17 @@ def run() -> None:
 
     pydantic's plugins are left off unless the caller's environment says otherwise: the spec's
     models need none, and looking for them reads the entry points of every installed package, a
-    cost of every command that grows with the environment (9 ms in this project's)."""
+    cost of every command that grows with the environment (9 ms in this project's).
+
+    The cyclic garbage collector is off for the start-up: importing sympy and pydantic and loading
+    a spec allocate objects that nearly all live until exit, and the collector's passes over them
+    were 0.06-0.07 s of a first ``generate`` (by ``gc.callbacks``). It is back on once the spec is
+    loaded (``generate``) or the command's modules are imported (the others), before any work whose
+    garbage grows with its length."""
     os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+    if gc.isenabled():
+        gc.disable()
+        _PAUSED.append(True)
     try:
         code = main()
     except SystemExit as exc:  # argparse: --help, --version, a usage error

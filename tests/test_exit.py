@@ -84,3 +84,64 @@ def test_pydantic_plugins_are_not_looked_for_unless_asked(tmp_path) -> None:
                            env=env | {"PYDANTIC_DISABLE_PLUGINS": ""})
     assert asked.returncode == 0, asked.stderr
     assert "plugins scanned" in asked.stdout
+
+
+# the collector's passes seen from inside a command run through the entry point, from the moment
+# run() hands over to main(): each pass's count of frozen objects at its start (0: a pass over the
+# start-up's objects), and the collector's state at exit
+_GC_PROBE = textwrap.dedent("""
+    import atexit, gc, json, sys
+    import hons_codegen.cli as cli
+    passes, started = [], []
+    gc.callbacks.append(lambda phase, info: phase == "start" and started and passes.append(gc.get_freeze_count()))
+    atexit.register(lambda: print(json.dumps({"passes": passes, "enabled": gc.isenabled(),
+                                              "frozen": gc.get_freeze_count()}), file=sys.__stderr__))
+    main = cli.main
+    def watched():
+        started.append(True)
+        return main()
+    cli.main = watched
+    sys.argv = ["hons-codegen"] + sys.argv[1:]
+    cli.run()
+""")
+
+
+def _gc_seen(*argv: str) -> dict:
+    import json
+
+    done = subprocess.run([sys.executable, "-c", _GC_PROBE, *argv], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stderr.strip().splitlines()[-1])
+
+
+def test_the_start_up_runs_without_the_collector_and_the_command_with_it(tmp_path) -> None:
+    """No collector pass while the modules are imported and the spec is loaded; after that the
+    collector is on again with the start-up's objects frozen: for generate (which loads the spec
+    itself) and for a command whose module is imported first (mappings)."""
+    spec = str(EXAMPLES / "example1.yaml")
+    for argv in (("generate", spec, "-o", str(tmp_path / "out")),
+                 ("mappings", spec, "--mappings", "umf", "--json", str(tmp_path / "m.json"))):
+        seen = _gc_seen(*argv)
+        assert seen["enabled"], argv
+        assert seen["frozen"] > 20000, (argv, seen["frozen"])  # sympy's and pydantic's modules and classes
+        assert all(frozen > 0 for frozen in seen["passes"]), (argv, seen["passes"][:5])
+    # a spec that does not load: the collector is on again for the error report all the same
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: 3bad\n")
+    done = subprocess.run([sys.executable, "-c", _GC_PROBE, "generate", str(bad), "-o", str(tmp_path / "o")],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2 and "error:" in done.stderr
+    import json
+
+    assert json.loads(done.stderr.strip().splitlines()[-1])["enabled"]
+
+
+def test_main_in_process_leaves_the_callers_collector_alone(tmp_path) -> None:
+    """``main`` (what tests and callers run in process) neither pauses nor freezes: only ``run`` does."""
+    import gc
+
+    from hons_codegen.cli import main
+
+    frozen = gc.get_freeze_count()
+    assert main(["generate", str(EXAMPLES / "example1.yaml"), "-o", str(tmp_path / "out")]) == 0
+    assert gc.isenabled() and gc.get_freeze_count() == frozen
