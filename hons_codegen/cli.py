@@ -22,19 +22,18 @@ EXIT_OK, EXIT_FAIL = 0, 1
 def _load(path: str, real: str | None = None):
     from hons_codegen.derive.load import load_spec
 
-    try:
-        return load_spec(path, real)
-    finally:
-        _start_up_done()
+    _start_up_done()
+    return load_spec(path, real)
 
 
 _PAUSED: list[bool] = []  # run() paused the collector for the start-up (never main() alone: callers own theirs)
 
 
 def _start_up_done() -> None:
-    """The cyclic collector back on after the start-up (``run``), with what the start-up built (the
-    modules, their classes, sympy's caches: 85 000 objects after loading Example 1, nearly all of them
-    alive until exit) frozen out of its scans, so the command's own collections do not walk them."""
+    """The cyclic collector back on after the start-up's imports (``run``), with what they built (the
+    modules, their classes, sympy's caches: nearly all of it alive until exit) frozen out of its
+    scans, so the command's own collections do not walk them. Called before any spec is read: no
+    work that depends on the input runs without the collector."""
     if _PAUSED and _PAUSED.pop():
         gc.freeze()
         gc.enable()
@@ -148,11 +147,11 @@ def run() -> None:
     models need none, and looking for them reads the entry points of every installed package, a
     cost of every command that grows with the environment (9 ms in this project's).
 
-    The cyclic garbage collector is off for the start-up: importing sympy and pydantic and loading
-    a spec allocate objects that nearly all live until exit, and the collector's passes over them
-    were 0.06-0.07 s of a first ``generate`` (by ``gc.callbacks``). It is back on once the spec is
-    loaded (``generate``) or the command's modules are imported (the others), before any work whose
-    garbage grows with its length."""
+    The cyclic garbage collector is off for the start-up: importing sympy and pydantic allocates
+    objects that nearly all live until exit, and the collector's passes over them were 0.04-0.07 s
+    of a first ``generate`` (by ``gc.callbacks``). It is back on, those objects frozen, once the
+    command's modules are imported, before the spec is read; its passes over the rest of a first
+    ``generate`` then take about 6 ms."""
     os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     if gc.isenabled():
         gc.disable()

@@ -88,13 +88,19 @@ def test_pydantic_plugins_are_not_looked_for_unless_asked(tmp_path) -> None:
 
 # the collector's passes seen from inside a command run through the entry point, from the moment
 # run() hands over to main(): each pass's count of frozen objects at its start (0: a pass over the
-# start-up's objects), and the collector's state at exit
+# start-up's objects), whether it was on when the spec file (the second argument) was read, and
+# its state at exit
 _GC_PROBE = textwrap.dedent("""
     import atexit, gc, json, sys
     import hons_codegen.cli as cli
-    passes, started = [], []
+    passes, started, at_read = [], [], []
     gc.callbacks.append(lambda phase, info: phase == "start" and started and passes.append(gc.get_freeze_count()))
-    atexit.register(lambda: print(json.dumps({"passes": passes, "enabled": gc.isenabled(),
+    spec = sys.argv[2]
+    def opened(event, args):  # the spec file's read: whether the collector was on by then
+        if event == "open" and isinstance(args[0], str) and args[0] == spec:
+            at_read.append(gc.isenabled())
+    sys.addaudithook(opened)
+    atexit.register(lambda: print(json.dumps({"passes": passes, "enabled": gc.isenabled(), "at_read": at_read,
                                               "frozen": gc.get_freeze_count()}), file=sys.__stderr__))
     main = cli.main
     def watched():
@@ -115,9 +121,9 @@ def _gc_seen(*argv: str) -> dict:
 
 
 def test_the_start_up_runs_without_the_collector_and_the_command_with_it(tmp_path) -> None:
-    """No collector pass while the modules are imported and the spec is loaded; after that the
-    collector is on again with the start-up's objects frozen: for generate (which loads the spec
-    itself) and for a command whose module is imported first (mappings)."""
+    """No collector pass while the modules are imported; the collector on again, the start-up's
+    objects frozen, before the spec file is read: for generate (whose imports come with its load)
+    and for a command whose module is imported first (mappings)."""
     spec = str(EXAMPLES / "example1.yaml")
     for argv in (("generate", spec, "-o", str(tmp_path / "out")),
                  ("mappings", spec, "--mappings", "umf", "--json", str(tmp_path / "m.json"))):
@@ -125,6 +131,7 @@ def test_the_start_up_runs_without_the_collector_and_the_command_with_it(tmp_pat
         assert seen["enabled"], argv
         assert seen["frozen"] > 20000, (argv, seen["frozen"])  # sympy's and pydantic's modules and classes
         assert all(frozen > 0 for frozen in seen["passes"]), (argv, seen["passes"][:5])
+        assert seen["at_read"] and all(seen["at_read"]), (argv, seen["at_read"])
     # a spec that does not load: the collector is on again for the error report all the same
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: 3bad\n")
