@@ -26,7 +26,7 @@ def _load(path: str, real: str | None = None):
     return load_spec(path, real)
 
 
-_PAUSED: list[bool] = []  # run() paused the collector for the start-up (never main() alone: callers own theirs)
+_paused = False  # run() paused the collector for the start-up (never main() alone: callers own theirs)
 
 
 def _start_up_done() -> None:
@@ -34,7 +34,9 @@ def _start_up_done() -> None:
     modules, their classes, sympy's caches: nearly all of it alive until exit) frozen out of its
     scans, so the command's own collections do not walk them. Called before any spec is read: no
     work that depends on the input runs without the collector."""
-    if _PAUSED and _PAUSED.pop():
+    global _paused
+    if _paused:
+        _paused = False
         gc.freeze()
         gc.enable()
 
@@ -152,10 +154,11 @@ def run() -> None:
     of a first ``generate`` (by ``gc.callbacks``). It is back on, those objects frozen, once the
     command's modules are imported, before the spec is read; its passes over the rest of a first
     ``generate`` then take about 6 ms."""
+    global _paused
     os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     if gc.isenabled():
         gc.disable()
-        _PAUSED.append(True)
+        _paused = True
     try:
         code = main()
     except SystemExit as exc:  # argparse: --help, --version, a usage error

@@ -3,6 +3,7 @@ the command's exit code, its whole output, the atexit handlers and other threads
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 import textwrap
@@ -112,11 +113,9 @@ _GC_PROBE = textwrap.dedent("""
 """)
 
 
-def _gc_seen(*argv: str) -> dict:
-    import json
-
+def _gc_seen(*argv: str, code: int = 0) -> dict:
     done = subprocess.run([sys.executable, "-c", _GC_PROBE, *argv], capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stderr
+    assert done.returncode == code, done.stderr
     return json.loads(done.stderr.strip().splitlines()[-1])
 
 
@@ -132,15 +131,11 @@ def test_the_start_up_runs_without_the_collector_and_the_command_with_it(tmp_pat
         assert seen["frozen"] > 20000, (argv, seen["frozen"])  # sympy's and pydantic's modules and classes
         assert all(frozen > 0 for frozen in seen["passes"]), (argv, seen["passes"][:5])
         assert seen["at_read"] and all(seen["at_read"]), (argv, seen["at_read"])
-    # a spec that does not load: the collector is on again for the error report all the same
+    # a spec that does not load (exit 2): read with the collector on all the same
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: 3bad\n")
-    done = subprocess.run([sys.executable, "-c", _GC_PROBE, "generate", str(bad), "-o", str(tmp_path / "o")],
-                          capture_output=True, text=True, timeout=120)
-    assert done.returncode == 2 and "error:" in done.stderr
-    import json
-
-    assert json.loads(done.stderr.strip().splitlines()[-1])["enabled"]
+    seen = _gc_seen("generate", str(bad), "-o", str(tmp_path / "o"), code=2)
+    assert seen["enabled"] and seen["at_read"] and all(seen["at_read"])
 
 
 def test_main_in_process_leaves_the_callers_collector_alone(tmp_path) -> None:
