@@ -72,15 +72,18 @@ def _pycache() -> str:
     return _PYCACHE[0]
 
 
-def _child(argv: list[str], cache: str | None = None) -> tuple[float, float, subprocess.CompletedProcess]:
+def _child(argv: list[str], cache: str | None = None, extra: dict[str, str] | None = None,
+           cwd: Path = ROOT) -> tuple[float, float, subprocess.CompletedProcess]:
     """One cold process: its wall seconds, its CPU seconds (user + system, from the kernel) and its
-    result; ``cache`` is its HONS_CODEGEN_CACHE folder (hons_codegen.cache), None: a new empty one."""
+    result; ``cache`` is its HONS_CODEGEN_CACHE folder (hons_codegen.cache), None: a new empty one;
+    ``extra``: more of its environment; ``cwd``: where it runs (``-m`` puts that first on the path)."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     env["PYTHONPYCACHEPREFIX"] = _pycache()
     env["HONS_CODEGEN_CACHE"] = cache or tempfile.mkdtemp(prefix="bench-cache-")
+    env.update(extra or {})
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    proc = subprocess.run(argv, check=True, capture_output=True, text=True, cwd=ROOT, env=env)
+    proc = subprocess.run(argv, check=True, capture_output=True, text=True, cwd=cwd, env=env)
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), proc
@@ -131,6 +134,39 @@ def generate_figures(spec: Path, repeats: int = 7, warm: str = "spec") -> dict[s
     return {"wall": statistics.median(walls), "cpu": statistics.median(cpus), "wall_min": min(walls),
             "import_share_wall": imported / wall_t, "cpu_imports": cpu_imports - cpu_python,
             "cpu_interpreter": cpu_python}
+
+
+def installed_first_runs(spec: Path, pairs: int = 7) -> dict[str, float]:
+    """The tool's first run on a machine from an installed wheel (pip wheel, pip install --target),
+    its cache empty: the wheel as built, whose templates come compiled (hatch_build.py), against the
+    same install without them, alternated in pairs; medians of the wall seconds."""
+    import shutil
+
+    py = str(ROOT / ".venv" / "bin" / "python")
+    walls: dict[str, list[float]] = {"shipped": [], "compiled on first use": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run([py, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", f"{tmp}/dist",
+                        str(ROOT)], check=True, capture_output=True)
+        wheel, = Path(tmp, "dist").glob("hons_codegen-*.whl")
+        sites = {"shipped": f"{tmp}/site", "compiled on first use": f"{tmp}/bare"}
+        for site in sites.values():
+            subprocess.run([py, "-m", "pip", "install", "--no-deps", "-q", "--target", site, str(wheel)],
+                           check=True, capture_output=True)
+        shutil.rmtree(Path(sites["compiled on first use"], "hons_codegen", "_compiled_templates"))
+        for site in sites.values():  # the installed copy runs, not the checkout
+            where = _child([py, "-c", "import hons_codegen; print(hons_codegen.__file__)"], None,
+                           {"PYTHONPATH": site}, Path(tmp))[2].stdout
+            if not where.startswith(site):
+                raise SystemExit(f"the installed copy is not the one imported: {where}")
+        for k in range(pairs + 1):
+            for what, site in sites.items():
+                wall, _, _ = _child([py, *_GENERATE, "generate", str(spec), "-o", f"{tmp}/out-{k}"], None,
+                                    {"PYTHONPATH": site}, Path(tmp))
+                if k:  # the first pair: the installed copies' bytecode written (PYTHONPYCACHEPREFIX)
+                    walls[what].append(wall)
+    return {what: statistics.median(w) for what, w in walls.items()} | {
+        "ratio": statistics.median(a / b for a, b in zip(walls["shipped"], walls["compiled on first use"],
+                                                         strict=True))}
 
 
 def wall_generate(spec: Path, repeats: int = 5) -> float:
@@ -203,6 +239,11 @@ def main() -> None:
         print(f"  imports: {100 * g['import_share_wall']:.0f}% of the wall (-X importtime, top-level imports); "
               f"{g['cpu_imports']:.2f} s CPU = {100 * g['cpu_imports'] / g['cpu']:.0f}% of the CPU "
               f"(importing the same modules alone; the bare interpreter's {g['cpu_interpreter']:.2f} s subtracted)")
+    w = installed_first_runs(ex1)
+    print(f"generate example1 from an installed wheel, cache empty (the tool's first run on a machine), 7 pairs "
+          f"alternated: templates shipped compiled {w['shipped']:.2f} s, compiled on first use "
+          f"{w['compiled on first use']:.2f} s (medians; ratio of the pairs {w['ratio']:.2f}x)   "
+          "(target: wall <= 1.0 s on an idle machine)")
     print(f"generate synthetic n=10 rational powers (median of 5): {wall_generate(syn):.2f} s   (target < 20 s)")
     print(f"C  example1_control, gcc -O2:   {c_ns_per_call(ex1, 'example1', 2):.0f} ns/call   (target < 500 ns)")
     print(f"C  synth10_control,  gcc -O2:   {c_ns_per_call(syn, 'synth10', 10):.0f} ns/call")

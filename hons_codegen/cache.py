@@ -144,47 +144,65 @@ def jinja_folder() -> Path | None:
     return None if root is None else root / "jinja2"
 
 
+# the built-in templates compiled when the wheel was built (hatch_build.py): read where the user's
+# folder has no entry yet, never written; absent in a checkout and an editable install
+SHIPPED_TEMPLATES = _PACKAGE / "_compiled_templates"
+
+
 def _jinja_cache_class() -> type:
     import jinja2
 
     class CompiledTemplates(jinja2.BytecodeCache):
-        """jinja2's compiled templates on disk: keyed by the template's name, file, jinja2's version
-        and the environment's options (jinja2 itself also keys by the source's checksum), each file
-        carrying the SHA-256 of its bytes, so a cut-short or edited entry is compiled afresh."""
+        """jinja2's compiled templates on disk: keyed by the template's name, its file (relative to
+        the built-in templates' folder when it is one of them, so an installed copy finds the entries
+        the wheel's build wrote), jinja2's and Python's versions and the environment's options;
+        jinja2 itself also checks the source's checksum. Each file carries the SHA-256 of its bytes,
+        so a cut-short or edited entry is compiled afresh. A template the user's folder has not seen
+        is read from ``shipped`` when that holds a matching entry."""
 
-        def __init__(self, directory: Path, salt: str) -> None:
-            self.directory, self.salt = directory, salt
+        def __init__(self, directory: Path, salt: str, templates: Path | None, shipped: Path | None) -> None:
+            self.directory, self.salt, self.templates, self.shipped = directory, salt, templates, shipped
 
         def get_cache_key(self, name: str, filename: str | None = None) -> str:
-            return hashlib.sha256(f"{self.salt}\0{name}\0{filename}".encode()).hexdigest()
-
-        def _file(self, bucket: jinja2.bccache.Bucket) -> Path:
-            return self.directory / f"{bucket.key}.j2c"
+            where = filename
+            if filename is not None and self.templates is not None:
+                path = Path(filename)
+                if path.is_relative_to(self.templates):
+                    where = "<templates>/" + path.relative_to(self.templates).as_posix()
+            return hashlib.sha256(f"{self.salt}\0{name}\0{where}".encode()).hexdigest()
 
         def load_bytecode(self, bucket: jinja2.bccache.Bucket) -> None:
-            try:
-                data = self._file(bucket).read_bytes()
-                digest, body = data[:32], data[32:]
-                if hashlib.sha256(body).digest() == digest:
-                    bucket.bytecode_from_string(body)
-            except Exception:  # noqa: BLE001 - absent or unusable: compiled afresh
-                bucket.reset()
+            for where in (self.directory, self.shipped):
+                if where is None:
+                    continue
+                try:
+                    data = (where / f"{bucket.key}.j2c").read_bytes()
+                    digest, body = data[:32], data[32:]
+                    if hashlib.sha256(body).digest() == digest:
+                        bucket.bytecode_from_string(body)  # jinja2 resets it on another source or version
+                except Exception:  # noqa: BLE001 - absent or unusable: the next place, else compiled afresh
+                    bucket.reset()
+                if bucket.code is not None:
+                    return
 
         def dump_bytecode(self, bucket: jinja2.bccache.Bucket) -> None:
             body = bucket.bytecode_to_string()
-            write_atomic(self._file(bucket), hashlib.sha256(body).digest() + body)
+            write_atomic(self.directory / f"{bucket.key}.j2c", hashlib.sha256(body).digest() + body)
 
     return CompiledTemplates
 
 
-def jinja_cache(options: tuple) -> Any | None:
-    """A ``jinja2.BytecodeCache`` for an environment of these ``options`` (None when the cache is off)."""
+def jinja_cache(options: tuple, templates: Path | None = None) -> Any | None:
+    """A ``jinja2.BytecodeCache`` for an environment of these ``options`` whose built-in templates
+    are in ``templates`` (None when the cache is off)."""
     where = jinja_folder()
     if where is None:
         return None
     import jinja2
 
-    return _jinja_cache_class()(where, f"jinja2 {jinja2.__version__}; {sys.version}; {options!r}")
+    shipped = SHIPPED_TEMPLATES if SHIPPED_TEMPLATES.is_dir() else None
+    return _jinja_cache_class()(where, f"jinja2 {jinja2.__version__}; {sys.version}; {options!r}",
+                                None if templates is None else templates.resolve(), shipped)
 
 
 def fingerprint(value: Any) -> str:

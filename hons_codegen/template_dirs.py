@@ -41,7 +41,22 @@ def environment(name: str, user: str | Path | None = None, folder: Path | None =
         loaders = [jinja2.FileSystemLoader(str(Path(user) / name)), jinja2.PrefixLoader({"hons": builtin}), builtin]
     options = {"keep_trailing_newline": True, "trim_blocks": True, "lstrip_blocks": True, "autoescape": False}
     return jinja2.Environment(loader=jinja2.ChoiceLoader(loaders), undefined=jinja2.StrictUndefined,
-                              bytecode_cache=jinja_cache(tuple(sorted(options.items()))), **options)
+                              bytecode_cache=jinja_cache(tuple(sorted(options.items())), root()), **options)
+
+
+def compile_builtin() -> int:
+    """Compile every built-in template of ``generate``'s backends into the cache
+    (``HONS_CODEGEN_CACHE``); how many. The wheel's build runs it (hatch_build.py) and ships the
+    result, so an installed tool's first ``generate`` compiles none of them (jinja2's compiling of
+    the C and Python templates: about 0.16 s). The fmu command's templates need its filters and
+    are compiled on its first use."""
+    count = 0
+    for name in GENERATED:
+        env = environment(name)
+        for template in env.list_templates(extensions=["j2"]):
+            env.get_template(template)
+            count += 1
+    return count
 
 
 def record(name: str, template: str, user: str | Path | None = None, folder: Path | None = None) -> dict:

@@ -1,0 +1,38 @@
+"""The wheel's build step: the built-in templates of ``generate`` compiled into the wheel.
+
+jinja2 compiles a template on its first use and the tool keeps the result in its cache
+(``hons_codegen.cache``); compiling the C and Python templates is about 0.16 s of a first
+``generate``. The wheel ships them compiled (``hons_codegen/_compiled_templates``), in the cache's
+own format and under its own keys, which hold jinja2's and Python's versions: an installation
+whose versions differ, or a template edited after the build, finds no matching entry and compiles
+as before. An editable install compiles on first use (its templates are the checkout's).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from hatchling.builders.hooks.plugin.interface import BuildHookInterface
+
+
+class CustomBuildHook(BuildHookInterface):
+    def initialize(self, version: str, build_data: dict) -> None:
+        if self.target_name != "wheel" or version == "editable":
+            return
+        self._folder = tempfile.mkdtemp(prefix="hons-codegen-templates-")
+        # a separate interpreter with the source tree first on its path: this tree's modules, not an
+        # installed copy's, and jinja2 from the build environment (the hook's dependency)
+        env = dict(os.environ, HONS_CODEGEN_CACHE=self._folder, PYTHONPATH=self.root)
+        subprocess.run([sys.executable, "-c", "from hons_codegen.template_dirs import compile_builtin; "
+                        "compile_builtin()"], cwd=self.root, env=env, check=True)
+        build_data["force_include"][str(Path(self._folder) / "jinja2")] = "hons_codegen/_compiled_templates"
+
+    def finalize(self, version: str, build_data: dict, artifact_path: str) -> None:
+        folder = getattr(self, "_folder", None)
+        if folder:
+            shutil.rmtree(folder, ignore_errors=True)
