@@ -94,7 +94,7 @@ def generate_figures(spec: Path, repeats: int = 7, warm: str = "spec") -> dict[s
     cache (hons_codegen.cache) filled by an earlier run of the same spec (``warm="spec"``: every later
     run of it), by a run of another spec (``"tool"``: the compiled templates and the other
     spec-independent entries there, none of this spec's: a new spec's first run), or empty
-    (``"none"``: the tool's first run on a machine); then the imports' share, twice: of the wall by
+    (``"none"``: a checkout's first run on a machine); then the imports' share, twice: of the wall by
     ``-X importtime`` (the top-level imports' cumulative time in one run of generate), and of the CPU
     by a process that only imports the modules that run loaded."""
     import shutil
@@ -232,7 +232,7 @@ def main() -> None:
           "reads a spec; this host's speed drifts by 20-40% between hours)")
     for warm, what in (("spec", "cache filled (every run after the first)"),
                        ("tool", "the tool's cache filled by another spec (a new spec's first run)"),
-                       ("none", "cache empty (the tool's first run on a machine)")):
+                       ("none", "cache empty (a checkout's first run on a machine: its templates compiled too)")):
         g = generate_figures(ex1, warm=warm)
         print(f"generate example1, cold process, imports included, {what} (median of 7): wall {g['wall']:.2f} s "
               f"(min {g['wall_min']:.2f} s), CPU {g['cpu']:.2f} s   (target: wall <= 1.0 s on an idle machine)")
@@ -240,7 +240,7 @@ def main() -> None:
               f"{g['cpu_imports']:.2f} s CPU = {100 * g['cpu_imports'] / g['cpu']:.0f}% of the CPU "
               f"(importing the same modules alone; the bare interpreter's {g['cpu_interpreter']:.2f} s subtracted)")
     w = installed_first_runs(ex1)
-    print(f"generate example1 from an installed wheel, cache empty (the tool's first run on a machine), 7 pairs "
+    print(f"generate example1 from an installed wheel, cache empty (the installed tool's first run), 7 pairs "
           f"alternated: templates shipped compiled {w['shipped']:.2f} s, compiled on first use "
           f"{w['compiled on first use']:.2f} s (medians; ratio of the pairs {w['ratio']:.2f}x)   "
           "(target: wall <= 1.0 s on an idle machine)")
