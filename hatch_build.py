@@ -26,8 +26,10 @@ class CustomBuildHook(BuildHookInterface):
             return
         self._folder = tempfile.mkdtemp(prefix="hons-codegen-templates-")
         # a separate interpreter with the source tree first on its path: this tree's modules, not an
-        # installed copy's, and jinja2 from the build environment (the hook's dependency)
-        env = dict(os.environ, HONS_CODEGEN_CACHE=self._folder, PYTHONPATH=self.root)
+        # installed copy's; the rest of the path as the build gave it (pip's isolated build
+        # environment, where jinja2, the hook's dependency, is, comes through PYTHONPATH)
+        path = [self.root, *filter(None, [os.environ.get("PYTHONPATH")])]
+        env = dict(os.environ, HONS_CODEGEN_CACHE=self._folder, PYTHONPATH=os.pathsep.join(path))
         subprocess.run([sys.executable, "-c", "from hons_codegen.template_dirs import compile_builtin; "
                         "compile_builtin()"], cwd=self.root, env=env, check=True)
         build_data["force_include"][str(Path(self._folder) / "jinja2")] = "hons_codegen/_compiled_templates"
