@@ -91,3 +91,19 @@ def test_wheel_ships_generates_templates_compiled(tmp_path, wheel):
     text = (out / "example1_controller.c").read_text()
     assert text.endswith("/* edited after the install */\n")
     assert text.removesuffix("/* edited after the install */\n") == (golden / "example1_controller.c").read_text()
+
+
+def test_an_isolated_build_ships_them_too(tmp_path):
+    """What `pip install .` does in a fresh environment: pip builds in an isolated environment of its
+    own, where jinja2 is only the build hook's dependency (the fresh environment has none), and the
+    wheel still carries the compiled templates."""
+    subprocess.run([sys.executable, "-m", "venv", str(tmp_path / "fresh")], check=True, capture_output=True)
+    fresh = tmp_path / "fresh" / "bin" / "python"
+    assert subprocess.run([str(fresh), "-c", "import jinja2"], capture_output=True).returncode != 0
+    dist = tmp_path / "dist"
+    done = subprocess.run([str(fresh), "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist), str(ROOT)],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-3000:]
+    wheel, = dist.glob("hons_codegen-*.whl")
+    shipped = [n for n in zipfile.ZipFile(wheel).namelist() if n.startswith("hons_codegen/_compiled_templates/")]
+    assert len(shipped) == sum(len(list((ROOT / "templates" / b).glob("*.j2"))) for b in ("c", "python")), shipped
