@@ -1,7 +1,9 @@
 """A non-editable install carries the templates: build the wheel, install it alone, generate.
 
 The templates live in the repository's top-level ``templates/`` (one folder per backend); the wheel
-ships that folder as ``hons_codegen/_templates``, and no template lives anywhere else in the package."""
+ships that folder as ``hons_codegen/_templates``, and no template lives anywhere else in the package.
+The wheel also ships generate's templates compiled (``hons_codegen/_compiled_templates``, by the
+build hook of ``hatch_build.py``)."""
 
 from __future__ import annotations
 
@@ -34,8 +36,7 @@ def _install(wheel: Path, target: Path) -> dict:
 
 
 def test_wheel_ships_templates_and_generates(tmp_path, wheel):
-    wheels = [wheel]
-    names = zipfile.ZipFile(wheels[0]).namelist()
+    names = zipfile.ZipFile(wheel).namelist()
     shipped = sorted(n.removeprefix("hons_codegen/_templates/") for n in names if n.endswith(".j2"))
     in_tree = sorted(str(p.relative_to(ROOT / "templates")) for p in (ROOT / "templates").rglob("*.j2"))
     assert shipped == in_tree and len(in_tree) >= 15, (shipped, in_tree)
