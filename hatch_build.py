@@ -22,7 +22,7 @@ from hatchling.builders.hooks.plugin.interface import BuildHookInterface
 
 class CustomBuildHook(BuildHookInterface):
     def initialize(self, version: str, build_data: dict) -> None:
-        if self.target_name != "wheel" or version == "editable":
+        if version == "editable":  # (configured for the wheel target only: pyproject.toml)
             return
         self._folder = tempfile.mkdtemp(prefix="hons-codegen-templates-")
         # a separate interpreter with the source tree first on its path: this tree's modules, not an
@@ -30,9 +30,14 @@ class CustomBuildHook(BuildHookInterface):
         # environment, where jinja2, the hook's dependency, is, comes through PYTHONPATH)
         path = [self.root, *filter(None, [os.environ.get("PYTHONPATH")])]
         env = dict(os.environ, HONS_CODEGEN_CACHE=self._folder, PYTHONPATH=os.pathsep.join(path))
-        subprocess.run([sys.executable, "-c", "from hons_codegen.template_dirs import compile_builtin; "
-                        "compile_builtin()"], cwd=self.root, env=env, check=True)
-        build_data["force_include"][str(Path(self._folder) / "jinja2")] = "hons_codegen/_compiled_templates"
+        done = subprocess.run([sys.executable, "-c", "from hons_codegen.template_dirs import compile_builtin; "
+                               "print(compile_builtin())"], cwd=self.root, env=env, check=True,
+                              capture_output=True, text=True)
+        compiled = Path(self._folder) / "jinja2"
+        stored = len(list(compiled.glob("*.j2c")))
+        if stored == 0 or stored != int(done.stdout):  # the cache writes quietly or not at all: say so here
+            raise RuntimeError(f"hatch_build: {done.stdout.strip()} templates compiled, {stored} stored in {compiled}")
+        build_data["force_include"][str(compiled)] = "hons_codegen/_compiled_templates"
 
     def finalize(self, version: str, build_data: dict, artifact_path: str) -> None:
         folder = getattr(self, "_folder", None)
